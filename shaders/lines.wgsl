@@ -1,0 +1,27 @@
+// Draws the tessellated vertices as 1-px line strips, straight from the compute output.
+
+struct View {
+    // clip.xy = position.xy * scale + offset
+    scale: vec2<f32>,
+    offset: vec2<f32>,
+}
+
+@group(0) @binding(0) var<uniform> view: View;
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) color: vec4<f32>,
+}
+
+@vertex
+fn vs_main(@location(0) vertex: vec4<f32>, @location(1) color: vec4<f32>) -> VertexOut {
+    var out: VertexOut;
+    out.clip = vec4<f32>(vertex.xy * view.scale + view.offset, 0.0, 1.0);
+    out.color = color;
+    return out;
+}
+
+@fragment
+fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
+    return in.color;
+}

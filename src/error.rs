@@ -1,0 +1,193 @@
+//! Typed errors. [`SceneError`] is bad input (the CLI exits 2); [`Error::Gpu`] and friends are
+//! runtime failures (exit 3).
+
+use crate::kind::{Ends, KindName};
+use thiserror::Error;
+
+/// Something wrong with a scene or a curve: the user's input, never the machine.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum SceneError {
+    /// The JSON did not parse or did not match the format.
+    #[error("scene JSON, line {line} column {column}: {message}")]
+    Json {
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// serde's description (names unknown fields and lists valid kinds).
+        message: String,
+    },
+    /// A point or tangent with other than 2 or 3 coordinates.
+    #[error("curve {curve}: {what} {index} has {len} coordinates; expected 2 or 3")]
+    Dimension {
+        /// Curve index.
+        curve: usize,
+        /// "point" or "tangent".
+        what: &'static str,
+        /// Index within the curve.
+        index: usize,
+        /// Coordinates given.
+        len: usize,
+    },
+    /// NaN or infinity in a coordinate or parameter.
+    #[error("curve {curve}: {what} {index} is not finite")]
+    NotFinite {
+        /// Curve index.
+        curve: usize,
+        /// What holds the value.
+        what: &'static str,
+        /// Index within the curve.
+        index: usize,
+    },
+    /// Fewer points than the kind needs for one segment.
+    #[error("curve {curve}: {kind} with ends '{}' needs at least {need} points, got {points}", ends.as_str())]
+    TooFewPoints {
+        /// Curve index.
+        curve: usize,
+        /// Kind.
+        kind: KindName,
+        /// End condition.
+        ends: Ends,
+        /// Points given.
+        points: usize,
+        /// Points needed.
+        need: usize,
+    },
+    /// A Bézier chain whose length is not 3k+1 (closed: 3k).
+    #[error("curve {curve}: a {} bezier chain needs {} points, got {points}", if *closed { "closed" } else { "open" }, if *closed { "3k" } else { "3k+1" })]
+    BezierCount {
+        /// Curve index.
+        curve: usize,
+        /// Points given.
+        points: usize,
+        /// Whether the chain is closed.
+        closed: bool,
+    },
+    /// Hermite tangents do not pair up with the points.
+    #[error("curve {curve}: hermite needs one tangent per point: {tangents} tangents for {points} points")]
+    TangentCount {
+        /// Curve index.
+        curve: usize,
+        /// Tangents given.
+        tangents: usize,
+        /// Points given.
+        points: usize,
+    },
+    /// Hermite without tangents.
+    #[error("curve {curve}: hermite needs `tangents`, one per point")]
+    MissingTangents {
+        /// Curve index.
+        curve: usize,
+    },
+    /// A field that the kind does not read (so it would be silently ignored).
+    #[error("curve {curve}: `{field}` does not apply to kind {kind}")]
+    FieldNotForKind {
+        /// Curve index.
+        curve: usize,
+        /// Field name.
+        field: &'static str,
+        /// Kind.
+        kind: KindName,
+    },
+    /// An end condition the kind does not have.
+    #[error("curve {curve}: ends '{}' does not apply to kind {kind} (extend is for cardinal, catmull-rom and bspline)", ends.as_str())]
+    EndsNotForKind {
+        /// Curve index.
+        curve: usize,
+        /// End condition.
+        ends: Ends,
+        /// Kind.
+        kind: KindName,
+    },
+    /// `samples_per_segment` out of range.
+    #[error("curve {curve}: samples_per_segment must be in 1..={max}, got {value}")]
+    Samples {
+        /// Curve index.
+        curve: usize,
+        /// Value given.
+        value: u32,
+        /// Largest accepted.
+        max: u32,
+    },
+    /// A colour that does not parse.
+    #[error("{place}: bad colour: {why}")]
+    Color {
+        /// Where the colour was.
+        place: String,
+        /// What is wrong.
+        why: String,
+    },
+    /// Image width or height out of range.
+    #[error("{name} must be in 1..={max}, got {value}")]
+    ImageSize {
+        /// "width" or "height".
+        name: &'static str,
+        /// Value given.
+        value: u32,
+        /// Largest accepted.
+        max: u32,
+    },
+    /// A view rectangle that is empty or not finite.
+    #[error("view must have finite min < max on both axes, got min {min:?} max {max:?}")]
+    View {
+        /// Given minimum.
+        min: [f64; 2],
+        /// Given maximum.
+        max: [f64; 2],
+    },
+    /// The batch's output would exceed the memory budget.
+    #[error("the batch would produce {vertices} vertices ({bytes} bytes), above the budget of {budget} bytes")]
+    TooLarge {
+        /// Vertices the batch would produce.
+        vertices: u64,
+        /// Bytes of vertex output.
+        bytes: u64,
+        /// The budget.
+        budget: u64,
+    },
+}
+
+/// Any failure of the library.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// Bad input.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// No adapter could be created.
+    #[error("no GPU adapter found (tried: {tried}); on Debian/Ubuntu install lavapipe with `apt-get install mesa-vulkan-drivers`, or use --backend cpu")]
+    NoAdapter {
+        /// What was tried.
+        tried: String,
+    },
+    /// The device request, a submission or a readback failed.
+    #[error("GPU error: {0}")]
+    Gpu(String),
+    /// Reading an input file (exit code 2: the user named it).
+    #[error("reading {path}: {source}")]
+    Read {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Writing an output file.
+    #[error("writing {path}: {source}")]
+    Write {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Encoding the PNG.
+    #[error("PNG encoding: {0}")]
+    Image(String),
+}
+
+impl Error {
+    /// Whether the error is the user's input (exit code 2) rather than the machine (exit code 3).
+    pub fn is_input(&self) -> bool {
+        matches!(self, Error::Scene(_) | Error::Read { .. })
+    }
+}

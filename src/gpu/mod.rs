@@ -1,0 +1,169 @@
+//! GPU side: adapter and device ([`Gpu`]), the compute pass ([`Tessellator`]), the line renderer
+//! ([`LineRenderer`]) and blocking helpers built on them.
+
+mod render;
+mod tessellate;
+
+pub use render::{view_transform, LineRenderer, ViewUniform, COLOR_FORMAT};
+pub use tessellate::{GpuBatch, Tessellator};
+
+use crate::error::Error;
+
+/// Backends that [`Gpu::new`] may pick, from `SPLINETESS_BACKEND` (`vulkan`, `gl`) or both.
+fn requested_backends() -> Result<Vec<wgpu::Backends>, Error> {
+    match std::env::var("SPLINETESS_BACKEND").ok().as_deref() {
+        None | Some("") | Some("auto") => Ok(vec![wgpu::Backends::VULKAN, wgpu::Backends::GL]),
+        Some("vulkan") => Ok(vec![wgpu::Backends::VULKAN]),
+        Some("gl") => Ok(vec![wgpu::Backends::GL]),
+        Some(other) => Err(Error::Gpu(format!(
+            "SPLINETESS_BACKEND={other:?}: expected vulkan, gl or auto"
+        ))),
+    }
+}
+
+fn backend_name(b: wgpu::Backends) -> &'static str {
+    if b == wgpu::Backends::VULKAN {
+        "Vulkan"
+    } else {
+        "GL"
+    }
+}
+
+/// A headless device with the library's pipelines.
+pub struct Gpu {
+    /// The adapter the device came from.
+    pub adapter: wgpu::Adapter,
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// The compute pipeline.
+    pub tessellator: Tessellator,
+    renderers: std::sync::Mutex<Vec<(wgpu::TextureFormat, std::sync::Arc<LineRenderer>)>>,
+}
+
+impl Gpu {
+    /// Opens a headless adapter: Vulkan first (lavapipe on CPU-only machines), then GL (llvmpipe
+    /// through EGL). `SPLINETESS_BACKEND=vulkan|gl` forces one.
+    pub fn new() -> Result<Gpu, Error> {
+        let mut tried = Vec::new();
+        for backends in requested_backends()? {
+            let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+                backends,
+                ..wgpu::InstanceDescriptor::new_without_display_handle()
+            });
+            let adapter =
+                pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::HighPerformance,
+                    ..Default::default()
+                }));
+            match adapter {
+                Ok(adapter) => return Gpu::from_adapter(adapter),
+                Err(e) => tried.push(format!("{}: {e}", backend_name(backends))),
+            }
+        }
+        Err(Error::NoAdapter {
+            tried: tried.join("; "),
+        })
+    }
+
+    /// Requests a device from `adapter` with the adapter's own limits.
+    pub fn from_adapter(adapter: wgpu::Adapter) -> Result<Gpu, Error> {
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("splinetess"),
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| Error::Gpu(format!("device request failed: {e}")))?;
+        let tessellator = Tessellator::new(&device);
+        Ok(Gpu {
+            adapter,
+            device,
+            queue,
+            tessellator,
+            renderers: Default::default(),
+        })
+    }
+
+    /// One line naming the adapter and backend.
+    pub fn describe(&self) -> String {
+        let i = self.adapter.get_info();
+        format!("{} ({:?}, {:?})", i.name, i.backend, i.device_type)
+    }
+
+    /// The line renderer for `format`, created on first use.
+    pub fn renderer(&self, format: wgpu::TextureFormat) -> std::sync::Arc<LineRenderer> {
+        let mut cache = self
+            .renderers
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some((_, r)) = cache.iter().find(|(f, _)| *f == format) {
+            return r.clone();
+        }
+        let r = std::sync::Arc::new(LineRenderer::new(&self.device, format));
+        cache.push((format, r.clone()));
+        r
+    }
+
+    /// Runs `record` in an error scope that catches validation and out-of-memory errors, submits
+    /// its commands and waits for them.
+    pub fn submit_checked(
+        &self,
+        record: impl FnOnce(&mut wgpu::CommandEncoder),
+    ) -> Result<(), Error> {
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        record(&mut encoder);
+        self.queue.submit([encoder.finish()]);
+        let v = pollster::block_on(validation.pop());
+        let o = pollster::block_on(oom.pop());
+        if let Some(e) = v.or(o) {
+            return Err(Error::Gpu(e.to_string()));
+        }
+        self.wait()
+    }
+
+    /// Blocks until the queue is idle.
+    pub fn wait(&self) -> Result<(), Error> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| Error::Gpu(format!("waiting for the GPU: {e}")))
+    }
+
+    /// Copies `size` bytes of `buffer` (which needs `COPY_SRC`) back to the CPU.
+    pub fn read_buffer(&self, buffer: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, Error> {
+        if size == 0 {
+            return Ok(Vec::new());
+        }
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        self.submit_checked(|enc| enc.copy_buffer_to_buffer(buffer, 0, &staging, 0, size))?;
+        self.map_read(&staging)
+    }
+
+    /// Maps a `MAP_READ` buffer and copies its contents out.
+    pub fn map_read(&self, staging: &wgpu::Buffer) -> Result<Vec<u8>, Error> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        staging.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait()?;
+        rx.recv()
+            .map_err(|_| Error::Gpu("buffer map callback never ran".into()))?
+            .map_err(|e| Error::Gpu(format!("mapping a readback buffer: {e}")))?;
+        let data = staging
+            .get_mapped_range(..)
+            .map_err(|e| Error::Gpu(format!("reading a mapped buffer: {e}")))?
+            .to_vec();
+        staging.unmap();
+        Ok(data)
+    }
+}

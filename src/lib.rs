@@ -1,0 +1,23 @@
+//! splinetess: GPU tessellation and offscreen rendering of spline trajectories.
+//!
+//! Every curve kind is one computation, `f(u) = [1 u u² u³] · B · G`, with `B` the kind's basis
+//! matrix and `G` a window of control values ([`kind`]). Scenes ([`scene`]) are validated into
+//! [`Curve`]s, packed into storage buffers ([`batch`]), tessellated by one compute dispatch and
+//! drawn as line strips ([`gpu`]); [`cpu`] is the f64 reference with the same semantics.
+
+#![deny(missing_docs)]
+
+pub mod batch;
+pub mod cpu;
+pub mod error;
+pub mod gpu;
+pub mod io;
+pub mod kind;
+pub mod scene;
+
+pub use batch::{Batch, Vertex};
+pub use cpu::Tessellation;
+pub use error::{Error, SceneError};
+pub use gpu::Gpu;
+pub use kind::{Ends, Kind, KindName};
+pub use scene::{Curve, Scene, ValidScene};

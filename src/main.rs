@@ -1,0 +1,143 @@
+//! The `splinetess` command-line tool.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use splinetess::{cpu, io, Error, Gpu, Scene, Tessellation};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// The scene rendered when `render` is given none: every kind side by side.
+const DEMO_SCENE: &str = include_str!("../golden/demo.json");
+
+#[derive(Parser)]
+#[command(
+    name = "splinetess",
+    version,
+    about = "Tessellate and render spline trajectories on the GPU"
+)]
+struct Cli {
+    /// Print the adapter and timings on stderr.
+    #[arg(long, short, global = true)]
+    verbose: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Backend {
+    /// The compute shader (Vulkan, else GL).
+    Gpu,
+    /// The f64 reference evaluator.
+    Cpu,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene (default: the built-in demo of every kind) to a PNG.
+    Render {
+        /// Scene JSON file; omitted: the demo scene.
+        scene: Option<PathBuf>,
+        /// Output PNG.
+        #[arg(short, long, default_value = "splinetess.png")]
+        output: PathBuf,
+    },
+    /// Tessellate a scene's curves into a CSV of vertices (curve,vertex,t,x,y,z).
+    Tessellate {
+        /// Scene JSON file.
+        scene: PathBuf,
+        /// Output CSV.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Which path evaluates the curves.
+        #[arg(long, value_enum, default_value_t = Backend::Gpu)]
+        backend: Backend,
+    },
+    /// Write a scene of random curves of mixed kinds (for tests and benchmarks).
+    RandomScene {
+        /// Number of curves.
+        #[arg(long, default_value_t = 10_000)]
+        curves: usize,
+        /// Seed of the generator.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Output JSON.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+}
+
+fn load_scene(path: Option<&Path>) -> Result<Scene, Error> {
+    let text = match path {
+        Some(p) => std::fs::read_to_string(p).map_err(|source| Error::Read {
+            path: p.display().to_string(),
+            source,
+        })?,
+        None => DEMO_SCENE.to_string(),
+    };
+    Ok(Scene::from_json(&text)?)
+}
+
+fn open_gpu(verbose: bool) -> Result<Gpu, Error> {
+    let gpu = Gpu::new()?;
+    if verbose {
+        eprintln!("adapter: {}", gpu.describe());
+    }
+    Ok(gpu)
+}
+
+fn run(cli: Cli) -> Result<(), Error> {
+    match cli.command {
+        Command::Render { scene, output } => {
+            let scene = load_scene(scene.as_deref())?.validate()?;
+            let gpu = open_gpu(cli.verbose)?;
+            let image = gpu.render(&scene)?;
+            io::write_png(&output, &image)?;
+            if cli.verbose {
+                eprintln!("wrote {}", output.display());
+            }
+        }
+        Command::Tessellate {
+            scene,
+            output,
+            backend,
+        } => {
+            let scene = load_scene(Some(&scene))?.validate()?;
+            let t: Tessellation = match backend {
+                Backend::Cpu => cpu::tessellate(&scene.curves),
+                Backend::Gpu => open_gpu(cli.verbose)?.tessellate(&scene.curves)?,
+            };
+            io::write_atomic(&output, io::csv(&t).as_bytes())?;
+            if cli.verbose {
+                eprintln!(
+                    "wrote {} vertices to {}",
+                    t.vertices.len(),
+                    output.display()
+                );
+            }
+        }
+        Command::RandomScene {
+            curves,
+            seed,
+            output,
+        } => {
+            let scene = splinetess::scene::random_scene(curves, seed);
+            let text = serde_json::to_string(&scene).map_err(|e| Error::Write {
+                path: output.display().to_string(),
+                source: std::io::Error::other(e),
+            })?;
+            io::write_atomic(&output, text.as_bytes())?;
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("splinetess: error: {e}");
+            // 2: the input is wrong (like clap's usage errors); 3: the machine failed.
+            ExitCode::from(if e.is_input() { 2 } else { 3 })
+        }
+    }
+}
