@@ -59,6 +59,12 @@ enum Command {
         /// Seed of the generator.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Largest half-width of a curve, in units of the 100 × 100 field.
+        #[arg(long, default_value_t = 4.0)]
+        spread: f64,
+        /// Image width and height in pixels.
+        #[arg(long, default_value_t = 512)]
+        size: u32,
         /// Output JSON.
         #[arg(short, long)]
         output: PathBuf,
@@ -117,9 +123,11 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::RandomScene {
             curves,
             seed,
+            spread,
+            size,
             output,
         } => {
-            let scene = splinetess::scene::random_scene(curves, seed);
+            let scene = splinetess::scene::random_scene(curves, seed, spread, size);
             let text = serde_json::to_string(&scene).map_err(|e| Error::Write {
                 path: output.display().to_string(),
                 source: std::io::Error::other(e),

@@ -510,20 +510,21 @@ pub fn random_curve(rng: &mut Rng, kind: KindName, centre: [f64; 2], spread: f64
     }
 }
 
-/// `n` random curves of mixed kinds and ends scattered over `[0, 100]²`, each a few units wide.
-pub fn random_scene(n: usize, seed: u64) -> Scene {
+/// `n` random curves of mixed kinds and ends scattered over `[0, 100]²`, each at most
+/// `2 · max_spread` units wide, in an image of `size × size` pixels.
+pub fn random_scene(n: usize, seed: u64, max_spread: f64, size: u32) -> Scene {
     let mut rng = Rng::new(seed);
     let curves = (0..n)
         .map(|_| {
             let kind = KindName::ALL[rng.int(0, KindName::ALL.len() - 1)];
             let centre = [rng.range(0.0, 100.0), rng.range(0.0, 100.0)];
-            let spread = rng.range(0.5, 4.0);
+            let spread = rng.range(0.2 * max_spread, max_spread);
             random_curve(&mut rng, kind, centre, spread)
         })
         .collect();
     Scene {
-        width: Some(512),
-        height: Some(512),
+        width: Some(size),
+        height: Some(size),
         background: None,
         view: Some(ViewSpec {
             min: [-5.0, -5.0],

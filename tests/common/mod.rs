@@ -1,0 +1,55 @@
+//! Shared test helpers: one GPU per test binary, random curves, image comparison.
+#![allow(dead_code)]
+
+use splinetess::kind::{Ends, KindName};
+use splinetess::scene::{random_curve, Curve, Rng};
+use splinetess::Gpu;
+use std::sync::OnceLock;
+
+/// The test binary's GPU. Without an adapter: a panic when `CI` is set (GPU tests must run
+/// there), otherwise a loud skip.
+pub fn gpu() -> Option<&'static Gpu> {
+    static GPU: OnceLock<Option<Gpu>> = OnceLock::new();
+    GPU.get_or_init(|| match Gpu::new() {
+        Ok(g) => {
+            eprintln!("GPU tests on {}", g.describe());
+            Some(g)
+        }
+        Err(e) if std::env::var_os("CI").is_some() => {
+            panic!("CI is set but no GPU adapter was found: {e}")
+        }
+        Err(e) => {
+            eprintln!("\n*** SKIPPING GPU TEST: {e} ***\n");
+            None
+        }
+    })
+    .as_ref()
+}
+
+/// A random valid curve of `kind` with `ends` (points in [-50, 50]²).
+pub fn curve_with(rng: &mut Rng, kind: KindName, ends: Ends) -> Curve {
+    loop {
+        let mut spec = random_curve(rng, kind, [0.0, 0.0], 50.0);
+        if spec.ends == Some(ends) {
+            spec.points
+                .iter_mut()
+                .for_each(|p| p.iter_mut().for_each(|x| *x += rng.range(-0.05, 0.05)));
+            return spec.validate(0).expect("random curves are valid");
+        }
+    }
+}
+
+/// Every (kind, ends) pair the kind supports.
+pub fn kind_ends() -> Vec<(KindName, Ends)> {
+    let mut v = Vec::new();
+    for k in KindName::ALL {
+        for e in [Ends::Open, Ends::Extend, Ends::Closed] {
+            let supported = !(e == Ends::Extend
+                && matches!(k, KindName::Linear | KindName::Hermite | KindName::Bezier));
+            if supported {
+                v.push((k, e));
+            }
+        }
+    }
+    v
+}

@@ -1,0 +1,207 @@
+//! Every scene in `golden/` renders to its reference PNG.
+//!
+//! Tolerance: lavapipe (Vulkan) and llvmpipe (GL) rasterise 1-px lines by different rules, so a
+//! pixel matches when some pixel of the other image within one pixel of it (3×3 neighbourhood)
+//! has every channel within `CHANNEL_TOLERANCE`. The comparison runs both ways, and the unmatched
+//! pixels may be at most `MAX_MISMATCH` of the reference's lit (non-background) pixels: measured
+//! GL-vs-Vulkan figures are 0 – 0.8 % for the line scenes, so 2 % passes both backends while a
+//! missing or moved curve still fails (`comparison_catches_a_missing_curve`). On failure `target/tmp/golden/NAME-actual.png`
+//! and `NAME-difference.png` (unmatched pixels in red) are written. `SPLINETESS_BLESS=1` rewrites
+//! the references instead.
+
+mod common;
+
+use image::RgbaImage;
+use std::path::{Path, PathBuf};
+
+const CHANNEL_TOLERANCE: u8 = 40;
+const MAX_MISMATCH: f64 = 0.02;
+
+fn matches_near(a: &RgbaImage, b: &RgbaImage, x: u32, y: u32) -> bool {
+    let p = a.get_pixel(x, y).0;
+    let (w, h) = b.dimensions();
+    for ny in y.saturating_sub(1)..=(y + 1).min(h - 1) {
+        for nx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
+            let q = b.get_pixel(nx, ny).0;
+            if p.iter()
+                .zip(q)
+                .all(|(u, v)| u.abs_diff(v) <= CHANNEL_TOLERANCE)
+            {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Pixels of `a` not matched in `b` or of `b` not matched in `a`, and the difference image.
+fn mismatch(a: &RgbaImage, b: &RgbaImage) -> (u64, RgbaImage) {
+    let mut diff = RgbaImage::from_pixel(a.width(), a.height(), image::Rgba([0, 0, 0, 255]));
+    let mut bad = 0;
+    for (x, y, p) in a.enumerate_pixels() {
+        let ok = matches_near(a, b, x, y) && matches_near(b, a, x, y);
+        if !ok {
+            bad += 1;
+            diff.put_pixel(x, y, image::Rgba([255, 0, 0, 255]));
+        } else {
+            let g = (p.0[0] as u16 + p.0[1] as u16 + p.0[2] as u16) / 12;
+            diff.put_pixel(x, y, image::Rgba([g as u8, g as u8, g as u8, 255]));
+        }
+    }
+    (bad, diff)
+}
+
+fn scenes() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    v.sort();
+    v
+}
+
+/// Pixels of `reference` that are not the background.
+fn lit(reference: &RgbaImage, background: [f32; 4]) -> u64 {
+    let bg = background.map(|c| (c * 255.0).round() as u8);
+    reference.pixels().filter(|p| p.0 != bg).count() as u64
+}
+
+/// Compares `actual` with `expected`: Ok(unmatched, allowed) or Err(unmatched, allowed, diff).
+fn compare(
+    actual: &RgbaImage,
+    expected: &RgbaImage,
+    background: [f32; 4],
+) -> Result<(u64, u64), (u64, u64, RgbaImage)> {
+    let (bad, diff) = mismatch(actual, expected);
+    let allowed = (lit(expected, background) as f64 * MAX_MISMATCH).ceil() as u64;
+    if bad > allowed {
+        Err((bad, allowed, diff))
+    } else {
+        Ok((bad, allowed))
+    }
+}
+
+fn load(scene_path: &Path) -> splinetess::ValidScene {
+    let text = std::fs::read_to_string(scene_path).unwrap();
+    splinetess::Scene::from_json(&text)
+        .unwrap()
+        .validate()
+        .unwrap()
+}
+
+fn check(scene_path: &Path) -> Result<(), String> {
+    let gpu = common::gpu().expect("checked by the caller");
+    let name = scene_path
+        .file_stem()
+        .unwrap()
+        .to_string_lossy()
+        .to_string();
+    let scene = load(scene_path);
+    let actual = gpu.render(&scene).unwrap();
+    let reference = scene_path.with_extension("png");
+    if std::env::var_os("SPLINETESS_BLESS").is_some() {
+        actual.save(&reference).unwrap();
+        eprintln!("blessed {}", reference.display());
+        return Ok(());
+    }
+    let expected = image::open(&reference)
+        .map_err(|e| format!("{name}: no reference {}: {e}", reference.display()))?
+        .to_rgba8();
+    if expected.dimensions() != actual.dimensions() {
+        return Err(format!(
+            "{name}: size {:?} vs reference {:?}",
+            actual.dimensions(),
+            expected.dimensions()
+        ));
+    }
+    let total = actual.width() as u64 * actual.height() as u64;
+    match compare(&actual, &expected, scene.background) {
+        Ok((bad, allowed)) => {
+            eprintln!("{name}: {bad} of {total} pixels unmatched (allowed {allowed})");
+            Ok(())
+        }
+        Err((bad, allowed, diff)) => {
+            let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("golden");
+            std::fs::create_dir_all(&out).unwrap();
+            actual.save(out.join(format!("{name}-actual.png"))).unwrap();
+            diff.save(out.join(format!("{name}-difference.png")))
+                .unwrap();
+            return Err(format!(
+                "{name}: {bad} pixels unmatched, more than {allowed}; see {}",
+                out.display()
+            ));
+        }
+    }
+}
+
+#[test]
+fn golden_scenes_match_their_references() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let scenes = scenes();
+    for required in [
+        "hermite_magnitude",
+        "hermite_direction",
+        "compare_kinds",
+        "cardinal_tension",
+        "random_10k",
+        "demo",
+    ] {
+        assert!(
+            scenes.iter().any(|p| p.file_stem().unwrap() == required),
+            "golden/{required}.json is missing"
+        );
+    }
+    let failures: Vec<String> = scenes.iter().filter_map(|p| check(p).err()).collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn comparison_catches_a_moved_curve() {
+    // The tolerance must not hide real changes: a line moved by 3 px is a mismatch.
+    let mut a = RgbaImage::from_pixel(64, 64, image::Rgba([16, 16, 24, 255]));
+    let mut b = a.clone();
+    for x in 0..64 {
+        a.put_pixel(x, 20, image::Rgba([255, 136, 0, 255]));
+        b.put_pixel(x, 23, image::Rgba([255, 136, 0, 255]));
+    }
+    assert_eq!(mismatch(&a, &b).0, 128);
+    // A 1-px shift is tolerated.
+    let mut c = RgbaImage::from_pixel(64, 64, image::Rgba([16, 16, 24, 255]));
+    for x in 0..64 {
+        c.put_pixel(x, 21, image::Rgba([255, 136, 0, 255]));
+    }
+    assert_eq!(mismatch(&a, &c).0, 0);
+}
+
+#[test]
+fn comparison_catches_a_missing_curve() {
+    let Some(gpu) = common::gpu() else { return };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/compare_kinds.json");
+    let expected = image::open(path.with_extension("png")).unwrap().to_rgba8();
+    let mut scene = load(&path);
+    // Each curve of the figure on its own must be missed.
+    for drop in 0..scene.curves.len() {
+        let mut fewer = scene.clone();
+        fewer.curves.remove(drop);
+        let actual = gpu.render(&fewer).unwrap();
+        assert!(
+            compare(&actual, &expected, scene.background).is_err(),
+            "dropping curve {drop} passed"
+        );
+    }
+    // And a curve moved by two pixels' worth of scene units.
+    let (min, max) = scene.view;
+    let shift = 2.5 * (max[0] - min[0]) / scene.width as f64;
+    for p in &mut scene.curves[2].points {
+        p.x += shift;
+    }
+    let actual = gpu.render(&scene).unwrap();
+    assert!(
+        compare(&actual, &expected, scene.background).is_err(),
+        "moved curve passed"
+    );
+}
