@@ -128,10 +128,10 @@ fn check(scene_path: &Path) -> Result<(), String> {
             actual.save(out.join(format!("{name}-actual.png"))).unwrap();
             diff.save(out.join(format!("{name}-difference.png")))
                 .unwrap();
-            return Err(format!(
+            Err(format!(
                 "{name}: {bad} pixels unmatched, more than {allowed}; see {}",
                 out.display()
-            ));
+            ))
         }
     }
 }

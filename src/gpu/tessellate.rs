@@ -199,7 +199,9 @@ impl Gpu {
     /// Rejects batches whose buffers exceed this device's limits.
     fn check_batch(&self, batch: &Batch) -> Result<(), Error> {
         let limits = self.device.limits();
-        let max = (limits.max_storage_buffer_binding_size as u64).min(limits.max_buffer_size);
+        let max = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
         let sizes = [
             ("vertex", batch.vertex_count as u64 * 16),
             ("control", batch.control.len() as u64 * 16),

@@ -1,0 +1,143 @@
+//! Bad scenes give a typed error with a message that names the problem.
+
+use splinetess::{Scene, SceneError};
+
+fn err(json: &str) -> SceneError {
+    match Scene::from_json(json).and_then(|s| s.validate()) {
+        Ok(_) => panic!("accepted: {json}"),
+        Err(e) => e,
+    }
+}
+
+fn msg(json: &str) -> String {
+    err(json).to_string()
+}
+
+#[test]
+fn malformed_json_reports_line_and_column() {
+    let e = err("{\n  \"curves\": [\n    {\"kind\": \"linear\",, }\n]}");
+    match e {
+        SceneError::Json { line, column, .. } => assert_eq!((line, column), (3, 23)),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn unknown_fields_and_kinds_are_named() {
+    let m = msg(r##"{"curves": [{"kind": "linear", "points": [[0,0],[1,1]], "colour": "#fff"}]}"##);
+    assert!(m.contains("unknown field `colour`"), "{m}");
+    let m = msg(r#"{"curves": [], "widht": 3}"#);
+    assert!(m.contains("`widht`"), "{m}");
+    let m = msg(r#"{"curves": [{"kind": "spiral", "points": [[0,0],[1,1]]}]}"#);
+    for k in [
+        "linear",
+        "hermite",
+        "cardinal",
+        "catmull-rom",
+        "bezier",
+        "bspline",
+    ] {
+        assert!(m.contains(&format!("`{k}`")), "{m}");
+    }
+    let m = msg(r#"{"curves": [{"kind": "linear", "points": "no"}]}"#);
+    assert!(m.contains("invalid type"), "{m}");
+}
+
+#[test]
+fn point_counts_are_checked_per_kind() {
+    let m = msg(r#"{"curves": [{"kind": "catmull-rom", "points": [[0,0],[1,1],[2,0]]}]}"#);
+    assert!(m.contains("needs at least 4 points, got 3"), "{m}");
+    let m = msg(r#"{"curves": [{"kind": "bezier", "points": [[0,0],[1,1],[2,0],[3,3],[4,4]]}]}"#);
+    assert!(m.contains("3k+1"), "{m}");
+    let m = msg(
+        r#"{"curves": [{"kind": "hermite", "points": [[0,0],[1,1],[2,0]], "tangents": [[1,0],[1,0]]}]}"#,
+    );
+    assert!(m.contains("2 tangents for 3 points"), "{m}");
+    let m = msg(r#"{"curves": [{"kind": "hermite", "points": [[0,0],[1,1]]}]}"#);
+    assert!(m.contains("needs `tangents`"), "{m}");
+    let m = msg(r#"{"curves": [{"kind": "linear", "points": [[0,0],[1,1,2,3]]}]}"#);
+    assert!(m.contains("point 1 has 4 coordinates"), "{m}");
+}
+
+#[test]
+fn fields_and_ends_must_fit_the_kind() {
+    let m = msg(
+        r#"{"curves": [{"kind": "bezier", "tension": 0.5, "points": [[0,0],[1,1],[2,0],[3,3]]}]}"#,
+    );
+    assert!(m.contains("`tension` does not apply to kind bezier"), "{m}");
+    let m = msg(r#"{"curves": [{"kind": "linear", "ends": "extend", "points": [[0,0],[1,1]]}]}"#);
+    assert!(
+        m.contains("ends 'extend' does not apply to kind linear"),
+        "{m}"
+    );
+}
+
+#[test]
+fn ranges_are_checked() {
+    let base = r#""kind": "linear", "points": [[0,0],[1,1]]"#;
+    let m = msg(&format!(
+        r#"{{"curves": [{{{base}, "samples_per_segment": 0}}]}}"#
+    ));
+    assert!(
+        m.contains("samples_per_segment must be in 1..=4096, got 0"),
+        "{m}"
+    );
+    let m = msg(&format!(
+        r#"{{"curves": [{{{base}, "samples_per_segment": 5000}}]}}"#
+    ));
+    assert!(m.contains("got 5000"), "{m}");
+    let m = msg(&format!(r#"{{"width": 0, "curves": [{{{base}}}]}}"#));
+    assert!(m.contains("width must be in 1..="), "{m}");
+    let m = msg(r#"{"view": {"min": [1, 0], "max": [0, 1]}, "curves": []}"#);
+    assert!(m.contains("view must have finite min < max"), "{m}");
+    let m = msg(&format!(
+        r##"{{"curves": [{{{base}, "color": "#12345"}}]}}"##
+    ));
+    assert!(m.contains("curve 0: bad colour"), "{m}");
+    let m = msg(&format!(
+        r#"{{"curves": [{{{base}, "color": [1, 0, 2]}}]}}"#
+    ));
+    assert!(m.contains("outside [0, 1]"), "{m}");
+    // A number too large for f64 is a JSON error, not infinity.
+    let m = msg(r#"{"curves": [{"kind": "linear", "points": [[0,0],[1e999,1]]}]}"#);
+    assert!(m.contains("line 1"), "{m}");
+}
+
+#[test]
+fn non_finite_values_name_curve_and_point() {
+    // JSON cannot spell NaN; library users can.
+    let mut spec: Scene = Scene::from_json(r#"{"curves": [{"kind": "linear", "points": [[0,0],[1,1]]}, {"kind": "linear", "points": [[0,0],[1,1],[2,2]]}]}"#).unwrap();
+    spec.curves[1].points[2][1] = f64::NAN;
+    let m = spec.validate().unwrap_err().to_string();
+    assert_eq!(m, "curve 1: point 2 is not finite");
+}
+
+#[test]
+fn colours_parse_in_every_form() {
+    let s = Scene::from_json(
+        r##"{"background": "#ff000080", "curves": [
+            {"kind": "linear", "points": [[0,0],[1,1]], "color": "#00ff00"},
+            {"kind": "linear", "points": [[0,0],[1,1]], "color": [0, 0, 1, 0.5]}]}"##,
+    )
+    .unwrap()
+    .validate()
+    .unwrap();
+    assert_eq!(s.background, [1.0, 0.0, 0.0, 128.0 / 255.0]);
+    assert_eq!(s.curves[0].color, [0.0, 1.0, 0.0, 1.0]);
+    assert_eq!(s.curves[1].color, [0.0, 0.0, 1.0, 0.5]);
+}
+
+#[test]
+fn default_view_keeps_aspect_and_margin() {
+    let s = Scene::from_json(
+        r#"{"width": 200, "height": 100, "curves": [{"kind": "linear", "points": [[0,0],[10,10]]}]}"#,
+    )
+    .unwrap()
+    .validate()
+    .unwrap();
+    let (min, max) = s.view;
+    // Height 10 plus 5 % each side = 11; width doubled for the 2:1 image.
+    assert!((max[1] - min[1] - 11.0).abs() < 1e-9);
+    assert!((max[0] - min[0] - 22.0).abs() < 1e-9);
+    assert!(((min[0] + max[0]) / 2.0 - 5.0).abs() < 1e-9);
+}
