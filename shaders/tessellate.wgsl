@@ -1,6 +1,13 @@
-// Evaluates f(u) = [1 u u² u³] · B · G for every segment of a batch of curves.
+// Evaluates every segment of a batch of curves: f(u) = [1 u u² u³] · B · G (or the barycentric
+// Lagrange polynomial), with optional derivatives and arc length.
+//
+// Entry points, in dispatch order:
+//   measure     one invocation per segment: arc-length table (8 cumulative GL pieces);
+//   accumulate  one invocation per curve: arc length at the start of each segment;
+//   tessellate  one invocation per segment: its vertices (and derivatives, arc length).
+// `measure` and `accumulate` run only when the batch needs arc lengths.
 // One invocation per segment: the coefficients a_k = B·G are formed once, then each of the
-// segment's S samples costs one Horner evaluation (no integer division per vertex).
+// segment's samples costs one Horner evaluation (no integer division per vertex).
 
 struct CurveHeader {
     control_base: u32,
@@ -10,28 +17,80 @@ struct CurveHeader {
     vertex_base: u32,
     basis: u32,
     segment_base: u32,
+    flags: u32,
+    sampling_base: u32,
+    points: u32,
+    vertex_count: u32,
     _pad: u32,
 }
 
 struct Params {
     curve_count: u32,
     segment_count: u32,
-    _pad0: u32,
-    _pad1: u32,
+    flags: u32,
+    _pad: u32,
 }
 
-// bases[i][k] is row k of basis matrix i: the coefficients of u^k for the four geometry entries.
+// bases[i].rows[k] is row k of basis matrix i: the coefficients of u^k for the geometry entries.
 struct Basis {
     rows: array<vec4<f32>, 4>,
 }
+
+// Explicit sample positions of one segment (frame sampling).
+struct Sampling {
+    first: u32,
+    count: u32,
+    u0: f32,
+    du: f32,
+}
+
+// Derivatives of a vertex: velocity (w: arc length from the curve's start), acceleration.
+struct Extra {
+    velocity: vec4<f32>,
+    acceleration: vec4<f32>,
+}
+
+const LAGRANGE: u32 = 1u;
+const TIMED: u32 = 2u;
+const FRAMES: u32 = 4u;
+const ARC_LENGTH: u32 = 8u;
+const EASE_IN_OUT: u32 = 16u;
+
+const WANT_EXTRAS: u32 = 1u;
+
+const WORKGROUP: u32 = 64u;
+// Pieces of the per-segment arc-length table.
+const PIECES: u32 = 8u;
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> headers: array<CurveHeader>;
 @group(0) @binding(2) var<storage, read> control: array<vec4<f32>>;
 @group(0) @binding(3) var<storage, read> bases: array<Basis>;
-@group(0) @binding(4) var<storage, read_write> vertices: array<vec4<f32>>;
+@group(0) @binding(4) var<storage, read> sampling: array<Sampling>;
+@group(0) @binding(5) var<storage, read_write> vertices: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read_write> extras: array<Extra>;
+// [0, 8·segments): cumulative length of each segment at u = (q+1)/8;
+// [8·segments, 9·segments): arc length of the curve at the segment's start.
+@group(0) @binding(7) var<storage, read_write> lengths: array<f32>;
 
-const WORKGROUP: u32 = 64u;
+struct Eval {
+    p: vec3<f32>,
+    d1: vec3<f32>,
+    d2: vec3<f32>,
+}
+
+// Power-basis coefficients a_k = Σ_j B[k][j] G_j of one segment.
+struct Coeffs {
+    a0: vec3<f32>,
+    a1: vec3<f32>,
+    a2: vec3<f32>,
+    a3: vec3<f32>,
+}
+
+fn global_index(gid: vec3<u32>, groups: vec3<u32>) -> u32 {
+    // 2D dispatch when the count exceeds one dimension's workgroup limit.
+    return gid.x + gid.y * groups.x * WORKGROUP;
+}
 
 // The curve owning global segment g: the last header with segment_base <= g.
 fn find_curve(g: u32) -> u32 {
@@ -48,32 +107,301 @@ fn find_curve(g: u32) -> u32 {
     return lo;
 }
 
+fn coeffs(h: CurveHeader, seg: u32) -> Coeffs {
+    let w = h.control_base + seg * h.stride;
+    let geometry = mat4x3<f32>(control[w].xyz, control[w + 1u].xyz,
+                               control[w + 2u].xyz, control[w + 3u].xyz);
+    let b = bases[h.basis];
+    return Coeffs(geometry * b.rows[0], geometry * b.rows[1],
+                  geometry * b.rows[2], geometry * b.rows[3]);
+}
+
+fn horner(c: Coeffs, u: f32) -> Eval {
+    let p = c.a0 + u * (c.a1 + u * (c.a2 + u * c.a3));
+    let d1 = c.a1 + u * (2.0 * c.a2 + 3.0 * u * c.a3);
+    let d2 = 2.0 * c.a2 + 6.0 * u * c.a3;
+    return Eval(p, d1, d2);
+}
+
+// Barycentric Lagrange interpolation through the n points at x_j = j/(n−1), on span `span`
+// at u (x = (span + u)/(n−1)); derivatives with respect to u. Weights are in control[j].w.
+fn lagrange(h: CurveHeader, span: u32, u: f32) -> Eval {
+    let n = h.points;
+    let base = h.control_base;
+    let m = f32(n - 1u);
+    var node = -1;
+    if u <= 0.0 {
+        node = i32(span);
+    } else if u >= 1.0 {
+        node = i32(span) + 1;
+    }
+    if node < 0 {
+        // p = Σ c_j p_j / Σ c_j with c_j = w_j/(x − x_j);
+        // p′ = Σ c_j q_j / Σ c_j, q_j = (p − p_j)/(x − x_j);  p″ = 2 Σ c_j (p′ − q_j)/(x − x_j) / Σ c_j.
+        var num = vec3<f32>(0.0);
+        var den = 0.0;
+        for (var j = 0u; j < n; j++) {
+            // x − x_j formed from integers first: exact up to the final rounding.
+            let dx = (f32(span) - f32(j) + u) / m;
+            let c = control[base + j].w / dx;
+            num += c * control[base + j].xyz;
+            den += c;
+        }
+        let p = num / den;
+        var d1 = vec3<f32>(0.0);
+        for (var j = 0u; j < n; j++) {
+            let dx = (f32(span) - f32(j) + u) / m;
+            let c = control[base + j].w / dx;
+            d1 += c * (p - control[base + j].xyz) / dx;
+        }
+        d1 = d1 / den;
+        var d2 = vec3<f32>(0.0);
+        for (var j = 0u; j < n; j++) {
+            let dx = (f32(span) - f32(j) + u) / m;
+            let c = control[base + j].w / dx;
+            let q = (p - control[base + j].xyz) / dx;
+            d2 += c * (d1 - q) / dx;
+        }
+        d2 = 2.0 * d2 / den;
+        return Eval(p, d1 / m, d2 / (m * m));
+    }
+    // At a node x_i: the differentiation matrix D_ij = (w_j/w_i)/(x_i − x_j), D_ii = −Σ D_ij;
+    // p′ = Σ D_ij (p_j − p_i), p″ = Σ 2 D_ij (D_ii − 1/(x_i − x_j)) (p_j − p_i).
+    let i = u32(node);
+    let pi = control[base + i].xyz;
+    let wi = control[base + i].w;
+    var d1 = vec3<f32>(0.0);
+    var dii = 0.0;
+    for (var j = 0u; j < n; j++) {
+        if j != i {
+            let dx = (f32(i) - f32(j)) / m;
+            let dij = control[base + j].w / wi / dx;
+            d1 += dij * (control[base + j].xyz - pi);
+            dii -= dij;
+        }
+    }
+    var d2 = vec3<f32>(0.0);
+    for (var j = 0u; j < n; j++) {
+        if j != i {
+            let dx = (f32(i) - f32(j)) / m;
+            let dij = control[base + j].w / wi / dx;
+            d2 += 2.0 * dij * (dii - 1.0 / dx) * (control[base + j].xyz - pi);
+        }
+    }
+    return Eval(pi, d1 / m, d2 / (m * m));
+}
+
+fn eval_at(h: CurveHeader, seg: u32, u: f32) -> Eval {
+    if (h.flags & LAGRANGE) != 0u {
+        return lagrange(h, seg, u);
+    }
+    return horner(coeffs(h, seg), u);
+}
+
+fn speed(h: CurveHeader, seg: u32, u: f32) -> f32 {
+    return length(eval_at(h, seg, u).d1);
+}
+
+// ∫_a^b |f′(u)| du by 5-point Gauss-Legendre.
+fn gauss5(h: CurveHeader, seg: u32, a: f32, b: f32) -> f32 {
+    let x = array<f32, 5>(0.0, 0.5384693101056831, -0.5384693101056831,
+                          0.9061798459386640, -0.9061798459386640);
+    let w = array<f32, 5>(0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
+                          0.2369268850561891, 0.2369268850561891);
+    let mid = 0.5 * (a + b);
+    let half = 0.5 * (b - a);
+    var sum = 0.0;
+    for (var k = 0u; k < 5u; k++) {
+        sum += w[k] * speed(h, seg, mid + half * x[k]);
+    }
+    return sum * half;
+}
+
+// Arc length of segment g (global index) from u = 0 to u.
+fn local_length(h: CurveHeader, seg: u32, g: u32, u: f32) -> f32 {
+    let q = min(u32(u * f32(PIECES)), PIECES - 1u);
+    var s = 0.0;
+    if q > 0u {
+        s = lengths[g * PIECES + q - 1u];
+    }
+    return s + gauss5(h, seg, f32(q) / f32(PIECES), u);
+}
+
 @compute @workgroup_size(64)
-fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
-              @builtin(num_workgroups) groups: vec3<u32>) {
-    // 2D dispatch when the segment count exceeds one dimension's workgroup limit.
-    let g = gid.x + gid.y * groups.x * WORKGROUP;
+fn measure(@builtin(global_invocation_id) gid: vec3<u32>,
+           @builtin(num_workgroups) groups: vec3<u32>) {
+    let g = global_index(gid, groups);
     if g >= params.segment_count {
         return;
     }
     let h = headers[find_curve(g)];
     let seg = g - h.segment_base;
-    let w = h.control_base + seg * h.stride;
-    let geometry = mat4x3<f32>(control[w].xyz, control[w + 1u].xyz,
-                               control[w + 2u].xyz, control[w + 3u].xyz);
-    let b = bases[h.basis];
-    let a0 = geometry * b.rows[0];
-    let a1 = geometry * b.rows[1];
-    let a2 = geometry * b.rows[2];
-    let a3 = geometry * b.rows[3];
-    let out = h.vertex_base + seg * h.samples;
-    // The last segment also writes u = 1, the curve's final vertex.
-    let count = h.samples + select(0u, 1u, seg + 1u == h.segments);
-    let s = f32(h.samples);
-    let first = f32(seg);
+    var s = 0.0;
+    for (var q = 0u; q < PIECES; q++) {
+        s += gauss5(h, seg, f32(q) / f32(PIECES), f32(q + 1u) / f32(PIECES));
+        lengths[g * PIECES + q] = s;
+    }
+}
+
+@compute @workgroup_size(64)
+fn accumulate(@builtin(global_invocation_id) gid: vec3<u32>,
+              @builtin(num_workgroups) groups: vec3<u32>) {
+    let c = global_index(gid, groups);
+    if c >= params.curve_count {
+        return;
+    }
+    let h = headers[c];
+    let offsets = params.segment_count * PIECES;
+    var s = 0.0;
+    for (var i = 0u; i < h.segments; i++) {
+        let g = h.segment_base + i;
+        lengths[offsets + g] = s;
+        s += lengths[g * PIECES + PIECES - 1u];
+    }
+}
+
+// Writes vertex `index` of curve `h` from the evaluation of segment `seg` at u.
+fn emit(h: CurveHeader, seg: u32, u: f32, index: u32, e: Eval, s: f32) {
+    var param = f32(seg) + u;
+    var d1 = e.d1;
+    var d2 = e.d2;
+    if (h.flags & TIMED) != 0u {
+        // Per-segment Hermite data carries (start time, duration) in the w of its first two
+        // control values; derivatives become d/dt = (d/du) / duration.
+        let w = h.control_base + seg * h.stride;
+        let start = control[w].w;
+        let duration = control[w + 1u].w;
+        param = start + u * duration;
+        d1 = d1 / duration;
+        d2 = d2 / (duration * duration);
+    }
+    vertices[h.vertex_base + index] = vec4<f32>(e.p, param);
+    if (params.flags & WANT_EXTRAS) != 0u {
+        extras[h.vertex_base + index] = Extra(vec4<f32>(d1, s), vec4<f32>(d2, 0.0));
+    }
+}
+
+// The segment of curve h holding arc length `wanted`, and u there (Newton on the table piece).
+fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
+    let offsets = params.segment_count * PIECES;
+    var lo = 0u;
+    var hi = h.segments;
+    while hi - lo > 1u {
+        let mid = (lo + hi) / 2u;
+        if lengths[offsets + h.segment_base + mid] <= wanted {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let seg = lo;
+    let g = h.segment_base + seg;
+    let r = wanted - lengths[offsets + g];
+    var q = 0u;
+    while q + 1u < PIECES && lengths[g * PIECES + q] < r {
+        q++;
+    }
+    var s_lo = 0.0;
+    if q > 0u {
+        s_lo = lengths[g * PIECES + q - 1u];
+    }
+    let s_hi = lengths[g * PIECES + q];
+    let u_lo = f32(q) / f32(PIECES);
+    let u_hi = f32(q + 1u) / f32(PIECES);
+    var u = u_lo;
+    if s_hi > s_lo {
+        u = u_lo + clamp((r - s_lo) / (s_hi - s_lo), 0.0, 1.0) / f32(PIECES);
+    }
+    for (var it = 0u; it < 4u; it++) {
+        let f = s_lo + gauss5(h, seg, u_lo, u) - r;
+        let v = speed(h, seg, u);
+        if v > 0.0 {
+            u = clamp(u - f / v, u_lo, u_hi);
+        }
+    }
+    return vec2<f32>(f32(seg), u);
+}
+
+@compute @workgroup_size(64)
+fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
+              @builtin(num_workgroups) groups: vec3<u32>) {
+    let g = global_index(gid, groups);
+    if g >= params.segment_count {
+        return;
+    }
+    let h = headers[find_curve(g)];
+    let seg = g - h.segment_base;
+    let want_s = (params.flags & WANT_EXTRAS) != 0u;
+    let last = seg + 1u == h.segments;
+
+    if (h.flags & ARC_LENGTH) != 0u {
+        // This invocation writes the vertex slots of segment `seg` in the uniform layout, each at
+        // its share of the curve's (eased) length.
+        let offsets = params.segment_count * PIECES;
+        let end = h.segment_base + h.segments - 1u;
+        let total = lengths[offsets + end] + lengths[end * PIECES + PIECES - 1u];
+        let count = h.samples + select(0u, 1u, last);
+        let n = f32(h.vertex_count - 1u);
+        for (var k = 0u; k < count; k++) {
+            let index = seg * h.samples + k;
+            var x = f32(index) / n;
+            if (h.flags & EASE_IN_OUT) != 0u {
+                x = x * x * (3.0 - 2.0 * x);
+            }
+            let wanted = total * x;
+            var at = invert(h, wanted);
+            if index == 0u {
+                at = vec2<f32>(0.0, 0.0);
+            } else if index == h.vertex_count - 1u {
+                at = vec2<f32>(f32(h.segments - 1u), 1.0);
+            }
+            let s_seg = u32(at.x);
+            emit(h, s_seg, at.y, index, eval_at(h, s_seg, at.y), wanted);
+        }
+        return;
+    }
+
+    var first = seg * h.samples;
+    var count = h.samples + select(0u, 1u, last);
+    var u0 = 0.0;
+    var du = 1.0 / f32(h.samples);
+    if (h.flags & FRAMES) != 0u {
+        let f = sampling[h.sampling_base + seg];
+        first = f.first;
+        count = f.count;
+        u0 = f.u0;
+        du = f.du;
+    }
+    var s0 = 0.0;
+    if want_s {
+        s0 = lengths[params.segment_count * PIECES + g];
+    }
+    if (h.flags & LAGRANGE) != 0u {
+        for (var k = 0u; k < count; k++) {
+            var u = u0 + f32(k) * du;
+            if (h.flags & FRAMES) == 0u {
+                u = f32(k) / f32(h.samples);
+            }
+            var s = 0.0;
+            if want_s {
+                s = s0 + local_length(h, seg, g, u);
+            }
+            emit(h, seg, u, first + k, lagrange(h, seg, u), s);
+        }
+        return;
+    }
+    let c = coeffs(h, seg);
+    let inv_s = f32(h.samples);
     for (var k = 0u; k < count; k++) {
-        let u = f32(k) / s;
-        let p = a0 + u * (a1 + u * (a2 + u * a3));
-        vertices[out + k] = vec4<f32>(p, first + u);
+        // k/S by division keeps u = 1 exact at the end of the segment.
+        var u = f32(k) / inv_s;
+        if (h.flags & FRAMES) != 0u {
+            u = u0 + f32(k) * du;
+        }
+        var s = 0.0;
+        if want_s {
+            s = s0 + local_length(h, seg, g, u);
+        }
+        emit(h, seg, u, first + k, horner(c, u), s);
     }
 }

@@ -2,13 +2,13 @@
 //! (`shaders/tessellate.wgsl` declares the same structs).
 
 use crate::error::SceneError;
-use crate::kind::{control_array, Basis};
-use crate::scene::Curve;
+use crate::plan::{Form, Plan, Samples};
+use crate::scene::{Curve, Ease, Spacing};
 use bytemuck::{Pod, Zeroable};
 use std::collections::HashMap;
 use std::ops::Range;
 
-/// One tessellated vertex: position and the curve parameter `w = segment + u`.
+/// One tessellated vertex: position and the curve parameter.
 ///
 /// This is the layout of the vertex buffer (`array<vec4<f32>>` in WGSL, stride 16 bytes).
 #[repr(C)]
@@ -16,11 +16,56 @@ use std::ops::Range;
 pub struct Vertex {
     /// x, y, z in scene units.
     pub position: [f32; 3],
-    /// Curve parameter: `i + u` on segment `i`; the last vertex has `w = segments`.
+    /// Curve parameter: `i + u` on segment `i` (the last vertex has `segments`), or the time
+    /// `t_i + u·(t_{i+1} − t_i)` when the curve has `times`.
     pub param: f32,
 }
 
-/// Per-curve record of the compute shader (`CurveHeader` in WGSL), 32 bytes.
+/// Derivatives and arc length of one vertex (`Extra` in WGSL, 32 bytes).
+///
+/// Derivatives are with respect to the segment parameter `u`, or to time when the curve has
+/// `times`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct Extra {
+    /// First derivative (velocity).
+    pub velocity: [f32; 3],
+    /// Arc length from the curve's start.
+    pub s: f32,
+    /// Second derivative (acceleration).
+    pub acceleration: [f32; 3],
+    /// Padding.
+    pub _pad: f32,
+}
+
+impl Extra {
+    /// `|velocity|`.
+    pub fn speed(&self) -> f32 {
+        glam::Vec3::from(self.velocity).length()
+    }
+
+    /// `velocity / |velocity|`, or zero where the curve stands still.
+    pub fn unit_tangent(&self) -> [f32; 3] {
+        glam::Vec3::from(self.velocity).normalize_or_zero().into()
+    }
+}
+
+/// Header flag: barycentric Lagrange evaluation.
+pub const FLAG_LAGRANGE: u32 = 1;
+/// Header flag: per-segment (start time, duration) in the control values' `w`.
+pub const FLAG_TIMED: u32 = 2;
+/// Header flag: explicit per-segment sample positions.
+pub const FLAG_FRAMES: u32 = 4;
+/// Header flag: arc-length spacing.
+pub const FLAG_ARC_LENGTH: u32 = 8;
+/// Header flag: smoothstep easing of arc-length spacing.
+pub const FLAG_EASE_IN_OUT: u32 = 16;
+/// Params flag: write derivatives and arc length.
+pub const WANT_EXTRAS: u32 = 1;
+/// Pieces of the per-segment arc-length table (`PIECES` in WGSL).
+pub const LENGTH_PIECES: u32 = 8;
+
+/// Per-curve record of the compute shader (`CurveHeader` in WGSL), 48 bytes.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
 pub struct CurveHeader {
@@ -30,7 +75,7 @@ pub struct CurveHeader {
     pub stride: u32,
     /// Number of segments (≥ 1).
     pub segments: u32,
-    /// Samples per segment `S`.
+    /// Samples per segment `S` (uniform sampling and arc-length spacing).
     pub samples: u32,
     /// Index of the curve's first vertex in the vertex buffer.
     pub vertex_base: u32,
@@ -39,8 +84,30 @@ pub struct CurveHeader {
     /// Sum of the segments of all earlier curves (the shader finds a segment's curve by binary
     /// search over this field).
     pub segment_base: u32,
-    /// Padding to 32 bytes.
+    /// `FLAG_*` bits.
+    pub flags: u32,
+    /// Index of the curve's first [`SegmentSampling`] (frame sampling).
+    pub sampling_base: u32,
+    /// Number of control points (Lagrange).
+    pub points: u32,
+    /// Vertices of the curve.
+    pub vertex_count: u32,
+    /// Padding to 48 bytes.
     pub _pad: u32,
+}
+
+/// Explicit sample positions of one segment (`Sampling` in WGSL).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct SegmentSampling {
+    /// First vertex of the segment within its curve.
+    pub first: u32,
+    /// Vertices on the segment.
+    pub count: u32,
+    /// `u` of the first vertex.
+    pub u0: f32,
+    /// Step of `u`.
+    pub du: f32,
 }
 
 /// Uniform parameters of one dispatch (`Params` in WGSL).
@@ -51,8 +118,17 @@ pub struct Params {
     pub curve_count: u32,
     /// Segments in the batch.
     pub segment_count: u32,
+    /// `WANT_EXTRAS` or 0.
+    pub flags: u32,
     /// Padding.
-    pub _pad: [u32; 2],
+    pub _pad: u32,
+}
+
+/// What a tessellation computes besides positions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Options {
+    /// Velocity, acceleration and arc length per vertex ([`Extra`]).
+    pub extras: bool,
 }
 
 /// Upper bound of the vertex output of one batch, in bytes (1 GiB): larger batches are rejected
@@ -64,11 +140,13 @@ pub const MAX_OUTPUT_BYTES: u64 = 1 << 30;
 pub struct Batch {
     /// Per-curve records.
     pub headers: Vec<CurveHeader>,
-    /// Control arrays of all curves, `[x, y, z, 0]`, followed by 3 zero entries so that every
-    /// four-wide window is in bounds.
+    /// Control arrays of all curves, `[x, y, z, w]` (`w`: Lagrange weight, or segment timing),
+    /// followed by 3 zero entries so that every four-wide window is in bounds.
     pub control: Vec<[f32; 4]>,
     /// Distinct basis matrices; `bases[i][k]` is row `k` (coefficients of `u^k`).
     pub bases: Vec<[[f32; 4]; 4]>,
+    /// Explicit sample positions of frame-sampled curves.
+    pub sampling: Vec<SegmentSampling>,
     /// Per-curve colours (straight RGBA).
     pub colors: Vec<[f32; 4]>,
     /// Vertex range of each curve in the output.
@@ -77,20 +155,35 @@ pub struct Batch {
     pub segment_count: u32,
     /// Total vertices.
     pub vertex_count: u32,
+    /// What to compute besides positions.
+    pub options: Options,
+    /// Whether the arc-length passes must run (extras requested or arc-length spacing).
+    pub needs_lengths: bool,
 }
 
 impl Batch {
     /// Packs curves; errors only when the output would exceed [`MAX_OUTPUT_BYTES`].
-    pub fn new(curves: &[Curve]) -> Result<Batch, SceneError> {
-        let mut vertices: u64 = 0;
-        let mut segments: u64 = 0;
-        for c in curves {
-            let s = c.kind.segments(c.points.len(), c.ends) as u64;
-            segments += s;
-            vertices += s * c.samples as u64 + 1;
-        }
-        let bytes = vertices * std::mem::size_of::<Vertex>() as u64;
-        if bytes > MAX_OUTPUT_BYTES || segments > u32::MAX as u64 {
+    pub fn new(curves: &[Curve], options: Options) -> Result<Batch, SceneError> {
+        let plans: Vec<Plan> = curves.iter().map(Plan::new).collect();
+        Batch::from_plans(curves, &plans, options)
+    }
+
+    /// Packs curves whose plans are already built.
+    pub fn from_plans(
+        curves: &[Curve],
+        plans: &[Plan],
+        options: Options,
+    ) -> Result<Batch, SceneError> {
+        let vertices: u64 = plans.iter().map(|p| p.vertex_count as u64).sum();
+        let segments: u64 = plans.iter().map(|p| p.segments as u64).sum();
+        let per_vertex = std::mem::size_of::<Vertex>() as u64
+            + if options.extras {
+                std::mem::size_of::<Extra>() as u64
+            } else {
+                0
+            };
+        let bytes = vertices * per_vertex;
+        if bytes > MAX_OUTPUT_BYTES || segments > u32::MAX as u64 / 16 {
             return Err(SceneError::TooLarge {
                 vertices,
                 bytes,
@@ -99,44 +192,87 @@ impl Batch {
         }
         let mut b = Batch {
             headers: Vec::with_capacity(curves.len()),
-            control: Vec::new(),
-            bases: Vec::new(),
             colors: Vec::with_capacity(curves.len()),
             ranges: Vec::with_capacity(curves.len()),
             segment_count: segments as u32,
             vertex_count: vertices as u32,
+            options,
+            needs_lengths: options.extras,
+            ..Default::default()
         };
         let mut basis_index: HashMap<[u32; 16], u32> = HashMap::new();
         let (mut seg_base, mut vert_base) = (0u32, 0u32);
-        for c in curves {
-            let basis = to_f32(&c.kind.basis());
+        for (c, plan) in curves.iter().zip(plans) {
+            let mut flags = 0;
+            let (basis, stride) = match &plan.form {
+                Form::Cubic { basis, stride } => (basis.map(|r| r.map(|v| v as f32)), *stride),
+                Form::Lagrange { .. } => ([[0.0; 4]; 4], 1),
+            };
             let key: [u32; 16] = bytemuck::cast(basis);
             let next = b.bases.len() as u32;
             let bi = *basis_index.entry(key).or_insert(next);
             if bi == next {
                 b.bases.push(basis);
             }
-            let control = control_array(&c.kind, c.ends, &c.points, &c.tangents);
-            let segments = c.kind.segments(c.points.len(), c.ends) as u32;
-            b.headers.push(CurveHeader {
-                control_base: b.control.len() as u32,
-                stride: c.kind.stride() as u32,
-                segments,
-                samples: c.samples,
-                vertex_base: vert_base,
-                basis: bi,
-                segment_base: seg_base,
-                _pad: 0,
-            });
+            let control_base = b.control.len() as u32;
             b.control.extend(
-                control
+                plan.control
                     .iter()
                     .map(|p| [p.x as f32, p.y as f32, p.z as f32, 0.0]),
             );
-            let count = segments * c.samples + 1;
+            let local = &mut b.control[control_base as usize..];
+            if let Form::Lagrange { weights } = &plan.form {
+                flags |= FLAG_LAGRANGE;
+                for (v, w) in local.iter_mut().zip(weights) {
+                    v[3] = *w as f32;
+                }
+            }
+            if let Some(timing) = &plan.timing {
+                flags |= FLAG_TIMED;
+                for (i, [start, duration]) in timing.iter().enumerate() {
+                    local[i * stride][3] = *start as f32;
+                    local[i * stride + 1][3] = *duration as f32;
+                }
+            }
+            let sampling_base = b.sampling.len() as u32;
+            let samples = match &plan.samples {
+                Samples::Uniform(s) => *s,
+                Samples::Frames(f) => {
+                    flags |= FLAG_FRAMES;
+                    b.sampling.extend(f.iter().map(|s| SegmentSampling {
+                        first: s.first,
+                        count: s.count,
+                        u0: s.u0 as f32,
+                        du: s.du as f32,
+                    }));
+                    0
+                }
+            };
+            if let Spacing::ArcLength(ease) = plan.spacing {
+                flags |= FLAG_ARC_LENGTH;
+                if ease == Ease::InOut {
+                    flags |= FLAG_EASE_IN_OUT;
+                }
+                b.needs_lengths = true;
+            }
+            let count = plan.vertex_count as u32;
+            b.headers.push(CurveHeader {
+                control_base,
+                stride: stride as u32,
+                segments: plan.segments as u32,
+                samples,
+                vertex_base: vert_base,
+                basis: bi,
+                segment_base: seg_base,
+                flags,
+                sampling_base,
+                points: c.points.len() as u32,
+                vertex_count: count,
+                _pad: 0,
+            });
             b.ranges.push(vert_base..vert_base + count);
             b.colors.push(c.color);
-            seg_base += segments;
+            seg_base += plan.segments as u32;
             vert_base += count;
         }
         b.control.extend([[0.0; 4]; 3]);
@@ -151,11 +287,8 @@ impl Batch {
         Params {
             curve_count: self.headers.len() as u32,
             segment_count: self.segment_count,
-            _pad: [0; 2],
+            flags: if self.options.extras { WANT_EXTRAS } else { 0 },
+            _pad: 0,
         }
     }
-}
-
-fn to_f32(m: &Basis) -> [[f32; 4]; 4] {
-    m.map(|row| row.map(|v| v as f32))
 }

@@ -1,9 +1,11 @@
-//! CPU reference evaluator (f64): the same semantics as the compute shader, written as the
-//! lecture states it, `f(u) = Σ_j b_j(u) · G_j` with the blending functions `b_j(u) = [1 u u² u³]·B`.
+//! CPU reference evaluator (f64): the same plans as the compute shader, evaluated as the lecture
+//! states it, `f(u) = Σ_j b_j(u) · G_j` with the blending functions `b_j(u) = [1 u u² u³]·B`
+//! (and their derivatives), Lagrange through Newton's divided differences rather than the
+//! shader's barycentric form, and arc length by composite Gauss-Legendre quadrature.
 
-use crate::batch::Vertex;
-use crate::kind::{blend, control_array};
-use crate::scene::Curve;
+use crate::batch::{Extra, Options, Vertex};
+use crate::plan::{Form, Plan, Samples};
+use crate::scene::{Curve, Spacing};
 use glam::DVec3;
 use std::ops::Range;
 
@@ -12,6 +14,8 @@ use std::ops::Range;
 pub struct Tessellation {
     /// All vertices, curve after curve.
     pub vertices: Vec<Vertex>,
+    /// Derivatives and arc length per vertex, when requested (else empty).
+    pub extras: Vec<Extra>,
     /// `vertices[ranges[i]]` belongs to curve `i`.
     pub ranges: Vec<Range<u32>>,
 }
@@ -22,41 +26,260 @@ impl Tessellation {
         let r = &self.ranges[i];
         &self.vertices[r.start as usize..r.end as usize]
     }
+
+    /// The derivatives of curve `i` (empty when not requested).
+    pub fn curve_extras(&self, i: usize) -> &[Extra] {
+        let r = &self.ranges[i];
+        self.extras
+            .get(r.start as usize..r.end as usize)
+            .unwrap_or(&[])
+    }
 }
 
-/// Evaluates segment `segment` of `curve` at `u` in f64.
-pub fn eval(curve: &Curve, control: &[DVec3], segment: usize, u: f64) -> DVec3 {
-    let b = blend(&curve.kind.basis(), u);
-    let base = segment * curve.kind.stride();
-    (0..4)
-        .map(|j| b[j] * control.get(base + j).copied().unwrap_or(DVec3::ZERO))
-        .sum()
+/// Position and its first two derivatives with respect to the segment parameter `u`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point {
+    /// `f(u)`.
+    pub p: DVec3,
+    /// `f′(u)`.
+    pub d1: DVec3,
+    /// `f″(u)`.
+    pub d2: DVec3,
 }
 
-/// Tessellates one curve: `segments · S + 1` vertices at `u = k/S`, joints not repeated.
-pub fn tessellate_curve(curve: &Curve, out: &mut Vec<Vertex>) {
-    let control = control_array(&curve.kind, curve.ends, &curve.points, &curve.tangents);
-    let segments = curve.kind.segments(curve.points.len(), curve.ends);
-    let s = curve.samples as usize;
-    for seg in 0..segments {
-        let last = seg + 1 == segments;
-        for k in 0..s + usize::from(last) {
-            let u = k as f64 / s as f64;
-            let p = eval(curve, &control, seg, u);
-            out.push(Vertex {
-                position: [p.x as f32, p.y as f32, p.z as f32],
-                param: (seg as f64 + u) as f32,
-            });
+/// Evaluates one plan in f64.
+pub struct Evaluator<'a> {
+    plan: &'a Plan,
+    /// Newton coefficients of the Lagrange polynomial (empty for cubic forms).
+    newton: Vec<DVec3>,
+}
+
+/// Gauss-Legendre nodes and weights on [−1, 1], 5 points.
+const GL5: [(f64, f64); 5] = [
+    (0.0, 0.568_888_888_888_888_9),
+    (0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
+    (-0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
+    (0.906_179_845_938_664, 0.236_926_885_056_189_1),
+    (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
+];
+/// Pieces per segment of the reference arc-length quadrature.
+const PIECES: usize = 64;
+
+impl<'a> Evaluator<'a> {
+    /// Prepares `plan` for evaluation.
+    pub fn new(plan: &'a Plan) -> Evaluator<'a> {
+        let newton = match plan.form {
+            Form::Lagrange { .. } => {
+                // Divided differences at x_j = j/(n−1).
+                let n = plan.control.len();
+                let x = |j: usize| j as f64 / (n - 1) as f64;
+                let mut c = plan.control.clone();
+                for k in 1..n {
+                    for j in (k..n).rev() {
+                        c[j] = (c[j] - c[j - 1]) / (x(j) - x(j - k));
+                    }
+                }
+                c
+            }
+            Form::Cubic { .. } => Vec::new(),
+        };
+        Evaluator { plan, newton }
+    }
+
+    /// `f`, `f′`, `f″` of segment `seg` at `u` (derivatives with respect to `u`).
+    pub fn eval(&self, seg: usize, u: f64) -> Point {
+        match &self.plan.form {
+            #[allow(clippy::needless_range_loop)] // j indexes a column of the basis and the window
+            Form::Cubic { basis, stride } => {
+                let (mut p, mut d1, mut d2) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+                for j in 0..4 {
+                    let g = self
+                        .plan
+                        .control
+                        .get(seg * stride + j)
+                        .copied()
+                        .unwrap_or(DVec3::ZERO);
+                    // b_j(u) = Σ_k B[k][j] u^k and its derivatives.
+                    let b = |k: usize| basis[k][j];
+                    let bj = b(0) + u * b(1) + u * u * b(2) + u * u * u * b(3);
+                    let dbj = b(1) + 2.0 * u * b(2) + 3.0 * u * u * b(3);
+                    let ddbj = 2.0 * b(2) + 6.0 * u * b(3);
+                    p += bj * g;
+                    d1 += dbj * g;
+                    d2 += ddbj * g;
+                }
+                Point { p, d1, d2 }
+            }
+            Form::Lagrange { .. } => {
+                let n = self.newton.len();
+                let m = (n - 1) as f64;
+                let x = (seg as f64 + u) / m;
+                // Horner on the Newton form, carrying the first two derivatives.
+                let (mut p, mut d1, mut d2) = (self.newton[n - 1], DVec3::ZERO, DVec3::ZERO);
+                for k in (0..n - 1).rev() {
+                    let dx = x - k as f64 / m;
+                    d2 = d2 * dx + 2.0 * d1;
+                    d1 = d1 * dx + p;
+                    p = p * dx + self.newton[k];
+                }
+                Point {
+                    p,
+                    d1: d1 / m,
+                    d2: d2 / (m * m),
+                }
+            }
+        }
+    }
+
+    /// `∫_a^b |f′(u)| du` on segment `seg` by 5-point Gauss-Legendre.
+    fn gauss(&self, seg: usize, a: f64, b: f64) -> f64 {
+        let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+        GL5.iter()
+            .map(|(x, w)| w * self.eval(seg, mid + half * x).d1.length())
+            .sum::<f64>()
+            * half
+    }
+
+    /// Arc length of segment `seg` from `u = 0` to `u`.
+    pub fn length_to(&self, seg: usize, u: f64) -> f64 {
+        let pieces = ((u * PIECES as f64).ceil() as usize).max(1);
+        (0..pieces)
+            .map(|i| {
+                let a = u * i as f64 / pieces as f64;
+                let b = u * (i + 1) as f64 / pieces as f64;
+                self.gauss(seg, a, b)
+            })
+            .sum()
+    }
+
+    /// `u` on segment `seg` where the arc length from the segment's start is `r`
+    /// (bisection safeguarding Newton, to 1e-13 in `u`).
+    fn solve_u(&self, seg: usize, r: f64) -> f64 {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut u = 0.5;
+        for _ in 0..100 {
+            let f = self.length_to(seg, u) - r;
+            if f > 0.0 {
+                hi = u;
+            } else {
+                lo = u;
+            }
+            let v = self.eval(seg, u).d1.length();
+            let newton = if v > 0.0 { u - f / v } else { f64::NAN };
+            u = if newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            if hi - lo < 1e-13 || f.abs() < 1e-14 * (1.0 + r) {
+                break;
+            }
+        }
+        u
+    }
+}
+
+/// Writes one vertex (and its derivatives) of segment `seg` at `u`.
+fn push(
+    plan: &Plan,
+    e: &Evaluator,
+    seg: usize,
+    u: f64,
+    s: f64,
+    out: &mut Tessellation,
+    opt: Options,
+) {
+    let pt = e.eval(seg, u);
+    let [start, duration] = plan.segment_time(seg);
+    let (d1, d2) = match plan.timing {
+        Some(_) => (pt.d1 / duration, pt.d2 / (duration * duration)),
+        None => (pt.d1, pt.d2),
+    };
+    out.vertices.push(Vertex {
+        position: pt.p.as_vec3().into(),
+        param: (start + u * duration) as f32,
+    });
+    if opt.extras {
+        out.extras.push(Extra {
+            velocity: d1.as_vec3().into(),
+            s: s as f32,
+            acceleration: d2.as_vec3().into(),
+            _pad: 0.0,
+        });
+    }
+}
+
+/// Tessellates one plan, appending to `out`.
+pub fn tessellate_plan(plan: &Plan, out: &mut Tessellation, opt: Options) {
+    let e = Evaluator::new(plan);
+    let want_lengths = opt.extras || matches!(plan.spacing, Spacing::ArcLength(_));
+    // Arc length at the start of each segment.
+    let mut starts = Vec::with_capacity(plan.segments + 1);
+    let mut s = 0.0;
+    for seg in 0..plan.segments {
+        starts.push(s);
+        if want_lengths {
+            s += e.length_to(seg, 1.0);
+        }
+    }
+    starts.push(s);
+    let arc = |seg: usize, u: f64| {
+        if opt.extras {
+            starts[seg] + e.length_to(seg, u)
+        } else {
+            0.0
+        }
+    };
+    match (&plan.samples, plan.spacing) {
+        (Samples::Uniform(_), Spacing::ArcLength(ease)) => {
+            let total = starts[plan.segments];
+            let n = plan.vertex_count;
+            for j in 0..n {
+                let target = total * ease.apply(j as f64 / (n - 1) as f64);
+                let (seg, u) = if j == 0 {
+                    (0, 0.0)
+                } else if j == n - 1 {
+                    (plan.segments - 1, 1.0)
+                } else {
+                    // The segment holding `target`: the last whose start is at or below it.
+                    let seg = starts[1..plan.segments].partition_point(|x| *x <= target);
+                    (seg, e.solve_u(seg, target - starts[seg]))
+                };
+                push(plan, &e, seg, u, target, out, opt);
+            }
+        }
+        (Samples::Uniform(samples), Spacing::Parameter) => {
+            let s = *samples as usize;
+            for seg in 0..plan.segments {
+                let last = seg + 1 == plan.segments;
+                for k in 0..s + usize::from(last) {
+                    let u = k as f64 / s as f64;
+                    push(plan, &e, seg, u, arc(seg, u), out, opt);
+                }
+            }
+        }
+        (Samples::Frames(frames), _) => {
+            for (seg, f) in frames.iter().enumerate() {
+                for k in 0..f.count {
+                    let u = f.u0 + k as f64 * f.du;
+                    push(plan, &e, seg, u, arc(seg, u), out, opt);
+                }
+            }
         }
     }
 }
 
-/// Tessellates every curve on the CPU.
+/// Tessellates every curve on the CPU, positions only.
 pub fn tessellate(curves: &[Curve]) -> Tessellation {
+    tessellate_with(curves, Options::default())
+}
+
+/// Tessellates every curve on the CPU with `options`.
+pub fn tessellate_with(curves: &[Curve], options: Options) -> Tessellation {
     let mut t = Tessellation::default();
     for c in curves {
         let start = t.vertices.len() as u32;
-        tessellate_curve(c, &mut t.vertices);
+        tessellate_plan(&Plan::new(c), &mut t, options);
         t.ranges.push(start..t.vertices.len() as u32);
     }
     t

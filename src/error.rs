@@ -54,15 +54,91 @@ pub enum SceneError {
         /// Points needed.
         need: usize,
     },
-    /// A Bézier chain whose length is not 3k+1 (closed: 3k).
-    #[error("curve {curve}: a {} bezier chain needs {} points, got {points}", if *closed { "closed" } else { "open" }, if *closed { "3k" } else { "3k+1" })]
-    BezierCount {
+    /// A point count that does not fit the kind's chain (Bézier 3k+1, quadratic 2k+1, …).
+    #[error("curve {curve}: {kind} needs {form} points, got {points}")]
+    PointPattern {
         /// Curve index.
         curve: usize,
+        /// Kind.
+        kind: KindName,
         /// Points given.
         points: usize,
-        /// Whether the chain is closed.
-        closed: bool,
+        /// The form of the count, e.g. "3k+1".
+        form: &'static str,
+    },
+    /// More points than the kind accepts.
+    #[error("curve {curve}: {kind} takes at most {max} points, got {points}")]
+    TooManyPoints {
+        /// Curve index.
+        curve: usize,
+        /// Kind.
+        kind: KindName,
+        /// Points given.
+        points: usize,
+        /// Most accepted.
+        max: usize,
+    },
+    /// A per-point list of the wrong length.
+    #[error("curve {curve}: `{field}` needs {need} entries, got {given}")]
+    Count {
+        /// Curve index.
+        curve: usize,
+        /// Field name.
+        field: &'static str,
+        /// Entries given.
+        given: usize,
+        /// Entries needed.
+        need: usize,
+    },
+    /// Two fields that exclude each other.
+    #[error("curve {curve}: `{a}` cannot be combined with {b}")]
+    Conflict {
+        /// Curve index.
+        curve: usize,
+        /// One field.
+        a: &'static str,
+        /// The other.
+        b: &'static str,
+    },
+    /// Keyframe times that do not increase.
+    #[error("curve {curve}: times must be strictly increasing, but time {index} is not above time {}", index - 1)]
+    TimesNotIncreasing {
+        /// Curve index.
+        curve: usize,
+        /// First offending index.
+        index: usize,
+    },
+    /// `ends: clamped` without both end tangents.
+    #[error("curve {curve}: ends 'clamped' needs `start_tangent` and `end_tangent`")]
+    MissingEndTangents {
+        /// Curve index.
+        curve: usize,
+    },
+    /// End tangents given without `ends: clamped`.
+    #[error("curve {curve}: `start_tangent`/`end_tangent` need kind natural with ends 'clamped'")]
+    EndTangentsNeedClamped {
+        /// Curve index.
+        curve: usize,
+    },
+    /// A `frame_step` that is not a positive number.
+    #[error("curve {curve}: frame_step must be a positive number, got {value}")]
+    FrameStep {
+        /// Curve index.
+        curve: usize,
+        /// Value given.
+        value: f64,
+    },
+    /// A `frame_step` so small that the curve would produce too many vertices.
+    #[error(
+        "curve {curve}: frame_step gives {frames:.0} frames, more than the {max} allowed per curve"
+    )]
+    TooManyFrames {
+        /// Curve index.
+        curve: usize,
+        /// Frames it would produce.
+        frames: f64,
+        /// Most allowed.
+        max: f64,
     },
     /// Hermite tangents do not pair up with the points.
     #[error("curve {curve}: hermite needs one tangent per point: {tangents} tangents for {points} points")]
@@ -91,7 +167,7 @@ pub enum SceneError {
         kind: KindName,
     },
     /// An end condition the kind does not have.
-    #[error("curve {curve}: ends '{}' does not apply to kind {kind} (extend is for cardinal, catmull-rom and bspline)", ends.as_str())]
+    #[error("curve {curve}: ends '{}' does not apply to kind {kind} (valid: {valid})", ends.as_str())]
     EndsNotForKind {
         /// Curve index.
         curve: usize,
@@ -99,6 +175,8 @@ pub enum SceneError {
         ends: Ends,
         /// Kind.
         kind: KindName,
+        /// The kind's end conditions.
+        valid: String,
     },
     /// `samples_per_segment` out of range.
     #[error("curve {curve}: samples_per_segment must be in 1..={max}, got {value}")]

@@ -29,39 +29,103 @@ pub type Basis = [[f64; 4]; 4];
 pub enum KindName {
     /// Straight segments `p_i → p_{i+1}`.
     Linear,
+    /// Chain of parabolas through `p_{2j}`, `p_{2j+1}`, `p_{2j+2}` at `u = 0, ½, 1` (2k+1 points).
+    Quadratic,
+    /// Parabolas from (position, first, second derivative) triples at `u = ½`.
+    QuadraticDerivatives,
     /// Cubic Hermite: points plus one tangent per point.
     Hermite,
     /// Cardinal spline with tension and bias.
     Cardinal,
     /// Cardinal spline with tension 0 and bias 0.
     CatmullRom,
+    /// Kochanek-Bartels: tension, bias and continuity, per curve or per point.
+    KochanekBartels,
     /// Chain of cubic Béziers sharing end points (3k+1 points).
     Bezier,
     /// Uniform cubic B-spline.
     Bspline,
+    /// C² interpolating cubic through all points (a tridiagonal solve per curve).
+    Natural,
+    /// One polynomial of degree n−1 through all n points.
+    Lagrange,
 }
 
 impl KindName {
     /// Every kind, in the order the documentation lists them.
-    pub const ALL: [KindName; 6] = [
+    pub const ALL: [KindName; 11] = [
         KindName::Linear,
+        KindName::Quadratic,
+        KindName::QuadraticDerivatives,
         KindName::Hermite,
         KindName::Cardinal,
         KindName::CatmullRom,
+        KindName::KochanekBartels,
         KindName::Bezier,
         KindName::Bspline,
+        KindName::Natural,
+        KindName::Lagrange,
     ];
 
     /// The name used in scene files and on the command line.
     pub fn as_str(self) -> &'static str {
         match self {
             KindName::Linear => "linear",
+            KindName::Quadratic => "quadratic",
+            KindName::QuadraticDerivatives => "quadratic-derivatives",
             KindName::Hermite => "hermite",
             KindName::Cardinal => "cardinal",
             KindName::CatmullRom => "catmull-rom",
+            KindName::KochanekBartels => "kochanek-bartels",
             KindName::Bezier => "bezier",
             KindName::Bspline => "bspline",
+            KindName::Natural => "natural",
+            KindName::Lagrange => "lagrange",
         }
+    }
+
+    /// Parses a name as written in scene files.
+    pub fn parse(name: &str) -> Option<KindName> {
+        KindName::ALL.into_iter().find(|k| k.as_str() == name)
+    }
+
+    /// End conditions this kind accepts; the first is its default.
+    pub fn ends(self) -> &'static [Ends] {
+        use Ends::*;
+        match self {
+            KindName::Cardinal
+            | KindName::CatmullRom
+            | KindName::KochanekBartels
+            | KindName::Bspline => &[Open, Extend, Closed],
+            KindName::Linear | KindName::Quadratic | KindName::Hermite | KindName::Bezier => {
+                &[Open, Closed]
+            }
+            KindName::Natural => &[Natural, Clamped, Closed],
+            KindName::QuadraticDerivatives | KindName::Lagrange => &[Open],
+        }
+    }
+
+    /// The fewest points that give at least one segment with these `ends`.
+    pub fn min_points(self, ends: Ends) -> usize {
+        use KindName::*;
+        match (self, ends) {
+            (Quadratic, Ends::Closed) | (Bezier, Ends::Open) => 4,
+            (Cardinal | CatmullRom | KochanekBartels | Bspline, Ends::Open) => 4,
+            (QuadraticDerivatives, _) | (_, Ends::Closed) | (Quadratic, _) => 3,
+            _ => 2,
+        }
+    }
+
+    /// Whether `times` (non-uniform keyframe times) apply: the interpolating cubic kinds.
+    pub fn takes_times(self) -> bool {
+        matches!(
+            self,
+            KindName::Hermite
+                | KindName::Cardinal
+                | KindName::CatmullRom
+                | KindName::KochanekBartels
+                | KindName::Natural
+        )
     }
 }
 
@@ -72,16 +136,19 @@ impl fmt::Display for KindName {
 }
 
 /// How a curve treats its first and last points.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Ends {
     /// The classic chain: for windowed kinds the first and last points only steer.
-    #[default]
     Open,
     /// Phantom points `p_{-1} = 2p_0 − p_1`, `p_n = 2p_{n−1} − p_{n−2}`: the curve reaches both ends.
     Extend,
     /// Indices wrap around: a closed loop.
     Closed,
+    /// Natural spline: zero second derivative at both ends.
+    Natural,
+    /// Natural spline with given end tangents (`start_tangent`, `end_tangent`).
+    Clamped,
 }
 
 impl Ends {
@@ -91,24 +158,36 @@ impl Ends {
             Ends::Open => "open",
             Ends::Extend => "extend",
             Ends::Closed => "closed",
+            Ends::Natural => "natural",
+            Ends::Clamped => "clamped",
         }
     }
 }
 
-/// A curve kind with its parameters: what selects the basis matrix.
+/// Tension, bias and continuity of a Kochanek-Bartels joint.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Tcb {
+    /// Tension `t`: 0 gives Catmull-Rom, 1 gives zero tangents.
+    pub tension: f64,
+    /// Bias `b`: positive leans the tangent towards the incoming chord.
+    pub bias: f64,
+    /// Continuity `c`: 0 keeps C¹; other values give different incoming and outgoing tangents.
+    pub continuity: f64,
+}
+
+/// A curve kind with the parameters that select its basis matrix.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Kind {
     /// See [`KindName::Linear`].
     Linear,
+    /// See [`KindName::Quadratic`].
+    Quadratic,
+    /// See [`KindName::QuadraticDerivatives`].
+    QuadraticDerivatives,
     /// See [`KindName::Hermite`].
     Hermite,
-    /// Cardinal spline; Catmull-Rom is `tension = 0, bias = 0`.
-    Cardinal {
-        /// Tension `t`: 0 gives Catmull-Rom, 1 gives zero tangents.
-        tension: f64,
-        /// Bias `b`: positive leans the tangent towards the incoming chord.
-        bias: f64,
-    },
+    /// Cardinal family: cardinal (c = 0), Catmull-Rom (all 0) and Kochanek-Bartels.
+    Cardinal(Tcb),
     /// See [`KindName::Bezier`].
     Bezier,
     /// See [`KindName::Bspline`].
@@ -148,6 +227,23 @@ pub const LINEAR: Basis = [
     [0.0, 0.0, 0.0, 0.0],
 ];
 
+/// Quadratic through `(p_{2j}, p_{2j+1}, p_{2j+2})` at `u = 0, ½, 1`: the inverse of the constraint
+/// matrix `C = [[1,0,0],[1,½,¼],[1,1,1]]`, i.e. `b_0 = 2u²−3u+1`, `b_1 = 4u−4u²`, `b_2 = 2u²−u`.
+pub const QUADRATIC: Basis = [
+    [1.0, 0.0, 0.0, 0.0],
+    [-3.0, 4.0, -1.0, 0.0],
+    [2.0, -4.0, 2.0, 0.0],
+    [0.0, 0.0, 0.0, 0.0],
+];
+
+/// Quadratic from `(f(½), f′(½), f″(½))`: `B = C⁻¹ = [[1, −½, ⅛], [0, 1, −½], [0, 0, ½]]`.
+pub const QUADRATIC_DERIVATIVES: Basis = [
+    [1.0, -0.5, 0.125, 0.0],
+    [0.0, 1.0, -0.5, 0.0],
+    [0.0, 0.0, 0.5, 0.0],
+    [0.0, 0.0, 0.0, 0.0],
+];
+
 /// `a · b` for 4×4 matrices.
 pub fn mat_mul(a: &Basis, b: &Basis) -> Basis {
     let mut m = [[0.0; 4]; 4];
@@ -159,45 +255,62 @@ pub fn mat_mul(a: &Basis, b: &Basis) -> Basis {
     m
 }
 
-/// Cardinal basis on the window `(p_{i−1}, p_i, p_{i+1}, p_{i+2})`.
+/// Kochanek-Bartels tangent weights of a joint: outgoing `d_i = A(p_i−p_{i−1}) + B(p_{i+1}−p_i)`,
+/// incoming `s_i = C(p_i−p_{i−1}) + D(p_{i+1}−p_i)` with `A = (1−t)(1+b)(1−c)/2`,
+/// `B = (1−t)(1−b)(1+c)/2`, `C = (1−t)(1+b)(1+c)/2`, `D = (1−t)(1−b)(1−c)/2`.
+pub fn tcb_weights(p: Tcb) -> [f64; 4] {
+    let Tcb {
+        tension: t,
+        bias: b,
+        continuity: c,
+    } = p;
+    [
+        (1.0 - t) * (1.0 + b) * (1.0 - c) / 2.0,
+        (1.0 - t) * (1.0 - b) * (1.0 + c) / 2.0,
+        (1.0 - t) * (1.0 + b) * (1.0 + c) / 2.0,
+        (1.0 - t) * (1.0 - b) * (1.0 - c) / 2.0,
+    ]
+}
+
+/// Cardinal-family basis on the window `(p_{i−1}, p_i, p_{i+1}, p_{i+2})`, the outgoing tangent
+/// at `p_i` from `start` and the incoming one at `p_{i+1}` from `end`.
 ///
-/// The tangents are linear in the window,
-/// `m_i = (1−t)(1−b)/2·(p_{i+1}−p_i) + (1−t)(1+b)/2·(p_i−p_{i−1})`,
-/// so with `α = (1−t)(1+b)/2`, `β = (1−t)(1−b)/2` the Hermite geometry vector is `T·G` with
-/// `T = [[0,1,0,0], [−α, α−β, β, 0], [0,0,1,0], [0, −α, α−β, β]]`, and `B = H·T`.
-pub fn cardinal_basis(tension: f64, bias: f64) -> Basis {
-    let alpha = (1.0 - tension) * (1.0 + bias) / 2.0;
-    let beta = (1.0 - tension) * (1.0 - bias) / 2.0;
+/// The tangents are linear in the window, `d_i = −A p_{i−1} + (A−B) p_i + B p_{i+1}` and
+/// `s_{i+1} = −C p_i + (C−D) p_{i+1} + D p_{i+2}` ([`tcb_weights`]), so the Hermite geometry vector
+/// is `T·G` with `T = [[0,1,0,0], [−A, A−B, B, 0], [0,0,1,0], [0, −C, C−D, D]]` and `B = H·T`.
+/// With `c = 0` this is the cardinal spline, `m_i = (1−t)(1−b)/2·(p_{i+1}−p_i) +
+/// (1−t)(1+b)/2·(p_i−p_{i−1})`.
+pub fn kochanek_bartels_basis(start: Tcb, end: Tcb) -> Basis {
+    let [a, b, _, _] = tcb_weights(start);
+    let [_, _, c, d] = tcb_weights(end);
     let t = [
         [0.0, 1.0, 0.0, 0.0],
-        [-alpha, alpha - beta, beta, 0.0],
+        [-a, a - b, b, 0.0],
         [0.0, 0.0, 1.0, 0.0],
-        [0.0, -alpha, alpha - beta, beta],
+        [0.0, -c, c - d, d],
     ];
     mat_mul(&HERMITE, &t)
 }
 
-impl Kind {
-    /// The kind's name.
-    pub fn name(&self) -> KindName {
-        match self {
-            Kind::Linear => KindName::Linear,
-            Kind::Hermite => KindName::Hermite,
-            Kind::Cardinal { tension, bias } if *tension == 0.0 && *bias == 0.0 => {
-                KindName::CatmullRom
-            }
-            Kind::Cardinal { .. } => KindName::Cardinal,
-            Kind::Bezier => KindName::Bezier,
-            Kind::Bspline => KindName::Bspline,
-        }
-    }
+/// Cardinal basis (Kochanek-Bartels with continuity 0).
+pub fn cardinal_basis(tension: f64, bias: f64) -> Basis {
+    let p = Tcb {
+        tension,
+        bias,
+        continuity: 0.0,
+    };
+    kochanek_bartels_basis(p, p)
+}
 
+impl Kind {
     /// The basis matrix `B` (rows = powers of `u`, columns = geometry vector entries).
     pub fn basis(&self) -> Basis {
         match *self {
             Kind::Linear => LINEAR,
+            Kind::Quadratic => QUADRATIC,
+            Kind::QuadraticDerivatives => QUADRATIC_DERIVATIVES,
             Kind::Hermite => HERMITE,
-            Kind::Cardinal { tension, bias } => cardinal_basis(tension, bias),
+            Kind::Cardinal(p) => kochanek_bartels_basis(p, p),
             Kind::Bezier => BEZIER,
             Kind::Bspline => BSPLINE,
         }
@@ -206,40 +319,27 @@ impl Kind {
     /// Window rule: how far the geometry vector moves in the control array per segment.
     pub fn stride(&self) -> usize {
         match self {
-            Kind::Hermite => 2,
-            Kind::Bezier => 3,
+            Kind::Hermite | Kind::Quadratic => 2,
+            Kind::Bezier | Kind::QuadraticDerivatives => 3,
             _ => 1,
-        }
-    }
-
-    /// Whether the kind accepts these `ends`.
-    pub fn supports(&self, ends: Ends) -> bool {
-        match self {
-            Kind::Cardinal { .. } | Kind::Bspline => true,
-            Kind::Linear | Kind::Hermite | Kind::Bezier => ends != Ends::Extend,
-        }
-    }
-
-    /// The fewest points that give at least one segment with these `ends`.
-    pub fn min_points(&self, ends: Ends) -> usize {
-        match (self, ends) {
-            (_, Ends::Closed) => 3,
-            (Kind::Cardinal { .. } | Kind::Bspline, Ends::Open) => 4,
-            (Kind::Bezier, _) => 4,
-            _ => 2,
         }
     }
 
     /// Number of segments of a curve of `n` points (assumes `n` passed validation).
     ///
-    /// linear, hermite: `n−1` (closed: `n`); cardinal, B-spline: open `n−3`, extend `n−1`,
-    /// closed `n`; Bézier: `(n−1)/3` (closed: `n/3`).
+    /// linear, hermite: `n−1` (closed: `n`); cardinal family, B-spline: open `n−3`, extend
+    /// `n−1`, closed `n`; Bézier: `(n−1)/3` (closed: `n/3`); quadratic: `(n−1)/2` (closed:
+    /// `n/2`); quadratic-derivatives: `n/3`.
     pub fn segments(&self, n: usize, ends: Ends) -> usize {
-        match (self, ends) {
-            (Kind::Bezier, Ends::Closed) => n / 3,
-            (Kind::Bezier, _) => n.saturating_sub(1) / 3,
-            (_, Ends::Closed) => n,
-            (Kind::Cardinal { .. } | Kind::Bspline, Ends::Open) => n.saturating_sub(3),
+        let closed = ends == Ends::Closed;
+        match self {
+            Kind::Bezier if closed => n / 3,
+            Kind::Bezier => n.saturating_sub(1) / 3,
+            Kind::Quadratic if closed => n / 2,
+            Kind::Quadratic => n.saturating_sub(1) / 2,
+            Kind::QuadraticDerivatives => n / 3,
+            _ if closed => n,
+            Kind::Cardinal(_) | Kind::Bspline if ends == Ends::Open => n.saturating_sub(3),
             _ => n.saturating_sub(1),
         }
     }
@@ -248,7 +348,7 @@ impl Kind {
 /// Builds the control array whose windows `[i·stride, i·stride + 4)` are the geometry vectors.
 ///
 /// `tangents` is used by Hermite only. The array can be shorter than the last window for kinds
-/// whose basis has zero columns there (linear): readers treat missing entries as zero.
+/// whose basis has zero columns there (linear, quadratic): readers treat missing entries as zero.
 pub fn control_array(kind: &Kind, ends: Ends, points: &[DVec3], tangents: &[DVec3]) -> Vec<DVec3> {
     let n = points.len();
     let mut c = Vec::with_capacity(2 * n + 4);
@@ -263,27 +363,35 @@ pub fn control_array(kind: &Kind, ends: Ends, points: &[DVec3], tangents: &[DVec
                 c.push(tangents[0]);
             }
         }
-        Kind::Cardinal { .. } | Kind::Bspline => match ends {
-            Ends::Open => c.extend_from_slice(points),
-            Ends::Extend if n >= 2 => {
-                c.push(2.0 * points[0] - points[1]);
-                c.extend_from_slice(points);
-                c.push(2.0 * points[n - 1] - points[n - 2]);
-            }
-            Ends::Closed if n >= 2 => {
-                c.push(points[n - 1]);
-                c.extend_from_slice(points);
-                c.push(points[0]);
-                c.push(points[1]);
-            }
-            _ => c.extend_from_slice(points),
-        },
-        Kind::Linear | Kind::Bezier => {
+        Kind::Cardinal(_) | Kind::Bspline => c.extend(window_points(points, ends)),
+        _ => {
             c.extend_from_slice(points);
             if ends == Ends::Closed && n > 0 {
                 c.push(points[0]);
             }
         }
+    }
+    c
+}
+
+/// The points of a four-wide window chain: phantom end points for `extend`, wrapped neighbours
+/// for `closed`, the points themselves for `open`. Window `i` is `[i, i+4)` of the result.
+pub fn window_points(points: &[DVec3], ends: Ends) -> Vec<DVec3> {
+    let n = points.len();
+    let mut c = Vec::with_capacity(n + 3);
+    match ends {
+        Ends::Extend if n >= 2 => {
+            c.push(2.0 * points[0] - points[1]);
+            c.extend_from_slice(points);
+            c.push(2.0 * points[n - 1] - points[n - 2]);
+        }
+        Ends::Closed if n >= 2 => {
+            c.push(points[n - 1]);
+            c.extend_from_slice(points);
+            c.push(points[0]);
+            c.push(points[1]);
+        }
+        _ => c.extend_from_slice(points),
     }
     c
 }

@@ -13,6 +13,7 @@ pub mod error;
 pub mod gpu;
 pub mod io;
 pub mod kind;
+pub mod plan;
 pub mod scene;
 
 pub use batch::{Batch, Vertex};

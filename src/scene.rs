@@ -4,7 +4,7 @@
 //! constants below. Unknown fields are rejected so that a typo never passes silently.
 
 use crate::error::SceneError;
-use crate::kind::{Ends, Kind, KindName};
+use crate::kind::{Ends, KindName, Tcb};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -18,6 +18,11 @@ pub const DEFAULT_BACKGROUND: [f32; 4] = [16.0 / 255.0, 16.0 / 255.0, 24.0 / 255
 pub const DEFAULT_SAMPLES: u32 = 16;
 /// Largest accepted `samples_per_segment`.
 pub const MAX_SAMPLES: u32 = 4096;
+/// Most points of a Lagrange curve: equispaced interpolation of higher degree is hopelessly
+/// ill-conditioned (the Lebesgue constant grows like 2ⁿ), in f32 on the GPU above all.
+pub const MAX_LAGRANGE_POINTS: usize = 24;
+/// Most vertices one curve may produce with `frame_step`.
+pub const MAX_FRAMES: f64 = (1u64 << 24) as f64;
 /// Largest accepted image side in pixels (the device may allow less; the renderer checks that too).
 pub const MAX_IMAGE_SIDE: u32 = 16384;
 /// Margin around the points' bounding box of the default view, as a fraction of its size.
@@ -55,6 +60,38 @@ pub struct ViewSpec {
     pub max: [f64; 2],
 }
 
+/// Vertex spacing along a curve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SpacingName {
+    /// Equal steps of the curve parameter (the default).
+    #[default]
+    Parameter,
+    /// Equal steps of arc length.
+    ArcLength,
+}
+
+/// Easing of arc-length spacing over the whole curve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Ease {
+    /// Constant speed: `s = L·x`.
+    #[default]
+    Linear,
+    /// Smoothstep: `s = L·x²(3 − 2x)`, accelerating then decelerating.
+    InOut,
+}
+
+impl Ease {
+    /// The eased fraction of the length at fraction `x ∈ [0, 1]` of the vertices.
+    pub fn apply(self, x: f64) -> f64 {
+        match self {
+            Ease::Linear => x,
+            Ease::InOut => x * x * (3.0 - 2.0 * x),
+        }
+    }
+}
+
 /// One curve as written in a scene file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -66,21 +103,71 @@ pub struct CurveSpec {
     /// Hermite only: one tangent per point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tangents: Option<Vec<Vec<f64>>>,
-    /// Cardinal only: tension `t` (default 0).
+    /// Cardinal and Kochanek-Bartels: tension `t` (default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tension: Option<f64>,
-    /// Cardinal only: bias `b` (default 0).
+    /// Cardinal and Kochanek-Bartels: bias `b` (default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bias: Option<f64>,
-    /// End condition (default `open`).
+    /// Kochanek-Bartels: continuity `c` (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub continuity: Option<f64>,
+    /// Kochanek-Bartels: `[t, b, c]` per point, replacing the per-curve values.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tcb: Option<Vec<[f64; 3]>>,
+    /// Natural with `ends: clamped`: the tangent at the first point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_tangent: Option<Vec<f64>>,
+    /// Natural with `ends: clamped`: the tangent at the last point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_tangent: Option<Vec<f64>>,
+    /// Keyframe time of each point, strictly increasing (closed curves: one more, the return to
+    /// the first point). Hermite, cardinal family and natural only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub times: Option<Vec<f64>>,
+    /// End condition (default: `open`; natural: `natural`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ends: Option<Ends>,
     /// Samples per segment `S` (default 16).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub samples_per_segment: Option<u32>,
+    /// One vertex per frame of this length (in `times` units, or segments without times),
+    /// instead of `samples_per_segment`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame_step: Option<f64>,
+    /// `parameter` (default) or `arc-length`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spacing: Option<SpacingName>,
+    /// Easing of arc-length spacing: `linear` (default) or `in-out`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ease: Option<Ease>,
     /// Line colour (default: the palette, by curve index).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub color: Option<ColorSpec>,
+}
+
+impl CurveSpec {
+    /// A curve of `kind` through `points` with every optional field unset.
+    pub fn new(kind: KindName, points: Vec<Vec<f64>>) -> CurveSpec {
+        CurveSpec {
+            kind,
+            points,
+            tangents: None,
+            tension: None,
+            bias: None,
+            continuity: None,
+            tcb: None,
+            start_tangent: None,
+            end_tangent: None,
+            times: None,
+            ends: None,
+            samples_per_segment: None,
+            frame_step: None,
+            spacing: None,
+            ease: None,
+            color: None,
+        }
+    }
 }
 
 /// A scene as written in a JSON file.
@@ -103,21 +190,75 @@ pub struct Scene {
     pub curves: Vec<CurveSpec>,
 }
 
+/// Where a curve's vertices are placed along its parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Sampling {
+    /// `S` samples per segment.
+    PerSegment(u32),
+    /// One vertex per frame of this length.
+    FrameStep(f64),
+}
+
+/// Parameter or arc-length spacing of the vertices.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Spacing {
+    /// Equal parameter steps.
+    #[default]
+    Parameter,
+    /// Equal (eased) arc-length steps.
+    ArcLength(Ease),
+}
+
 /// A validated curve: what both tessellation paths consume.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Curve {
-    /// Kind with its parameters.
-    pub kind: Kind,
+    /// Kind.
+    pub kind: KindName,
     /// End condition, supported by the kind.
     pub ends: Ends,
     /// Control points (z = 0 for 2D input), all finite.
     pub points: Vec<DVec3>,
     /// Hermite tangents (same length as `points`), empty for other kinds.
     pub tangents: Vec<DVec3>,
-    /// Samples per segment, `1 ..= MAX_SAMPLES`.
-    pub samples: u32,
+    /// Cardinal family: one entry for the whole curve, or one per point; empty otherwise.
+    pub tcb: Vec<Tcb>,
+    /// Natural with clamped ends: start and end tangents.
+    pub end_tangents: Option<[DVec3; 2]>,
+    /// Keyframe times (n entries, n+1 for closed curves), strictly increasing.
+    pub times: Option<Vec<f64>>,
+    /// Sample placement.
+    pub sampling: Sampling,
+    /// Spacing.
+    pub spacing: Spacing,
     /// Straight (non-premultiplied) RGBA colour.
     pub color: [f32; 4],
+}
+
+impl Curve {
+    /// A curve with default sampling (16 per segment), parameter spacing and the first palette
+    /// colour; tangents only for Hermite, tcb `(0, 0, 0)` for the cardinal family.
+    pub fn new(kind: KindName, ends: Ends, points: Vec<DVec3>, tangents: Vec<DVec3>) -> Curve {
+        let cardinal = matches!(
+            kind,
+            KindName::Cardinal | KindName::CatmullRom | KindName::KochanekBartels
+        );
+        Curve {
+            kind,
+            ends,
+            points,
+            tangents,
+            tcb: if cardinal {
+                vec![Tcb::default()]
+            } else {
+                vec![]
+            },
+            end_tangents: None,
+            times: None,
+            sampling: Sampling::PerSegment(DEFAULT_SAMPLES),
+            spacing: Spacing::Parameter,
+            color: PALETTE[0],
+        }
+    }
 }
 
 /// A validated scene.
@@ -223,61 +364,89 @@ fn vec3(curve: usize, what: &'static str, index: usize, v: &[f64]) -> Result<DVe
     Ok(p)
 }
 
+fn finite(curve: usize, what: &'static str, index: usize, x: f64) -> Result<f64, SceneError> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(SceneError::NotFinite { curve, what, index })
+    }
+}
+
 impl CurveSpec {
     /// Validates curve number `index` of a scene.
     pub fn validate(&self, index: usize) -> Result<Curve, SceneError> {
         let curve = index;
-        let kind_name = self.kind;
+        let kind = self.kind;
+        let not_for = |field: &'static str| SceneError::FieldNotForKind { curve, field, kind };
         let points = self
             .points
             .iter()
             .enumerate()
             .map(|(i, p)| vec3(curve, "point", i, p))
             .collect::<Result<Vec<_>, _>>()?;
-        let param = |name: &'static str, v: Option<f64>| -> Result<f64, SceneError> {
-            match v {
-                Some(_) if kind_name != KindName::Cardinal => Err(SceneError::FieldNotForKind {
-                    curve,
-                    field: name,
-                    kind: kind_name,
-                }),
-                Some(x) if !x.is_finite() => Err(SceneError::NotFinite {
-                    curve,
-                    what: name,
-                    index: 0,
-                }),
-                Some(x) => Ok(x),
-                None => Ok(0.0),
-            }
-        };
-        let tension = param("tension", self.tension)?;
-        let bias = param("bias", self.bias)?;
-        let kind = match kind_name {
-            KindName::Linear => Kind::Linear,
-            KindName::Hermite => Kind::Hermite,
-            KindName::Cardinal => Kind::Cardinal { tension, bias },
-            KindName::CatmullRom => Kind::Cardinal {
-                tension: 0.0,
-                bias: 0.0,
-            },
-            KindName::Bezier => Kind::Bezier,
-            KindName::Bspline => Kind::Bspline,
-        };
-        let ends = self.ends.unwrap_or_default();
-        if !kind.supports(ends) {
+        let n = points.len();
+        let ends = self.ends.unwrap_or(kind.ends()[0]);
+        if !kind.ends().contains(&ends) {
             return Err(SceneError::EndsNotForKind {
                 curve,
                 ends,
-                kind: kind_name,
+                kind,
+                valid: kind
+                    .ends()
+                    .iter()
+                    .map(|e| e.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+        }
+        let need = kind.min_points(ends);
+        if n < need {
+            return Err(SceneError::TooFewPoints {
+                curve,
+                kind,
+                ends,
+                points: n,
+                need,
+            });
+        }
+        let closed = ends == Ends::Closed;
+        let pattern = match kind {
+            KindName::Bezier if closed => Some((3, 0, "3k")),
+            KindName::Bezier => Some((3, 1, "3k+1")),
+            KindName::Quadratic if closed => Some((2, 0, "2k")),
+            KindName::Quadratic => Some((2, 1, "2k+1")),
+            KindName::QuadraticDerivatives => Some((
+                3,
+                0,
+                "3k (position, first and second derivative per segment)",
+            )),
+            _ => None,
+        };
+        if let Some((m, r, form)) = pattern {
+            if n % m != r {
+                return Err(SceneError::PointPattern {
+                    curve,
+                    kind,
+                    points: n,
+                    form,
+                });
+            }
+        }
+        if kind == KindName::Lagrange && n > MAX_LAGRANGE_POINTS {
+            return Err(SceneError::TooManyPoints {
+                curve,
+                kind,
+                points: n,
+                max: MAX_LAGRANGE_POINTS,
             });
         }
         let tangents = match (&self.tangents, kind) {
-            (Some(t), Kind::Hermite) => {
-                if t.len() != points.len() {
+            (Some(t), KindName::Hermite) => {
+                if t.len() != n {
                     return Err(SceneError::TangentCount {
                         curve,
                         tangents: t.len(),
-                        points: points.len(),
+                        points: n,
                     });
                 }
                 t.iter()
@@ -285,50 +454,150 @@ impl CurveSpec {
                     .map(|(i, m)| vec3(curve, "tangent", i, m))
                     .collect::<Result<Vec<_>, _>>()?
             }
-            (None, Kind::Hermite) => {
-                return Err(SceneError::MissingTangents { curve });
-            }
-            (Some(_), _) => {
-                return Err(SceneError::FieldNotForKind {
-                    curve,
-                    field: "tangents",
-                    kind: kind_name,
-                })
-            }
+            (None, KindName::Hermite) => return Err(SceneError::MissingTangents { curve }),
+            (Some(_), _) => return Err(not_for("tangents")),
             (None, _) => Vec::new(),
         };
-        let n = points.len();
-        let need = kind.min_points(ends);
-        if n < need {
-            return Err(SceneError::TooFewPoints {
-                curve,
-                kind: kind_name,
-                ends,
-                points: n,
-                need,
-            });
-        }
-        if kind == Kind::Bezier {
-            let ok = match ends {
-                Ends::Closed => n % 3 == 0,
-                _ => n % 3 == 1,
-            };
-            if !ok {
-                return Err(SceneError::BezierCount {
-                    curve,
-                    points: n,
-                    closed: ends == Ends::Closed,
-                });
+        let cardinal = matches!(kind, KindName::Cardinal | KindName::KochanekBartels);
+        let kb = kind == KindName::KochanekBartels;
+        for (field, given, ok) in [
+            ("tension", self.tension.is_some(), cardinal),
+            ("bias", self.bias.is_some(), cardinal),
+            ("continuity", self.continuity.is_some(), kb),
+            ("tcb", self.tcb.is_some(), kb),
+        ] {
+            if given && !ok {
+                return Err(not_for(field));
             }
         }
-        let samples = self.samples_per_segment.unwrap_or(DEFAULT_SAMPLES);
-        if samples == 0 || samples > MAX_SAMPLES {
-            return Err(SceneError::Samples {
-                curve,
-                value: samples,
-                max: MAX_SAMPLES,
-            });
-        }
+        let tcb = if let Some(per_point) = &self.tcb {
+            if self.tension.is_some() || self.bias.is_some() || self.continuity.is_some() {
+                return Err(SceneError::Conflict {
+                    curve,
+                    a: "tcb",
+                    b: "tension/bias/continuity",
+                });
+            }
+            if per_point.len() != n {
+                return Err(SceneError::Count {
+                    curve,
+                    field: "tcb",
+                    given: per_point.len(),
+                    need: n,
+                });
+            }
+            per_point
+                .iter()
+                .enumerate()
+                .map(|(i, [t, b, c])| {
+                    Ok(Tcb {
+                        tension: finite(curve, "tcb", i, *t)?,
+                        bias: finite(curve, "tcb", i, *b)?,
+                        continuity: finite(curve, "tcb", i, *c)?,
+                    })
+                })
+                .collect::<Result<Vec<_>, SceneError>>()?
+        } else if cardinal || kind == KindName::CatmullRom {
+            vec![Tcb {
+                tension: finite(curve, "tension", 0, self.tension.unwrap_or(0.0))?,
+                bias: finite(curve, "bias", 0, self.bias.unwrap_or(0.0))?,
+                continuity: finite(curve, "continuity", 0, self.continuity.unwrap_or(0.0))?,
+            }]
+        } else {
+            vec![]
+        };
+        let end_tangents = match (&self.start_tangent, &self.end_tangent) {
+            (None, None) if ends == Ends::Clamped => {
+                return Err(SceneError::MissingEndTangents { curve })
+            }
+            (None, None) => None,
+            (Some(a), Some(b)) if ends == Ends::Clamped => Some([
+                vec3(curve, "start_tangent", 0, a)?,
+                vec3(curve, "end_tangent", 0, b)?,
+            ]),
+            (Some(_), Some(_)) | (Some(_), None) | (None, Some(_)) if ends != Ends::Clamped => {
+                return Err(SceneError::EndTangentsNeedClamped { curve })
+            }
+            _ => return Err(SceneError::MissingEndTangents { curve }),
+        };
+        let times = match &self.times {
+            None => None,
+            Some(_) if !kind.takes_times() => return Err(not_for("times")),
+            Some(t) => {
+                let need = if closed { n + 1 } else { n };
+                if t.len() != need {
+                    return Err(SceneError::Count {
+                        curve,
+                        field: "times",
+                        given: t.len(),
+                        need,
+                    });
+                }
+                for (i, x) in t.iter().enumerate() {
+                    finite(curve, "time", i, *x)?;
+                    if i > 0 && *x <= t[i - 1] {
+                        return Err(SceneError::TimesNotIncreasing { curve, index: i });
+                    }
+                }
+                Some(t.clone())
+            }
+        };
+        let sampling = match (self.samples_per_segment, self.frame_step) {
+            (Some(_), Some(_)) => {
+                return Err(SceneError::Conflict {
+                    curve,
+                    a: "samples_per_segment",
+                    b: "frame_step",
+                })
+            }
+            (_, Some(step)) => {
+                if !(step.is_finite() && step > 0.0) {
+                    return Err(SceneError::FrameStep { curve, value: step });
+                }
+                let span = match &times {
+                    Some(t) => t[t.len() - 1] - t[0],
+                    None => crate::plan::segment_count(kind, ends, n) as f64,
+                };
+                let frames = span / step + 1.0;
+                if frames > MAX_FRAMES {
+                    return Err(SceneError::TooManyFrames {
+                        curve,
+                        frames,
+                        max: MAX_FRAMES,
+                    });
+                }
+                Sampling::FrameStep(step)
+            }
+            (s, None) => {
+                let samples = s.unwrap_or(DEFAULT_SAMPLES);
+                if samples == 0 || samples > MAX_SAMPLES {
+                    return Err(SceneError::Samples {
+                        curve,
+                        value: samples,
+                        max: MAX_SAMPLES,
+                    });
+                }
+                Sampling::PerSegment(samples)
+            }
+        };
+        let spacing = match (self.spacing.unwrap_or_default(), self.ease) {
+            (SpacingName::Parameter, Some(_)) => {
+                return Err(SceneError::Conflict {
+                    curve,
+                    a: "ease",
+                    b: "spacing \"parameter\" (ease needs spacing \"arc-length\")",
+                })
+            }
+            (SpacingName::Parameter, None) => Spacing::Parameter,
+            (SpacingName::ArcLength, _) if matches!(sampling, Sampling::FrameStep(_)) => {
+                return Err(SceneError::Conflict {
+                    curve,
+                    a: "spacing \"arc-length\"",
+                    b: "frame_step",
+                })
+            }
+            (SpacingName::ArcLength, e) => Spacing::ArcLength(e.unwrap_or_default()),
+        };
         let color = match &self.color {
             Some(c) => parse_color(c).map_err(|why| SceneError::Color {
                 place: format!("curve {curve}"),
@@ -341,7 +610,11 @@ impl CurveSpec {
             ends,
             points,
             tangents,
-            samples,
+            tcb,
+            end_tangents,
+            times,
+            sampling,
+            spacing,
             color,
         })
     }
@@ -447,67 +720,90 @@ fn r1(x: f64) -> f64 {
     (x * 10.0).round() / 10.0
 }
 
-/// A random curve of `kind` around `centre` with the given spread, valid for that kind.
+/// A random curve of `kind` around `centre` with the given spread, valid for that kind: random
+/// `ends`, point count, parameters, sampling and colour.
 pub fn random_curve(rng: &mut Rng, kind: KindName, centre: [f64; 2], spread: f64) -> CurveSpec {
-    let kind_v = match kind {
-        KindName::Cardinal => Kind::Cardinal {
-            tension: 0.5,
-            bias: 0.0,
-        },
-        KindName::Linear => Kind::Linear,
-        KindName::Hermite => Kind::Hermite,
-        KindName::CatmullRom => Kind::Cardinal {
-            tension: 0.0,
-            bias: 0.0,
-        },
-        KindName::Bezier => Kind::Bezier,
-        KindName::Bspline => Kind::Bspline,
-    };
-    let all_ends = [Ends::Open, Ends::Extend, Ends::Closed];
-    let choices: Vec<Ends> = all_ends
-        .into_iter()
-        .filter(|e| kind_v.supports(*e))
-        .collect();
+    let choices = kind.ends();
     let ends = choices[rng.int(0, choices.len() - 1)];
-    let min = kind_v.min_points(ends);
-    let n = match (kind, ends) {
-        (KindName::Bezier, Ends::Closed) => 3 * rng.int(1, 3),
-        (KindName::Bezier, _) => 3 * rng.int(1, 3) + 1,
-        _ => rng.int(min, min + 4),
+    let closed = ends == Ends::Closed;
+    let n = match kind {
+        KindName::Bezier if closed => 3 * rng.int(1, 3),
+        KindName::Bezier => 3 * rng.int(1, 3) + 1,
+        KindName::Quadratic if closed => 2 * rng.int(2, 4),
+        KindName::Quadratic => 2 * rng.int(1, 4) + 1,
+        KindName::QuadraticDerivatives => 3 * rng.int(1, 3),
+        KindName::Lagrange => rng.int(2, 9),
+        _ => {
+            let min = kind.min_points(ends);
+            rng.int(min, min + 4)
+        }
     };
-    let mut point = || {
-        vec![
-            r1(centre[0] + rng.range(-spread, spread)),
-            r1(centre[1] + rng.range(-spread, spread)),
-        ]
+    let vector = |rng: &mut Rng, scale: f64| {
+        vec![r1(rng.range(-scale, scale)), r1(rng.range(-scale, scale))]
     };
-    let points: Vec<Vec<f64>> = (0..n).map(|_| point()).collect();
-    let tangents = (kind == KindName::Hermite).then(|| {
-        (0..n)
-            .map(|_| {
-                vec![
-                    r1(rng.range(-2.0 * spread, 2.0 * spread)),
-                    r1(rng.range(-2.0 * spread, 2.0 * spread)),
-                ]
-            })
-            .collect()
-    });
-    let cardinal = kind == KindName::Cardinal;
-    CurveSpec {
-        kind,
-        points,
-        tangents,
-        tension: cardinal.then(|| r1(rng.range(-0.5, 0.95))),
-        bias: cardinal.then(|| r1(rng.range(-0.5, 0.5))),
-        ends: Some(ends),
-        samples_per_segment: Some(rng.int(2, 16) as u32),
-        color: Some(ColorSpec::Hex(format!(
-            "#{:02x}{:02x}{:02x}",
-            rng.int(64, 255),
-            rng.int(64, 255),
-            rng.int(64, 255)
-        ))),
+    let points: Vec<Vec<f64>> = (0..n)
+        .map(|i| {
+            if kind == KindName::QuadraticDerivatives && i % 3 != 0 {
+                // First and second derivatives, not positions.
+                vector(rng, 2.0 * spread)
+            } else {
+                let v = vector(rng, spread);
+                vec![r1(centre[0] + v[0]), r1(centre[1] + v[1])]
+            }
+        })
+        .collect();
+    let mut spec = CurveSpec::new(kind, points);
+    spec.ends = Some(ends);
+    if kind == KindName::Hermite {
+        spec.tangents = Some((0..n).map(|_| vector(rng, 2.0 * spread)).collect());
     }
+    if matches!(kind, KindName::Cardinal | KindName::KochanekBartels) {
+        spec.tension = Some(r1(rng.range(-0.5, 0.95)));
+        spec.bias = Some(r1(rng.range(-0.5, 0.5)));
+    }
+    if kind == KindName::KochanekBartels {
+        if rng.int(0, 1) == 0 {
+            spec.continuity = Some(r1(rng.range(-0.5, 0.5)));
+        } else {
+            spec.tension = None;
+            spec.bias = None;
+            spec.tcb = Some(
+                (0..n)
+                    .map(|_| {
+                        [
+                            r1(rng.range(-0.5, 0.9)),
+                            r1(rng.range(-0.5, 0.5)),
+                            r1(rng.range(-0.5, 0.5)),
+                        ]
+                    })
+                    .collect(),
+            );
+        }
+    }
+    if ends == Ends::Clamped {
+        spec.start_tangent = Some(vector(rng, 2.0 * spread));
+        spec.end_tangent = Some(vector(rng, 2.0 * spread));
+    }
+    if kind.takes_times() && rng.int(0, 2) == 0 {
+        let mut t = 0.0;
+        let count = if closed { n + 1 } else { n };
+        spec.times = Some(
+            (0..count)
+                .map(|_| {
+                    t += r1(rng.range(0.3, 3.0)).max(0.1);
+                    t
+                })
+                .collect(),
+        );
+    }
+    spec.samples_per_segment = Some(rng.int(2, 16) as u32);
+    spec.color = Some(ColorSpec::Hex(format!(
+        "#{:02x}{:02x}{:02x}",
+        rng.int(64, 255),
+        rng.int(64, 255),
+        rng.int(64, 255)
+    )));
+    spec
 }
 
 /// `n` random curves of mixed kinds and ends scattered over `[0, 100]²`, each at most

@@ -77,18 +77,9 @@ fn batch_beyond_one_dispatch_dimension() {
         let pts: Vec<Vec<f64>> = (0..9)
             .map(|_| vec![rng.range(0.0, 10.0), rng.range(0.0, 10.0)])
             .collect();
-        splinetess::scene::CurveSpec {
-            kind: splinetess::KindName::Linear,
-            points: pts,
-            tangents: None,
-            tension: None,
-            bias: None,
-            ends: None,
-            samples_per_segment: Some(1),
-            color: None,
-        }
-        .validate(0)
-        .unwrap()
+        let mut spec = splinetess::scene::CurveSpec::new(splinetess::KindName::Linear, pts);
+        spec.samples_per_segment = Some(1);
+        spec.validate(0).unwrap()
     };
     let curves: Vec<Curve> = (0..limit / 8 + 1000).map(|_| curve(&mut rng)).collect();
     let g = gpu.tessellate(&curves).unwrap();

@@ -5,7 +5,7 @@ mod common;
 
 use glam::DVec3;
 use splinetess::cpu::{self, Tessellation};
-use splinetess::kind::{self, Ends, Kind, KindName};
+use splinetess::kind::{self, Ends, Kind, KindName, Tcb};
 use splinetess::scene::{Curve, Rng};
 
 fn v(p: [f32; 3]) -> DVec3 {
@@ -16,18 +16,23 @@ fn close(a: DVec3, b: DVec3, tol: f64) -> bool {
     (a - b).length() <= tol
 }
 
-/// Segment count of `kind` with `ends` and `n` points, from the table.
+/// Segment count of `kind` with `ends` and `n` points, from the issues' tables.
 fn expected_segments(kind: KindName, ends: Ends, n: usize) -> usize {
     use KindName::*;
     match (kind, ends) {
-        (Linear | Hermite, Ends::Open) => n - 1,
-        (Linear | Hermite, Ends::Closed) => n,
-        (Cardinal | CatmullRom | Bspline, Ends::Open) => n - 3,
-        (Cardinal | CatmullRom | Bspline, Ends::Extend) => n - 1,
-        (Cardinal | CatmullRom | Bspline, Ends::Closed) => n,
+        (Linear | Hermite | Natural | Lagrange, Ends::Open | Ends::Natural | Ends::Clamped) => {
+            n - 1
+        }
+        (Linear | Hermite | Natural, Ends::Closed) => n,
+        (Cardinal | CatmullRom | KochanekBartels | Bspline, Ends::Open) => n - 3,
+        (Cardinal | CatmullRom | KochanekBartels | Bspline, Ends::Extend) => n - 1,
+        (Cardinal | CatmullRom | KochanekBartels | Bspline, Ends::Closed) => n,
         (Bezier, Ends::Open) => (n - 1) / 3,
         (Bezier, Ends::Closed) => n / 3,
-        _ => unreachable!(),
+        (Quadratic, Ends::Open) => (n - 1) / 2,
+        (Quadratic, Ends::Closed) => n / 2,
+        (QuadraticDerivatives, Ends::Open) => n / 3,
+        _ => unreachable!("{kind} {ends:?}"),
     }
 }
 
@@ -41,10 +46,10 @@ fn vertex_counts_per_kind_and_ends() {
             let nseg = expected_segments(kind, ends, c.points.len());
             assert_eq!(
                 t.vertices.len(),
-                nseg * c.samples as usize + 1,
+                nseg * common::samples(&c) + 1,
                 "{kind} {ends:?} n={} S={}",
                 c.points.len(),
-                c.samples
+                common::samples(&c)
             );
             // The curve parameter runs 0 ..= nseg in steps of 1/S.
             let last = t.vertices.last().unwrap();
@@ -55,7 +60,7 @@ fn vertex_counts_per_kind_and_ends() {
 
 /// Vertex at the joint that starts segment `i` (u = 0), or the final vertex for `i = nseg`.
 fn joint(t: &Tessellation, c: &Curve, i: usize) -> DVec3 {
-    v(t.vertices[i * c.samples as usize].position)
+    v(t.vertices[i * common::samples(c)].position)
 }
 
 #[test]
@@ -76,15 +81,29 @@ fn interpolating_kinds_pass_through_their_points() {
                 (KindName::Linear | KindName::Hermite, _) => {
                     (0..=n).map(|i| (i, p[i % n])).collect()
                 }
-                (KindName::Cardinal | KindName::CatmullRom, Ends::Open) => {
-                    (1..n - 1).map(|i| (i - 1, p[i])).collect()
-                }
-                (KindName::Cardinal | KindName::CatmullRom, Ends::Extend) => {
+                (
+                    KindName::Cardinal | KindName::CatmullRom | KindName::KochanekBartels,
+                    Ends::Open,
+                ) => (1..n - 1).map(|i| (i - 1, p[i])).collect(),
+                (
+                    KindName::Cardinal | KindName::CatmullRom | KindName::KochanekBartels,
+                    Ends::Extend,
+                )
+                | (KindName::Lagrange, _)
+                | (KindName::Natural, Ends::Natural | Ends::Clamped) => {
                     (0..n).map(|i| (i, p[i])).collect()
                 }
-                (KindName::Cardinal | KindName::CatmullRom, _) => {
-                    (0..=n).map(|i| (i, p[i % n])).collect()
-                }
+                (
+                    KindName::Cardinal
+                    | KindName::CatmullRom
+                    | KindName::KochanekBartels
+                    | KindName::Natural,
+                    _,
+                ) => (0..=n).map(|i| (i, p[i % n])).collect(),
+                (KindName::Quadratic, _) => (0..=nseg).map(|j| (j, p[(2 * j) % n])).collect(),
+                // Its points are (position, derivative, derivative) triples: the position is
+                // met at u = ½, checked in `quadratic_forms_meet_their_constraints`.
+                (KindName::QuadraticDerivatives, _) => vec![],
                 (KindName::Bezier, _) => (0..=nseg).map(|j| (j, p[(3 * j) % n])).collect(),
                 // Only the end points, and only with phantom points.
                 (KindName::Bspline, Ends::Extend) => vec![(0, p[0]), (nseg, p[n - 1])],
@@ -109,14 +128,8 @@ fn bspline_open_approximates() {
         .iter()
         .map(|q| DVec3::new(q[0], q[1], 0.0))
         .collect();
-    let c = Curve {
-        kind: Kind::Bspline,
-        ends: Ends::Open,
-        points: p.clone(),
-        tangents: vec![],
-        samples: 4,
-        color: [1.0; 4],
-    };
+    let mut c = Curve::new(KindName::Bspline, Ends::Open, p.clone(), vec![]);
+    c.sampling = splinetess::scene::Sampling::PerSegment(4);
     let t = cpu::tessellate(std::slice::from_ref(&c));
     for i in 0..=2 {
         let expect = (p[i] + 4.0 * p[i + 1] + p[i + 2]) / 6.0;
@@ -174,10 +187,11 @@ fn basis_matrices_match_closed_forms() {
             + (u * u * u - u * u) * g[3];
         assert!(close(eval(Kind::Hermite, &g, u), h, 1e-9));
         // Catmull-Rom midpoint: (−p0 + 9p1 + 9p2 − p3) / 16.
-        let cr = Kind::Cardinal {
+        let cr = Kind::Cardinal(Tcb {
             tension: 0.0,
             bias: 0.0,
-        };
+            continuity: 0.0,
+        });
         assert!(close(
             eval(cr, &g, 0.5),
             (9.0 * (g[1] + g[2]) - g[0] - g[3]) / 16.0,
@@ -209,10 +223,11 @@ fn cardinal_tangents_follow_tension_and_bias() {
     for _ in 0..200 {
         let g = random_points(&mut rng, 4);
         let (t, b) = (rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
-        let kind = Kind::Cardinal {
+        let kind = Kind::Cardinal(Tcb {
             tension: t,
             bias: b,
-        };
+            continuity: 0.0,
+        });
         let m = |prev: DVec3, at: DVec3, next: DVec3| {
             (1.0 - t) * (1.0 - b) / 2.0 * (next - at) + (1.0 - t) * (1.0 + b) / 2.0 * (at - prev)
         };
@@ -228,10 +243,11 @@ fn cardinal_tangents_follow_tension_and_bias() {
     }
     // Tension 1: zero tangents, so the midpoint is the chord's midpoint.
     let g = random_points(&mut rng, 4);
-    let taut = Kind::Cardinal {
+    let taut = Kind::Cardinal(Tcb {
         tension: 1.0,
         bias: 0.3,
-    };
+        continuity: 0.0,
+    });
     assert!(close(eval(taut, &g, 0.5), (g[1] + g[2]) / 2.0, 1e-9));
 }
 
@@ -241,10 +257,11 @@ fn blending_functions_sum_to_one_for_point_kinds() {
         Kind::Linear,
         Kind::Bezier,
         Kind::Bspline,
-        Kind::Cardinal {
+        Kind::Cardinal(Tcb {
             tension: 0.3,
             bias: -0.4,
-        },
+            continuity: 0.0,
+        }),
     ] {
         for i in 0..=20 {
             let b = kind::blend(&kind.basis(), i as f64 / 20.0);
@@ -277,4 +294,33 @@ fn two_dimensional_points_get_z_zero() {
     .unwrap();
     assert_eq!(scene.curves[0].points[0].z, 0.0);
     assert_eq!(scene.curves[0].points[2].z, 3.0);
+}
+
+#[test]
+fn quadratic_forms_meet_their_constraints() {
+    let mut rng = Rng::new(16);
+    for _ in 0..50 {
+        // Quadratic chain: the middle point at u = ½.
+        let mut c = common::curve_with(&mut rng, KindName::Quadratic, Ends::Open);
+        c.sampling = splinetess::scene::Sampling::PerSegment(2);
+        let t = cpu::tessellate(std::slice::from_ref(&c));
+        for j in 0..(c.points.len() - 1) / 2 {
+            assert!(close(
+                v(t.vertices[2 * j + 1].position),
+                c.points[2 * j + 1],
+                1e-4
+            ));
+        }
+        // Derivative form: f(½), f′(½), f″(½) as given.
+        let mut c = common::curve_with(&mut rng, KindName::QuadraticDerivatives, Ends::Open);
+        c.sampling = splinetess::scene::Sampling::PerSegment(2);
+        let plan = splinetess::plan::Plan::new(&c);
+        let e = cpu::Evaluator::new(&plan);
+        for j in 0..c.points.len() / 3 {
+            let at = e.eval(j, 0.5);
+            assert!(close(at.p, c.points[3 * j], 1e-9));
+            assert!(close(at.d1, c.points[3 * j + 1], 1e-9));
+            assert!(close(at.d2, c.points[3 * j + 2], 1e-9));
+        }
+    }
 }

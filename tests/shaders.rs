@@ -1,7 +1,7 @@
 //! Every WGSL file parses and validates with naga (no GPU needed), and the structs the shaders
 //! declare have the layout of their Rust twins.
 
-use splinetess::batch::{CurveHeader, Params, Vertex};
+use splinetess::batch::{CurveHeader, Extra, Params, SegmentSampling, Vertex};
 use splinetess::gpu::ViewUniform;
 
 fn module(path: &std::path::Path) -> naga::Module {
@@ -49,28 +49,54 @@ fn layout(module: &naga::Module, name: &str) -> (u32, Vec<u32>) {
     panic!("struct {name} not found");
 }
 
+/// Asserts that WGSL struct `$wgsl` in `$module` has the size of `$rust` and, member by member,
+/// the offsets of the listed Rust fields.
+macro_rules! same_layout {
+    ($module:expr, $wgsl:literal, $rust:ty, [$($field:ident),*]) => {{
+        let (size, offsets) = layout(&$module, $wgsl);
+        assert_eq!(size as usize, std::mem::size_of::<$rust>(), "size of {}", $wgsl);
+        let rust: Vec<usize> = vec![$(std::mem::offset_of!($rust, $field)),*];
+        let wgsl: Vec<usize> = offsets.iter().map(|o| *o as usize).collect();
+        assert_eq!(wgsl, rust, "member offsets of {}", $wgsl);
+    }};
+}
+
 #[test]
 fn rust_structs_match_wgsl_layouts() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
     let tess = module(&root.join("tessellate.wgsl"));
-    let (size, offsets) = layout(&tess, "CurveHeader");
-    assert_eq!(size as usize, std::mem::size_of::<CurveHeader>());
-    assert_eq!(offsets, vec![0, 4, 8, 12, 16, 20, 24, 28]);
-    assert_eq!(
-        std::mem::offset_of!(CurveHeader, segment_base),
-        offsets[6] as usize
+    same_layout!(
+        tess,
+        "CurveHeader",
+        CurveHeader,
+        [
+            control_base,
+            stride,
+            segments,
+            samples,
+            vertex_base,
+            basis,
+            segment_base,
+            flags,
+            sampling_base,
+            points,
+            vertex_count,
+            _pad
+        ]
     );
-    let (size, _) = layout(&tess, "Params");
-    assert_eq!(size as usize, std::mem::size_of::<Params>());
+    same_layout!(
+        tess,
+        "Params",
+        Params,
+        [curve_count, segment_count, flags, _pad]
+    );
+    same_layout!(tess, "Sampling", SegmentSampling, [first, count, u0, du]);
+    // Extra is two vec4s: velocity.xyz + s, acceleration.xyz + pad.
+    same_layout!(tess, "Extra", Extra, [velocity, acceleration]);
     let (size, _) = layout(&tess, "Basis");
     assert_eq!(size as usize, std::mem::size_of::<[[f32; 4]; 4]>());
     // Vertices are array<vec4<f32>>: 16-byte stride.
     assert_eq!(std::mem::size_of::<Vertex>(), 16);
     let lines = module(&root.join("lines.wgsl"));
-    let (size, offsets) = layout(&lines, "View");
-    assert_eq!(size as usize, std::mem::size_of::<ViewUniform>());
-    assert_eq!(
-        offsets[1] as usize,
-        std::mem::offset_of!(ViewUniform, offset)
-    );
+    same_layout!(lines, "View", ViewUniform, [scale, offset]);
 }

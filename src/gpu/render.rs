@@ -156,7 +156,7 @@ impl Gpu {
                 max,
             }));
         }
-        let batch = self.prepare(&scene.curves)?;
+        let batch = self.prepare(&scene.curves, Default::default())?;
         let renderer = self.renderer(COLOR_FORMAT);
         let view_group =
             renderer.view_bind_group(&self.device, &view_transform(scene.view.0, scene.view.1));

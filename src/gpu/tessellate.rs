@@ -2,7 +2,7 @@
 //! buffer.
 
 use super::Gpu;
-use crate::batch::{Batch, Vertex};
+use crate::batch::{Batch, Extra, Options, Vertex, LENGTH_PIECES};
 use crate::cpu::Tessellation;
 use crate::error::Error;
 use crate::scene::Curve;
@@ -14,9 +14,11 @@ pub const SHADER: &str = include_str!("../../shaders/tessellate.wgsl");
 /// Invocations per workgroup (`WORKGROUP` in the shader).
 pub const WORKGROUP_SIZE: u32 = 64;
 
-/// The compute pipeline; create once per device.
+/// The compute pipelines; create once per device.
 pub struct Tessellator {
-    pipeline: wgpu::ComputePipeline,
+    measure: wgpu::ComputePipeline,
+    accumulate: wgpu::ComputePipeline,
+    tessellate: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
     max_groups: u32,
 }
@@ -29,9 +31,14 @@ pub struct GpuBatch {
     pub colors: wgpu::Buffer,
     /// Vertex range of each curve in `vertices`.
     pub ranges: Vec<Range<u32>>,
+    /// Derivatives and arc length ([`Extra`], 32 bytes per vertex, `STORAGE | COPY_SRC`), when
+    /// the batch was packed with `Options { extras: true }`.
+    pub extras: Option<wgpu::Buffer>,
     /// Total vertices.
     pub vertex_count: u32,
     segment_count: u32,
+    curve_count: u32,
+    needs_lengths: bool,
     bind_group: wgpu::BindGroup,
 }
 
@@ -80,7 +87,10 @@ impl Tessellator {
                 storage_entry(1, true),
                 storage_entry(2, true),
                 storage_entry(3, true),
-                storage_entry(4, false),
+                storage_entry(4, true),
+                storage_entry(5, false),
+                storage_entry(6, false),
+                storage_entry(7, false),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -88,16 +98,20 @@ impl Tessellator {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("tessellate"),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some("tessellate"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let pipeline = |entry: &str| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(&pipeline_layout),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
         Tessellator {
-            pipeline,
+            measure: pipeline("measure"),
+            accumulate: pipeline("accumulate"),
+            tessellate: pipeline("tessellate"),
             layout,
             max_groups: device.limits().max_compute_workgroups_per_dimension,
         }
@@ -121,19 +135,38 @@ impl Tessellator {
         let headers = init("headers", bytemuck::cast_slice(&batch.headers), storage);
         let control = init("control", bytemuck::cast_slice(&batch.control), storage);
         let bases = init("bases", bytemuck::cast_slice(&batch.bases), storage);
+        let sampling = init("sampling", bytemuck::cast_slice(&batch.sampling), storage);
+        let output = |label: &str, bytes: u64, usage: wgpu::BufferUsages| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: bytes.max(64),
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | usage,
+                mapped_at_creation: false,
+            })
+        };
+        let vertex_count = batch.vertex_count as u64;
+        let extras_size = if batch.options.extras {
+            vertex_count * std::mem::size_of::<Extra>() as u64
+        } else {
+            0
+        };
+        let extras = output("extras", extras_size, wgpu::BufferUsages::empty());
+        let lengths_size = if batch.needs_lengths {
+            batch.segment_count as u64 * (LENGTH_PIECES as u64 + 1) * 4
+        } else {
+            0
+        };
+        let lengths = output("lengths", lengths_size, wgpu::BufferUsages::empty());
         let colors = init(
             "colors",
             bytemuck::cast_slice(&batch.colors),
             wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
         );
-        let vertices = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("vertices"),
-            size: (batch.vertex_count as u64 * std::mem::size_of::<Vertex>() as u64).max(64),
-            usage: wgpu::BufferUsages::STORAGE
-                | wgpu::BufferUsages::VERTEX
-                | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
+        let vertices = output(
+            "vertices",
+            vertex_count * std::mem::size_of::<Vertex>() as u64,
+            wgpu::BufferUsages::VERTEX,
+        );
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tessellate"),
             layout: &self.layout,
@@ -156,42 +189,70 @@ impl Tessellator {
                 },
                 wgpu::BindGroupEntry {
                     binding: 4,
+                    resource: sampling.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
                     resource: vertices.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: extras.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 7,
+                    resource: lengths.as_entire_binding(),
                 },
             ],
         });
         GpuBatch {
             vertices,
             colors,
+            extras: batch.options.extras.then_some(extras),
             ranges: batch.ranges.clone(),
             vertex_count: batch.vertex_count,
             segment_count: batch.segment_count,
+            curve_count: batch.headers.len() as u32,
+            needs_lengths: batch.needs_lengths,
             bind_group,
         }
     }
 
-    /// Records the compute pass that fills `batch.vertices`.
+    /// Workgroup grid covering `items` invocations (2D beyond one dimension's limit).
+    fn grid(&self, items: u32) -> (u32, u32) {
+        let groups = items.div_ceil(WORKGROUP_SIZE);
+        let x = groups.min(self.max_groups).max(1);
+        (x, groups.div_ceil(x))
+    }
+
+    /// Records the compute pass that fills `batch.vertices` (and `batch.extras`): the arc-length
+    /// passes first when the batch needs them.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, batch: &GpuBatch) {
         if batch.segment_count == 0 {
             return;
         }
-        let groups = batch.segment_count.div_ceil(WORKGROUP_SIZE);
-        let x = groups.min(self.max_groups);
-        let y = groups.div_ceil(x);
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("tessellate"),
             timestamp_writes: None,
         });
-        pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &batch.bind_group, &[]);
-        pass.dispatch_workgroups(x, y, 1);
+        let (sx, sy) = self.grid(batch.segment_count);
+        if batch.needs_lengths {
+            pass.set_pipeline(&self.measure);
+            pass.dispatch_workgroups(sx, sy, 1);
+            let (cx, cy) = self.grid(batch.curve_count);
+            pass.set_pipeline(&self.accumulate);
+            pass.dispatch_workgroups(cx, cy, 1);
+        }
+        pass.set_pipeline(&self.tessellate);
+        pass.dispatch_workgroups(sx, sy, 1);
     }
 }
 
 impl Gpu {
-    /// Uploads curves and records their tessellation (no wait).
-    pub fn prepare(&self, curves: &[Curve]) -> Result<GpuBatch, Error> {
-        let batch = Batch::new(curves)?;
+    /// Uploads curves for tessellation (records nothing).
+    pub fn prepare(&self, curves: &[Curve], options: Options) -> Result<GpuBatch, Error> {
+        let batch = Batch::new(curves, options)?;
         self.check_batch(&batch)?;
         Ok(self.tessellator.upload(&self.device, &batch))
     }
@@ -204,8 +265,12 @@ impl Gpu {
             .min(limits.max_buffer_size);
         let sizes = [
             ("vertex", batch.vertex_count as u64 * 16),
+            (
+                "derivative",
+                batch.vertex_count as u64 * if batch.options.extras { 32 } else { 0 },
+            ),
             ("control", batch.control.len() as u64 * 16),
-            ("header", batch.headers.len() as u64 * 32),
+            ("header", batch.headers.len() as u64 * 48),
         ];
         for (what, bytes) in sizes {
             if bytes > max {
@@ -225,11 +290,26 @@ impl Gpu {
 
     /// Tessellates on the GPU and reads the vertices back.
     pub fn tessellate(&self, curves: &[Curve]) -> Result<Tessellation, Error> {
-        let batch = self.prepare(curves)?;
+        self.tessellate_with(curves, Options::default())
+    }
+
+    /// Tessellates on the GPU with `options` and reads the results back.
+    pub fn tessellate_with(
+        &self,
+        curves: &[Curve],
+        options: Options,
+    ) -> Result<Tessellation, Error> {
+        let batch = self.prepare(curves, options)?;
         self.submit_checked(|enc| self.tessellator.encode(enc, &batch))?;
-        let bytes = self.read_buffer(&batch.vertices, batch.vertex_count as u64 * 16)?;
+        let n = batch.vertex_count as u64;
+        let bytes = self.read_buffer(&batch.vertices, n * 16)?;
+        let extras = match &batch.extras {
+            Some(b) => bytemuck::pod_collect_to_vec(&self.read_buffer(b, n * 32)?),
+            None => Vec::new(),
+        };
         Ok(Tessellation {
             vertices: bytemuck::pod_collect_to_vec(&bytes),
+            extras,
             ranges: batch.ranges,
         })
     }

@@ -30,7 +30,7 @@ pub fn gpu() -> Option<&'static Gpu> {
 pub fn curve_with(rng: &mut Rng, kind: KindName, ends: Ends) -> Curve {
     loop {
         let mut spec = random_curve(rng, kind, [0.0, 0.0], 50.0);
-        if spec.ends == Some(ends) {
+        if spec.ends == Some(ends) && spec.times.is_none() {
             spec.points
                 .iter_mut()
                 .for_each(|p| p.iter_mut().for_each(|x| *x += rng.range(-0.05, 0.05)));
@@ -41,15 +41,16 @@ pub fn curve_with(rng: &mut Rng, kind: KindName, ends: Ends) -> Curve {
 
 /// Every (kind, ends) pair the kind supports.
 pub fn kind_ends() -> Vec<(KindName, Ends)> {
-    let mut v = Vec::new();
-    for k in KindName::ALL {
-        for e in [Ends::Open, Ends::Extend, Ends::Closed] {
-            let supported = !(e == Ends::Extend
-                && matches!(k, KindName::Linear | KindName::Hermite | KindName::Bezier));
-            if supported {
-                v.push((k, e));
-            }
-        }
+    KindName::ALL
+        .into_iter()
+        .flat_map(|k| k.ends().iter().map(move |e| (k, *e)))
+        .collect()
+}
+
+/// Samples per segment of a uniformly sampled curve.
+pub fn samples(c: &Curve) -> usize {
+    match c.sampling {
+        splinetess::scene::Sampling::PerSegment(s) => s as usize,
+        other => panic!("not uniform: {other:?}"),
     }
-    v
 }

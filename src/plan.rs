@@ -1,0 +1,421 @@
+//! Lowering a validated [`Curve`] to what an evaluator needs: a [`Form`] (basis matrix and window
+//! stride, or Lagrange weights), a control array, per-segment timing and the sample positions.
+//! Both the compute shader and the CPU reference evaluate plans, so they agree by construction on
+//! everything but the arithmetic, which the agreement tests compare.
+//!
+//! Kinds with a global solve (natural) or per-joint parameters (Kochanek-Bartels `tcb` per point,
+//! any `times`) are lowered to *per-segment Hermite data*: four control values
+//! `(p_i, v_i, p_{i+1}, w_{i+1})` per segment with the Hermite basis, tangents in units of the
+//! segment parameter `u`.
+
+use crate::kind::{
+    control_array, tcb_weights, window_points, Basis, Ends, Kind, KindName, Tcb, HERMITE,
+};
+use crate::scene::{Curve, Sampling, Spacing};
+use glam::DVec3;
+
+/// How a plan's segments are evaluated.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Form {
+    /// `f(u) = [1 u u² u³] · B · G_i` with `G_i = control[i·stride .. i·stride+4]`.
+    Cubic {
+        /// Basis matrix, rows = powers of `u`.
+        basis: Basis,
+        /// Window step per segment.
+        stride: usize,
+    },
+    /// The degree-(n−1) polynomial through `control[j]` at `x_j = j/(n−1)`, in barycentric form
+    /// `p(x) = Σ w_j p_j/(x−x_j) / Σ w_j/(x−x_j)` with `w_j = (−1)^j C(n−1, j)` (scaled);
+    /// span `i` is `x ∈ [i/(n−1), (i+1)/(n−1)]`, `u = (n−1)x − i`.
+    Lagrange {
+        /// Barycentric weights.
+        weights: Vec<f64>,
+    },
+}
+
+/// Sample positions of one segment when they are not `k/S` (frame sampling).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SegmentSamples {
+    /// Index of the segment's first vertex within the curve.
+    pub first: u32,
+    /// Number of vertices on this segment.
+    pub count: u32,
+    /// `u` of the first vertex.
+    pub u0: f64,
+    /// Step of `u` between vertices.
+    pub du: f64,
+}
+
+/// Where a plan's vertices lie.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Samples {
+    /// `u = k/S` on every segment, `k = 0 … S−1`, plus `u = 1` on the last.
+    Uniform(u32),
+    /// Explicit per-segment sample positions (one vertex per frame of `frame_step`).
+    Frames(Vec<SegmentSamples>),
+}
+
+/// A curve lowered for evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// Evaluation rule.
+    pub form: Form,
+    /// Control values (points, tangents, phantoms…) whose windows are the geometry vectors.
+    pub control: Vec<DVec3>,
+    /// Number of segments (Lagrange: spans).
+    pub segments: usize,
+    /// Per-segment `(start time, duration)` when the curve has `times`; derivatives are then
+    /// taken with respect to time, `d/dt = (d/du) / duration`.
+    pub timing: Option<Vec<[f64; 2]>>,
+    /// Sample positions.
+    pub samples: Samples,
+    /// Parameter or arc-length spacing.
+    pub spacing: Spacing,
+    /// Vertices the curve produces.
+    pub vertex_count: usize,
+}
+
+impl Plan {
+    /// `(start, duration)` of segment `i`: the keyframe times, or `(i, 1)` without times.
+    pub fn segment_time(&self, i: usize) -> [f64; 2] {
+        match &self.timing {
+            Some(t) => t[i],
+            None => [i as f64, 1.0],
+        }
+    }
+}
+
+/// Window of four consecutive values, one per segment, with the curve's `ends`.
+fn windows<T: Copy>(items: &[T], segments: usize) -> impl Iterator<Item = [T; 4]> + '_ {
+    (0..segments).map(move |i| [items[i], items[i + 1], items[i + 2], items[i + 3]])
+}
+
+/// Keyframe times of the window chain, extended like [`window_points`]: phantom times
+/// `2t_0 − t_1`, `2t_{n−1} − t_{n−2}` for `extend`; for `closed`, `times` has n+1 entries (the
+/// last is the return to `p_0`) and the period `P = t_n − t_0` wraps the neighbours.
+fn window_times(times: &[f64], ends: Ends) -> Vec<f64> {
+    let n = times.len();
+    match ends {
+        Ends::Extend => {
+            let mut t = vec![2.0 * times[0] - times[1]];
+            t.extend_from_slice(times);
+            t.push(2.0 * times[n - 1] - times[n - 2]);
+            t
+        }
+        Ends::Closed => {
+            let period = times[n - 1] - times[0];
+            let mut t = vec![times[n - 2] - period];
+            t.extend_from_slice(times);
+            t.push(times[1] + period);
+            t
+        }
+        _ => times.to_vec(),
+    }
+}
+
+/// Per-segment Hermite control array `(p_i, v_i, p_{i+1}, w_{i+1})`, stride 4.
+fn hermite_segments(segs: &[[DVec3; 4]]) -> (Form, Vec<DVec3>) {
+    (
+        Form::Cubic {
+            basis: HERMITE,
+            stride: 4,
+        },
+        segs.iter().flatten().copied().collect(),
+    )
+}
+
+/// Solves the tridiagonal system `sub_i x_{i−1} + diag_i x_i + sup_i x_{i+1} = rhs_i` (Thomas).
+fn solve_tridiagonal(sub: &[f64], diag: &[f64], sup: &[f64], rhs: &[DVec3]) -> Vec<DVec3> {
+    let n = diag.len();
+    let mut c = vec![0.0; n];
+    let mut d = vec![DVec3::ZERO; n];
+    for i in 0..n {
+        let denom = diag[i] - if i > 0 { sub[i] * c[i - 1] } else { 0.0 };
+        c[i] = sup[i] / denom;
+        d[i] = (rhs[i]
+            - if i > 0 {
+                sub[i] * d[i - 1]
+            } else {
+                DVec3::ZERO
+            })
+            / denom;
+    }
+    for i in (0..n.saturating_sub(1)).rev() {
+        d[i] = d[i] - c[i] * d[i + 1];
+    }
+    d
+}
+
+/// Solves the cyclic tridiagonal system (corners `sub_0` at column n−1, `sup_{n−1}` at column 0)
+/// by Sherman–Morrison on top of [`solve_tridiagonal`].
+fn solve_cyclic(sub: &[f64], diag: &[f64], sup: &[f64], rhs: &[DVec3]) -> Vec<DVec3> {
+    let n = diag.len();
+    let (beta, alpha) = (sub[0], sup[n - 1]);
+    let gamma = -diag[0];
+    let mut bb = diag.to_vec();
+    bb[0] -= gamma;
+    bb[n - 1] -= alpha * beta / gamma;
+    let x = solve_tridiagonal(sub, &bb, sup, rhs);
+    let mut u = vec![DVec3::ZERO; n];
+    u[0] = DVec3::splat(gamma);
+    u[n - 1] = DVec3::splat(alpha);
+    let z = solve_tridiagonal(sub, &bb, sup, &u);
+    // Every component of z is the same scalar solve.
+    let fact = (x[0] + beta * x[n - 1] / gamma) / (1.0 + z[0].x + beta * z[n - 1].x / gamma);
+    x.iter().zip(&z).map(|(xi, zi)| *xi - fact * zi.x).collect()
+}
+
+/// Velocities `v_i = f′(τ_i)` of the C² cubic spline through `p` at knots `tau`.
+///
+/// Interior rows: `h_i v_{i−1} + 2(h_{i−1}+h_i) v_i + h_{i−1} v_{i+1} =
+/// 3[h_{i−1}(p_{i+1}−p_i)/h_i + h_i(p_i−p_{i−1})/h_{i−1}]` with `h_i = τ_{i+1} − τ_i`
+/// (continuity of f″ at each joint). Ends: natural `2v_0 + v_1 = 3(p_1−p_0)/h_0` (f″ = 0),
+/// clamped `v_0`, `v_{n−1}` given, closed: the rows wrap (`tau` has n+1 knots).
+pub fn natural_velocities(p: &[DVec3], tau: &[f64], ends: Ends, clamp: [DVec3; 2]) -> Vec<DVec3> {
+    let n = p.len();
+    let closed = ends == Ends::Closed;
+    let h: Vec<f64> = tau.windows(2).map(|w| w[1] - w[0]).collect();
+    let (mut sub, mut diag, mut sup, mut rhs) = (
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![DVec3::ZERO; n],
+    );
+    for i in 0..n {
+        let interior = closed || (i > 0 && i + 1 < n);
+        if interior {
+            let (im, ip) = ((i + n - 1) % n, (i + 1) % n);
+            let (h0, h1) = (h[(i + h.len() - 1) % h.len()], h[i % h.len()]);
+            sub[i] = h1;
+            diag[i] = 2.0 * (h0 + h1);
+            sup[i] = h0;
+            rhs[i] = 3.0 * (h0 * (p[ip] - p[i]) / h1 + h1 * (p[i] - p[im]) / h0);
+            continue;
+        }
+        match (ends, i == 0) {
+            (Ends::Clamped, first) => {
+                diag[i] = 1.0;
+                rhs[i] = if first { clamp[0] } else { clamp[1] };
+            }
+            (_, true) => {
+                diag[0] = 2.0;
+                sup[0] = 1.0;
+                rhs[0] = 3.0 * (p[1] - p[0]) / h[0];
+            }
+            (_, false) => {
+                sub[i] = 1.0;
+                diag[i] = 2.0;
+                rhs[i] = 3.0 * (p[i] - p[i - 1]) / h[i - 1];
+            }
+        }
+    }
+    if closed {
+        solve_cyclic(&sub, &diag, &sup, &rhs)
+    } else {
+        solve_tridiagonal(&sub, &diag, &sup, &rhs)
+    }
+}
+
+/// Barycentric weights `(−1)^j C(n−1, j)`, divided by the largest so that they stay near 1.
+pub fn lagrange_weights(n: usize) -> Vec<f64> {
+    let mut w = Vec::with_capacity(n);
+    let mut c = 1.0f64;
+    for j in 0..n {
+        w.push(if j % 2 == 0 { c } else { -c });
+        c = c * (n - 1 - j) as f64 / (j + 1) as f64;
+    }
+    let max = w.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    w.iter().map(|x| x / max).collect()
+}
+
+/// The per-segment `(first vertex, count, u0, du)` of frame sampling every `step` from the first
+/// segment's start to the last segment's end (inclusive when it falls on a frame).
+fn frames(timing: &[[f64; 2]], step: f64) -> (Vec<SegmentSamples>, usize) {
+    let t0 = timing[0][0];
+    let last = timing[timing.len() - 1];
+    let t_end = last[0] + last[1];
+    // Relative slack so that an end exactly on a frame counts despite rounding.
+    let frames_total = ((t_end - t0) / step * (1.0 + 1e-12)).floor() as usize + 1;
+    let mut out = Vec::with_capacity(timing.len());
+    let mut k = 0usize;
+    for (i, [start, dur]) in timing.iter().enumerate() {
+        let first = k;
+        let end = start + dur;
+        let is_last = i + 1 == timing.len();
+        while k < frames_total {
+            let t = t0 + k as f64 * step;
+            if t < end || is_last {
+                k += 1;
+            } else {
+                break;
+            }
+        }
+        let t_first = t0 + first as f64 * step;
+        out.push(SegmentSamples {
+            first: first as u32,
+            count: (k - first) as u32,
+            u0: ((t_first - start) / dur).max(0.0),
+            du: step / dur,
+        });
+    }
+    (out, frames_total)
+}
+
+impl Plan {
+    /// Lowers a validated curve.
+    pub fn new(c: &Curve) -> Plan {
+        let n = c.points.len();
+        let times = c.times.as_deref();
+        let (form, control, segments, timing) = match c.kind {
+            KindName::Lagrange => (
+                Form::Lagrange {
+                    weights: lagrange_weights(n),
+                },
+                c.points.clone(),
+                n - 1,
+                None,
+            ),
+            KindName::Natural => {
+                let segments = if c.ends == Ends::Closed { n } else { n - 1 };
+                let tau: Vec<f64> = match times {
+                    Some(t) => t.to_vec(),
+                    None => (0..=segments).map(|i| i as f64).collect(),
+                };
+                let clamp = c.end_tangents.unwrap_or([DVec3::ZERO; 2]);
+                let v = natural_velocities(&c.points, &tau, c.ends, clamp);
+                let segs: Vec<[DVec3; 4]> = (0..segments)
+                    .map(|i| {
+                        let j = (i + 1) % n;
+                        let h = tau[i + 1] - tau[i];
+                        [c.points[i], v[i] * h, c.points[j], v[j] * h]
+                    })
+                    .collect();
+                let (form, control) = hermite_segments(&segs);
+                let timing = times.map(|_| {
+                    (0..segments)
+                        .map(|i| [tau[i], tau[i + 1] - tau[i]])
+                        .collect()
+                });
+                (form, control, segments, timing)
+            }
+            KindName::Hermite if times.is_some() => {
+                let t = times.unwrap_or_default();
+                let segments = if c.ends == Ends::Closed { n } else { n - 1 };
+                let segs: Vec<[DVec3; 4]> = (0..segments)
+                    .map(|i| {
+                        let j = (i + 1) % n;
+                        let h = t[i + 1] - t[i];
+                        [
+                            c.points[i],
+                            c.tangents[i] * h,
+                            c.points[j],
+                            c.tangents[j] * h,
+                        ]
+                    })
+                    .collect();
+                let (form, control) = hermite_segments(&segs);
+                let timing: Vec<[f64; 2]> =
+                    (0..segments).map(|i| [t[i], t[i + 1] - t[i]]).collect();
+                (form, control, segments, Some(timing))
+            }
+            KindName::Cardinal | KindName::CatmullRom | KindName::KochanekBartels
+                if times.is_some() || c.tcb.len() > 1 =>
+            {
+                let w = window_points(&c.points, c.ends);
+                let segments = w.len() - 3;
+                let tau = match times {
+                    Some(t) => window_times(t, c.ends),
+                    None => (0..w.len()).map(|i| i as f64).collect(),
+                };
+                // Segment i runs from point j0 = i (+1 when open) to the next point.
+                let offset = usize::from(c.ends == Ends::Open);
+                let tcb = |j: usize| c.tcb[if c.tcb.len() > 1 { j % n } else { 0 }];
+                let segs: Vec<[DVec3; 4]> = windows(&w, segments)
+                    .zip(windows(&tau, segments))
+                    .enumerate()
+                    .map(|(i, (g, t))| {
+                        let [a, b, _, _] = tcb_weights(tcb(i + offset));
+                        let [_, _, cc, d] = tcb_weights(tcb(i + offset + 1));
+                        let out = a * (g[1] - g[0]) + b * (g[2] - g[1]);
+                        let inc = cc * (g[2] - g[1]) + d * (g[3] - g[2]);
+                        // Kochanek–Bartels' adjustment for uneven key spacing: scale each
+                        // tangent by 2Δ_i / (Δ_neighbour + Δ_i), so that velocity stays C¹.
+                        let (h0, h1, h2) = (t[1] - t[0], t[2] - t[1], t[3] - t[2]);
+                        [
+                            g[1],
+                            out * (2.0 * h1 / (h0 + h1)),
+                            g[2],
+                            inc * (2.0 * h1 / (h1 + h2)),
+                        ]
+                    })
+                    .collect();
+                let (form, control) = hermite_segments(&segs);
+                let timing = times.map(|_| {
+                    (0..segments)
+                        .map(|i| [tau[i + 1], tau[i + 2] - tau[i + 1]])
+                        .collect()
+                });
+                (form, control, segments, timing)
+            }
+            _ => {
+                let kind = matrix_kind(c);
+                (
+                    Form::Cubic {
+                        basis: kind.basis(),
+                        stride: kind.stride(),
+                    },
+                    control_array(&kind, c.ends, &c.points, &c.tangents),
+                    kind.segments(n, c.ends),
+                    None,
+                )
+            }
+        };
+        let (samples, vertex_count) = match c.sampling {
+            Sampling::PerSegment(s) => (Samples::Uniform(s), segments * s as usize + 1),
+            Sampling::FrameStep(step) => {
+                let timing: Vec<[f64; 2]> = match &timing {
+                    Some(t) => t.clone(),
+                    None => (0..segments).map(|i| [i as f64, 1.0]).collect(),
+                };
+                let (f, count) = frames(&timing, step);
+                (Samples::Frames(f), count)
+            }
+        };
+        Plan {
+            form,
+            control,
+            segments,
+            timing,
+            samples,
+            spacing: c.spacing,
+            vertex_count,
+        }
+    }
+}
+
+/// The basis-matrix kind of a curve evaluated by its own matrix (no lowering).
+fn matrix_kind(c: &Curve) -> Kind {
+    match c.kind {
+        KindName::Linear => Kind::Linear,
+        KindName::Quadratic => Kind::Quadratic,
+        KindName::QuadraticDerivatives => Kind::QuadraticDerivatives,
+        KindName::Hermite => Kind::Hermite,
+        KindName::Bezier => Kind::Bezier,
+        KindName::Bspline => Kind::Bspline,
+        _ => Kind::Cardinal(c.tcb.first().copied().unwrap_or(Tcb::default())),
+    }
+}
+
+/// Segments of a curve of `kind` with `ends` and `n` points (assumes `n` passed validation):
+/// Lagrange `n−1` spans, natural `n−1` (closed `n`), the matrix kinds as [`Kind::segments`].
+pub fn segment_count(kind: KindName, ends: Ends, n: usize) -> usize {
+    match kind {
+        KindName::Lagrange => n.saturating_sub(1),
+        KindName::Natural if ends == Ends::Closed => n,
+        KindName::Natural => n.saturating_sub(1),
+        _ => {
+            let c = Curve::new(kind, ends, vec![], vec![]);
+            matrix_kind(&c).segments(n, ends)
+        }
+    }
+}
