@@ -2,7 +2,7 @@
 // Lagrange polynomial), with optional derivatives and arc length.
 //
 // Entry points, in dispatch order:
-//   measure     one invocation per segment: arc-length table (8 cumulative GL pieces);
+//   measure     one invocation per segment: arc-length table (16 cumulative GL pieces);
 //   accumulate  one invocation per curve: arc length at the start of each segment;
 //   tessellate  one invocation per segment: its vertices (and derivatives, arc length).
 // `measure` and `accumulate` run only when the batch needs arc lengths.
@@ -60,7 +60,7 @@ const WANT_EXTRAS: u32 = 1u;
 
 const WORKGROUP: u32 = 64u;
 // Pieces of the per-segment arc-length table.
-const PIECES: u32 = 8u;
+const PIECES: u32 = 16u;
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> headers: array<CurveHeader>;
@@ -69,8 +69,8 @@ const PIECES: u32 = 8u;
 @group(0) @binding(4) var<storage, read> sampling: array<Sampling>;
 @group(0) @binding(5) var<storage, read_write> vertices: array<vec4<f32>>;
 @group(0) @binding(6) var<storage, read_write> extras: array<Extra>;
-// [0, 8·segments): cumulative length of each segment at u = (q+1)/8;
-// [8·segments, 9·segments): arc length of the curve at the segment's start.
+// [0, 16·segments): cumulative length of each segment at u = (q+1)/16;
+// [16·segments, 17·segments): arc length of the curve at the segment's start.
 @group(0) @binding(7) var<storage, read_write> lengths: array<f32>;
 
 struct Eval {
@@ -217,6 +217,13 @@ fn gauss5(h: CurveHeader, seg: u32, a: f32, b: f32) -> f32 {
     return sum * half;
 }
 
+// ∫_a^b |f′(u)| du as two 5-point Gauss-Legendre halves: halving the step near a cusp (where
+// |f′| has a kink) cuts the error fourfold.
+fn integrate(h: CurveHeader, seg: u32, a: f32, b: f32) -> f32 {
+    let mid = 0.5 * (a + b);
+    return gauss5(h, seg, a, mid) + gauss5(h, seg, mid, b);
+}
+
 // Arc length of segment g (global index) from u = 0 to u.
 fn local_length(h: CurveHeader, seg: u32, g: u32, u: f32) -> f32 {
     let q = min(u32(u * f32(PIECES)), PIECES - 1u);
@@ -224,7 +231,7 @@ fn local_length(h: CurveHeader, seg: u32, g: u32, u: f32) -> f32 {
     if q > 0u {
         s = lengths[g * PIECES + q - 1u];
     }
-    return s + gauss5(h, seg, f32(q) / f32(PIECES), u);
+    return s + integrate(h, seg, f32(q) / f32(PIECES), u);
 }
 
 @compute @workgroup_size(64)
@@ -238,7 +245,7 @@ fn measure(@builtin(global_invocation_id) gid: vec3<u32>,
     let seg = g - h.segment_base;
     var s = 0.0;
     for (var q = 0u; q < PIECES; q++) {
-        s += gauss5(h, seg, f32(q) / f32(PIECES), f32(q + 1u) / f32(PIECES));
+        s += integrate(h, seg, f32(q) / f32(PIECES), f32(q + 1u) / f32(PIECES));
         lengths[g * PIECES + q] = s;
     }
 }
@@ -313,7 +320,7 @@ fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
         u = u_lo + clamp((r - s_lo) / (s_hi - s_lo), 0.0, 1.0) / f32(PIECES);
     }
     for (var it = 0u; it < 4u; it++) {
-        let f = s_lo + gauss5(h, seg, u_lo, u) - r;
+        let f = s_lo + integrate(h, seg, u_lo, u) - r;
         let v = speed(h, seg, u);
         if v > 0.0 {
             u = clamp(u - f / v, u_lo, u_hi);

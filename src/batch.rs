@@ -63,7 +63,7 @@ pub const FLAG_EASE_IN_OUT: u32 = 16;
 /// Params flag: write derivatives and arc length.
 pub const WANT_EXTRAS: u32 = 1;
 /// Pieces of the per-segment arc-length table (`PIECES` in WGSL).
-pub const LENGTH_PIECES: u32 = 8;
+pub const LENGTH_PIECES: u32 = 16;
 
 /// Per-curve record of the compute shader (`CurveHeader` in WGSL), 48 bytes.
 #[repr(C)]

@@ -63,7 +63,7 @@ const GL5: [(f64, f64); 5] = [
     (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
 ];
 /// Pieces per segment of the reference arc-length quadrature.
-const PIECES: usize = 64;
+const PIECES: usize = 256;
 
 impl<'a> Evaluator<'a> {
     /// Prepares `plan` for evaluation.
@@ -159,6 +159,9 @@ impl<'a> Evaluator<'a> {
         let mut u = 0.5;
         for _ in 0..100 {
             let f = self.length_to(seg, u) - r;
+            if f.abs() <= 1e-14 * (1.0 + r) {
+                break;
+            }
             if f > 0.0 {
                 hi = u;
             } else {
@@ -171,7 +174,7 @@ impl<'a> Evaluator<'a> {
             } else {
                 0.5 * (lo + hi)
             };
-            if hi - lo < 1e-13 || f.abs() < 1e-14 * (1.0 + r) {
+            if hi - lo < 1e-13 {
                 break;
             }
         }

@@ -6,16 +6,30 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
 
-/// CSV with header `curve,vertex,t,x,y,z`: one row per vertex, curves in scene order; `t` is the
-/// curve parameter (segment index + u).
+/// CSV with header `curve,vertex,t,x,y,z` and, when the tessellation has derivatives,
+/// `dx,dy,dz,ddx,ddy,ddz,s`: one row per vertex, curves in scene order. `t` is the curve parameter
+/// (segment index + u, or the time when the curve has `times`); derivatives are with respect to
+/// `u`, or to time with `times`; `s` is the arc length from the curve's start.
 pub fn csv(t: &Tessellation) -> String {
-    let mut s = String::with_capacity(t.vertices.len() * 48 + 32);
-    s.push_str("curve,vertex,t,x,y,z\n");
+    let extras = !t.extras.is_empty();
+    let mut s = String::with_capacity(t.vertices.len() * if extras { 120 } else { 48 } + 64);
+    s.push_str("curve,vertex,t,x,y,z");
+    if extras {
+        s.push_str(",dx,dy,dz,ddx,ddy,ddz,s");
+    }
+    s.push('\n');
     for c in 0..t.ranges.len() {
+        let e = t.curve_extras(c);
         for (i, v) in t.curve(c).iter().enumerate() {
             let [x, y, z] = v.position;
             // `{}` prints the shortest text that reads back to the same f32.
-            let _ = writeln!(s, "{c},{i},{},{x},{y},{z}", v.param);
+            let _ = write!(s, "{c},{i},{},{x},{y},{z}", v.param);
+            if let Some(d) = e.get(i) {
+                let [dx, dy, dz] = d.velocity;
+                let [ax, ay, az] = d.acceleration;
+                let _ = write!(s, ",{dx},{dy},{dz},{ax},{ay},{az},{}", d.s);
+            }
+            s.push('\n');
         }
     }
     s

@@ -1,7 +1,7 @@
 //! The `splinetess` command-line tool.
 
 use clap::{Parser, Subcommand, ValueEnum};
-use splinetess::{cpu, io, Error, Gpu, Scene, Tessellation};
+use splinetess::{batch::Options, cpu, io, Error, Gpu, Scene, Tessellation};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -40,7 +40,8 @@ enum Command {
         #[arg(short, long, default_value = "splinetess.png")]
         output: PathBuf,
     },
-    /// Tessellate a scene's curves into a CSV of vertices (curve,vertex,t,x,y,z).
+    /// Tessellate a scene's curves into a CSV of vertices
+    /// (curve,vertex,t,x,y,z,dx,dy,dz,ddx,ddy,ddz,s).
     Tessellate {
         /// Scene JSON file.
         scene: PathBuf,
@@ -107,9 +108,10 @@ fn run(cli: Cli) -> Result<(), Error> {
             backend,
         } => {
             let scene = load_scene(Some(&scene))?.validate()?;
+            let options = Options { extras: true };
             let t: Tessellation = match backend {
-                Backend::Cpu => cpu::tessellate(&scene.curves),
-                Backend::Gpu => open_gpu(cli.verbose)?.tessellate(&scene.curves)?,
+                Backend::Cpu => cpu::tessellate_with(&scene.curves, options),
+                Backend::Gpu => open_gpu(cli.verbose)?.tessellate_with(&scene.curves, options)?,
             };
             io::write_atomic(&output, io::csv(&t).as_bytes())?;
             if cli.verbose {

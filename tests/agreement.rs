@@ -94,3 +94,129 @@ fn batch_beyond_one_dispatch_dimension() {
     };
     assert_eq!(g.vertices.iter().skip(1).filter(|v| **v == zero).count(), 0);
 }
+
+/// A random curve of `kind` with `ends`, with random times (where the kind takes them), and a
+/// random choice of sampling: per segment, per frame, or arc-length spacing with either easing.
+fn random_full(rng: &mut Rng, kind: splinetess::KindName, ends: splinetess::Ends) -> Curve {
+    use splinetess::scene::{Ease, SpacingName};
+    loop {
+        let mut spec = splinetess::scene::random_curve(rng, kind, [0.0, 0.0], 30.0);
+        if spec.ends != Some(ends) {
+            continue;
+        }
+        match rng.int(0, 3) {
+            0 => {
+                spec.samples_per_segment = None;
+                spec.frame_step = Some(rng.range(0.02, 0.3));
+            }
+            1 => {
+                spec.spacing = Some(SpacingName::ArcLength);
+                spec.ease = Some(if rng.int(0, 1) == 0 {
+                    Ease::Linear
+                } else {
+                    Ease::InOut
+                });
+            }
+            _ => {}
+        }
+        return spec.validate(0).expect("random curves are valid");
+    }
+}
+
+/// Largest differences per quantity, each relative to its scale on the curve.
+#[derive(Debug, Default)]
+struct Worst {
+    position: f64,
+    velocity: f64,
+    acceleration: f64,
+    s: f64,
+    param: f64,
+}
+
+/// (curves with parameter spacing, curves with arc-length spacing)
+fn compare_extras(curves: &[Curve], g: &Tessellation, c: &Tessellation) -> (Worst, Worst) {
+    assert_eq!(g.ranges, c.ranges);
+    let (mut parameter, mut arc) = (Worst::default(), Worst::default());
+    let len = |v: [f32; 3]| glam::Vec3::from(v).as_dvec3().length();
+    let diff = |a: [f32; 3], b: [f32; 3]| {
+        (glam::Vec3::from(a) - glam::Vec3::from(b))
+            .as_dvec3()
+            .length()
+    };
+    for i in 0..c.ranges.len() {
+        let (gv, cv) = (g.curve(i), c.curve(i));
+        let (ge, ce) = (g.curve_extras(i), c.curve_extras(i));
+        let extent = cv.iter().map(|v| len(v.position)).fold(1e-9, f64::max);
+        let vmax = ce.iter().map(|e| len(e.velocity)).fold(1e-9, f64::max);
+        // A straight curve has no acceleration: measure it against v²/size as well.
+        let (mut lo, mut hi) = (glam::DVec3::MAX, glam::DVec3::MIN);
+        for v in cv {
+            lo = lo.min(glam::Vec3::from(v.position).as_dvec3());
+            hi = hi.max(glam::Vec3::from(v.position).as_dvec3());
+        }
+        let size = (hi - lo).length().max(1e-9);
+        let amax = ce
+            .iter()
+            .map(|e| len(e.acceleration))
+            .fold(vmax * vmax / size, f64::max);
+        let total = ce.last().map_or(0.0, |e| e.s as f64).max(1e-9);
+        let w = match curves[i].spacing {
+            splinetess::scene::Spacing::Parameter => &mut parameter,
+            _ => &mut arc,
+        };
+        for k in 0..cv.len() {
+            w.position = w
+                .position
+                .max(diff(gv[k].position, cv[k].position) / extent);
+            w.velocity = w.velocity.max(diff(ge[k].velocity, ce[k].velocity) / vmax);
+            w.acceleration = w
+                .acceleration
+                .max(diff(ge[k].acceleration, ce[k].acceleration) / amax);
+            w.s = w.s.max((ge[k].s - ce[k].s).abs() as f64 / total);
+            w.param = w
+                .param
+                .max((gv[k].param - cv[k].param).abs() as f64 / (1.0 + cv[k].param.abs() as f64));
+            assert!(
+                (gv[k].param - cv[k].param).abs() <= 1e-2 * (1.0 + cv[k].param.abs()),
+                "curve {i} vertex {k}: param {} vs {} ({:?} vs {:?})",
+                gv[k].param,
+                cv[k].param,
+                gv[k],
+                cv[k]
+            );
+        }
+    }
+    (parameter, arc)
+}
+
+#[test]
+fn derivatives_times_frames_and_arc_length_agree() {
+    let Some(gpu) = common::gpu() else { return };
+    let options = splinetess::batch::Options { extras: true };
+    let mut rng = Rng::new(24);
+    for (kind, ends) in common::kind_ends() {
+        let curves: Vec<Curve> = (0..200)
+            .map(|_| random_full(&mut rng, kind, ends))
+            .collect();
+        let g = gpu.tessellate_with(&curves, options).unwrap();
+        let c = cpu::tessellate_with(&curves, options);
+        let (w, arc) = compare_extras(&curves, &g, &c);
+        eprintln!("{kind} {ends:?}: parameter {w:?}\n    arc-length {arc:?}");
+        // Positions within 1e-5 of the curve's extent, derivatives within 1e-4 of their largest
+        // value on the curve, arc length within 1e-4 of the length (the documented accuracy).
+        assert!(
+            w.position <= 1e-5 && w.param <= 1e-5,
+            "{kind} {ends:?}: {w:?}"
+        );
+        assert!(
+            w.velocity <= 1e-4 && w.acceleration <= 1e-4,
+            "{kind} {ends:?}: {w:?}"
+        );
+        assert!(
+            w.s <= 1e-4 && arc.s <= 1e-4,
+            "{kind} {ends:?}: {w:?} {arc:?}"
+        );
+        // Arc-length spacing places each vertex to within the arc-length accuracy.
+        assert!(arc.position <= 2e-4, "{kind} {ends:?}: {arc:?}");
+    }
+}

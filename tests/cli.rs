@@ -84,7 +84,7 @@ fn tessellate_gives_the_same_vertices_on_cpu_and_gpu() {
         results.push(read_csv(&out));
     }
     let ((h1, cpu), (h2, gpu)) = (&results[0], &results[1]);
-    assert_eq!(h1, "curve,vertex,t,x,y,z");
+    assert_eq!(h1, "curve,vertex,t,x,y,z,dx,dy,dz,ddx,ddy,ddz,s");
     assert_eq!(h1, h2);
     // 4 curves: polygon 6 segments × 1 + 1, catmull-rom extend 6 × 16 + 1, bspline 6 × 16 + 1,
     // bezier 2 × 16 + 1.
@@ -94,6 +94,13 @@ fn tessellate_gives_the_same_vertices_on_cpu_and_gpu() {
         assert_eq!(a[..2], b[..2], "curve and vertex indices");
         for k in 2..6 {
             assert!((a[k] - b[k]).abs() <= 1e-5 * 10.0, "{a:?} vs {b:?}");
+        }
+        // Derivatives and arc length: within 1e-4 of their scale (f32 on the GPU).
+        for k in 6..13 {
+            assert!(
+                (a[k] - b[k]).abs() <= 1e-4 * (1.0 + a[k].abs()) * 10.0,
+                "column {k}: {a:?} vs {b:?}"
+            );
         }
     }
     // Curves in scene order, vertices in curve order.
