@@ -143,7 +143,7 @@ fn compare_extras(curves: &[Curve], g: &Tessellation, c: &Tessellation) -> (Wors
             .as_dvec3()
             .length()
     };
-    for i in 0..c.ranges.len() {
+    for (i, curve) in curves.iter().enumerate() {
         let (gv, cv) = (g.curve(i), c.curve(i));
         let (ge, ce) = (g.curve_extras(i), c.curve_extras(i));
         let extent = cv.iter().map(|v| len(v.position)).fold(1e-9, f64::max);
@@ -160,7 +160,7 @@ fn compare_extras(curves: &[Curve], g: &Tessellation, c: &Tessellation) -> (Wors
             .map(|e| len(e.acceleration))
             .fold(vmax * vmax / size, f64::max);
         let total = ce.last().map_or(0.0, |e| e.s as f64).max(1e-9);
-        let w = match curves[i].spacing {
+        let w = match curve.spacing {
             splinetess::scene::Spacing::Parameter => &mut parameter,
             _ => &mut arc,
         };
