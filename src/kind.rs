@@ -129,6 +129,17 @@ impl KindName {
     }
 }
 
+impl std::str::FromStr for KindName {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<KindName, String> {
+        KindName::parse(s).ok_or_else(|| {
+            let names: Vec<&str> = KindName::ALL.iter().map(|k| k.as_str()).collect();
+            format!("unknown kind {s:?}; valid kinds: {}", names.join(", "))
+        })
+    }
+}
+
 impl fmt::Display for KindName {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.as_str())

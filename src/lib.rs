@@ -14,6 +14,7 @@ pub mod gpu;
 pub mod io;
 pub mod kind;
 pub mod plan;
+pub mod plot;
 pub mod scene;
 
 pub use batch::{Batch, Vertex};

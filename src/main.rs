@@ -1,6 +1,7 @@
 //! The `splinetess` command-line tool.
 
 use clap::{Parser, Subcommand, ValueEnum};
+use splinetess::kind::{KindName, Tcb};
 use splinetess::{batch::Options, cpu, io, Error, Gpu, Scene, Tessellation};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -51,6 +52,27 @@ enum Command {
         /// Which path evaluates the curves.
         #[arg(long, value_enum, default_value_t = Backend::Gpu)]
         backend: Backend,
+    },
+    /// Draw a kind's blending functions b_0 … b_3 over u ∈ [0, 1] (Lagrange and natural: the
+    /// cardinal functions through --points equispaced nodes).
+    PlotBasis {
+        /// The kind.
+        kind: KindName,
+        /// Output PNG.
+        #[arg(short, long, default_value = "basis.png")]
+        output: PathBuf,
+        /// Tension (cardinal, kochanek-bartels).
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        tension: f64,
+        /// Bias (cardinal, kochanek-bartels).
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        bias: f64,
+        /// Continuity (kochanek-bartels).
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        continuity: f64,
+        /// Nodes of the Lagrange and natural cardinal functions.
+        #[arg(long, default_value_t = 4)]
+        points: usize,
     },
     /// Write a scene of random curves of mixed kinds (for tests and benchmarks).
     RandomScene {
@@ -121,6 +143,23 @@ fn run(cli: Cli) -> Result<(), Error> {
                     output.display()
                 );
             }
+        }
+        Command::PlotBasis {
+            kind,
+            output,
+            tension,
+            bias,
+            continuity,
+            points,
+        } => {
+            let tcb = Tcb {
+                tension,
+                bias,
+                continuity,
+            };
+            let scene = splinetess::plot::basis_scene(kind, tcb, points.clamp(2, 24), 640, 400);
+            let image = open_gpu(cli.verbose)?.render(&scene.validate()?)?;
+            io::write_png(&output, &image)?;
         }
         Command::RandomScene {
             curves,

@@ -655,11 +655,20 @@ pub fn parse_color(c: &ColorSpec) -> Result<[f32; 4], String> {
 }
 
 /// Bounding box of all points plus [`VIEW_MARGIN`], widened to the image's aspect ratio.
-/// Degenerate boxes (no points, one point, a vertical line) get a unit extent.
+/// Degenerate boxes (no points, one point, a vertical line) get a unit extent. The derivative
+/// entries of `quadratic-derivatives` are vectors, not positions, and do not count.
 pub fn default_view(curves: &[Curve], width: u32, height: u32) -> ([f64; 2], [f64; 2]) {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    for p in curves.iter().flat_map(|c| &c.points) {
+    let positions = curves.iter().flat_map(|c| {
+        let step = if c.kind == KindName::QuadraticDerivatives {
+            3
+        } else {
+            1
+        };
+        c.points.iter().step_by(step)
+    });
+    for p in positions {
         lo = lo.min(*p);
         hi = hi.max(*p);
     }

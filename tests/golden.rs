@@ -92,21 +92,23 @@ fn load(scene_path: &Path) -> splinetess::ValidScene {
 }
 
 fn check(scene_path: &Path) -> Result<(), String> {
-    let gpu = common::gpu().expect("checked by the caller");
     let name = scene_path
         .file_stem()
         .unwrap()
         .to_string_lossy()
         .to_string();
-    let scene = load(scene_path);
-    let actual = gpu.render(&scene).unwrap();
-    let reference = scene_path.with_extension("png");
+    check_scene(&name, &load(scene_path), &scene_path.with_extension("png"))
+}
+
+fn check_scene(name: &str, scene: &splinetess::ValidScene, reference: &Path) -> Result<(), String> {
+    let gpu = common::gpu().expect("checked by the caller");
+    let actual = gpu.render(scene).unwrap();
     if std::env::var_os("SPLINETESS_BLESS").is_some() {
-        actual.save(&reference).unwrap();
+        actual.save(reference).unwrap();
         eprintln!("blessed {}", reference.display());
         return Ok(());
     }
-    let expected = image::open(&reference)
+    let expected = image::open(reference)
         .map_err(|e| format!("{name}: no reference {}: {e}", reference.display()))?
         .to_rgba8();
     if expected.dimensions() != actual.dimensions() {
@@ -156,6 +158,33 @@ fn golden_scenes_match_their_references() {
         );
     }
     let failures: Vec<String> = scenes.iter().filter_map(|p| check(p).err()).collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn plot_basis_matches_its_references() {
+    if common::gpu().is_none() {
+        return;
+    }
+    use splinetess::kind::{KindName, Tcb};
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
+    let mut failures = Vec::new();
+    for kind in [
+        KindName::Hermite,
+        KindName::Bezier,
+        KindName::Bspline,
+        KindName::CatmullRom,
+        KindName::Lagrange,
+        KindName::Natural,
+    ] {
+        let name = format!("basis-{kind}");
+        let scene = splinetess::plot::basis_scene(kind, Tcb::default(), 4, 640, 400)
+            .validate()
+            .unwrap();
+        if let Err(e) = check_scene(&name, &scene, &dir.join(format!("{name}.png"))) {
+            failures.push(e);
+        }
+    }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
