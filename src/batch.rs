@@ -131,9 +131,106 @@ pub struct Options {
     pub extras: bool,
 }
 
-/// Upper bound of the vertex output of one batch, in bytes (1 GiB): larger batches are rejected
-/// up front rather than failing in the driver.
-pub const MAX_OUTPUT_BYTES: u64 = 1 << 30;
+/// Upper bound of the output of one batch (vertices plus derivatives), in bytes (4 GiB): larger
+/// batches are rejected up front rather than failing in the driver. Batches beyond the device's
+/// binding limits are split into chunks ([`chunks`]).
+pub const MAX_OUTPUT_BYTES: u64 = 4 << 30;
+
+/// GPU memory one curve needs per buffer: vertex output, derivative output, control values,
+/// header, arc-length table, sampling records.
+fn curve_bytes(plan: &Plan, options: Options) -> [u64; 6] {
+    let v = plan.vertex_count as u64;
+    let s = plan.segments as u64;
+    let frames = matches!(plan.samples, Samples::Frames(_));
+    [
+        v * std::mem::size_of::<Vertex>() as u64,
+        if options.extras {
+            v * std::mem::size_of::<Extra>() as u64
+        } else {
+            0
+        },
+        plan.control.len() as u64 * 16,
+        std::mem::size_of::<CurveHeader>() as u64,
+        s * (LENGTH_PIECES as u64 + 1) * 4,
+        if frames {
+            s * std::mem::size_of::<SegmentSampling>() as u64
+        } else {
+            0
+        },
+    ]
+}
+
+/// Splits curves into consecutive chunks whose every buffer fits `max_binding` bytes and whose
+/// segments fit `max_segments` invocations. A curve that alone exceeds a limit is an error.
+pub fn chunks(
+    plans: &[Plan],
+    options: Options,
+    max_binding: u64,
+    max_segments: u64,
+) -> Result<Vec<Range<usize>>, SceneError> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    let mut used = [0u64; 6];
+    let mut segments = 0u64;
+    for (i, plan) in plans.iter().enumerate() {
+        let need = curve_bytes(plan, options);
+        // 3 padding control values at the end of every chunk.
+        let fits = |used: &[u64; 6], segs: u64| {
+            (0..6).all(|k| used[k] + need[k] + if k == 2 { 48 } else { 0 } <= max_binding)
+                && segs + plan.segments as u64 <= max_segments
+        };
+        if !fits(&used, segments) {
+            if i == start {
+                let bytes = *need.iter().max().unwrap_or(&0);
+                return Err(SceneError::CurveTooLarge {
+                    curve: i,
+                    bytes,
+                    max: max_binding,
+                });
+            }
+            out.push(start..i);
+            start = i;
+            used = [0; 6];
+            segments = 0;
+            if !fits(&used, segments) {
+                let bytes = *need.iter().max().unwrap_or(&0);
+                return Err(SceneError::CurveTooLarge {
+                    curve: i,
+                    bytes,
+                    max: max_binding,
+                });
+            }
+        }
+        for k in 0..6 {
+            used[k] += need[k];
+        }
+        segments += plan.segments as u64;
+    }
+    if start < plans.len() {
+        out.push(start..plans.len());
+    }
+    Ok(out)
+}
+
+/// Checks a whole batch against [`MAX_OUTPUT_BYTES`] before anything is allocated.
+pub fn check_budget(plans: &[Plan], options: Options) -> Result<(), SceneError> {
+    let vertices: u64 = plans.iter().map(|p| p.vertex_count as u64).sum();
+    let per_vertex = std::mem::size_of::<Vertex>() as u64
+        + if options.extras {
+            std::mem::size_of::<Extra>() as u64
+        } else {
+            0
+        };
+    let bytes = vertices * per_vertex;
+    if bytes > MAX_OUTPUT_BYTES {
+        return Err(SceneError::TooLarge {
+            vertices,
+            bytes,
+            budget: MAX_OUTPUT_BYTES,
+        });
+    }
+    Ok(())
+}
 
 /// Curves packed for the GPU: the contents of the storage buffers, plus per-curve vertex ranges.
 #[derive(Debug, Clone, Default)]
@@ -290,5 +387,52 @@ impl Batch {
             flags: if self.options.extras { WANT_EXTRAS } else { 0 },
             _pad: 0,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kind::{Ends, KindName};
+    use glam::DVec3;
+
+    fn line(n: usize, samples: u32) -> Curve {
+        let pts = (0..n).map(|i| DVec3::new(i as f64, 0.0, 0.0)).collect();
+        let mut c = Curve::new(KindName::Linear, Ends::Open, pts, vec![]);
+        c.sampling = crate::scene::Sampling::PerSegment(samples);
+        c
+    }
+
+    #[test]
+    fn chunks_respect_the_binding_limit_and_cover_every_curve() {
+        // Each curve: 3 segments × 4 + 1 = 13 vertices = 208 bytes of output.
+        let curves: Vec<Curve> = (0..100).map(|_| line(4, 4)).collect();
+        let plans: Vec<Plan> = curves.iter().map(Plan::new).collect();
+        let ranges = chunks(&plans, Options::default(), 1000, u64::MAX).unwrap();
+        assert_eq!(ranges.first().unwrap().start, 0);
+        assert_eq!(ranges.last().unwrap().end, 100);
+        for w in ranges.windows(2) {
+            assert_eq!(w[0].end, w[1].start);
+        }
+        for r in &ranges {
+            let bytes: u64 = plans[r.clone()]
+                .iter()
+                .map(|p| p.vertex_count as u64 * 16)
+                .sum();
+            assert!(bytes <= 1000 && !r.is_empty());
+        }
+        // Four curves of 208 bytes fit in 1000; a fifth does not.
+        assert_eq!(ranges[0], 0..4);
+        // Segment limit: 3 segments each, at most 7 per chunk -> 2 curves.
+        let ranges = chunks(&plans, Options::default(), u64::MAX, 7).unwrap();
+        assert!(ranges.iter().all(|r| r.len() == 2));
+        // A curve that alone exceeds the limit is an error naming it.
+        let big = vec![line(4, 4), line(400, 4)];
+        let plans: Vec<Plan> = big.iter().map(Plan::new).collect();
+        let e = chunks(&plans, Options::default(), 1000, u64::MAX).unwrap_err();
+        assert!(
+            matches!(e, SceneError::CurveTooLarge { curve: 1, .. }),
+            "{e}"
+        );
     }
 }

@@ -214,6 +214,16 @@ pub enum SceneError {
         /// Given maximum.
         max: [f64; 2],
     },
+    /// One curve needs more memory than one GPU buffer binding holds.
+    #[error("curve {curve} alone needs {bytes} bytes of GPU buffer, more than one binding holds ({max})")]
+    CurveTooLarge {
+        /// Curve index.
+        curve: usize,
+        /// Bytes it needs.
+        bytes: u64,
+        /// The device's binding limit.
+        max: u64,
+    },
     /// The batch's output would exceed the memory budget.
     #[error("the batch would produce {vertices} vertices ({bytes} bytes), above the budget of {budget} bytes")]
     TooLarge {

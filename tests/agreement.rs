@@ -220,3 +220,35 @@ fn derivatives_times_frames_and_arc_length_agree() {
         assert!(arc.position <= 2e-4, "{kind} {ends:?}: {arc:?}");
     }
 }
+
+/// The million curves of 8 points at S = 16 (1.3 GB of vertices, eleven 128 MiB chunks
+/// on lavapipe): every curve gets its own range, and sampled curves match the reference.
+#[test]
+fn a_million_curves_tessellate_in_chunks() {
+    let Some(gpu) = common::gpu() else { return };
+    let mut rng = Rng::new(25);
+    let curves: Vec<Curve> = (0..1_000_000)
+        .map(|_| {
+            let pts: Vec<Vec<f64>> = (0..8)
+                .map(|_| vec![rng.range(0.0, 1000.0), rng.range(0.0, 1000.0)])
+                .collect();
+            splinetess::scene::CurveSpec::new(splinetess::KindName::CatmullRom, pts)
+                .validate(0)
+                .unwrap()
+        })
+        .collect();
+    let batches = gpu.pack(&curves, Default::default()).unwrap();
+    assert!(batches.len() > 1, "expected chunks, got one batch");
+    let g = gpu.tessellate(&curves).unwrap();
+    assert_eq!(g.ranges.len(), curves.len());
+    assert_eq!(g.vertices.len(), curves.len() * (5 * 16 + 1));
+    let sample: Vec<usize> = (0..curves.len()).step_by(997).collect();
+    let picked: Vec<Curve> = sample.iter().map(|i| curves[*i].clone()).collect();
+    let c = cpu::tessellate(&picked);
+    for (k, i) in sample.iter().enumerate() {
+        for (a, b) in g.curve(*i).iter().zip(c.curve(k)) {
+            let d = (glam::Vec3::from(a.position) - glam::Vec3::from(b.position)).length();
+            assert!(d <= 1e-5 * 1000.0, "curve {i}: {a:?} vs {b:?}");
+        }
+    }
+}

@@ -156,7 +156,7 @@ impl Gpu {
                 max,
             }));
         }
-        let batch = self.prepare(&scene.curves, Default::default())?;
+        let batches = self.prepare(&scene.curves, Default::default())?;
         let renderer = self.renderer(COLOR_FORMAT);
         let view_group =
             renderer.view_bind_group(&self.device, &view_transform(scene.view.0, scene.view.1));
@@ -187,7 +187,9 @@ impl Gpu {
         });
         let [r, g, b, a] = scene.background.map(f64::from);
         self.submit_checked(|enc| {
-            self.tessellator.encode(enc, &batch);
+            for b in &batches {
+                self.tessellator.encode(enc, b);
+            }
             {
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("lines"),
@@ -205,7 +207,9 @@ impl Gpu {
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
-                renderer.draw(&mut pass, &batch, &view_group);
+                for b in &batches {
+                    renderer.draw(&mut pass, b, &view_group);
+                }
             }
             enc.copy_texture_to_buffer(
                 wgpu::TexelCopyTextureInfo {

@@ -5,6 +5,7 @@ use super::Gpu;
 use crate::batch::{Batch, Extra, Options, Vertex, LENGTH_PIECES};
 use crate::cpu::Tessellation;
 use crate::error::Error;
+use crate::plan::Plan;
 use crate::scene::Curve;
 use std::ops::Range;
 use wgpu::util::DeviceExt;
@@ -36,6 +37,8 @@ pub struct GpuBatch {
     pub extras: Option<wgpu::Buffer>,
     /// Total vertices.
     pub vertex_count: u32,
+    /// Index of this chunk's first curve in the caller's list.
+    pub first_curve: usize,
     segment_count: u32,
     curve_count: u32,
     needs_lengths: bool,
@@ -211,6 +214,7 @@ impl Tessellator {
             extras: batch.options.extras.then_some(extras),
             ranges: batch.ranges.clone(),
             vertex_count: batch.vertex_count,
+            first_curve: 0,
             segment_count: batch.segment_count,
             curve_count: batch.headers.len() as u32,
             needs_lengths: batch.needs_lengths,
@@ -250,42 +254,66 @@ impl Tessellator {
 }
 
 impl Gpu {
-    /// Uploads curves for tessellation (records nothing).
-    pub fn prepare(&self, curves: &[Curve], options: Options) -> Result<GpuBatch, Error> {
-        let batch = Batch::new(curves, options)?;
-        self.check_batch(&batch)?;
-        Ok(self.tessellator.upload(&self.device, &batch))
-    }
-
-    /// Rejects batches whose buffers exceed this device's limits.
-    fn check_batch(&self, batch: &Batch) -> Result<(), Error> {
+    /// Packs curves into batches that fit this device's buffer-binding and dispatch limits
+    /// (one batch unless the curves need more).
+    pub fn pack(&self, curves: &[Curve], options: Options) -> Result<Vec<Batch>, Error> {
+        let plans: Vec<Plan> = curves.iter().map(Plan::new).collect();
+        crate::batch::check_budget(&plans, options)?;
         let limits = self.device.limits();
-        let max = limits
+        let max_binding = limits
             .max_storage_buffer_binding_size
             .min(limits.max_buffer_size);
-        let sizes = [
-            ("vertex", batch.vertex_count as u64 * 16),
-            (
-                "derivative",
-                batch.vertex_count as u64 * if batch.options.extras { 32 } else { 0 },
-            ),
-            ("control", batch.control.len() as u64 * 16),
-            ("header", batch.headers.len() as u64 * 48),
-        ];
-        for (what, bytes) in sizes {
-            if bytes > max {
-                return Err(Error::Gpu(format!(
-                    "the batch's {what} buffer needs {bytes} bytes; this device binds at most {max}"
-                )));
+        let max_segments =
+            limits.max_compute_workgroups_per_dimension as u64 * 65535 * WORKGROUP_SIZE as u64;
+        let ranges = crate::batch::chunks(
+            &plans,
+            options,
+            max_binding,
+            max_segments.min(u32::MAX as u64 / 32),
+        )?;
+        ranges
+            .into_iter()
+            .map(|r| Ok(Batch::from_plans(&curves[r.clone()], &plans[r], options)?))
+            .collect()
+    }
+
+    /// Uploads packed batches; `first_curve` of each is the index of its first curve.
+    pub fn upload(&self, batches: &[Batch]) -> Vec<GpuBatch> {
+        let mut first = 0;
+        batches
+            .iter()
+            .map(|b| {
+                let mut g = self.tessellator.upload(&self.device, b);
+                g.first_curve = first;
+                first += b.headers.len();
+                g
+            })
+            .collect()
+    }
+
+    /// Packs and uploads curves for tessellation (records nothing).
+    pub fn prepare(&self, curves: &[Curve], options: Options) -> Result<Vec<GpuBatch>, Error> {
+        Ok(self.upload(&self.pack(curves, options)?))
+    }
+
+    /// Reads tessellated chunks back as one tessellation with global vertex ranges.
+    pub fn read_back(&self, batches: &[GpuBatch]) -> Result<Tessellation, Error> {
+        let mut t = Tessellation::default();
+        for b in batches {
+            let n = b.vertex_count as u64;
+            let base = t.vertices.len() as u32;
+            let bytes = self.read_buffer(&b.vertices, n * 16)?;
+            t.vertices
+                .extend_from_slice(bytemuck::cast_slice::<u8, Vertex>(&bytes));
+            if let Some(e) = &b.extras {
+                let bytes = self.read_buffer(e, n * 32)?;
+                t.extras
+                    .extend_from_slice(bytemuck::cast_slice::<u8, Extra>(&bytes));
             }
+            t.ranges
+                .extend(b.ranges.iter().map(|r| r.start + base..r.end + base));
         }
-        let groups = batch.segment_count.div_ceil(WORKGROUP_SIZE) as u64;
-        if groups > limits.max_compute_workgroups_per_dimension as u64 * 65535 {
-            return Err(Error::Gpu(format!(
-                "{groups} workgroups exceed this device's limit"
-            )));
-        }
-        Ok(())
+        Ok(t)
     }
 
     /// Tessellates on the GPU and reads the vertices back.
@@ -299,18 +327,12 @@ impl Gpu {
         curves: &[Curve],
         options: Options,
     ) -> Result<Tessellation, Error> {
-        let batch = self.prepare(curves, options)?;
-        self.submit_checked(|enc| self.tessellator.encode(enc, &batch))?;
-        let n = batch.vertex_count as u64;
-        let bytes = self.read_buffer(&batch.vertices, n * 16)?;
-        let extras = match &batch.extras {
-            Some(b) => bytemuck::pod_collect_to_vec(&self.read_buffer(b, n * 32)?),
-            None => Vec::new(),
-        };
-        Ok(Tessellation {
-            vertices: bytemuck::pod_collect_to_vec(&bytes),
-            extras,
-            ranges: batch.ranges,
-        })
+        let batches = self.prepare(curves, options)?;
+        self.submit_checked(|enc| {
+            for b in &batches {
+                self.tessellator.encode(enc, b);
+            }
+        })?;
+        self.read_back(&batches)
     }
 }
