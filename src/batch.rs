@@ -427,7 +427,7 @@ mod tests {
         let ranges = chunks(&plans, Options::default(), u64::MAX, 7).unwrap();
         assert!(ranges.iter().all(|r| r.len() == 2));
         // A curve that alone exceeds the limit is an error naming it.
-        let big = vec![line(4, 4), line(400, 4)];
+        let big = [line(4, 4), line(400, 4)];
         let plans: Vec<Plan> = big.iter().map(Plan::new).collect();
         let e = chunks(&plans, Options::default(), 1000, u64::MAX).unwrap_err();
         assert!(
