@@ -287,3 +287,53 @@ pub fn tessellate_with(curves: &[Curve], options: Options) -> Tessellation {
     }
     t
 }
+
+/// Tessellates on `threads` threads: contiguous runs of curves with about equal vertex counts,
+/// concatenated in order (same output as [`tessellate_with`]).
+pub fn tessellate_parallel(curves: &[Curve], options: Options, threads: usize) -> Tessellation {
+    let threads = threads.max(1).min(curves.len().max(1));
+    if threads == 1 {
+        return tessellate_with(curves, options);
+    }
+    // Split by an estimate of the work: points × samples.
+    let weight = |c: &Curve| {
+        c.points.len()
+            * match c.sampling {
+                crate::scene::Sampling::PerSegment(s) => s as usize,
+                crate::scene::Sampling::FrameStep(_) => 16,
+            }
+    };
+    let total: usize = curves.iter().map(weight).sum();
+    let mut bounds = vec![0];
+    let mut acc = 0;
+    for (i, c) in curves.iter().enumerate() {
+        acc += weight(c);
+        if acc * threads >= total * bounds.len() && bounds.len() < threads {
+            bounds.push(i + 1);
+        }
+    }
+    bounds.push(curves.len());
+    bounds.dedup();
+    let parts: Vec<Tessellation> = std::thread::scope(|scope| {
+        let handles: Vec<_> = bounds
+            .windows(2)
+            .map(|w| {
+                let slice = &curves[w[0]..w[1]];
+                scope.spawn(move || tessellate_with(slice, options))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_default())
+            .collect()
+    });
+    let mut out = Tessellation::default();
+    for p in parts {
+        let base = out.vertices.len() as u32;
+        out.vertices.extend_from_slice(&p.vertices);
+        out.extras.extend_from_slice(&p.extras);
+        out.ranges
+            .extend(p.ranges.iter().map(|r| r.start + base..r.end + base));
+    }
+    out
+}

@@ -8,6 +8,7 @@
 #![deny(missing_docs)]
 
 pub mod batch;
+pub mod bench;
 pub mod cpu;
 pub mod error;
 pub mod gpu;

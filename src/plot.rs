@@ -115,3 +115,51 @@ pub fn basis_scene(kind: KindName, tcb: Tcb, points: usize, width: u32, height: 
         curves,
     }
 }
+
+/// Throughput (Mverts/s, y) against the batch size (log₁₀ curves, x), one polyline per path, as
+/// `bench --sweep --plot` draws it; grid lines at each power of ten and every 100 Mverts/s.
+pub fn throughput_scene(results: &[crate::bench::Measurement], width: u32, height: u32) -> Scene {
+    let mut paths: Vec<&str> = results.iter().map(|m| m.path.as_str()).collect();
+    paths.dedup();
+    paths.sort();
+    paths.dedup();
+    let xs: Vec<f64> = results.iter().map(|m| (m.curves.max(1) as f64).log10()).collect();
+    let (x0, x1) = xs.iter().fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(*x), b.max(*x)));
+    let (x0, x1) = if x1 > x0 { (x0, x1) } else { (x0 - 1.0, x0 + 1.0) };
+    let top = results.iter().map(|m| m.mverts_per_s).fold(100.0, f64::max) * 1.1;
+    let mut curves = vec![
+        line(vec![[x0, 0.0], [x1, 0.0]], AXIS),
+        line(vec![[x0, 0.0], [x0, top]], AXIS),
+    ];
+    let mut e = x0.ceil();
+    while e <= x1 {
+        curves.push(line(vec![[e, 0.0], [e, top]], "#2a2a38"));
+        e += 1.0;
+    }
+    let mut y = 100.0;
+    while y < top {
+        curves.push(line(vec![[x0, y], [x1, y]], "#2a2a38"));
+        y += 100.0;
+    }
+    for (i, p) in paths.iter().enumerate() {
+        let pts: Vec<[f64; 2]> = results
+            .iter()
+            .filter(|m| m.path == *p)
+            .map(|m| [(m.curves.max(1) as f64).log10(), m.mverts_per_s])
+            .collect();
+        if pts.len() >= 2 {
+            curves.push(line(pts, COLORS[i % COLORS.len()]));
+        }
+    }
+    let dx = 0.05 * (x1 - x0);
+    Scene {
+        width: Some(width),
+        height: Some(height),
+        background: None,
+        view: Some(ViewSpec {
+            min: [x0 - dx, -0.05 * top],
+            max: [x1 + dx, top * 1.02],
+        }),
+        curves,
+    }
+}

@@ -232,12 +232,28 @@ impl Tessellator {
     /// Records the compute pass that fills `batch.vertices` (and `batch.extras`): the arc-length
     /// passes first when the batch needs them.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, batch: &GpuBatch) {
+        self.encode_timed(encoder, batch, None);
+    }
+
+    /// As [`Tessellator::encode`], writing timestamps `index` and `index + 1` of `queries` at
+    /// the beginning and end of the compute pass.
+    pub fn encode_timed(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        batch: &GpuBatch,
+        queries: Option<(&wgpu::QuerySet, u32)>,
+    ) {
         if batch.segment_count == 0 {
             return;
         }
+        let timestamp_writes = queries.map(|(query_set, i)| wgpu::ComputePassTimestampWrites {
+            query_set,
+            beginning_of_pass_write_index: Some(i),
+            end_of_pass_write_index: Some(i + 1),
+        });
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("tessellate"),
-            timestamp_writes: None,
+            timestamp_writes,
         });
         pass.set_bind_group(0, &batch.bind_group, &[]);
         let (sx, sy) = self.grid(batch.segment_count);
