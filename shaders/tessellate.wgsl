@@ -398,6 +398,23 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
         return;
     }
     let c = coeffs(h, seg);
+    if !want_s && (h.flags & (FRAMES | TIMED)) == 0u {
+        // The common case, kept free of per-vertex branches and divisions: uniform samples,
+        // positions only.
+        let step = 1.0 / f32(h.samples);
+        let out = h.vertex_base + first;
+        let base = f32(seg);
+        for (var k = 0u; k < h.samples; k++) {
+            let u = f32(k) * step;
+            let p = c.a0 + u * (c.a1 + u * (c.a2 + u * c.a3));
+            vertices[out + k] = vec4<f32>(p, base + u);
+        }
+        if last {
+            // u = 1 exactly: the curve's final vertex.
+            vertices[out + h.samples] = vec4<f32>(c.a0 + c.a1 + c.a2 + c.a3, base + 1.0);
+        }
+        return;
+    }
     let inv_s = f32(h.samples);
     for (var k = 0u; k < count; k++) {
         // k/S by division keeps u = 1 exact at the end of the segment.
