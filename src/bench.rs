@@ -52,7 +52,7 @@ impl Default for BenchConfig {
 /// One measured path.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Measurement {
-    /// `gpu`, `cpu-1` (one thread) or `cpu-N` (N threads).
+    /// `gpu`, `cpu-ref-N` (f64 reference on N threads) or `cpu-fast-N` (f32 on N threads).
     pub path: String,
     /// Kind measured.
     pub kind: String,
@@ -247,15 +247,20 @@ pub fn bench_gpu(gpu: &Gpu, curves: &[Curve], cfg: &BenchConfig) -> Result<Measu
     Ok(m)
 }
 
-/// Measures the CPU reference path with `threads` threads.
-pub fn bench_cpu(curves: &[Curve], threads: usize, cfg: &BenchConfig) -> Measurement {
+/// Measures the CPU reference path (`fast = false`, f64) or the fast f32 path with `threads`
+/// threads.
+pub fn bench_cpu(curves: &[Curve], threads: usize, fast: bool, cfg: &BenchConfig) -> Measurement {
     let mut times = Vec::with_capacity(cfg.runs);
     let mut vertices = 0;
     let mut progress = Progress::new();
     for run in 0..cfg.warmup.min(1) + cfg.runs {
         progress.tick(&format!("cpu x{threads} run"), run + 1, cfg.runs + 1);
         let t = Instant::now();
-        let out = cpu::tessellate_parallel(curves, Options::default(), threads);
+        let out = if fast {
+            cpu::tessellate_fast(curves, threads)
+        } else {
+            cpu::tessellate_parallel(curves, Options::default(), threads)
+        };
         let elapsed = ms(t.elapsed());
         vertices = out.vertices.len();
         if run >= cfg.warmup.min(1) {
@@ -263,7 +268,11 @@ pub fn bench_cpu(curves: &[Curve], threads: usize, cfg: &BenchConfig) -> Measure
         }
     }
     progress.done();
-    let mut m = finish(format!("cpu-{threads}"), cfg, vertices, median(times));
-    m.device = format!("{threads} thread(s), f64 reference");
+    let name = if fast { "cpu-fast" } else { "cpu-ref" };
+    let mut m = finish(format!("{name}-{threads}"), cfg, vertices, median(times));
+    m.device = format!(
+        "{threads} thread(s), {}",
+        if fast { "f32 Horner" } else { "f64 reference" }
+    );
     m
 }

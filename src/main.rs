@@ -228,17 +228,37 @@ fn run(cli: Cli) -> Result<(), Error> {
             let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
             let mut all = Vec::new();
             if !json {
-                println!("{:>8} {:>9} {:>10} {:>10} {:>12} {:>8} {:>9} {:>9} {:>9}  {}", "path", "curves", "vertices", "ms", "Mverts/s", "GB/s", "pack ms", "upload", "readback", "timer/device");
+                println!(
+                    "{:>8} {:>9} {:>10} {:>10} {:>12} {:>8} {:>9} {:>9} {:>9}  {}",
+                    "path",
+                    "curves",
+                    "vertices",
+                    "ms",
+                    "Mverts/s",
+                    "GB/s",
+                    "pack ms",
+                    "upload",
+                    "readback",
+                    "timer/device"
+                );
             }
             for n in sizes {
-                let cfg = bench::BenchConfig { curves: n, ..cfg.clone() };
+                let cfg = bench::BenchConfig {
+                    curves: n,
+                    ..cfg.clone()
+                };
                 let set = bench::random_curves(&cfg)?;
                 let mut results = vec![bench::bench_gpu(&gpu, &set, &cfg)?];
                 if !no_cpu {
-                    let cpu_cfg = bench::BenchConfig { runs: cpu_runs.max(1), ..cfg.clone() };
-                    results.push(bench::bench_cpu(&set, 1, &cpu_cfg));
-                    if threads > 1 {
-                        results.push(bench::bench_cpu(&set, threads, &cpu_cfg));
+                    let cpu_cfg = bench::BenchConfig {
+                        runs: cpu_runs.max(1),
+                        ..cfg.clone()
+                    };
+                    for fast in [false, true] {
+                        results.push(bench::bench_cpu(&set, 1, fast, &cpu_cfg));
+                        if threads > 1 {
+                            results.push(bench::bench_cpu(&set, threads, fast, &cpu_cfg));
+                        }
                     }
                 }
                 for m in &results {
@@ -248,8 +268,17 @@ fn run(cli: Cli) -> Result<(), Error> {
                         let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.2}"));
                         println!(
                             "{:>8} {:>9} {:>10} {:>10.3} {:>12.1} {:>8.2} {:>9} {:>9} {:>9}  {} {}",
-                            m.path, m.curves, m.vertices, m.ms, m.mverts_per_s, m.gbytes_per_s,
-                            opt(m.pack_ms), opt(m.upload_ms), opt(m.readback_ms), m.timer, m.device
+                            m.path,
+                            m.curves,
+                            m.vertices,
+                            m.ms,
+                            m.mverts_per_s,
+                            m.gbytes_per_s,
+                            opt(m.pack_ms),
+                            opt(m.upload_ms),
+                            opt(m.readback_ms),
+                            m.timer,
+                            m.device
                         );
                     }
                 }

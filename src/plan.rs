@@ -419,3 +419,11 @@ pub fn segment_count(kind: KindName, ends: Ends, n: usize) -> usize {
         }
     }
 }
+
+/// Vertices curve `c` produces, cheaply for uniform sampling (no plan built).
+pub fn vertex_count(c: &Curve) -> usize {
+    match c.sampling {
+        Sampling::PerSegment(s) => segment_count(c.kind, c.ends, c.points.len()) * s as usize + 1,
+        Sampling::FrameStep(_) => Plan::new(c).vertex_count,
+    }
+}

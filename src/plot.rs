@@ -123,9 +123,18 @@ pub fn throughput_scene(results: &[crate::bench::Measurement], width: u32, heigh
     paths.dedup();
     paths.sort();
     paths.dedup();
-    let xs: Vec<f64> = results.iter().map(|m| (m.curves.max(1) as f64).log10()).collect();
-    let (x0, x1) = xs.iter().fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(*x), b.max(*x)));
-    let (x0, x1) = if x1 > x0 { (x0, x1) } else { (x0 - 1.0, x0 + 1.0) };
+    let xs: Vec<f64> = results
+        .iter()
+        .map(|m| (m.curves.max(1) as f64).log10())
+        .collect();
+    let (x0, x1) = xs
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(*x), b.max(*x)));
+    let (x0, x1) = if x1 > x0 {
+        (x0, x1)
+    } else {
+        (x0 - 1.0, x0 + 1.0)
+    };
     let top = results.iter().map(|m| m.mverts_per_s).fold(100.0, f64::max) * 1.1;
     let mut curves = vec![
         line(vec![[x0, 0.0], [x1, 0.0]], AXIS),

@@ -252,3 +252,19 @@ fn a_million_curves_tessellate_in_chunks() {
         }
     }
 }
+
+#[test]
+fn fast_cpu_path_matches_the_reference() {
+    let scene = splinetess::scene::random_scene(3000, 26, 4.0, 512)
+        .validate()
+        .unwrap();
+    let reference = cpu::tessellate(&scene.curves);
+    for threads in [1, 2, 3] {
+        let fast = cpu::tessellate_fast(&scene.curves, threads);
+        let (worst, extent) = compare(&fast, &reference);
+        assert!(
+            worst <= 1e-5 * extent,
+            "{threads} threads: worst {worst:e}, extent {extent}"
+        );
+    }
+}
