@@ -21,7 +21,7 @@ struct CurveHeader {
     sampling_base: u32,
     points: u32,
     vertex_count: u32,
-    _pad: u32,
+    tolerance: f32,
 }
 
 struct Params {
@@ -55,8 +55,11 @@ const TIMED: u32 = 2u;
 const FRAMES: u32 = 4u;
 const ARC_LENGTH: u32 = 8u;
 const EASE_IN_OUT: u32 = 16u;
+const ADAPTIVE: u32 = 32u;
 
 const WANT_EXTRAS: u32 = 1u;
+const SCAN: u32 = 2u;
+const MAX_SAMPLES: u32 = 4096u;
 
 const WORKGROUP: u32 = 64u;
 // Pieces of the per-segment arc-length table.
@@ -72,6 +75,8 @@ const PIECES: u32 = 16u;
 // [0, 16·segments): cumulative length of each segment at u = (q+1)/16;
 // [16·segments, 17·segments): arc length of the curve at the segment's start.
 @group(0) @binding(7) var<storage, read_write> lengths: array<f32>;
+// Variable-length output (batches with adaptive curves): per-segment counts, then offsets.
+@group(0) @binding(8) var<storage, read_write> offsets: array<u32>;
 
 struct Eval {
     p: vec3<f32>,
@@ -258,16 +263,16 @@ fn accumulate(@builtin(global_invocation_id) gid: vec3<u32>,
         return;
     }
     let h = headers[c];
-    let offsets = params.segment_count * PIECES;
+    let starts_at = params.segment_count * PIECES;
     var s = 0.0;
     for (var i = 0u; i < h.segments; i++) {
         let g = h.segment_base + i;
-        lengths[offsets + g] = s;
+        lengths[starts_at + g] = s;
         s += lengths[g * PIECES + PIECES - 1u];
     }
 }
 
-// Writes vertex `index` of curve `h` from the evaluation of segment `seg` at u.
+// Writes vertex `index` (absolute) of curve `h` from the evaluation of segment `seg` at u.
 fn emit(h: CurveHeader, seg: u32, u: f32, index: u32, e: Eval, s: f32) {
     var param = f32(seg) + u;
     var d1 = e.d1;
@@ -282,20 +287,20 @@ fn emit(h: CurveHeader, seg: u32, u: f32, index: u32, e: Eval, s: f32) {
         d1 = d1 / duration;
         d2 = d2 / (duration * duration);
     }
-    vertices[h.vertex_base + index] = vec4<f32>(e.p, param);
+    vertices[index] = vec4<f32>(e.p, param);
     if (params.flags & WANT_EXTRAS) != 0u {
-        extras[h.vertex_base + index] = Extra(vec4<f32>(d1, s), vec4<f32>(d2, 0.0));
+        extras[index] = Extra(vec4<f32>(d1, s), vec4<f32>(d2, 0.0));
     }
 }
 
 // The segment of curve h holding arc length `wanted`, and u there (Newton on the table piece).
 fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
-    let offsets = params.segment_count * PIECES;
+    let starts_at = params.segment_count * PIECES;
     var lo = 0u;
     var hi = h.segments;
     while hi - lo > 1u {
         let mid = (lo + hi) / 2u;
-        if lengths[offsets + h.segment_base + mid] <= wanted {
+        if lengths[starts_at + h.segment_base + mid] <= wanted {
             lo = mid;
         } else {
             hi = mid;
@@ -303,7 +308,7 @@ fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
     }
     let seg = lo;
     let g = h.segment_base + seg;
-    let r = wanted - lengths[offsets + g];
+    let r = wanted - lengths[starts_at + g];
     var q = 0u;
     while q + 1u < PIECES && lengths[g * PIECES + q] < r {
         q++;
@@ -329,6 +334,160 @@ fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
     return vec2<f32>(f32(seg), u);
 }
 
+// Samples of segment `seg`: S, or Wang's formula for an adaptive curve:
+// n = ⌈√(0.75·M/tol)⌉ with M = max(|a₂/3|, |a₂/3 + a₃|), the Bézier second differences.
+fn samples_of(h: CurveHeader, seg: u32) -> u32 {
+    if (h.flags & ADAPTIVE) == 0u {
+        return h.samples;
+    }
+    let c = coeffs(h, seg);
+    let m = max(length(c.a2 / 3.0), length(c.a2 / 3.0 + c.a3));
+    let n = ceil(sqrt(0.75 * m / h.tolerance));
+    // NaN-safe clamp to 1 ..= MAX_SAMPLES.
+    return u32(select(1.0, min(n, f32(MAX_SAMPLES)), n >= 1.0));
+}
+
+// Vertices segment `seg` writes.
+fn vertices_of(h: CurveHeader, seg: u32) -> u32 {
+    if (h.flags & FRAMES) != 0u {
+        return sampling[h.sampling_base + seg].count;
+    }
+    return samples_of(h, seg) + select(0u, 1u, seg + 1u == h.segments);
+}
+
+// Index of the first vertex of segment g (global) of curve h.
+fn segment_start(h: CurveHeader, g: u32, seg: u32) -> u32 {
+    if (params.flags & SCAN) != 0u {
+        return offsets[g];
+    }
+    if (h.flags & FRAMES) != 0u {
+        return h.vertex_base + sampling[h.sampling_base + seg].first;
+    }
+    return h.vertex_base + seg * h.samples;
+}
+
+// Index of the curve's first vertex.
+fn curve_start(h: CurveHeader) -> u32 {
+    if (params.flags & SCAN) != 0u {
+        return offsets[h.segment_base];
+    }
+    return h.vertex_base;
+}
+
+// --- Placing variable-length output: counts, then an exclusive scan (reduce-then-scan: three
+// passes, no inter-workgroup communication within a pass, so no forward-progress guarantee is
+// needed). offsets[0..N) holds the counts, then the offsets; offsets[N] the total; block sums
+// follow from N + 1.
+
+@compute @workgroup_size(64)
+fn count(@builtin(global_invocation_id) gid: vec3<u32>,
+         @builtin(num_workgroups) groups: vec3<u32>) {
+    let g = global_index(gid, groups);
+    if g >= params.segment_count {
+        return;
+    }
+    let h = headers[find_curve(g)];
+    offsets[g] = vertices_of(h, g - h.segment_base);
+}
+
+const SCAN_LANES: u32 = 256u;
+const SCAN_ITEMS: u32 = 4u;
+const SCAN_BLOCK: u32 = 1024u;
+var<workgroup> scan_sums: array<u32, 256>;
+
+// Exclusive prefix of `value` over the workgroup's lanes (Hillis-Steele in workgroup memory);
+// returns (prefix, workgroup total). Must be called in uniform control flow.
+fn workgroup_scan(lid: u32, value: u32) -> vec2<u32> {
+    scan_sums[lid] = value;
+    workgroupBarrier();
+    for (var d = 1u; d < SCAN_LANES; d = d * 2u) {
+        var add = 0u;
+        if lid >= d {
+            add = scan_sums[lid - d];
+        }
+        workgroupBarrier();
+        scan_sums[lid] += add;
+        workgroupBarrier();
+    }
+    let inclusive = scan_sums[lid];
+    let total = scan_sums[SCAN_LANES - 1u];
+    workgroupBarrier();
+    return vec2<u32>(inclusive - value, total);
+}
+
+fn block_count() -> u32 {
+    return (params.segment_count + SCAN_BLOCK - 1u) / SCAN_BLOCK;
+}
+
+@compute @workgroup_size(256)
+fn scan_reduce(@builtin(workgroup_id) wid: vec3<u32>,
+               @builtin(local_invocation_index) lid: u32,
+               @builtin(num_workgroups) groups: vec3<u32>) {
+    let block = wid.x + wid.y * groups.x;
+    var sum = 0u;
+    for (var i = 0u; i < SCAN_ITEMS; i++) {
+        let g = block * SCAN_BLOCK + lid * SCAN_ITEMS + i;
+        if g < params.segment_count {
+            sum += offsets[g];
+        }
+    }
+    let r = workgroup_scan(lid, sum);
+    if lid == 0u && block < block_count() {
+        offsets[params.segment_count + 1u + block] = r.y;
+    }
+}
+
+@compute @workgroup_size(256)
+fn scan_blocks(@builtin(local_invocation_index) lid: u32) {
+    let blocks = block_count();
+    let base = params.segment_count + 1u;
+    var carry = 0u;
+    for (var start = 0u; start < blocks; start += SCAN_LANES) {
+        let i = start + lid;
+        var v = 0u;
+        if i < blocks {
+            v = offsets[base + i];
+        }
+        let r = workgroup_scan(lid, v);
+        if i < blocks {
+            offsets[base + i] = carry + r.x;
+        }
+        carry += r.y;
+    }
+    if lid == 0u {
+        offsets[params.segment_count] = carry;
+    }
+}
+
+@compute @workgroup_size(256)
+fn scan_apply(@builtin(workgroup_id) wid: vec3<u32>,
+              @builtin(local_invocation_index) lid: u32,
+              @builtin(num_workgroups) groups: vec3<u32>) {
+    let block = wid.x + wid.y * groups.x;
+    var items: array<u32, 4>;
+    var sum = 0u;
+    for (var i = 0u; i < SCAN_ITEMS; i++) {
+        let g = block * SCAN_BLOCK + lid * SCAN_ITEMS + i;
+        items[i] = 0u;
+        if g < params.segment_count {
+            items[i] = offsets[g];
+        }
+        sum += items[i];
+    }
+    let r = workgroup_scan(lid, sum);
+    if block >= block_count() {
+        return;
+    }
+    var running = offsets[params.segment_count + 1u + block] + r.x;
+    for (var i = 0u; i < SCAN_ITEMS; i++) {
+        let g = block * SCAN_BLOCK + lid * SCAN_ITEMS + i;
+        if g < params.segment_count {
+            offsets[g] = running;
+        }
+        running += items[i];
+    }
+}
+
 @compute @workgroup_size(64)
 fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
               @builtin(num_workgroups) groups: vec3<u32>) {
@@ -344,11 +503,12 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
     if (h.flags & ARC_LENGTH) != 0u {
         // This invocation writes the vertex slots of segment `seg` in the uniform layout, each at
         // its share of the curve's (eased) length.
-        let offsets = params.segment_count * PIECES;
+        let starts_at = params.segment_count * PIECES;
         let end = h.segment_base + h.segments - 1u;
-        let total = lengths[offsets + end] + lengths[end * PIECES + PIECES - 1u];
+        let total = lengths[starts_at + end] + lengths[end * PIECES + PIECES - 1u];
         let count = h.samples + select(0u, 1u, last);
         let n = f32(h.vertex_count - 1u);
+        let start = curve_start(h);
         for (var k = 0u; k < count; k++) {
             let index = seg * h.samples + k;
             var x = f32(index) / n;
@@ -363,18 +523,18 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
                 at = vec2<f32>(f32(h.segments - 1u), 1.0);
             }
             let s_seg = u32(at.x);
-            emit(h, s_seg, at.y, index, eval_at(h, s_seg, at.y), wanted);
+            emit(h, s_seg, at.y, start + index, eval_at(h, s_seg, at.y), wanted);
         }
         return;
     }
 
-    var first = seg * h.samples;
-    var count = h.samples + select(0u, 1u, last);
+    let first = segment_start(h, g, seg);
+    let samples = samples_of(h, seg);
+    var count = samples + select(0u, 1u, last);
     var u0 = 0.0;
-    var du = 1.0 / f32(h.samples);
+    var du = 1.0 / f32(samples);
     if (h.flags & FRAMES) != 0u {
         let f = sampling[h.sampling_base + seg];
-        first = f.first;
         count = f.count;
         u0 = f.u0;
         du = f.du;
@@ -387,7 +547,7 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
         for (var k = 0u; k < count; k++) {
             var u = u0 + f32(k) * du;
             if (h.flags & FRAMES) == 0u {
-                u = f32(k) / f32(h.samples);
+                u = f32(k) / f32(samples);
             }
             var s = 0.0;
             if want_s {
@@ -401,21 +561,20 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
     if !want_s && (h.flags & (FRAMES | TIMED)) == 0u {
         // The common case, kept free of per-vertex branches and divisions: uniform samples,
         // positions only.
-        let step = 1.0 / f32(h.samples);
-        let out = h.vertex_base + first;
+        let step = 1.0 / f32(samples);
         let base = f32(seg);
-        for (var k = 0u; k < h.samples; k++) {
+        for (var k = 0u; k < samples; k++) {
             let u = f32(k) * step;
             let p = c.a0 + u * (c.a1 + u * (c.a2 + u * c.a3));
-            vertices[out + k] = vec4<f32>(p, base + u);
+            vertices[first + k] = vec4<f32>(p, base + u);
         }
         if last {
             // u = 1 exactly: the curve's final vertex.
-            vertices[out + h.samples] = vec4<f32>(c.a0 + c.a1 + c.a2 + c.a3, base + 1.0);
+            vertices[first + samples] = vec4<f32>(c.a0 + c.a1 + c.a2 + c.a3, base + 1.0);
         }
         return;
     }
-    let inv_s = f32(h.samples);
+    let inv_s = f32(samples);
     for (var k = 0u; k < count; k++) {
         // k/S by division keeps u = 1 exact at the end of the segment.
         var u = f32(k) / inv_s;

@@ -60,6 +60,10 @@ pub const FLAG_FRAMES: u32 = 4;
 pub const FLAG_ARC_LENGTH: u32 = 8;
 /// Header flag: smoothstep easing of arc-length spacing.
 pub const FLAG_EASE_IN_OUT: u32 = 16;
+/// Header flag: per-segment sample counts from Wang's formula.
+pub const FLAG_ADAPTIVE: u32 = 32;
+/// Params flag: outputs placed by the GPU prefix scan (the batch has adaptive curves).
+pub const SCAN: u32 = 2;
 /// Params flag: write derivatives and arc length.
 pub const WANT_EXTRAS: u32 = 1;
 /// Pieces of the per-segment arc-length table (`PIECES` in WGSL).
@@ -67,7 +71,7 @@ pub const LENGTH_PIECES: u32 = 16;
 
 /// Per-curve record of the compute shader (`CurveHeader` in WGSL), 48 bytes.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct CurveHeader {
     /// Index of the curve's first control value in the control buffer.
     pub control_base: u32,
@@ -90,10 +94,10 @@ pub struct CurveHeader {
     pub sampling_base: u32,
     /// Number of control points (Lagrange).
     pub points: u32,
-    /// Vertices of the curve.
+    /// Vertices of the curve (adaptive curves: an upper bound; the GPU places the actual ones).
     pub vertex_count: u32,
-    /// Padding to 48 bytes.
-    pub _pad: u32,
+    /// Adaptive curves: the tolerance in scene units.
+    pub tolerance: f32,
 }
 
 /// Explicit sample positions of one segment (`Sampling` in WGSL).
@@ -118,7 +122,7 @@ pub struct Params {
     pub curve_count: u32,
     /// Segments in the batch.
     pub segment_count: u32,
-    /// `WANT_EXTRAS` or 0.
+    /// `WANT_EXTRAS` and `SCAN` bits.
     pub flags: u32,
     /// Padding.
     pub _pad: u32,
@@ -139,7 +143,7 @@ pub const MAX_OUTPUT_BYTES: u64 = 4 << 30;
 /// GPU memory one curve needs per buffer: vertex output, derivative output, control values,
 /// header, arc-length table, sampling records.
 fn curve_bytes(plan: &Plan, options: Options) -> [u64; 6] {
-    let v = plan.vertex_count as u64;
+    let v = vertex_bound(plan) as u64;
     let s = plan.segments as u64;
     let frames = matches!(plan.samples, Samples::Frames(_));
     [
@@ -151,7 +155,7 @@ fn curve_bytes(plan: &Plan, options: Options) -> [u64; 6] {
         },
         plan.control.len() as u64 * 16,
         std::mem::size_of::<CurveHeader>() as u64,
-        s * (LENGTH_PIECES as u64 + 1) * 4,
+        s * (LENGTH_PIECES as u64 + 2) * 4 + 8,
         if frames {
             s * std::mem::size_of::<SegmentSampling>() as u64
         } else {
@@ -214,7 +218,7 @@ pub fn chunks(
 
 /// Checks a whole batch against [`MAX_OUTPUT_BYTES`] before anything is allocated.
 pub fn check_budget(plans: &[Plan], options: Options) -> Result<(), SceneError> {
-    let vertices: u64 = plans.iter().map(|p| p.vertex_count as u64).sum();
+    let vertices: u64 = plans.iter().map(|p| vertex_bound(p) as u64).sum();
     let per_vertex = std::mem::size_of::<Vertex>() as u64
         + if options.extras {
             std::mem::size_of::<Extra>() as u64
@@ -256,6 +260,18 @@ pub struct Batch {
     pub options: Options,
     /// Whether the arc-length passes must run (extras requested or arc-length spacing).
     pub needs_lengths: bool,
+    /// Whether the GPU places the outputs (adaptive curves): `ranges` and `vertex_count` are then
+    /// upper bounds until the scan has run.
+    pub scan: bool,
+}
+
+/// Vertices to reserve for a plan: exact, except adaptive plans, whose f32 counts on the GPU may
+/// exceed the f64 ones by one per segment.
+pub fn vertex_bound(plan: &Plan) -> usize {
+    match plan.samples {
+        Samples::Adaptive { .. } => plan.vertex_count + plan.segments,
+        _ => plan.vertex_count,
+    }
 }
 
 impl Batch {
@@ -332,8 +348,15 @@ impl Batch {
                 }
             }
             let sampling_base = b.sampling.len() as u32;
+            let mut tolerance = 0.0f32;
             let samples = match &plan.samples {
                 Samples::Uniform(s) => *s,
+                Samples::Adaptive { tolerance: t, .. } => {
+                    flags |= FLAG_ADAPTIVE;
+                    b.scan = true;
+                    tolerance = *t as f32;
+                    0
+                }
                 Samples::Frames(f) => {
                     flags |= FLAG_FRAMES;
                     b.sampling.extend(f.iter().map(|s| SegmentSampling {
@@ -352,7 +375,7 @@ impl Batch {
                 }
                 b.needs_lengths = true;
             }
-            let count = plan.vertex_count as u32;
+            let count = vertex_bound(plan) as u32;
             b.headers.push(CurveHeader {
                 control_base,
                 stride: stride as u32,
@@ -365,7 +388,7 @@ impl Batch {
                 sampling_base,
                 points: c.points.len() as u32,
                 vertex_count: count,
-                _pad: 0,
+                tolerance,
             });
             b.ranges.push(vert_base..vert_base + count);
             b.colors.push(c.color);
@@ -384,7 +407,8 @@ impl Batch {
         Params {
             curve_count: self.headers.len() as u32,
             segment_count: self.segment_count,
-            flags: if self.options.extras { WANT_EXTRAS } else { 0 },
+            flags: if self.options.extras { WANT_EXTRAS } else { 0 }
+                | if self.scan { SCAN } else { 0 },
             _pad: 0,
         }
     }

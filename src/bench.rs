@@ -177,7 +177,7 @@ pub fn bench_gpu(gpu: &Gpu, curves: &[Curve], cfg: &BenchConfig) -> Result<Measu
     let packed = gpu.pack(curves, Options::default())?;
     let pack_ms = ms(t.elapsed());
     let t = Instant::now();
-    let batches = gpu.upload(&packed);
+    let mut batches = gpu.upload(&packed);
     gpu.wait()?;
     let upload_ms = ms(t.elapsed());
     drop(packed);
@@ -234,7 +234,7 @@ pub fn bench_gpu(gpu: &Gpu, curves: &[Curve], cfg: &BenchConfig) -> Result<Measu
     }
     progress.done();
     let t = Instant::now();
-    let out: Tessellation = gpu.read_back(&batches)?;
+    let out: Tessellation = gpu.read_back(&mut batches)?;
     let readback_ms = ms(t.elapsed());
     debug_assert_eq!(out.vertices.len(), vertices);
     let mut m = finish("gpu".into(), cfg, vertices, median(times));

@@ -261,6 +261,15 @@ pub fn tessellate_plan(plan: &Plan, out: &mut Tessellation, opt: Options) {
                 }
             }
         }
+        (Samples::Adaptive { counts, .. }, _) => {
+            for (seg, n) in counts.iter().enumerate() {
+                let last = seg + 1 == plan.segments;
+                for k in 0..*n as usize + usize::from(last) {
+                    let u = k as f64 / *n as f64;
+                    push(plan, &e, seg, u, arc(seg, u), out, opt);
+                }
+            }
+        }
         (Samples::Frames(frames), _) => {
             for (seg, f) in frames.iter().enumerate() {
                 for k in 0..f.count {
@@ -300,7 +309,7 @@ pub fn tessellate_parallel(curves: &[Curve], options: Options, threads: usize) -
         c.points.len()
             * match c.sampling {
                 crate::scene::Sampling::PerSegment(s) => s as usize,
-                crate::scene::Sampling::FrameStep(_) => 16,
+                crate::scene::Sampling::FrameStep(_) | crate::scene::Sampling::Tolerance(_) => 16,
             }
     };
     let total: usize = curves.iter().map(weight).sum();

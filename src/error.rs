@@ -120,6 +120,16 @@ pub enum SceneError {
         /// Curve index.
         curve: usize,
     },
+    /// A `tolerance` that is not a number of at least the minimum.
+    #[error("curve {curve}: tolerance must be a number of at least {min} pixels, got {value}")]
+    Tolerance {
+        /// Curve index.
+        curve: usize,
+        /// Value given.
+        value: f64,
+        /// Smallest accepted.
+        min: f64,
+    },
     /// A `frame_step` that is not a positive number.
     #[error("curve {curve}: frame_step must be a positive number, got {value}")]
     FrameStep {

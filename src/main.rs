@@ -229,7 +229,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let mut all = Vec::new();
             if !json {
                 println!(
-                    "{:>8} {:>9} {:>10} {:>10} {:>12} {:>8} {:>9} {:>9} {:>9}  {}",
+                    "{:>10} {:>9} {:>10} {:>10} {:>12} {:>8} {:>9} {:>9} {:>9}  timer/device",
                     "path",
                     "curves",
                     "vertices",
@@ -239,7 +239,6 @@ fn run(cli: Cli) -> Result<(), Error> {
                     "pack ms",
                     "upload",
                     "readback",
-                    "timer/device"
                 );
             }
             for n in sizes {
@@ -267,7 +266,7 @@ fn run(cli: Cli) -> Result<(), Error> {
                     } else {
                         let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.2}"));
                         println!(
-                            "{:>8} {:>9} {:>10} {:>10.3} {:>12.1} {:>8.2} {:>9} {:>9} {:>9}  {} {}",
+                            "{:>10} {:>9} {:>10} {:>10.3} {:>12.1} {:>8.2} {:>9} {:>9} {:>9}  {} {}",
                             m.path,
                             m.curves,
                             m.vertices,

@@ -53,6 +53,38 @@ pub enum Samples {
     Uniform(u32),
     /// Explicit per-segment sample positions (one vertex per frame of `frame_step`).
     Frames(Vec<SegmentSamples>),
+    /// `u = k/n_i` with `n_i` from Wang's formula for this tolerance (scene units); the counts as
+    /// computed in f64 (the GPU computes its own in f32, which may differ by one).
+    Adaptive {
+        /// Tolerance in scene units.
+        tolerance: f64,
+        /// Samples of each segment.
+        counts: Vec<u32>,
+    },
+}
+
+/// Samples Wang's formula asks of a cubic segment with power coefficients `a` for distance
+/// `tol`: its Bézier points have second differences `a₂/3` and `a₂/3 + a₃`, so with
+/// `M = max(|a₂|/3, |a₂/3 + a₃|)`, `n = ⌈√(3·2/8 · M / tol)⌉ = ⌈√(0.75·M/tol)⌉`, clamped to
+/// `1 ..= MAX_SAMPLES`. Polylines through `u = k/n` then stay within `tol` of the curve.
+pub fn wang_samples(a: [DVec3; 4], tol: f64) -> u32 {
+    let m = (a[2] / 3.0).length().max((a[2] / 3.0 + a[3]).length());
+    let n = (0.75 * m / tol).sqrt().ceil();
+    if n.is_nan() {
+        return 1;
+    }
+    n.clamp(1.0, crate::scene::MAX_SAMPLES as f64) as u32
+}
+
+/// Power-basis coefficients `a_k = Σ_j B[k][j] G_j` of segment `seg` of a cubic form.
+pub fn coefficients(basis: &Basis, stride: usize, control: &[DVec3], seg: usize) -> [DVec3; 4] {
+    let g = |j: usize| {
+        control
+            .get(seg * stride + j)
+            .copied()
+            .unwrap_or(DVec3::ZERO)
+    };
+    std::array::from_fn(|k| (0..4).map(|j| basis[k][j] * g(j)).sum())
 }
 
 /// A curve lowered for evaluation.
@@ -372,6 +404,17 @@ impl Plan {
         };
         let (samples, vertex_count) = match c.sampling {
             Sampling::PerSegment(s) => (Samples::Uniform(s), segments * s as usize + 1),
+            Sampling::Tolerance(tolerance) => {
+                let counts: Vec<u32> = match &form {
+                    Form::Cubic { basis, stride } => (0..segments)
+                        .map(|i| wang_samples(coefficients(basis, *stride, &control, i), tolerance))
+                        .collect(),
+                    // Rejected by validation; sample densely rather than fail.
+                    Form::Lagrange { .. } => vec![crate::scene::DEFAULT_SAMPLES; segments],
+                };
+                let total = counts.iter().map(|n| *n as usize).sum::<usize>() + 1;
+                (Samples::Adaptive { tolerance, counts }, total)
+            }
             Sampling::FrameStep(step) => {
                 let timing: Vec<[f64; 2]> = match &timing {
                     Some(t) => t.clone(),
@@ -424,6 +467,6 @@ pub fn segment_count(kind: KindName, ends: Ends, n: usize) -> usize {
 pub fn vertex_count(c: &Curve) -> usize {
     match c.sampling {
         Sampling::PerSegment(s) => segment_count(c.kind, c.ends, c.points.len()) * s as usize + 1,
-        Sampling::FrameStep(_) => Plan::new(c).vertex_count,
+        Sampling::FrameStep(_) | Sampling::Tolerance(_) => Plan::new(c).vertex_count,
     }
 }

@@ -23,6 +23,9 @@ pub const MAX_SAMPLES: u32 = 4096;
 pub const MAX_LAGRANGE_POINTS: usize = 24;
 /// Most vertices one curve may produce with `frame_step`.
 pub const MAX_FRAMES: f64 = (1u64 << 24) as f64;
+/// Smallest accepted `tolerance`, in pixels: below it no image would show a difference, and the
+/// sample counts would only hit their clamp.
+pub const MIN_TOLERANCE_PX: f64 = 0.001;
 /// Largest accepted image side in pixels (the device may allow less; the renderer checks that too).
 pub const MAX_IMAGE_SIDE: u32 = 16384;
 /// Margin around the points' bounding box of the default view, as a fraction of its size.
@@ -135,6 +138,10 @@ pub struct CurveSpec {
     /// instead of `samples_per_segment`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frame_step: Option<f64>,
+    /// Adaptive sampling instead of `samples_per_segment`: the largest distance between the curve
+    /// and its polyline, in pixels of the output image (Wang's formula per segment).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
     /// `parameter` (default) or `arc-length`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spacing: Option<SpacingName>,
@@ -163,6 +170,7 @@ impl CurveSpec {
             ends: None,
             samples_per_segment: None,
             frame_step: None,
+            tolerance: None,
             spacing: None,
             ease: None,
             color: None,
@@ -197,6 +205,9 @@ pub enum Sampling {
     PerSegment(u32),
     /// One vertex per frame of this length.
     FrameStep(f64),
+    /// Per segment, as many samples as Wang's formula needs for this tolerance in scene units:
+    /// `n = ⌈√(0.75·M / tol)⌉`, clamped to `1 ..= MAX_SAMPLES`.
+    Tolerance(f64),
 }
 
 /// Parameter or arc-length spacing of the vertices.
@@ -306,7 +317,7 @@ impl Scene {
             })?,
             None => DEFAULT_BACKGROUND,
         };
-        let curves = self
+        let mut curves = self
             .curves
             .iter()
             .enumerate()
@@ -327,6 +338,14 @@ impl Scene {
             }
             None => default_view(&curves, width, height),
         };
+        // Tolerances are given in pixels: convert with the view's larger scene-units-per-pixel.
+        let units_per_pixel =
+            ((view.1[0] - view.0[0]) / width as f64).max((view.1[1] - view.0[1]) / height as f64);
+        for c in &mut curves {
+            if let Sampling::Tolerance(px) = c.sampling {
+                c.sampling = Sampling::Tolerance(px * units_per_pixel);
+            }
+        }
         Ok(ValidScene {
             width,
             height,
@@ -542,7 +561,36 @@ impl CurveSpec {
                 Some(t.clone())
             }
         };
+        let given = [
+            ("samples_per_segment", self.samples_per_segment.is_some()),
+            ("frame_step", self.frame_step.is_some()),
+            ("tolerance", self.tolerance.is_some()),
+        ];
+        let chosen: Vec<&'static str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
+        if chosen.len() > 1 {
+            return Err(SceneError::Conflict {
+                curve,
+                a: chosen[0],
+                b: chosen[1],
+            });
+        }
+        if let Some(tol) = self.tolerance {
+            if !(tol.is_finite() && tol >= MIN_TOLERANCE_PX) {
+                return Err(SceneError::Tolerance {
+                    curve,
+                    value: tol,
+                    min: MIN_TOLERANCE_PX,
+                });
+            }
+            if kind == KindName::Lagrange {
+                return Err(not_for("tolerance"));
+            }
+        }
         let sampling = match (self.samples_per_segment, self.frame_step) {
+            _ if self.tolerance.is_some() => {
+                // In pixels here; `Scene::validate` converts to scene units once the view is known.
+                Sampling::Tolerance(self.tolerance.unwrap_or(1.0))
+            }
             (Some(_), Some(_)) => {
                 return Err(SceneError::Conflict {
                     curve,
@@ -589,11 +637,15 @@ impl CurveSpec {
                 })
             }
             (SpacingName::Parameter, None) => Spacing::Parameter,
-            (SpacingName::ArcLength, _) if matches!(sampling, Sampling::FrameStep(_)) => {
+            (SpacingName::ArcLength, _) if !matches!(sampling, Sampling::PerSegment(_)) => {
                 return Err(SceneError::Conflict {
                     curve,
                     a: "spacing \"arc-length\"",
-                    b: "frame_step",
+                    b: if self.tolerance.is_some() {
+                        "tolerance"
+                    } else {
+                        "frame_step"
+                    },
                 })
             }
             (SpacingName::ArcLength, e) => Spacing::ArcLength(e.unwrap_or_default()),

@@ -141,3 +141,38 @@ fn default_view_keeps_aspect_and_margin() {
     assert!((max[0] - min[0] - 22.0).abs() < 1e-9);
     assert!(((min[0] + max[0]) / 2.0 - 5.0).abs() < 1e-9);
 }
+
+#[test]
+fn tolerance_is_checked() {
+    let base = r#""kind": "catmull-rom", "points": [[0,0],[1,1],[2,0],[3,1]]"#;
+    let m = msg(&format!(r#"{{"curves": [{{{base}, "tolerance": 0}}]}}"#));
+    assert!(
+        m.contains("tolerance must be a number of at least 0.001 pixels, got 0"),
+        "{m}"
+    );
+    let m = msg(&format!(r#"{{"curves": [{{{base}, "tolerance": -1}}]}}"#));
+    assert!(m.contains("got -1"), "{m}");
+    let m = msg(&format!(
+        r#"{{"curves": [{{{base}, "tolerance": 0.5, "samples_per_segment": 4}}]}}"#
+    ));
+    assert!(
+        m.contains("`samples_per_segment` cannot be combined with tolerance"),
+        "{m}"
+    );
+    let m = msg(r#"{"curves": [{"kind": "lagrange", "points": [[0,0],[1,1]], "tolerance": 0.5}]}"#);
+    assert!(
+        m.contains("`tolerance` does not apply to kind lagrange"),
+        "{m}"
+    );
+    // Pixels become scene units through the view: 100 units over 200 px = 0.5 units per pixel.
+    let s = Scene::from_json(&format!(
+        r#"{{"width": 200, "height": 200, "view": {{"min": [0, 0], "max": [100, 100]}}, "curves": [{{{base}, "tolerance": 0.5}}]}}"#
+    ))
+    .unwrap()
+    .validate()
+    .unwrap();
+    assert_eq!(
+        s.curves[0].sampling,
+        splinetess::scene::Sampling::Tolerance(0.25)
+    );
+}

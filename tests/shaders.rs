@@ -81,7 +81,7 @@ fn rust_structs_match_wgsl_layouts() {
             sampling_base,
             points,
             vertex_count,
-            _pad
+            tolerance
         ]
     );
     same_layout!(

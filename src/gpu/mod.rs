@@ -46,8 +46,13 @@ impl Gpu {
     /// Opens a headless adapter: Vulkan first (lavapipe on CPU-only machines), then GL (llvmpipe
     /// through EGL). `SPLINETESS_BACKEND=vulkan|gl` forces one.
     pub fn new() -> Result<Gpu, Error> {
+        Gpu::with_backends(&requested_backends()?)
+    }
+
+    /// Opens the first headless adapter found on `backends`, tried in order.
+    pub fn with_backends(backends: &[wgpu::Backends]) -> Result<Gpu, Error> {
         let mut tried = Vec::new();
-        for backends in requested_backends()? {
+        for &backends in backends {
             let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
                 backends,
                 ..wgpu::InstanceDescriptor::new_without_display_handle()

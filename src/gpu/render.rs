@@ -156,7 +156,17 @@ impl Gpu {
                 max,
             }));
         }
-        let batches = self.prepare(&scene.curves, Default::default())?;
+        let mut batches = self.prepare(&scene.curves, Default::default())?;
+        let tessellated = batches.iter().any(|b| b.offsets.is_some());
+        if tessellated {
+            // Adaptive curves: the GPU places the vertices; draws need the resulting ranges.
+            self.submit_checked(|enc| {
+                for b in &batches {
+                    self.tessellator.encode(enc, b);
+                }
+            })?;
+            self.resolve_ranges(&mut batches)?;
+        }
         let renderer = self.renderer(COLOR_FORMAT);
         let view_group =
             renderer.view_bind_group(&self.device, &view_transform(scene.view.0, scene.view.1));
@@ -187,8 +197,10 @@ impl Gpu {
         });
         let [r, g, b, a] = scene.background.map(f64::from);
         self.submit_checked(|enc| {
-            for b in &batches {
-                self.tessellator.encode(enc, b);
+            if !tessellated {
+                for b in &batches {
+                    self.tessellator.encode(enc, b);
+                }
             }
             {
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {

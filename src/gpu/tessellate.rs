@@ -14,11 +14,17 @@ use wgpu::util::DeviceExt;
 pub const SHADER: &str = include_str!("../../shaders/tessellate.wgsl");
 /// Invocations per workgroup (`WORKGROUP` in the shader).
 pub const WORKGROUP_SIZE: u32 = 64;
+/// Segments per block of the prefix scan (`SCAN_BLOCK` in the shader).
+pub const SCAN_BLOCK: u32 = 1024;
 
 /// The compute pipelines; create once per device.
 pub struct Tessellator {
     measure: wgpu::ComputePipeline,
     accumulate: wgpu::ComputePipeline,
+    count: wgpu::ComputePipeline,
+    scan_reduce: wgpu::ComputePipeline,
+    scan_blocks: wgpu::ComputePipeline,
+    scan_apply: wgpu::ComputePipeline,
     tessellate: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
     max_groups: u32,
@@ -35,10 +41,16 @@ pub struct GpuBatch {
     /// Derivatives and arc length ([`Extra`], 32 bytes per vertex, `STORAGE | COPY_SRC`), when
     /// the batch was packed with `Options { extras: true }`.
     pub extras: Option<wgpu::Buffer>,
-    /// Total vertices.
+    /// Total vertices (an upper bound until [`Gpu::read_back`] or [`Gpu::resolve_ranges`] has
+    /// read the scan of a batch with adaptive curves).
     pub vertex_count: u32,
     /// Index of this chunk's first curve in the caller's list.
     pub first_curve: usize,
+    /// Per-segment counts, then exclusive offsets (`STORAGE | COPY_SRC`), for batches whose
+    /// outputs the GPU places (adaptive curves).
+    pub offsets: Option<wgpu::Buffer>,
+    /// First segment of each curve, and the total (to turn offsets into vertex ranges).
+    segment_bases: Vec<u32>,
     segment_count: u32,
     curve_count: u32,
     needs_lengths: bool,
@@ -94,6 +106,7 @@ impl Tessellator {
                 storage_entry(5, false),
                 storage_entry(6, false),
                 storage_entry(7, false),
+                storage_entry(8, false),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -114,6 +127,10 @@ impl Tessellator {
         Tessellator {
             measure: pipeline("measure"),
             accumulate: pipeline("accumulate"),
+            count: pipeline("count"),
+            scan_reduce: pipeline("scan_reduce"),
+            scan_blocks: pipeline("scan_blocks"),
+            scan_apply: pipeline("scan_apply"),
             tessellate: pipeline("tessellate"),
             layout,
             max_groups: device.limits().max_compute_workgroups_per_dimension,
@@ -160,6 +177,13 @@ impl Tessellator {
             0
         };
         let lengths = output("lengths", lengths_size, wgpu::BufferUsages::empty());
+        let blocks = (batch.segment_count as u64).div_ceil(SCAN_BLOCK as u64);
+        let offsets_size = if batch.scan {
+            (batch.segment_count as u64 + 1 + blocks) * 4
+        } else {
+            0
+        };
+        let offsets = output("offsets", offsets_size, wgpu::BufferUsages::empty());
         let colors = init(
             "colors",
             bytemuck::cast_slice(&batch.colors),
@@ -206,8 +230,14 @@ impl Tessellator {
                     binding: 7,
                     resource: lengths.as_entire_binding(),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 8,
+                    resource: offsets.as_entire_binding(),
+                },
             ],
         });
+        let mut segment_bases: Vec<u32> = batch.headers.iter().map(|h| h.segment_base).collect();
+        segment_bases.push(batch.segment_count);
         GpuBatch {
             vertices,
             colors,
@@ -215,6 +245,8 @@ impl Tessellator {
             ranges: batch.ranges.clone(),
             vertex_count: batch.vertex_count,
             first_curve: 0,
+            offsets: batch.scan.then_some(offsets),
+            segment_bases,
             segment_count: batch.segment_count,
             curve_count: batch.headers.len() as u32,
             needs_lengths: batch.needs_lengths,
@@ -264,6 +296,19 @@ impl Tessellator {
             pass.set_pipeline(&self.accumulate);
             pass.dispatch_workgroups(cx, cy, 1);
         }
+        if batch.offsets.is_some() {
+            pass.set_pipeline(&self.count);
+            pass.dispatch_workgroups(sx, sy, 1);
+            let blocks = batch.segment_count.div_ceil(SCAN_BLOCK);
+            let bx = blocks.min(self.max_groups).max(1);
+            let by = blocks.div_ceil(bx);
+            pass.set_pipeline(&self.scan_reduce);
+            pass.dispatch_workgroups(bx, by, 1);
+            pass.set_pipeline(&self.scan_blocks);
+            pass.dispatch_workgroups(1, 1, 1);
+            pass.set_pipeline(&self.scan_apply);
+            pass.dispatch_workgroups(bx, by, 1);
+        }
         pass.set_pipeline(&self.tessellate);
         pass.dispatch_workgroups(sx, sy, 1);
     }
@@ -312,10 +357,31 @@ impl Gpu {
         Ok(self.upload(&self.pack(curves, options)?))
     }
 
+    /// For batches whose outputs the GPU placed (adaptive curves): reads the scan's offsets and
+    /// replaces the provisional `ranges` and `vertex_count` with the actual ones. Call after the
+    /// compute work has been submitted; a no-op for other batches.
+    pub fn resolve_ranges(&self, batches: &mut [GpuBatch]) -> Result<(), Error> {
+        for b in batches.iter_mut() {
+            let Some(buf) = &b.offsets else { continue };
+            let n = b.segment_count as usize;
+            let raw = self.read_buffer(buf, (n as u64 + 1) * 4)?;
+            let offsets: &[u32] = bytemuck::cast_slice(&raw);
+            b.ranges = b
+                .segment_bases
+                .windows(2)
+                .map(|w| offsets[w[0] as usize]..offsets[w[1] as usize])
+                .collect();
+            b.vertex_count = offsets[n];
+            b.offsets = None;
+        }
+        Ok(())
+    }
+
     /// Reads tessellated chunks back as one tessellation with global vertex ranges.
-    pub fn read_back(&self, batches: &[GpuBatch]) -> Result<Tessellation, Error> {
+    pub fn read_back(&self, batches: &mut [GpuBatch]) -> Result<Tessellation, Error> {
+        self.resolve_ranges(batches)?;
         let mut t = Tessellation::default();
-        for b in batches {
+        for b in batches.iter() {
             let n = b.vertex_count as u64;
             let base = t.vertices.len() as u32;
             let bytes = self.read_buffer(&b.vertices, n * 16)?;
@@ -343,12 +409,12 @@ impl Gpu {
         curves: &[Curve],
         options: Options,
     ) -> Result<Tessellation, Error> {
-        let batches = self.prepare(curves, options)?;
+        let mut batches = self.prepare(curves, options)?;
         self.submit_checked(|enc| {
             for b in &batches {
                 self.tessellator.encode(enc, b);
             }
         })?;
-        self.read_back(&batches)
+        self.read_back(&mut batches)
     }
 }
