@@ -40,6 +40,18 @@ pub enum SceneError {
         /// Index within the curve.
         index: usize,
     },
+    /// A value too large for the GPU's f32 arithmetic.
+    #[error("curve {curve}: {what} {index} is beyond ±{max:e} (the GPU computes in f32)")]
+    OutOfRange {
+        /// Curve index.
+        curve: usize,
+        /// What holds the value.
+        what: &'static str,
+        /// Index within the curve.
+        index: usize,
+        /// Largest magnitude accepted.
+        max: f64,
+    },
     /// Fewer points than the kind needs for one segment.
     #[error("curve {curve}: {kind} with ends '{}' needs at least {need} points, got {points}", ends.as_str())]
     TooFewPoints {

@@ -26,6 +26,9 @@ pub const MAX_FRAMES: f64 = (1u64 << 24) as f64;
 /// Smallest accepted `tolerance`, in pixels: below it no image would show a difference, and the
 /// sample counts would only hit their clamp.
 pub const MIN_TOLERANCE_PX: f64 = 0.001;
+/// Largest accepted magnitude of a coordinate, tangent or time: the GPU computes in f32 (whose
+/// range ends near 3.4e38), and the basis products must not overflow.
+pub const MAX_COORDINATE: f64 = 1e30;
 /// Largest accepted image side in pixels (the device may allow less; the renderer checks that too).
 pub const MAX_IMAGE_SIDE: u32 = 16384;
 /// Margin around the points' bounding box of the default view, as a fraction of its size.
@@ -380,14 +383,29 @@ fn vec3(curve: usize, what: &'static str, index: usize, v: &[f64]) -> Result<DVe
     if !p.is_finite() {
         return Err(SceneError::NotFinite { curve, what, index });
     }
+    if p.abs().max_element() > MAX_COORDINATE {
+        return Err(SceneError::OutOfRange {
+            curve,
+            what,
+            index,
+            max: MAX_COORDINATE,
+        });
+    }
     Ok(p)
 }
 
 fn finite(curve: usize, what: &'static str, index: usize, x: f64) -> Result<f64, SceneError> {
-    if x.is_finite() {
-        Ok(x)
-    } else {
+    if !x.is_finite() {
         Err(SceneError::NotFinite { curve, what, index })
+    } else if x.abs() > MAX_COORDINATE {
+        Err(SceneError::OutOfRange {
+            curve,
+            what,
+            index,
+            max: MAX_COORDINATE,
+        })
+    } else {
+        Ok(x)
     }
 }
 

@@ -29,6 +29,19 @@ fn backend_name(b: wgpu::Backends) -> &'static str {
     }
 }
 
+/// Runs `f` on `device` in error scopes for validation and out-of-memory errors.
+fn checked<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Result<T, Error> {
+    let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let out = f();
+    let v = pollster::block_on(validation.pop());
+    let o = pollster::block_on(oom.pop());
+    match v.or(o) {
+        Some(e) => Err(Error::Gpu(e.to_string())),
+        None => Ok(out),
+    }
+}
+
 /// A headless device with the library's pipelines.
 pub struct Gpu {
     /// The adapter the device came from.
@@ -40,6 +53,9 @@ pub struct Gpu {
     /// The compute pipeline.
     pub tessellator: Tessellator,
     renderers: std::sync::Mutex<Vec<(wgpu::TextureFormat, std::sync::Arc<LineRenderer>)>>,
+    /// The first error that escaped every error scope, or the device-lost message: reported by
+    /// the next call instead of a panic in wgpu's default handler.
+    failure: std::sync::Arc<std::sync::Mutex<Option<String>>>,
 }
 
 impl Gpu {
@@ -82,14 +98,40 @@ impl Gpu {
             ..Default::default()
         }))
         .map_err(|e| Error::Gpu(format!("device request failed: {e}")))?;
-        let tessellator = Tessellator::new(&device);
+        let failure: std::sync::Arc<std::sync::Mutex<Option<String>>> = Default::default();
+        let record = |failure: &std::sync::Arc<std::sync::Mutex<Option<String>>>, msg: String| {
+            let mut f = failure
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            f.get_or_insert(msg);
+        };
+        let f = failure.clone();
+        device.on_uncaptured_error(std::sync::Arc::new(move |e| record(&f, e.to_string())));
+        let f = failure.clone();
+        device.set_device_lost_callback(move |reason, msg| {
+            record(&f, format!("device lost ({reason:?}): {msg}"))
+        });
+        let tessellator = checked(&device, || Tessellator::new(&device))?;
         Ok(Gpu {
             adapter,
             device,
             queue,
             tessellator,
             renderers: Default::default(),
+            failure,
         })
+    }
+
+    /// The error that escaped the error scopes or the device loss, if any.
+    fn failed(&self) -> Result<(), Error> {
+        let f = self
+            .failure
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        match f.as_ref() {
+            Some(msg) => Err(Error::Gpu(msg.clone())),
+            None => Ok(()),
+        }
     }
 
     /// One line naming the adapter and backend.
@@ -133,12 +175,20 @@ impl Gpu {
         self.wait()
     }
 
+    /// Runs `f` (which creates GPU objects) in error scopes for validation and out-of-memory
+    /// errors, returning the first as an error.
+    pub fn checked<T>(&self, f: impl FnOnce() -> T) -> Result<T, Error> {
+        self.failed()?;
+        checked(&self.device, f)
+    }
+
     /// Blocks until the queue is idle.
     pub fn wait(&self) -> Result<(), Error> {
         self.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map(|_| ())
-            .map_err(|e| Error::Gpu(format!("waiting for the GPU: {e}")))
+            .map_err(|e| Error::Gpu(format!("waiting for the GPU: {e}")))?;
+        self.failed()
     }
 
     /// Copies `size` bytes of `buffer` (which needs `COPY_SRC`) back to the CPU.

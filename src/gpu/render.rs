@@ -167,23 +167,25 @@ impl Gpu {
             })?;
             self.resolve_ranges(&mut batches)?;
         }
-        let renderer = self.renderer(COLOR_FORMAT);
+        let renderer = self.checked(|| self.renderer(COLOR_FORMAT))?;
         let view_group =
             renderer.view_bind_group(&self.device, &view_transform(scene.view.0, scene.view.1));
-        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("target"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: COLOR_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let texture = self.checked(|| {
+            self.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("target"),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: COLOR_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            })
+        })?;
         let target = texture.create_view(&Default::default());
         // Rows of a texture-to-buffer copy are padded to 256 bytes.
         let row = width * 4;

@@ -352,9 +352,11 @@ impl Gpu {
             .collect()
     }
 
-    /// Packs and uploads curves for tessellation (records nothing).
+    /// Packs and uploads curves for tessellation (records nothing). Buffer creation runs in error
+    /// scopes: running out of GPU memory is an error, not a panic.
     pub fn prepare(&self, curves: &[Curve], options: Options) -> Result<Vec<GpuBatch>, Error> {
-        Ok(self.upload(&self.pack(curves, options)?))
+        let packed = self.pack(curves, options)?;
+        self.checked(|| self.upload(&packed))
     }
 
     /// For batches whose outputs the GPU placed (adaptive curves): reads the scan's offsets and

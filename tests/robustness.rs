@@ -1,0 +1,148 @@
+//! Hostile and degenerate input: empty scenes, zero-length curves, huge coordinates, missing
+//! adapters, and determinism of the outputs.
+
+mod common;
+
+use splinetess::Scene;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_splinetess"))
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("robustness");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn lit(img: &image::RgbaImage, bg: [u8; 4]) -> usize {
+    img.pixels().filter(|p| p.0 != bg).count()
+}
+
+#[test]
+fn an_empty_scene_renders_the_background() {
+    let Some(gpu) = common::gpu() else { return };
+    let scene =
+        Scene::from_json(r##"{"width": 33, "height": 17, "background": "#204060", "curves": []}"##)
+            .unwrap()
+            .validate()
+            .unwrap();
+    let img = gpu.render(&scene).unwrap();
+    assert_eq!(img.dimensions(), (33, 17));
+    assert_eq!(lit(&img, [0x20, 0x40, 0x60, 255]), 0);
+}
+
+#[test]
+fn a_zero_length_curve_renders_nothing_and_errors_nowhere() {
+    let Some(gpu) = common::gpu() else { return };
+    let json = r##"{"width": 64, "height": 64, "view": {"min": [0, 0], "max": [10, 10]}, "curves": [
+        {"kind": "catmull-rom", "points": [[5, 5], [5, 5], [5, 5], [5, 5]], "color": "#ffffff"},
+        {"kind": "bspline", "points": [[3, 3], [3, 3]], "ends": "extend", "spacing": "arc-length", "color": "#ffffff"},
+        {"kind": "natural", "points": [[2, 2], [2, 2], [2, 2]], "tolerance": 0.5, "color": "#ffffff"}]}"##;
+    let scene = Scene::from_json(json).unwrap().validate().unwrap();
+    let img = gpu.render(&scene).unwrap();
+    assert_eq!(
+        lit(&img, [16, 16, 24, 255]),
+        0,
+        "a point-like curve drew pixels"
+    );
+    let t = gpu
+        .tessellate_with(&scene.curves, splinetess::batch::Options { extras: true })
+        .unwrap();
+    assert!(t
+        .vertices
+        .iter()
+        .all(|v| v.position.iter().all(|x| x.is_finite())));
+    assert!(t.extras.iter().all(|e| e.s == 0.0));
+}
+
+#[test]
+fn coordinates_beyond_f32_arithmetic_are_rejected() {
+    let m = Scene::from_json(r#"{"curves": [{"kind": "linear", "points": [[0, 0], [1e31, 0]]}]}"#)
+        .unwrap()
+        .validate()
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        m,
+        "curve 0: point 1 is beyond ±1e30 (the GPU computes in f32)"
+    );
+    let m = Scene::from_json(r#"{"curves": [{"kind": "cardinal", "tension": -1e40, "points": [[0,0],[1,0],[2,0],[3,0]]}]}"#)
+        .unwrap()
+        .validate()
+        .unwrap_err()
+        .to_string();
+    assert!(m.contains("tension 0 is beyond"), "{m}");
+}
+
+#[test]
+fn rendering_and_tessellating_twice_give_identical_bytes() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/random_10k.json");
+    let mut outputs = Vec::new();
+    for i in 0..2 {
+        let png = tmp(&format!("twice-{i}.png"));
+        let csv = tmp(&format!("twice-{i}.csv"));
+        let o = bin()
+            .arg("render")
+            .arg(&scene)
+            .arg("-o")
+            .arg(&png)
+            .output()
+            .unwrap();
+        assert!(o.status.success());
+        let o = bin()
+            .arg("tessellate")
+            .arg(&scene)
+            .arg("-o")
+            .arg(&csv)
+            .output()
+            .unwrap();
+        assert!(o.status.success());
+        outputs.push((std::fs::read(&png).unwrap(), std::fs::read(&csv).unwrap()));
+    }
+    assert!(outputs[0].0 == outputs[1].0, "PNGs differ");
+    assert!(outputs[0].1 == outputs[1].1, "CSVs differ");
+}
+
+#[test]
+fn no_adapter_names_what_was_tried_and_how_to_install_lavapipe() {
+    let o = bin()
+        .env("SPLINETESS_BACKEND", "vulkan")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .args(["render", "-o"])
+        .arg(tmp("never.png"))
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{e}");
+    assert!(e.contains("no GPU adapter found (tried: Vulkan"), "{e}");
+    assert!(e.contains("apt-get install mesa-vulkan-drivers"), "{e}");
+    assert!(!tmp("never.png").exists());
+}
+
+#[test]
+fn random_bytes_are_a_clear_error() {
+    let mut rng = splinetess::scene::Rng::new(61);
+    let bytes: Vec<u8> = (0..4096).map(|_| rng.next_u64() as u8).collect();
+    let path = tmp("noise.json");
+    std::fs::write(&path, &bytes).unwrap();
+    let o = bin()
+        .arg("render")
+        .arg(&path)
+        .arg("-o")
+        .arg(tmp("noise.png"))
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.starts_with("splinetess: error: "), "{e}");
+    assert!(
+        e.contains("stream did not contain valid UTF-8") || e.contains("line 1"),
+        "{e}"
+    );
+}
