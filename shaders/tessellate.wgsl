@@ -116,9 +116,11 @@ fn coeffs(h: CurveHeader, seg: u32) -> Coeffs {
     let w = h.control_base + seg * h.stride;
     let geometry = mat4x3<f32>(control[w].xyz, control[w + 1u].xyz,
                                control[w + 2u].xyz, control[w + 3u].xyz);
-    let b = bases[h.basis];
-    return Coeffs(geometry * b.rows[0], geometry * b.rows[1],
-                  geometry * b.rows[2], geometry * b.rows[3]);
+    // Row by row: copying the whole array out of the buffer becomes a loop on lavapipe, and
+    // every loop iteration counts against its per-invocation budget.
+    let i = h.basis;
+    return Coeffs(geometry * bases[i].rows[0], geometry * bases[i].rows[1],
+                  geometry * bases[i].rows[2], geometry * bases[i].rows[3]);
 }
 
 fn horner(c: Coeffs, u: f32) -> Eval {
@@ -143,6 +145,8 @@ fn lagrange(h: CurveHeader, span: u32, u: f32) -> Eval {
     if node < 0 {
         // p = Σ c_j p_j / Σ c_j with c_j = w_j/(x − x_j);
         // p′ = Σ c_j q_j / Σ c_j, q_j = (p − p_j)/(x − x_j);  p″ = 2 Σ c_j (p′ − q_j)/(x − x_j) / Σ c_j.
+        // Three passes rather than one expanded sum: near a node the expanded form cancels
+        // catastrophically in f32. (3n loop iterations per vertex: see LOOP_BUDGET.)
         var num = vec3<f32>(0.0);
         var den = 0.0;
         for (var j = 0u; j < n; j++) {
@@ -203,22 +207,30 @@ fn eval_at(h: CurveHeader, seg: u32, u: f32) -> Eval {
     return horner(coeffs(h, seg), u);
 }
 
-fn speed(h: CurveHeader, seg: u32, u: f32) -> f32 {
-    return length(eval_at(h, seg, u).d1);
+// |v| without overflow or underflow of the squares (coordinates may be as small as 1e-30 or as
+// large as 1e18): scale by the largest component first.
+fn safe_length(v: vec3<f32>) -> f32 {
+    let s = max(abs(v.x), max(abs(v.y), abs(v.z)));
+    if s == 0.0 {
+        return 0.0;
+    }
+    return s * length(v / s);
 }
 
-// ∫_a^b |f′(u)| du by 5-point Gauss-Legendre.
+fn speed(h: CurveHeader, seg: u32, u: f32) -> f32 {
+    return safe_length(eval_at(h, seg, u).d1);
+}
+
+// ∫_a^b |f′(u)| du by 5-point Gauss-Legendre. Unrolled: lavapipe ends any loop after 65535
+// iterations per invocation, and this one runs for every quadrature of every vertex.
 fn gauss5(h: CurveHeader, seg: u32, a: f32, b: f32) -> f32 {
-    let x = array<f32, 5>(0.0, 0.5384693101056831, -0.5384693101056831,
-                          0.9061798459386640, -0.9061798459386640);
-    let w = array<f32, 5>(0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
-                          0.2369268850561891, 0.2369268850561891);
     let mid = 0.5 * (a + b);
     let half = 0.5 * (b - a);
-    var sum = 0.0;
-    for (var k = 0u; k < 5u; k++) {
-        sum += w[k] * speed(h, seg, mid + half * x[k]);
-    }
+    let x1 = 0.5384693101056831 * half;
+    let x2 = 0.9061798459386640 * half;
+    let sum = 0.5688888888888889 * speed(h, seg, mid)
+        + 0.4786286704993665 * (speed(h, seg, mid + x1) + speed(h, seg, mid - x1))
+        + 0.2369268850561891 * (speed(h, seg, mid + x2) + speed(h, seg, mid - x2));
     return sum * half;
 }
 
@@ -309,9 +321,16 @@ fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
     let seg = lo;
     let g = h.segment_base + seg;
     let r = wanted - lengths[starts_at + g];
+    // The first table piece whose end reaches r (binary search: 4 steps).
     var q = 0u;
-    while q + 1u < PIECES && lengths[g * PIECES + q] < r {
-        q++;
+    var q_hi = PIECES - 1u;
+    while q < q_hi {
+        let mid = (q + q_hi) / 2u;
+        if lengths[g * PIECES + mid] < r {
+            q = mid + 1u;
+        } else {
+            q_hi = mid;
+        }
     }
     var s_lo = 0.0;
     if q > 0u {
@@ -324,11 +343,25 @@ fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
     if s_hi > s_lo {
         u = u_lo + clamp((r - s_lo) / (s_hi - s_lo), 0.0, 1.0) / f32(PIECES);
     }
-    for (var it = 0u; it < 4u; it++) {
+    // Newton's method safeguarded by bisection: the bracket [a, b] always holds the root.
+    var a = u_lo;
+    var b = u_hi;
+    for (var it = 0u; it < 6u; it++) {
         let f = s_lo + integrate(h, seg, u_lo, u) - r;
+        if f == 0.0 {
+            break;
+        }
+        if f > 0.0 {
+            b = u;
+        } else {
+            a = u;
+        }
         let v = speed(h, seg, u);
-        if v > 0.0 {
-            u = clamp(u - f / v, u_lo, u_hi);
+        let newton = u - f / v;
+        if v > 0.0 && newton >= a && newton <= b {
+            u = newton;
+        } else {
+            u = 0.5 * (a + b);
         }
     }
     return vec2<f32>(f32(seg), u);
@@ -341,7 +374,7 @@ fn samples_of(h: CurveHeader, seg: u32) -> u32 {
         return h.samples;
     }
     let c = coeffs(h, seg);
-    let m = max(length(c.a2 / 3.0), length(c.a2 / 3.0 + c.a3));
+    let m = max(safe_length(c.a2 / 3.0), safe_length(c.a2 / 3.0 + c.a3));
     let n = ceil(sqrt(0.75 * m / h.tolerance));
     // NaN-safe clamp to 1 ..= MAX_SAMPLES.
     return u32(select(1.0, min(n, f32(MAX_SAMPLES)), n >= 1.0));

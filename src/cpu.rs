@@ -159,7 +159,8 @@ impl<'a> Evaluator<'a> {
         let mut u = 0.5;
         for _ in 0..100 {
             let f = self.length_to(seg, u) - r;
-            if f.abs() <= 1e-14 * (1.0 + r) {
+            // Relative: coordinates may be as small as 1e-30.
+            if f.abs() <= 1e-14 * r {
                 break;
             }
             if f > 0.0 {

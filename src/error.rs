@@ -210,6 +210,28 @@ pub enum SceneError {
         /// Largest accepted.
         max: u32,
     },
+    /// More samples than one GPU invocation can write in this mode.
+    #[error("curve {curve}: samples_per_segment must be at most {max} for {mode}, got {value}")]
+    SamplesForMode {
+        /// Curve index.
+        curve: usize,
+        /// Value given.
+        value: u32,
+        /// Largest accepted.
+        max: u32,
+        /// The mode that limits it.
+        mode: &'static str,
+    },
+    /// A curve with more segments than one invocation of the per-curve pass can walk.
+    #[error("curve {curve}: {segments} segments, more than the {max} allowed per curve (split it into several curves)")]
+    TooManySegments {
+        /// Curve index.
+        curve: usize,
+        /// Segments it would have.
+        segments: usize,
+        /// Most allowed.
+        max: usize,
+    },
     /// A colour that does not parse.
     #[error("{place}: bad colour: {why}")]
     Color {

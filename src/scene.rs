@@ -18,6 +18,21 @@ pub const DEFAULT_BACKGROUND: [f32; 4] = [16.0 / 255.0, 16.0 / 255.0, 24.0 / 255
 pub const DEFAULT_SAMPLES: u32 = 16;
 /// Largest accepted `samples_per_segment`.
 pub const MAX_SAMPLES: u32 = 4096;
+/// Loop iterations one GPU invocation may spend: lavapipe and llvmpipe (Mesa 22) end a shader's
+/// loops after 65535 iterations in all, silently; the limits below keep every mode inside it.
+pub const LOOP_BUDGET: u64 = 60_000;
+/// Largest `samples_per_segment` with arc-length spacing (each vertex inverts the length table).
+pub const MAX_ARC_SAMPLES: u32 = 256;
+/// Most segments of one curve (a per-curve pass walks them in one invocation).
+pub const MAX_SEGMENTS: usize = 32_768;
+
+/// Largest `samples_per_segment` of a Lagrange curve of `n` points: each evaluation loops three
+/// times over all points, a dozen evaluations per vertex when arc length is computed, seventy
+/// with arc-length spacing.
+pub fn lagrange_max_samples(n: usize, arc_length: bool) -> u32 {
+    let per_vertex = if arc_length { 70 } else { 12 } * (3 * n as u64 + 2);
+    ((LOOP_BUDGET / per_vertex).saturating_sub(1)).clamp(1, MAX_SAMPLES as u64) as u32
+}
 /// Most points of a Lagrange curve: equispaced interpolation of higher degree is hopelessly
 /// ill-conditioned (the Lebesgue constant grows like 2ⁿ), in f32 on the GPU above all.
 pub const MAX_LAGRANGE_POINTS: usize = 24;
@@ -26,9 +41,10 @@ pub const MAX_FRAMES: f64 = (1u64 << 24) as f64;
 /// Smallest accepted `tolerance`, in pixels: below it no image would show a difference, and the
 /// sample counts would only hit their clamp.
 pub const MIN_TOLERANCE_PX: f64 = 0.001;
-/// Largest accepted magnitude of a coordinate, tangent or time: the GPU computes in f32 (whose
-/// range ends near 3.4e38), and the basis products must not overflow.
-pub const MAX_COORDINATE: f64 = 1e30;
+/// Largest accepted magnitude of a coordinate, tangent or parameter: the GPU computes in f32,
+/// whose range ends near 3.4e38, and squared lengths (speeds, arc lengths) of values up to a few
+/// times this bound must stay inside it: (6·10¹⁸)²·3 ≈ 1.1e38.
+pub const MAX_COORDINATE: f64 = 1e18;
 /// Largest accepted image side in pixels (the device may allow less; the renderer checks that too).
 pub const MAX_IMAGE_SIDE: u32 = 16384;
 /// Margin around the points' bounding box of the default view, as a fraction of its size.
@@ -668,6 +684,49 @@ impl CurveSpec {
             }
             (SpacingName::ArcLength, e) => Spacing::ArcLength(e.unwrap_or_default()),
         };
+        // Limits that keep one GPU invocation inside lavapipe's loop budget (LOOP_BUDGET).
+        let segments = crate::plan::segment_count(kind, ends, n);
+        if segments > MAX_SEGMENTS {
+            return Err(SceneError::TooManySegments {
+                curve,
+                segments,
+                max: MAX_SEGMENTS,
+            });
+        }
+        let arc = matches!(spacing, Spacing::ArcLength(_));
+        if let Sampling::PerSegment(samples) = sampling {
+            let max = match (kind, arc) {
+                (KindName::Lagrange, _) => lagrange_max_samples(n, arc),
+                (_, true) => MAX_ARC_SAMPLES,
+                _ => MAX_SAMPLES,
+            };
+            if samples > max {
+                return Err(SceneError::SamplesForMode {
+                    curve,
+                    value: samples,
+                    max,
+                    mode: if kind == KindName::Lagrange {
+                        "this lagrange curve"
+                    } else {
+                        "arc-length spacing"
+                    },
+                });
+            }
+        }
+        if let Sampling::FrameStep(step) = sampling {
+            let longest = match &times {
+                Some(t) => t.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max),
+                None => 1.0,
+            };
+            let per_segment = longest / step + 1.0;
+            if per_segment > MAX_SAMPLES as f64 {
+                return Err(SceneError::TooManyFrames {
+                    curve,
+                    frames: per_segment,
+                    max: MAX_SAMPLES as f64,
+                });
+            }
+        }
         let color = match &self.color {
             Some(c) => parse_color(c).map_err(|why| SceneError::Color {
                 place: format!("curve {curve}"),

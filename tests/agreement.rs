@@ -268,3 +268,51 @@ fn fast_cpu_path_matches_the_reference() {
         );
     }
 }
+
+/// The most work one invocation does: single segments at the largest sample counts, in every
+/// mode. Lavapipe ends loops after 65535 iterations per invocation, so a mode that loops too
+/// much per vertex would leave vertices unwritten here.
+#[test]
+fn the_largest_segments_are_complete_in_every_mode() {
+    let Some(gpu) = common::gpu() else { return };
+    let base = r#""points": [[6.2,-1.3],[-0.9,-0.8],[-6.9,-7.8],[3.1,-4.6]]"#;
+    let max = splinetess::scene::MAX_SAMPLES;
+    let arc = splinetess::scene::MAX_ARC_SAMPLES;
+    let cases = [
+        format!(r#"{{"kind": "catmull-rom", {base}, "samples_per_segment": {max}}}"#),
+        format!(
+            r#"{{"kind": "catmull-rom", {base}, "samples_per_segment": {arc}, "spacing": "arc-length"}}"#
+        ),
+        format!(r#"{{"kind": "natural", {base}, "times": [0, 1, 2, 3], "frame_step": 0.000245}}"#),
+        format!(r#"{{"kind": "bezier", {base}, "tolerance": 0.001}}"#),
+        format!(
+            r#"{{"kind": "lagrange", {base}, "samples_per_segment": {}}}"#,
+            splinetess::scene::lagrange_max_samples(4, false)
+        ),
+        format!(
+            r#"{{"kind": "lagrange", {base}, "samples_per_segment": {}, "spacing": "arc-length"}}"#,
+            splinetess::scene::lagrange_max_samples(4, true)
+        ),
+    ];
+    for case in cases {
+        let scene = splinetess::Scene::from_json(&format!(r#"{{"curves": [{case}]}}"#))
+            .unwrap()
+            .validate()
+            .unwrap();
+        for extras in [false, true] {
+            let options = splinetess::batch::Options { extras };
+            let g = gpu.tessellate_with(&scene.curves, options).unwrap();
+            let c = cpu::tessellate_with(&scene.curves, options);
+            let n = g.vertices.len().min(c.vertices.len());
+            let bad = (0..n).find(|&k| {
+                let d = glam::Vec3::from(g.vertices[k].position)
+                    - glam::Vec3::from(c.vertices[k].position);
+                d.length() > 2e-3
+            });
+            assert_eq!(
+                bad, None,
+                "{case} (extras {extras}): vertex {bad:?} of {n} differs"
+            );
+        }
+    }
+}

@@ -59,14 +59,14 @@ fn a_zero_length_curve_renders_nothing_and_errors_nowhere() {
 
 #[test]
 fn coordinates_beyond_f32_arithmetic_are_rejected() {
-    let m = Scene::from_json(r#"{"curves": [{"kind": "linear", "points": [[0, 0], [1e31, 0]]}]}"#)
+    let m = Scene::from_json(r#"{"curves": [{"kind": "linear", "points": [[0, 0], [1e19, 0]]}]}"#)
         .unwrap()
         .validate()
         .unwrap_err()
         .to_string();
     assert_eq!(
         m,
-        "curve 0: point 1 is beyond ±1e30 (the GPU computes in f32)"
+        "curve 0: point 1 is beyond ±1e18 (the GPU computes in f32)"
     );
     let m = Scene::from_json(r#"{"curves": [{"kind": "cardinal", "tension": -1e40, "points": [[0,0],[1,0],[2,0],[3,0]]}]}"#)
         .unwrap()

@@ -1,0 +1,196 @@
+//! Property-based hostile scenes (proptest): every kind and `ends`, huge, tiny and duplicate
+//! coordinates, degenerate windows, wrong counts, odd parameters. Whatever comes in, validation
+//! gives a typed error or the curves tessellate, and then GPU and CPU agree.
+
+mod common;
+
+use proptest::prelude::*;
+use proptest::strategy::ValueTree;
+use splinetess::batch::Options;
+use splinetess::cpu;
+use splinetess::kind::{Ends, KindName};
+use splinetess::scene::{CurveSpec, Ease, SpacingName};
+
+fn coordinate() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -1e3..1e3f64,
+        1 => -1e-20..1e-20f64,
+        1 => prop_oneof![1e15..1e18f64, -1e18..-1e15f64],
+        1 => Just(1e31),
+        2 => prop_oneof![Just(0.0), Just(1.0), Just(-1.0)],
+    ]
+}
+
+fn point() -> impl Strategy<Value = Vec<f64>> {
+    prop_oneof![
+        8 => prop::collection::vec(coordinate(), 2..=3),
+        1 => prop::collection::vec(coordinate(), 0..=5),
+    ]
+}
+
+/// How a generated curve's coordinates are distorted.
+#[derive(Debug, Clone, Copy)]
+enum Coordinates {
+    Plain,
+    Huge,
+    TooHuge,
+    Tiny,
+    Duplicate,
+    Collinear,
+    Offset,
+}
+
+fn coordinates() -> impl Strategy<Value = Coordinates> {
+    prop::sample::select(vec![
+        Coordinates::Plain,
+        Coordinates::Huge,
+        Coordinates::TooHuge,
+        Coordinates::Tiny,
+        Coordinates::Duplicate,
+        Coordinates::Collinear,
+        Coordinates::Offset,
+    ])
+}
+
+/// A curve that is valid for its kind (random ends, counts, parameters, times), then distorted:
+/// hostile coordinates always, and with some probability a broken field.
+fn curve() -> impl Strategy<Value = CurveSpec> {
+    (
+        prop::sample::select(KindName::ALL.to_vec()),
+        any::<u64>(),
+        coordinates(),
+        prop::option::weighted(0.15, 0usize..6),
+        prop::option::weighted(0.3, point()),
+        prop::option::weighted(0.1, -1.0..5.0f64),
+        prop::option::weighted(0.15, prop::bool::ANY),
+        prop::option::weighted(
+            0.1,
+            prop::sample::select(vec![
+                Ends::Open,
+                Ends::Extend,
+                Ends::Closed,
+                Ends::Natural,
+                Ends::Clamped,
+            ]),
+        ),
+        prop::option::weighted(0.1, 0u32..5000),
+    )
+        .prop_map(
+            |(kind, seed, coords, broken, odd_point, tolerance, arc, ends, samples)| {
+                let mut rng = splinetess::scene::Rng::new(seed);
+                let mut c = splinetess::scene::random_curve(&mut rng, kind, [0.0, 0.0], 10.0);
+                let first = c.points.first().cloned().unwrap_or_default();
+                for (i, p) in c.points.iter_mut().enumerate() {
+                    for x in p.iter_mut() {
+                        *x = match coords {
+                            Coordinates::Plain => *x,
+                            Coordinates::Huge => *x * 1e16,
+                            Coordinates::TooHuge => *x * 1e28,
+                            Coordinates::Tiny => *x * 1e-25,
+                            Coordinates::Offset => *x + 1e7,
+                            Coordinates::Duplicate => first.first().copied().unwrap_or(0.0),
+                            Coordinates::Collinear => i as f64,
+                        };
+                    }
+                }
+                if let Some(drop) = broken {
+                    // A wrong count: one point fewer, or a tangent list of the wrong length.
+                    if drop < c.points.len() {
+                        c.points.remove(drop);
+                    }
+                }
+                if let Some(p) = odd_point {
+                    c.points.push(p);
+                }
+                if let Some(t) = tolerance {
+                    c.samples_per_segment = None;
+                    c.tolerance = Some(t);
+                }
+                if let Some(ease) = arc {
+                    c.spacing = Some(SpacingName::ArcLength);
+                    c.ease = Some(if ease { Ease::InOut } else { Ease::Linear });
+                }
+                if ends.is_some() {
+                    c.ends = ends;
+                }
+                if samples.is_some() {
+                    c.samples_per_segment = samples;
+                }
+                c
+            },
+        )
+}
+
+fn scene() -> impl Strategy<Value = splinetess::Scene> {
+    prop::collection::vec(curve(), 0..6).prop_map(|curves| splinetess::Scene {
+        width: Some(64),
+        height: Some(64),
+        background: None,
+        view: None,
+        curves,
+    })
+}
+
+static VALID: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+static CURVES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+    #[test]
+    fn hostile_scenes_give_a_typed_error_or_agreeing_output(s in scene()) {
+        let valid = match s.validate() {
+            Err(e) => {
+                prop_assert!(!e.to_string().is_empty());
+                return Ok(());
+            }
+            Ok(v) => v,
+        };
+        VALID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        CURVES.fetch_add(valid.curves.len(), std::sync::atomic::Ordering::Relaxed);
+        let plans: Vec<_> = valid.curves.iter().map(splinetess::plan::Plan::new).collect();
+        let total: usize = plans.iter().map(|p| p.vertex_count).sum();
+        prop_assume!(total < 200_000);
+        let options = Options { extras: true };
+        let c = cpu::tessellate_with(&valid.curves, options);
+        prop_assert!(c.vertices.iter().all(|v| v.position.iter().all(|x| x.is_finite())));
+        let Some(gpu) = common::gpu() else { return Ok(()) };
+        let g = gpu.tessellate_with(&valid.curves, options).unwrap();
+        prop_assert_eq!(g.ranges.len(), c.ranges.len());
+        for (i, (curve, plan)) in valid.curves.iter().zip(&plans).enumerate() {
+            let (a, b) = (g.curve(i), c.curve(i));
+            if a.len() != b.len() {
+                // Adaptive counts: f32 on the GPU, one per segment at most.
+                prop_assert!(matches!(curve.sampling, splinetess::scene::Sampling::Tolerance(_)));
+                prop_assert!(a.len().abs_diff(b.len()) <= plan.segments);
+                continue;
+            }
+            let scale = b
+                .iter()
+                .flat_map(|v| v.position)
+                .fold(1e-30f32, |m, x| m.max(x.abs())) as f64;
+            for (x, y) in a.iter().zip(b) {
+                prop_assert!(x.position.iter().all(|v| v.is_finite()), "{:?}", x);
+                let d = (glam::Vec3::from(x.position) - glam::Vec3::from(y.position)).as_dvec3().length();
+                prop_assert!(d <= 1e-3 * scale, "curve {} ({:?}): {:?} vs {:?}", i, curve.kind, x, y);
+            }
+        }
+    }
+}
+
+/// The generator must reach the tessellators, not only the validator.
+#[test]
+fn hostile_generator_produces_valid_curves_too() {
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let (mut valid, mut total) = (0, 0);
+    for _ in 0..300 {
+        let c = curve().new_tree(&mut runner).unwrap().current();
+        total += 1;
+        valid += usize::from(c.validate(0).is_ok());
+    }
+    assert!(
+        valid * 3 > total,
+        "only {valid} of {total} generated curves are valid"
+    );
+    assert!(valid < total, "no invalid curves generated");
+}
