@@ -135,7 +135,17 @@ static VALID: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::n
 static CURVES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+    // A fixed seed in CI (reproducible runs), a fresh one elsewhere (new cases each time);
+    // failures are kept in hostile.proptest-regressions and replayed first.
+    #![proptest_config(ProptestConfig {
+        cases: 300,
+        rng_seed: if std::env::var_os("CI").is_some() {
+            proptest::test_runner::RngSeed::Fixed(2026)
+        } else {
+            proptest::test_runner::RngSeed::Random
+        },
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn hostile_scenes_give_a_typed_error_or_agreeing_output(s in scene()) {
@@ -159,12 +169,14 @@ proptest! {
         prop_assert_eq!(g.ranges.len(), c.ranges.len());
         for (i, (curve, plan)) in valid.curves.iter().zip(&plans).enumerate() {
             let (a, b) = (g.curve(i), c.curve(i));
-            if a.len() != b.len() {
-                // Adaptive counts: f32 on the GPU, one per segment at most.
-                prop_assert!(matches!(curve.sampling, splinetess::scene::Sampling::Tolerance(_)));
+            if matches!(curve.sampling, splinetess::scene::Sampling::Tolerance(_)) {
+                // Adaptive counts: f32 on the GPU, so each segment's may differ by one; the
+                // geometry is checked against the tolerance in tests/adaptive.rs.
                 prop_assert!(a.len().abs_diff(b.len()) <= plan.segments);
+                prop_assert!(a.iter().all(|v| v.position.iter().all(|x| x.is_finite())));
                 continue;
             }
+            prop_assert_eq!(a.len(), b.len());
             let scale = b
                 .iter()
                 .flat_map(|v| v.position)
