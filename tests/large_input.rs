@@ -1,0 +1,83 @@
+//! A 100 MB scene file renders correctly within bounded memory.
+
+mod common;
+
+use std::io::Write;
+use std::process::Command;
+
+/// Peak resident memory of a running process, from /proc (Linux), in bytes.
+fn peak_rss(pid: u32) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+#[test]
+fn a_100_mb_scene_renders_within_bounded_memory() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("large");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("scene-100mb.json");
+    // 5 000 polylines of 1 000 points: about 100 MB of JSON.
+    let mut rng = splinetess::scene::Rng::new(71);
+    let mut f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+    write!(f, r#"{{"width": 256, "height": 256, "curves": ["#).unwrap();
+    for c in 0..5000 {
+        if c > 0 {
+            write!(f, ",").unwrap();
+        }
+        write!(
+            f,
+            r#"{{"kind": "linear", "samples_per_segment": 1, "points": ["#
+        )
+        .unwrap();
+        for p in 0..1000 {
+            let sep = if p > 0 { "," } else { "" };
+            write!(
+                f,
+                "{sep}[{:.6},{:.6}]",
+                rng.range(0.0, 1000.0),
+                rng.range(0.0, 1000.0)
+            )
+            .unwrap();
+        }
+        write!(f, "]}}").unwrap();
+    }
+    write!(f, "]}}").unwrap();
+    f.flush().unwrap();
+    drop(f);
+    let size = std::fs::metadata(&path).unwrap().len();
+    assert!(size >= 100_000_000, "{size} bytes");
+
+    let out = dir.join("scene-100mb.png");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_splinetess"))
+        .arg("render")
+        .arg(&path)
+        .arg("-o")
+        .arg(&out)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut peak = 0;
+    let status = loop {
+        if let Some(rss) = peak_rss(child.id()) {
+            peak = peak.max(rss);
+        }
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    assert!(status.success(), "render of the 100 MB scene failed");
+    let img = image::open(&out).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (256, 256));
+    // 5 million random segments cover the picture inside the 5 % margin (232² ≈ 54 000 pixels).
+    let bg = [16, 16, 24, 255];
+    assert!(img.pixels().filter(|p| p.0 != bg).count() > 50_000);
+    eprintln!("100 MB scene: peak resident memory {} MB", peak >> 20);
+    assert!(peak < 3 << 30, "peak resident memory {peak} bytes");
+    std::fs::remove_file(&path).unwrap();
+}
