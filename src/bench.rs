@@ -177,7 +177,7 @@ pub fn bench_gpu(gpu: &Gpu, curves: &[Curve], cfg: &BenchConfig) -> Result<Measu
     let packed = gpu.pack(curves, Options::default())?;
     let pack_ms = ms(t.elapsed());
     let t = Instant::now();
-    let mut batches = gpu.upload(&packed);
+    let mut batches = gpu.upload(&packed)?;
     gpu.wait()?;
     let upload_ms = ms(t.elapsed());
     drop(packed);

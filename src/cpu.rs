@@ -287,6 +287,24 @@ pub fn tessellate(curves: &[Curve]) -> Tessellation {
     tessellate_with(curves, Options::default())
 }
 
+/// As [`tessellate_with`], but first checks the batch against the output budget
+/// ([`crate::batch::MAX_OUTPUT_BYTES`]), so an enormous request is an error, not an allocation
+/// failure.
+pub fn try_tessellate_with(
+    curves: &[Curve],
+    options: Options,
+) -> Result<Tessellation, crate::error::SceneError> {
+    let plans: Vec<Plan> = curves.iter().map(Plan::new).collect();
+    crate::batch::check_budget(&plans, options)?;
+    let mut t = Tessellation::default();
+    for plan in &plans {
+        let start = t.vertices.len() as u32;
+        tessellate_plan(plan, &mut t, options);
+        t.ranges.push(start..t.vertices.len() as u32);
+    }
+    Ok(t)
+}
+
 /// Tessellates every curve on the CPU with `options`.
 pub fn tessellate_with(curves: &[Curve], options: Options) -> Tessellation {
     let mut t = Tessellation::default();

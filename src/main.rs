@@ -168,7 +168,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             let scene = load_scene(Some(&scene))?.validate()?;
             let options = Options { extras: true };
             let t: Tessellation = match backend {
-                Backend::Cpu => cpu::tessellate_with(&scene.curves, options),
+                Backend::Cpu => cpu::try_tessellate_with(&scene.curves, options)?,
                 Backend::Gpu => open_gpu(cli.verbose)?.tessellate_with(&scene.curves, options)?,
             };
             io::write_atomic(&output, io::csv(&t).as_bytes())?;

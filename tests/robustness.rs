@@ -146,3 +146,54 @@ fn random_bytes_are_a_clear_error() {
         "{e}"
     );
 }
+
+#[test]
+fn a_batch_over_the_output_budget_is_rejected_up_front() {
+    // Three curves of 32 768 segments at 4 096 samples: 403 M vertices, over the 4 GiB budget.
+    let points: Vec<String> = (0..32_769).map(|i| format!("[{i},0]")).collect();
+    let curve = format!(
+        r#"{{"kind": "linear", "samples_per_segment": 4096, "points": [{}]}}"#,
+        points.join(",")
+    );
+    let json = format!(r#"{{"curves": [{curve}, {curve}, {curve}]}}"#);
+    let scene = Scene::from_json(&json).unwrap().validate().unwrap();
+    let e = splinetess::Batch::new(&scene.curves, Default::default()).unwrap_err();
+    let m = e.to_string();
+    assert!(
+        m.contains("402653187 vertices") && m.contains("budget of 4294967296 bytes"),
+        "{m}"
+    );
+    let path = tmp("budget.json");
+    std::fs::write(&path, &json).unwrap();
+    for backend in ["cpu", "gpu"] {
+        let o = bin()
+            .args(["tessellate", "--backend", backend])
+            .arg(&path)
+            .arg("-o")
+            .arg(tmp("budget.csv"))
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{backend}: {e}");
+        assert!(
+            e.contains("above the budget of 4294967296 bytes"),
+            "{backend}: {e}"
+        );
+    }
+}
+
+#[test]
+fn a_lost_device_is_an_error_not_a_panic() {
+    if common::gpu().is_none() {
+        return;
+    }
+    // A device of its own, destroyed before use.
+    let gpu = splinetess::Gpu::new().unwrap();
+    gpu.device.destroy();
+    let scene = Scene::from_json(r#"{"curves": [{"kind": "linear", "points": [[0,0],[1,1]]}]}"#)
+        .unwrap()
+        .validate()
+        .unwrap();
+    assert!(gpu.render(&scene).is_err());
+    assert!(gpu.tessellate(&scene.curves).is_err());
+}

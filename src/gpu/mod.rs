@@ -29,6 +29,31 @@ fn backend_name(b: wgpu::Backends) -> &'static str {
     }
 }
 
+/// A buffer filled with `contents` at creation (size rounded up to 4 bytes). Unlike wgpu's
+/// `create_buffer_init`, a lost or failed device gives an error instead of a panic.
+pub fn buffer_with(
+    device: &wgpu::Device,
+    label: &str,
+    contents: &[u8],
+    usage: wgpu::BufferUsages,
+) -> Result<wgpu::Buffer, Error> {
+    let size = (contents.len() as u64).div_ceil(4) * 4;
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size,
+        usage,
+        mapped_at_creation: true,
+    });
+    {
+        let mut view = buffer
+            .get_mapped_range_mut(..)
+            .map_err(|e| Error::Gpu(format!("filling buffer {label}: {e}")))?;
+        view.slice(..contents.len()).copy_from_slice(contents);
+    }
+    buffer.unmap();
+    Ok(buffer)
+}
+
 /// Runs `f` on `device` in error scopes for validation and out-of-memory errors.
 fn checked<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Result<T, Error> {
     let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);

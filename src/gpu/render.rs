@@ -5,7 +5,6 @@ use super::Gpu;
 use crate::error::Error;
 use crate::scene::ValidScene;
 use bytemuck::{Pod, Zeroable};
-use wgpu::util::DeviceExt;
 
 /// WGSL source of the line stage.
 pub const SHADER: &str = include_str!("../../shaders/lines.wgsl");
@@ -107,20 +106,25 @@ impl LineRenderer {
     }
 
     /// A bind group holding `view`.
-    pub fn view_bind_group(&self, device: &wgpu::Device, view: &ViewUniform) -> wgpu::BindGroup {
-        let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("view"),
-            contents: bytemuck::bytes_of(view),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
+    pub fn view_bind_group(
+        &self,
+        device: &wgpu::Device,
+        view: &ViewUniform,
+    ) -> Result<wgpu::BindGroup, Error> {
+        let buffer = super::buffer_with(
+            device,
+            "view",
+            bytemuck::bytes_of(view),
+            wgpu::BufferUsages::UNIFORM,
+        )?;
+        Ok(device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("view"),
             layout: &self.layout,
             entries: &[wgpu::BindGroupEntry {
                 binding: 0,
                 resource: buffer.as_entire_binding(),
             }],
-        })
+        }))
     }
 
     /// Records one line strip per curve of `batch` into `pass`.
@@ -169,7 +173,7 @@ impl Gpu {
         }
         let renderer = self.checked(|| self.renderer(COLOR_FORMAT))?;
         let view_group =
-            renderer.view_bind_group(&self.device, &view_transform(scene.view.0, scene.view.1));
+            renderer.view_bind_group(&self.device, &view_transform(scene.view.0, scene.view.1))?;
         let texture = self.checked(|| {
             self.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("target"),

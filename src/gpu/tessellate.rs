@@ -8,7 +8,6 @@ use crate::error::Error;
 use crate::plan::Plan;
 use crate::scene::Curve;
 use std::ops::Range;
-use wgpu::util::DeviceExt;
 
 /// WGSL source of the compute stage.
 pub const SHADER: &str = include_str!("../../shaders/tessellate.wgsl");
@@ -138,24 +137,20 @@ impl Tessellator {
     }
 
     /// Creates the batch's buffers and uploads its curves.
-    pub fn upload(&self, device: &wgpu::Device, batch: &Batch) -> GpuBatch {
+    pub fn upload(&self, device: &wgpu::Device, batch: &Batch) -> Result<GpuBatch, Error> {
         let init = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: &non_empty(contents),
-                usage,
-            })
+            super::buffer_with(device, label, &non_empty(contents), usage)
         };
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
         let params = init(
             "params",
             bytemuck::bytes_of(&batch.params()),
             wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        );
-        let headers = init("headers", bytemuck::cast_slice(&batch.headers), storage);
-        let control = init("control", bytemuck::cast_slice(&batch.control), storage);
-        let bases = init("bases", bytemuck::cast_slice(&batch.bases), storage);
-        let sampling = init("sampling", bytemuck::cast_slice(&batch.sampling), storage);
+        )?;
+        let headers = init("headers", bytemuck::cast_slice(&batch.headers), storage)?;
+        let control = init("control", bytemuck::cast_slice(&batch.control), storage)?;
+        let bases = init("bases", bytemuck::cast_slice(&batch.bases), storage)?;
+        let sampling = init("sampling", bytemuck::cast_slice(&batch.sampling), storage)?;
         let output = |label: &str, bytes: u64, usage: wgpu::BufferUsages| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -188,7 +183,7 @@ impl Tessellator {
             "colors",
             bytemuck::cast_slice(&batch.colors),
             wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-        );
+        )?;
         let vertices = output(
             "vertices",
             vertex_count * std::mem::size_of::<Vertex>() as u64,
@@ -238,7 +233,7 @@ impl Tessellator {
         });
         let mut segment_bases: Vec<u32> = batch.headers.iter().map(|h| h.segment_base).collect();
         segment_bases.push(batch.segment_count);
-        GpuBatch {
+        Ok(GpuBatch {
             vertices,
             colors,
             extras: batch.options.extras.then_some(extras),
@@ -251,7 +246,7 @@ impl Tessellator {
             curve_count: batch.headers.len() as u32,
             needs_lengths: batch.needs_lengths,
             bind_group,
-        }
+        })
     }
 
     /// Workgroup grid covering `items` invocations (2D beyond one dimension's limit).
@@ -339,15 +334,15 @@ impl Gpu {
     }
 
     /// Uploads packed batches; `first_curve` of each is the index of its first curve.
-    pub fn upload(&self, batches: &[Batch]) -> Vec<GpuBatch> {
+    pub fn upload(&self, batches: &[Batch]) -> Result<Vec<GpuBatch>, Error> {
         let mut first = 0;
         batches
             .iter()
             .map(|b| {
-                let mut g = self.tessellator.upload(&self.device, b);
+                let mut g = self.tessellator.upload(&self.device, b)?;
                 g.first_curve = first;
                 first += b.headers.len();
-                g
+                Ok(g)
             })
             .collect()
     }
@@ -356,7 +351,7 @@ impl Gpu {
     /// scopes: running out of GPU memory is an error, not a panic.
     pub fn prepare(&self, curves: &[Curve], options: Options) -> Result<Vec<GpuBatch>, Error> {
         let packed = self.pack(curves, options)?;
-        self.checked(|| self.upload(&packed))
+        self.checked(|| self.upload(&packed))?
     }
 
     /// For batches whose outputs the GPU placed (adaptive curves): reads the scan's offsets and
