@@ -176,3 +176,55 @@ fn tolerance_is_checked() {
         splinetess::scene::Sampling::Tolerance(0.25)
     );
 }
+
+/// Every input error, through the library and through the CLI: the same message, one line on
+/// stderr, exit code 2, no output file.
+#[test]
+fn every_input_error_reads_the_same_through_the_cli() {
+    let line = r#""kind": "linear", "points": [[0,0],[1,1]]"#;
+    let cases: Vec<(String, &str)> = vec![
+        ("{\n\"curves\": [,]}".into(), "line 2 column"),
+        (r#"{"curves": [], "extra": 1}"#.into(), "unknown field `extra`"),
+        (r#"{"curves": [{"kind": "spline", "points": []}]}"#.into(), "expected one of `linear`"),
+        (r#"{"curves": [{"kind": "linear", "points": [[0, "a"]]}]}"#.into(), "invalid type"),
+        (r#"{"curves": [{"kind": "bspline", "points": [[0,0],[1,1]]}]}"#.into(), "needs at least 4 points, got 2"),
+        (r#"{"curves": [{"kind": "hermite", "points": [[0,0],[1,1]], "tangents": [[1,0]]}]}"#.into(), "1 tangents for 2 points"),
+        (r#"{"curves": [{"kind": "bezier", "points": [[0,0],[1,1],[2,2]]}]}"#.into(), "needs at least 4 points"),
+        (r#"{"curves": [{"kind": "bezier", "points": [[0,0],[1,1],[2,2],[3,3],[4,4]]}]}"#.into(), "3k+1 points, got 5"),
+        (r#"{"curves": [{"kind": "natural", "points": [[0,0],[1,1],[2,2]], "times": [0, 2, 1]}]}"#.into(), "strictly increasing"),
+        (r#"{"curves": [{"kind": "natural", "points": [[0,0],[1,1],[2,2]], "times": [0, 1]}]}"#.into(), "`times` needs 3 entries, got 2"),
+        (r#"{"curves": [{"kind": "linear", "points": [[0,0],[1,1e300]]}]}"#.into(), "point 1 is beyond"),
+        (format!(r#"{{"curves": [{{{line}, "samples_per_segment": 0}}]}}"#), "samples_per_segment must be in 1..=4096, got 0"),
+        (format!(r#"{{"curves": [{{{line}, "samples_per_segment": 9999}}]}}"#), "got 9999"),
+        (format!(r#"{{"curves": [{{{line}, "tolerance": 0}}]}}"#), "tolerance must be a number"),
+        (format!(r#"{{"curves": [{{{line}, "frame_step": -1}}]}}"#), "frame_step must be a positive number"),
+        (format!(r#"{{"width": 0, "curves": [{{{line}}}]}}"#), "width must be in 1..=16384, got 0"),
+        (format!(r#"{{"height": 20000, "curves": [{{{line}}}]}}"#), "height must be in 1..=16384, got 20000"),
+        (format!(r#"{{"curves": [{{{line}, "spacing": "arc-length", "samples_per_segment": 1000}}]}}"#), "at most 256 for arc-length spacing"),
+        (r#"{"curves": [{"kind": "lagrange", "points": [[0,0],[1,1],[2,0]], "samples_per_segment": 4000}]}"#.into(), "for this lagrange curve"),
+    ];
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("errors");
+    std::fs::create_dir_all(&dir).unwrap();
+    for (i, (json, needle)) in cases.iter().enumerate() {
+        let lib = msg(json);
+        assert!(lib.contains(needle), "library: {lib:?} lacks {needle:?}");
+        let path = dir.join(format!("case-{i}.json"));
+        std::fs::write(&path, json).unwrap();
+        let out = dir.join(format!("case-{i}.png"));
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_splinetess"))
+            .arg("render")
+            .arg(&path)
+            .arg("-o")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{json}: {stderr}");
+        assert_eq!(
+            stderr.trim_end(),
+            format!("splinetess: error: {lib}"),
+            "{json}"
+        );
+        assert!(!out.exists());
+    }
+}
