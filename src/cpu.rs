@@ -408,8 +408,8 @@ fn fast_plan(plan: &Plan, out: &mut [Vertex]) {
     }
 }
 
-/// Fast CPU path on `threads` threads: f32 Horner per segment like the shader (see
-/// [`fast_plan`]), writing straight into one preallocated buffer. Positions only; agrees with
+/// Fast CPU path on `threads` threads: `a = B·G` once per segment, then f32 Horner per sample
+/// like the shader's plain path, writing straight into one preallocated buffer. Positions only; agrees with
 /// the f64 reference within f32 rounding (tested).
 pub fn tessellate_fast(curves: &[Curve], threads: usize) -> Tessellation {
     let counts: Vec<usize> = curves.iter().map(crate::plan::vertex_count).collect();
