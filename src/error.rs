@@ -312,6 +312,9 @@ pub enum Error {
         /// The cause.
         source: std::io::Error,
     },
+    /// An in-place update with a batch of another shape.
+    #[error("{0}")]
+    BatchShape(String),
     /// Encoding the PNG.
     #[error("PNG encoding: {0}")]
     Image(String),

@@ -40,6 +40,17 @@ pub struct LineRenderer {
 impl LineRenderer {
     /// Creates the pipeline for targets of `format` (sample count 1, no depth).
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> LineRenderer {
+        LineRenderer::with_target(device, format, 1, None)
+    }
+
+    /// Creates the pipeline for the caller's render pass: its colour `format`, `sample_count`
+    /// and depth format (curves then test and write depth with `LessEqual`).
+    pub fn with_target(
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        sample_count: u32,
+        depth_format: Option<wgpu::TextureFormat>,
+    ) -> LineRenderer {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("lines.wgsl"),
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
@@ -87,8 +98,17 @@ impl LineRenderer {
                 topology: wgpu::PrimitiveTopology::LineStrip,
                 ..Default::default()
             },
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
+            depth_stencil: depth_format.map(|format| wgpu::DepthStencilState {
+                format,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: wgpu::MultisampleState {
+                count: sample_count,
+                ..Default::default()
+            },
             fragment: Some(wgpu::FragmentState {
                 module: &module,
                 entry_point: Some("fs_main"),

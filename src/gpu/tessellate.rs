@@ -50,6 +50,10 @@ pub struct GpuBatch {
     pub offsets: Option<wgpu::Buffer>,
     /// First segment of each curve, and the total (to turn offsets into vertex ranges).
     segment_bases: Vec<u32>,
+    /// Inputs, kept for in-place updates ([`Tessellator::update`]).
+    inputs: [wgpu::Buffer; 5],
+    /// Sizes of the packed inputs (headers, control values, bases, sampling records).
+    layout: [usize; 4],
     segment_count: u32,
     curve_count: u32,
     needs_lengths: bool,
@@ -233,7 +237,15 @@ impl Tessellator {
         });
         let mut segment_bases: Vec<u32> = batch.headers.iter().map(|h| h.segment_base).collect();
         segment_bases.push(batch.segment_count);
+        let inputs = [params, headers, control, bases, sampling];
         Ok(GpuBatch {
+            inputs,
+            layout: [
+                batch.headers.len(),
+                batch.control.len(),
+                batch.bases.len(),
+                batch.sampling.len(),
+            ],
             vertices,
             colors,
             extras: batch.options.extras.then_some(extras),
@@ -247,6 +259,50 @@ impl Tessellator {
             needs_lengths: batch.needs_lengths,
             bind_group,
         })
+    }
+
+    /// Replaces the inputs of `gpu` (uploaded from a batch of the same shape) with `batch`'s:
+    /// new control points for the same curves, as an animation sends each frame. It costs
+    /// `write_buffer` calls only: no buffer, bind group or pipeline is created. A batch of
+    /// another shape (other counts of curves, control values, segments or vertices) is an error.
+    pub fn update(
+        &self,
+        queue: &wgpu::Queue,
+        gpu: &mut GpuBatch,
+        batch: &Batch,
+    ) -> Result<(), Error> {
+        let layout = [
+            batch.headers.len(),
+            batch.control.len(),
+            batch.bases.len(),
+            batch.sampling.len(),
+        ];
+        if layout != gpu.layout
+            || batch.vertex_count != gpu.vertex_count
+            || batch.segment_count != gpu.segment_count
+            || batch.scan
+            || batch.needs_lengths != gpu.needs_lengths
+        {
+            return Err(Error::BatchShape(format!(
+                "update needs a batch of the same shape: (headers, control, bases, sampling) {:?} vs {:?}, vertices {} vs {}",
+                layout, gpu.layout, batch.vertex_count, gpu.vertex_count
+            )));
+        }
+        let [params, headers, control, bases, sampling] = &gpu.inputs;
+        queue.write_buffer(params, 0, bytemuck::bytes_of(&batch.params()));
+        for (buffer, bytes) in [
+            (headers, bytemuck::cast_slice::<_, u8>(&batch.headers)),
+            (control, bytemuck::cast_slice(&batch.control)),
+            (bases, bytemuck::cast_slice(&batch.bases)),
+            (sampling, bytemuck::cast_slice(&batch.sampling)),
+            (&gpu.colors, bytemuck::cast_slice(&batch.colors)),
+        ] {
+            if !bytes.is_empty() {
+                queue.write_buffer(buffer, 0, bytes);
+            }
+        }
+        gpu.ranges.clone_from(&batch.ranges);
+        Ok(())
     }
 
     /// Workgroup grid covering `items` invocations (2D beyond one dimension's limit).

@@ -1,0 +1,207 @@
+//! An engine that owns its device: it draws its own triangle and splinetess's curves in one
+//! render pass, animating the curves' control points for a few frames with in-place updates,
+//! and saves the last frame as `engine.png`. `tests/engine.rs` runs the same code.
+
+use splinetess::gpu::{view_transform, LineRenderer, Tessellator};
+use splinetess::{Batch, Curve, Ends, KindName};
+
+const WIDTH: u32 = 320;
+const HEIGHT: u32 = 200;
+const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// The animated curves at `frame`: the same curves, with moving control points.
+pub fn curves(frame: u32) -> Vec<Curve> {
+    let t = frame as f64 * 0.3;
+    (0..3)
+        .map(|i| {
+            let pts = (0..6)
+                .map(|k| {
+                    let x = k as f64 * 2.0;
+                    let y = i as f64 * 3.0 + (x * 0.8 + t + i as f64).sin();
+                    glam::DVec3::new(x, y, 0.0)
+                })
+                .collect();
+            let mut c = Curve::new(KindName::CatmullRom, Ends::Extend, pts, vec![]);
+            c.color = [
+                [1.0, 0.53, 0.0, 1.0],
+                [0.26, 0.65, 0.96, 1.0],
+                [0.4, 0.73, 0.42, 1.0],
+            ][i];
+            c
+        })
+        .collect()
+}
+
+/// What a frame loop reports: the image of the last frame, and whether the vertex buffer was
+/// the same buffer in every frame.
+pub struct Frames {
+    /// The last frame.
+    pub image: image::RgbaImage,
+    /// The batch's vertex buffer never changed.
+    pub same_buffers: bool,
+    /// The last frame's vertices, read back.
+    pub vertices: Vec<splinetess::Vertex>,
+}
+
+/// Renders `frames` frames on the caller's device.
+pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, frames: u32) -> Frames {
+    // The engine's own pipeline: one triangle.
+    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("engine"),
+        source: wgpu::ShaderSource::Wgsl(
+            "@vertex fn vs(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+                 let p = array(vec2(-0.9, -0.9), vec2(0.9, -0.9), vec2(0.0, 0.9));
+                 return vec4(p[i], 0.5, 1.0);
+             }
+             @fragment fn fs() -> @location(0) vec4<f32> { return vec4(0.15, 0.15, 0.3, 1.0); }"
+                .into(),
+        ),
+    });
+    let triangle = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("triangle"),
+        layout: None,
+        vertex: wgpu::VertexState {
+            module: &shader,
+            entry_point: Some("vs"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: Default::default(),
+        depth_stencil: None,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &shader,
+            entry_point: Some("fs"),
+            compilation_options: Default::default(),
+            targets: &[Some(FORMAT.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    let target = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("engine target"),
+        size: wgpu::Extent3d {
+            width: WIDTH,
+            height: HEIGHT,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let view = target.create_view(&Default::default());
+
+    // splinetess on the engine's device: pipelines once, buffers once.
+    let tessellator = Tessellator::new(device);
+    let renderer = LineRenderer::new(device, FORMAT);
+    let camera = renderer
+        .view_bind_group(device, &view_transform([-1.0, -2.0], [11.0, 9.0]))
+        .expect("view uniform");
+    let mut batch = tessellator
+        .upload(
+            device,
+            &Batch::new(&curves(0), Default::default()).expect("batch"),
+        )
+        .expect("upload");
+    let first_buffer = batch.vertices.clone();
+    let mut same_buffers = true;
+
+    for frame in 0..frames {
+        // Each frame: new control points, written in place.
+        let packed = Batch::new(&curves(frame), Default::default()).expect("batch");
+        tessellator
+            .update(queue, &mut batch, &packed)
+            .expect("same shape");
+        same_buffers &= batch.vertices == first_buffer;
+        let mut encoder = device.create_command_encoder(&Default::default());
+        tessellator.encode(&mut encoder, &batch);
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("frame"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: 0.06,
+                            g: 0.06,
+                            b: 0.09,
+                            a: 1.0,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&triangle);
+            pass.draw(0..3, 0..1);
+            renderer.draw(&mut pass, &batch, &camera);
+        }
+        queue.submit([encoder.finish()]);
+    }
+
+    // The engine's own readback of the last frame and of the vertices.
+    let padded = (WIDTH * 4).div_ceil(256) * 256;
+    let pixels = device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: (padded * HEIGHT) as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let bytes = batch.vertex_count as u64 * 16;
+    let verts = device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: bytes,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    encoder.copy_texture_to_buffer(
+        target.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &pixels,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: None,
+            },
+        },
+        target.size(),
+    );
+    encoder.copy_buffer_to_buffer(&batch.vertices, 0, &verts, 0, bytes);
+    queue.submit([encoder.finish()]);
+    pixels.map_async(wgpu::MapMode::Read, .., |_| {});
+    verts.map_async(wgpu::MapMode::Read, .., |_| {});
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .expect("poll");
+    let data = pixels.get_mapped_range(..).expect("mapped");
+    let mut rgba = Vec::with_capacity((WIDTH * HEIGHT * 4) as usize);
+    for row in data.chunks(padded as usize) {
+        rgba.extend_from_slice(&row[..(WIDTH * 4) as usize]);
+    }
+    let vertices = bytemuck::pod_collect_to_vec(&verts.get_mapped_range(..).expect("mapped"));
+    Frames {
+        image: image::RgbaImage::from_raw(WIDTH, HEIGHT, rgba).expect("size"),
+        same_buffers,
+        vertices,
+    }
+}
+
+#[allow(dead_code)]
+fn main() {
+    let gpu = splinetess::Gpu::new().expect("a GPU adapter (lavapipe will do)");
+    let frames = run(&gpu.device, &gpu.queue, 10);
+    frames.image.save("engine.png").expect("write engine.png");
+    println!(
+        "wrote engine.png (10 frames, vertex buffer reused: {})",
+        frames.same_buffers
+    );
+}

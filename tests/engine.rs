@@ -1,0 +1,44 @@
+//! The engine example, run as a test so it cannot rot: one render pass with the engine's own
+//! triangle and the curves, in-place updates for every frame, no new buffers.
+
+mod common;
+
+#[path = "../examples/engine.rs"]
+mod engine;
+
+#[test]
+fn the_engine_example_draws_its_geometry_and_the_curves() {
+    let Some(gpu) = common::gpu() else { return };
+    let frames = engine::run(&gpu.device, &gpu.queue, 5);
+    assert!(frames.same_buffers, "a frame allocated a new vertex buffer");
+    // The last frame's vertices are the reference tessellation of frame 4's control points.
+    let reference = splinetess::cpu::tessellate(&engine::curves(4));
+    assert_eq!(frames.vertices.len(), reference.vertices.len());
+    for (g, c) in frames.vertices.iter().zip(&reference.vertices) {
+        let d = (glam::Vec3::from(g.position) - glam::Vec3::from(c.position)).length();
+        assert!(d < 1e-4, "{g:?} vs {c:?}");
+    }
+    // The triangle's colour and the curves' colours are both in the picture.
+    let img = &frames.image;
+    // Colours within one step of rounding of the unorm conversion.
+    let count = |c: [u8; 3]| {
+        img.pixels()
+            .filter(|p| p.0[..3].iter().zip(c).all(|(a, b)| a.abs_diff(b) <= 1))
+            .count()
+    };
+    assert!(count([38, 38, 76]) > 10_000, "triangle missing");
+    assert!(count([255, 135, 0]) > 100, "orange curve missing");
+}
+
+#[test]
+fn an_update_of_another_shape_is_an_error() {
+    let Some(gpu) = common::gpu() else { return };
+    let batch = splinetess::Batch::new(&engine::curves(0), Default::default()).unwrap();
+    let mut uploaded = gpu.tessellator.upload(&gpu.device, &batch).unwrap();
+    let fewer = splinetess::Batch::new(&engine::curves(0)[..2], Default::default()).unwrap();
+    let e = gpu
+        .tessellator
+        .update(&gpu.queue, &mut uploaded, &fewer)
+        .unwrap_err();
+    assert!(e.to_string().contains("same shape"), "{e}");
+}
