@@ -296,24 +296,23 @@ pub fn try_tessellate_with(
 ) -> Result<Tessellation, crate::error::SceneError> {
     let plans: Vec<Plan> = curves.iter().map(Plan::new).collect();
     crate::batch::check_budget(&plans, options)?;
+    Ok(tessellate_plans(&plans, options))
+}
+
+fn tessellate_plans(plans: &[Plan], options: Options) -> Tessellation {
     let mut t = Tessellation::default();
-    for plan in &plans {
+    for plan in plans {
         let start = t.vertices.len() as u32;
         tessellate_plan(plan, &mut t, options);
         t.ranges.push(start..t.vertices.len() as u32);
     }
-    Ok(t)
+    t
 }
 
 /// Tessellates every curve on the CPU with `options`.
 pub fn tessellate_with(curves: &[Curve], options: Options) -> Tessellation {
-    let mut t = Tessellation::default();
-    for c in curves {
-        let start = t.vertices.len() as u32;
-        tessellate_plan(&Plan::new(c), &mut t, options);
-        t.ranges.push(start..t.vertices.len() as u32);
-    }
-    t
+    let plans: Vec<Plan> = curves.iter().map(Plan::new).collect();
+    tessellate_plans(&plans, options)
 }
 
 /// Tessellates on `threads` threads: contiguous runs of curves with about equal vertex counts,
@@ -381,14 +380,7 @@ fn fast_plan(plan: &Plan, out: &mut [Vertex]) {
     let s = *s as usize;
     let step = 1.0 / s as f32;
     for seg in 0..plan.segments {
-        let g = |j: usize| {
-            plan.control
-                .get(seg * stride + j)
-                .copied()
-                .unwrap_or(DVec3::ZERO)
-        };
-        let a: [glam::Vec3; 4] =
-            std::array::from_fn(|k| (0..4).map(|j| basis[k][j] * g(j)).sum::<DVec3>().as_vec3());
+        let a = crate::plan::coefficients(basis, *stride, &plan.control, seg).map(|c| c.as_vec3());
         let base = seg as f32;
         let row = &mut out[seg * s..];
         for (k, v) in row.iter_mut().take(s).enumerate() {

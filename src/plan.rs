@@ -390,7 +390,7 @@ impl Plan {
                 (form, control, segments, timing)
             }
             _ => {
-                let kind = matrix_kind(c);
+                let kind = matrix_kind(c.kind, &c.tcb);
                 (
                     Form::Cubic {
                         basis: kind.basis(),
@@ -437,15 +437,15 @@ impl Plan {
 }
 
 /// The basis-matrix kind of a curve evaluated by its own matrix (no lowering).
-fn matrix_kind(c: &Curve) -> Kind {
-    match c.kind {
+fn matrix_kind(kind: KindName, tcb: &[Tcb]) -> Kind {
+    match kind {
         KindName::Linear => Kind::Linear,
         KindName::Quadratic => Kind::Quadratic,
         KindName::QuadraticDerivatives => Kind::QuadraticDerivatives,
         KindName::Hermite => Kind::Hermite,
         KindName::Bezier => Kind::Bezier,
         KindName::Bspline => Kind::Bspline,
-        _ => Kind::Cardinal(c.tcb.first().copied().unwrap_or(Tcb::default())),
+        _ => Kind::Cardinal(tcb.first().copied().unwrap_or_default()),
     }
 }
 
@@ -456,10 +456,7 @@ pub fn segment_count(kind: KindName, ends: Ends, n: usize) -> usize {
         KindName::Lagrange => n.saturating_sub(1),
         KindName::Natural if ends == Ends::Closed => n,
         KindName::Natural => n.saturating_sub(1),
-        _ => {
-            let c = Curve::new(kind, ends, vec![], vec![]);
-            matrix_kind(&c).segments(n, ends)
-        }
+        _ => matrix_kind(kind, &[]).segments(n, ends),
     }
 }
 

@@ -396,16 +396,8 @@ fn vec3(curve: usize, what: &'static str, index: usize, v: &[f64]) -> Result<DVe
             })
         }
     };
-    if !p.is_finite() {
-        return Err(SceneError::NotFinite { curve, what, index });
-    }
-    if p.abs().max_element() > MAX_COORDINATE {
-        return Err(SceneError::OutOfRange {
-            curve,
-            what,
-            index,
-            max: MAX_COORDINATE,
-        });
+    for x in p.to_array() {
+        finite(curve, what, index, x)?;
     }
     Ok(p)
 }

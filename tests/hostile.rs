@@ -131,9 +131,6 @@ fn scene() -> impl Strategy<Value = splinetess::Scene> {
     })
 }
 
-static VALID: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-static CURVES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-
 proptest! {
     // A fixed seed in CI (reproducible runs), a fresh one elsewhere (new cases each time);
     // failures are kept in hostile.proptest-regressions and replayed first.
@@ -156,8 +153,6 @@ proptest! {
             }
             Ok(v) => v,
         };
-        VALID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        CURVES.fetch_add(valid.curves.len(), std::sync::atomic::Ordering::Relaxed);
         let plans: Vec<_> = valid.curves.iter().map(splinetess::plan::Plan::new).collect();
         let total: usize = plans.iter().map(|p| p.vertex_count).sum();
         prop_assume!(total < 200_000);

@@ -29,7 +29,8 @@ fn backend_name(b: wgpu::Backends) -> &'static str {
     }
 }
 
-/// A buffer filled with `contents` at creation (size rounded up to 4 bytes). Unlike wgpu's
+/// A buffer filled with `contents` at creation, at least 64 bytes (wgpu rejects zero-sized
+/// bindings, so an empty batch still binds) and rounded up to 4. Unlike wgpu's
 /// `create_buffer_init`, a lost or failed device gives an error instead of a panic.
 pub fn buffer_with(
     device: &wgpu::Device,
@@ -37,7 +38,7 @@ pub fn buffer_with(
     contents: &[u8],
     usage: wgpu::BufferUsages,
 ) -> Result<wgpu::Buffer, Error> {
-    let size = (contents.len() as u64).div_ceil(4) * 4;
+    let size = (contents.len() as u64).div_ceil(4).max(16) * 4;
     let buffer = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
         size,
@@ -185,18 +186,13 @@ impl Gpu {
         &self,
         record: impl FnOnce(&mut wgpu::CommandEncoder),
     ) -> Result<(), Error> {
-        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let mut encoder = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
-        record(&mut encoder);
-        self.queue.submit([encoder.finish()]);
-        let v = pollster::block_on(validation.pop());
-        let o = pollster::block_on(oom.pop());
-        if let Some(e) = v.or(o) {
-            return Err(Error::Gpu(e.to_string()));
-        }
+        self.checked(|| {
+            let mut encoder = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+            record(&mut encoder);
+            self.queue.submit([encoder.finish()]);
+        })?;
         self.wait()
     }
 

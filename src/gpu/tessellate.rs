@@ -73,15 +73,6 @@ fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
-/// wgpu rejects zero-sized bindings: pad to 64 bytes so that an empty batch still binds.
-fn non_empty(bytes: &[u8]) -> Vec<u8> {
-    let mut v = bytes.to_vec();
-    if v.len() < 64 {
-        v.resize(64, 0);
-    }
-    v
-}
-
 impl Tessellator {
     /// Compiles the compute pipeline on `device`.
     pub fn new(device: &wgpu::Device) -> Tessellator {
@@ -143,7 +134,7 @@ impl Tessellator {
     /// Creates the batch's buffers and uploads its curves.
     pub fn upload(&self, device: &wgpu::Device, batch: &Batch) -> Result<GpuBatch, Error> {
         let init = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
-            super::buffer_with(device, label, &non_empty(contents), usage)
+            super::buffer_with(device, label, contents, usage)
         };
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
         let params = init(
