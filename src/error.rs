@@ -258,6 +258,24 @@ pub enum SceneError {
         /// Given maximum.
         max: [f64; 2],
     },
+    /// A style number out of its range (width, miter limit, marker size, speed range).
+    #[error("curve {curve}: {field} must be {range}, got {value}")]
+    StyleRange {
+        /// Curve index.
+        curve: usize,
+        /// The field.
+        field: &'static str,
+        /// The accepted range, in words.
+        range: String,
+        /// Value given.
+        value: f64,
+    },
+    /// A camera that cannot form a view.
+    #[error("camera: {0}")]
+    Camera(String),
+    /// An MSAA sample count other than 1 or 4.
+    #[error("msaa must be 1 or 4, got {0}")]
+    Msaa(u32),
     /// One curve needs more memory than one GPU buffer binding holds.
     #[error("curve {curve} alone needs {bytes} bytes of GPU buffer, more than one binding holds ({max})")]
     CurveTooLarge {

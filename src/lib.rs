@@ -17,6 +17,7 @@ pub mod kind;
 pub mod plan;
 pub mod plot;
 pub mod scene;
+pub mod style;
 
 pub use batch::{Batch, Vertex};
 pub use cpu::Tessellation;

@@ -113,6 +113,7 @@ pub fn basis_scene(kind: KindName, tcb: Tcb, points: usize, width: u32, height: 
             max: [1.08, y1],
         }),
         curves,
+        ..Default::default()
     }
 }
 
@@ -170,5 +171,6 @@ pub fn throughput_scene(results: &[crate::bench::Measurement], width: u32, heigh
             max: [x1 + dx, top * 1.02],
         }),
         curves,
+        ..Default::default()
     }
 }

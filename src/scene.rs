@@ -5,6 +5,7 @@
 
 use crate::error::SceneError;
 use crate::kind::{Ends, KindName, Tcb};
+use crate::style::{self, Camera, Cap, Colormap, Join, Markers, Paint, Style};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -170,6 +171,45 @@ pub struct CurveSpec {
     /// Line colour (default: the palette, by curve index).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub color: Option<ColorSpec>,
+    /// Stroke width in pixels (default 1.5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub width: Option<f64>,
+    /// `miter`, `bevel` or `round` (default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub join: Option<Join>,
+    /// `butt`, `square` or `round` (default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cap: Option<Cap>,
+    /// Miter limit (default 4): longer miters become bevels.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub miter_limit: Option<f64>,
+    /// Two colours: from the first vertex to the last, linear in the curve parameter.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gradient: Option<Vec<ColorSpec>>,
+    /// `speed`: colour by `|f′|` through `colormap`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub color_by: Option<ColorBy>,
+    /// Colour map for `color_by` (default `balanced`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub colormap: Option<Colormap>,
+    /// Speeds at the two ends of the colour map (default: the curve's slowest and fastest).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_range: Option<[f64; 2]>,
+    /// `none` (default), `points` (rings at control points), `joints` (dots at segment joints)
+    /// or `both`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub markers: Option<Markers>,
+    /// Marker diameter in pixels (default 7).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub marker_size: Option<f64>,
+}
+
+/// What `color_by` colours a curve by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ColorBy {
+    /// `|f′|`: with respect to u, or time when the curve has `times`.
+    Speed,
 }
 
 impl CurveSpec {
@@ -193,12 +233,22 @@ impl CurveSpec {
             spacing: None,
             ease: None,
             color: None,
+            width: None,
+            join: None,
+            cap: None,
+            miter_limit: None,
+            gradient: None,
+            color_by: None,
+            colormap: None,
+            speed_range: None,
+            markers: None,
+            marker_size: None,
         }
     }
 }
 
 /// A scene as written in a JSON file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
     /// Image width in pixels (default 512).
@@ -213,6 +263,15 @@ pub struct Scene {
     /// View rectangle (default: bounding box of all points plus 5 %, aspect kept).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub view: Option<ViewSpec>,
+    /// A perspective camera for 3D trajectories (default: the orthographic `view` of x and y).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub camera: Option<Camera>,
+    /// Multisample anti-aliasing: 1 (default) or 4 samples per pixel, resolved before readback.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub msaa: Option<u32>,
+    /// Analytic anti-aliasing from the distance to the centre line (default true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub antialias: Option<bool>,
     /// The curves, drawn in order.
     pub curves: Vec<CurveSpec>,
 }
@@ -262,6 +321,8 @@ pub struct Curve {
     pub spacing: Spacing,
     /// Straight (non-premultiplied) RGBA colour.
     pub color: [f32; 4],
+    /// Width, joins, caps, paint and markers.
+    pub style: Style,
 }
 
 impl Curve {
@@ -287,6 +348,7 @@ impl Curve {
             sampling: Sampling::PerSegment(DEFAULT_SAMPLES),
             spacing: Spacing::Parameter,
             color: PALETTE[0],
+            style: Style::default(),
         }
     }
 }
@@ -304,6 +366,12 @@ pub struct ValidScene {
     pub view: ([f64; 2], [f64; 2]),
     /// The curves.
     pub curves: Vec<Curve>,
+    /// The perspective camera, if any (then `view` is unused).
+    pub camera: Option<Camera>,
+    /// Samples per pixel: 1 or 4.
+    pub msaa: u32,
+    /// Analytic anti-aliasing.
+    pub antialias: bool,
 }
 
 impl Scene {
@@ -342,6 +410,13 @@ impl Scene {
             .enumerate()
             .map(|(i, c)| c.validate(i))
             .collect::<Result<Vec<_>, _>>()?;
+        let msaa = self.msaa.unwrap_or(1);
+        if msaa != 1 && msaa != 4 {
+            return Err(SceneError::Msaa(msaa));
+        }
+        if let Some(cam) = &self.camera {
+            check_camera(cam, self.view.is_some())?;
+        }
         let view = match self.view {
             Some(v) => {
                 let ok = v.min.iter().chain(&v.max).all(|x| x.is_finite())
@@ -357,9 +432,23 @@ impl Scene {
             }
             None => default_view(&curves, width, height),
         };
-        // Tolerances are given in pixels: convert with the view's larger scene-units-per-pixel.
-        let units_per_pixel =
-            ((view.1[0] - view.0[0]) / width as f64).max((view.1[1] - view.0[1]) / height as f64);
+        // Tolerances are given in pixels: convert with the view's larger scene-units-per-pixel,
+        // or, through a camera, with the pixel size at the nearest control point.
+        let units_per_pixel = match &self.camera {
+            None => ((view.1[0] - view.0[0]) / width as f64)
+                .max((view.1[1] - view.0[1]) / height as f64),
+            Some(cam) => {
+                let eye = DVec3::from(cam.eye);
+                let nearest = curves
+                    .iter()
+                    .flat_map(|c| &c.points)
+                    .map(|p| (*p - eye).length())
+                    .fold(f64::INFINITY, f64::min);
+                let (centre, radius) = bounding_sphere(&curves);
+                let near = ((centre - eye).length() + radius) * 1e-4;
+                cam.units_per_pixel(nearest.max(near), height)
+            }
+        };
         for c in &mut curves {
             if let Sampling::Tolerance(px) = c.sampling {
                 c.sampling = Sampling::Tolerance(px * units_per_pixel);
@@ -371,8 +460,53 @@ impl Scene {
             background,
             view,
             curves,
+            camera: self.camera,
+            msaa,
+            antialias: self.antialias.unwrap_or(true),
         })
     }
+}
+
+/// A camera needs finite vectors, an eye away from its target, an up direction not along the
+/// view direction, a field of view in `(0°, 180°)`, and no `view` beside it.
+fn check_camera(cam: &Camera, has_view: bool) -> Result<(), SceneError> {
+    let err = |why: &str| Err(SceneError::Camera(why.into()));
+    if has_view {
+        return err("`view` and `camera` exclude each other (the camera frames the image)");
+    }
+    let all = cam.eye.iter().chain(&cam.target).chain(&cam.up);
+    if !all.clone().all(|x| x.is_finite()) || !cam.fov_y.is_finite() {
+        return err("eye, target, up and fov_y must be finite");
+    }
+    if all.clone().any(|x| x.abs() > MAX_COORDINATE) {
+        return err(&format!("coordinates must be within ±{MAX_COORDINATE:e}"));
+    }
+    let dir = DVec3::from(cam.target) - DVec3::from(cam.eye);
+    let up = DVec3::from(cam.up);
+    if dir.length() == 0.0 {
+        return err("eye and target are the same point");
+    }
+    if up.length() == 0.0 || dir.normalize().cross(up.normalize()).length() < 1e-6 {
+        return err("up must not be zero or parallel to the view direction");
+    }
+    if !(cam.fov_y > 0.0 && cam.fov_y < 180.0) {
+        return err(&format!("fov_y must be in (0, 180) degrees, got {}", cam.fov_y));
+    }
+    Ok(())
+}
+
+/// Centre and radius of a sphere around every control point (the box's circumsphere).
+pub fn bounding_sphere(curves: &[Curve]) -> (DVec3, f64) {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for p in curves.iter().flat_map(|c| &c.points) {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    if !lo.is_finite() {
+        return (DVec3::ZERO, 1.0);
+    }
+    ((lo + hi) * 0.5, ((hi - lo) * 0.5).length().max(1e-9))
 }
 
 /// serde_json appends " at line L column C"; the error type carries those separately.
@@ -726,6 +860,7 @@ impl CurveSpec {
             })?,
             None => PALETTE[index % PALETTE.len()],
         };
+        let style = self.style(curve)?;
         Ok(Curve {
             kind,
             ends,
@@ -737,6 +872,126 @@ impl CurveSpec {
             sampling,
             spacing,
             color,
+            style,
+        })
+    }
+
+    /// Width, joins, caps, paint and markers, each checked against its range.
+    fn style(&self, curve: usize) -> Result<Style, SceneError> {
+        let check = |field: &'static str, value: f64, ok: bool, range: String| {
+            if ok {
+                Ok(value)
+            } else {
+                Err(SceneError::StyleRange {
+                    curve,
+                    field,
+                    range,
+                    value,
+                })
+            }
+        };
+        let width = self.width.unwrap_or(style::DEFAULT_WIDTH);
+        let width = check(
+            "width",
+            width,
+            width > 0.0 && width <= style::MAX_WIDTH,
+            format!("in (0, {}] pixels", style::MAX_WIDTH),
+        )?;
+        let miter_limit = self.miter_limit.unwrap_or(style::DEFAULT_MITER_LIMIT);
+        let miter_limit = check(
+            "miter_limit",
+            miter_limit,
+            (1.0..=style::MAX_MITER_LIMIT).contains(&miter_limit),
+            format!("in [1, {}]", style::MAX_MITER_LIMIT),
+        )?;
+        let marker_size = self.marker_size.unwrap_or(style::DEFAULT_MARKER_SIZE);
+        let marker_size = check(
+            "marker_size",
+            marker_size,
+            marker_size > 0.0 && marker_size <= style::MAX_MARKER_SIZE,
+            format!("in (0, {}] pixels", style::MAX_MARKER_SIZE),
+        )?;
+        let paint = match (&self.gradient, self.color_by) {
+            (Some(_), Some(_)) => {
+                return Err(SceneError::Conflict {
+                    curve,
+                    a: "gradient",
+                    b: "`color_by`",
+                })
+            }
+            (Some(_), None) | (None, Some(_)) if self.color.is_some() => {
+                return Err(SceneError::Conflict {
+                    curve,
+                    a: "color",
+                    b: if self.gradient.is_some() {
+                        "`gradient`"
+                    } else {
+                        "`color_by`"
+                    },
+                })
+            }
+            (Some(stops), None) => {
+                if stops.len() != 2 {
+                    return Err(SceneError::Count {
+                        curve,
+                        field: "gradient",
+                        need: 2,
+                        given: stops.len(),
+                    });
+                }
+                let parse = |c: &ColorSpec| {
+                    parse_color(c).map_err(|why| SceneError::Color {
+                        place: format!("curve {curve} gradient"),
+                        why,
+                    })
+                };
+                Paint::Gradient {
+                    from: parse(&stops[0])?,
+                    to: parse(&stops[1])?,
+                }
+            }
+            (None, Some(ColorBy::Speed)) => {
+                if let Some([lo, hi]) = self.speed_range {
+                    if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
+                        return Err(SceneError::StyleRange {
+                            curve,
+                            field: "speed_range",
+                            range: "two finite speeds with 0 <= low < high".into(),
+                            value: hi,
+                        });
+                    }
+                }
+                Paint::Speed {
+                    map: self.colormap.unwrap_or_default(),
+                    range: self.speed_range,
+                }
+            }
+            (None, None) => Paint::Solid,
+        };
+        if !matches!(paint, Paint::Speed { .. }) {
+            let stray = if self.colormap.is_some() {
+                Some("colormap")
+            } else if self.speed_range.is_some() {
+                Some("speed_range")
+            } else {
+                None
+            };
+            if let Some(a) = stray {
+                return Err(SceneError::Conflict {
+                    curve,
+                    a,
+                    b: "a curve without `color_by: speed`",
+                });
+            }
+        }
+        Ok(Style {
+            width,
+            join: self.join.unwrap_or_default(),
+            cap: self.cap.unwrap_or_default(),
+            miter_limit,
+            paint,
+            markers: self.markers.unwrap_or_default(),
+            marker_size,
         })
     }
 }
@@ -957,5 +1212,6 @@ pub fn random_scene(n: usize, seed: u64, max_spread: f64, size: u32) -> Scene {
             max: [105.0, 105.0],
         }),
         curves,
+        ..Default::default()
     }
 }

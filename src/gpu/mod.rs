@@ -2,9 +2,14 @@
 //! ([`LineRenderer`]) and blocking helpers built on them.
 
 mod render;
+mod stroke;
 mod tessellate;
 
-pub use render::{view_transform, LineRenderer, ViewUniform, COLOR_FORMAT};
+pub use render::{
+    markers, scene_frame, speed_ranges, style_records, view_transform, LineRenderer, ViewUniform,
+    COLOR_FORMAT, DEPTH_FORMAT,
+};
+pub use stroke::{Frame, FrameUniform, Markers, StrokeRenderer, Strokes};
 pub use tessellate::{GpuBatch, Tessellator};
 
 use crate::error::Error;
@@ -68,6 +73,8 @@ fn checked<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Result<T, Error> 
     }
 }
 
+type StrokeKey = (wgpu::TextureFormat, u32, Option<wgpu::TextureFormat>);
+
 /// A headless device with the library's pipelines.
 pub struct Gpu {
     /// The adapter the device came from.
@@ -79,6 +86,7 @@ pub struct Gpu {
     /// The compute pipeline.
     pub tessellator: Tessellator,
     renderers: std::sync::Mutex<Vec<(wgpu::TextureFormat, std::sync::Arc<LineRenderer>)>>,
+    strokes: std::sync::Mutex<Vec<(StrokeKey, std::sync::Arc<StrokeRenderer>)>>,
     /// The first error that escaped every error scope, or the device-lost message: reported by
     /// the next call instead of a panic in wgpu's default handler.
     failure: std::sync::Arc<std::sync::Mutex<Option<String>>>,
@@ -144,6 +152,7 @@ impl Gpu {
             queue,
             tessellator,
             renderers: Default::default(),
+            strokes: Default::default(),
             failure,
         })
     }
@@ -166,7 +175,27 @@ impl Gpu {
         format!("{} ({:?}, {:?})", i.name, i.backend, i.device_type)
     }
 
-    /// The line renderer for `format`, created on first use.
+    /// The stroke renderer for a colour format, sample count and depth format, created once.
+    pub fn stroke_renderer(
+        &self,
+        format: wgpu::TextureFormat,
+        samples: u32,
+        depth: Option<wgpu::TextureFormat>,
+    ) -> std::sync::Arc<StrokeRenderer> {
+        let key = (format, samples, depth);
+        let mut cache = self
+            .strokes
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some((_, r)) = cache.iter().find(|(k, _)| *k == key) {
+            return r.clone();
+        }
+        let r = std::sync::Arc::new(StrokeRenderer::new(&self.device, format, samples, depth));
+        cache.push((key, r.clone()));
+        r
+    }
+
+    /// The hairline renderer for `format`, created once.
     pub fn renderer(&self, format: wgpu::TextureFormat) -> std::sync::Arc<LineRenderer> {
         let mut cache = self
             .renderers

@@ -1,9 +1,16 @@
-//! The render pass: every curve one line strip in its own colour, read straight from the compute
-//! output; plus the blocking offscreen render and readback.
+//! The hairline renderer (every curve one 1-px line strip, straight from the compute output) and
+//! the blocking offscreen render of a scene with strokes and markers, and its readback.
 
-use super::Gpu;
+use super::stroke::FrameUniform;
+use super::{Gpu, GpuBatch};
+use crate::batch::Options;
+use crate::cpu::{self, Evaluator};
 use crate::error::Error;
-use crate::scene::ValidScene;
+use crate::kind::KindName;
+use crate::plan::Plan;
+use crate::scene::{Curve, ValidScene};
+use crate::style::{Marker, Paint, StyleRecord};
+use glam::DVec3;
 use bytemuck::{Pod, Zeroable};
 
 /// WGSL source of the line stage.
@@ -168,8 +175,111 @@ impl LineRenderer {
     }
 }
 
+/// Speeds at the two ends of the colour map of each curve: the scene's `speed_range`, or the
+/// slowest and fastest vertex of the curve's reference tessellation (`[0, 1]` for curves not
+/// coloured by speed).
+pub fn speed_ranges(curves: &[Curve]) -> Vec<[f64; 2]> {
+    curves
+        .iter()
+        .map(|c| match c.style.paint {
+            Paint::Speed { range: Some(r), .. } => r,
+            Paint::Speed { range: None, .. } => {
+                let t = cpu::tessellate_with(std::slice::from_ref(c), Options { extras: true });
+                let (lo, hi) = t.extras.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), e| {
+                    let s = e.speed() as f64;
+                    (lo.min(s), hi.max(s))
+                });
+                if lo.is_finite() {
+                    [lo, hi]
+                } else {
+                    [0.0, 1.0]
+                }
+            }
+            _ => [0.0, 1.0],
+        })
+        .collect()
+}
+
+/// The style records of the curves of `batch` (a chunk starting at `batch.first_curve`).
+pub fn style_records(curves: &[Curve], speeds: &[[f64; 2]], batch: &GpuBatch) -> Vec<StyleRecord> {
+    batch
+        .ranges
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let c = &curves[batch.first_curve + i];
+            StyleRecord::new(&c.style, c.color, r, speeds[batch.first_curve + i])
+        })
+        .collect()
+}
+
+/// Rings at control points and dots at segment joints, as each curve's `markers` asks: rings in
+/// the curve's colour, dots 60 % of the way to white so they show on the stroke.
+pub fn markers(curves: &[Curve]) -> Vec<Marker> {
+    let mut out = Vec::new();
+    let marker = |p: DVec3, radius: f64, color: [f32; 4], ring: f64| Marker {
+        position: p.as_vec3().to_array(),
+        radius: radius as f32,
+        color,
+        ring: ring as f32,
+        _pad: [0.0; 3],
+    };
+    for c in curves {
+        let m = c.style.markers;
+        let size = c.style.marker_size;
+        let color = match c.style.paint {
+            Paint::Gradient { from, .. } => from,
+            _ => c.color,
+        };
+        if m.joints() && !c.points.is_empty() {
+            let plan = Plan::new(c);
+            let eval = Evaluator::new(&plan);
+            let light = [0, 1, 2, 3].map(|k| {
+                if k == 3 {
+                    color[3]
+                } else {
+                    color[k] + (1.0 - color[k]) * 0.6
+                }
+            });
+            for seg in 0..plan.segments {
+                out.push(marker(eval.eval(seg, 0.0).p, size * 0.3, light, 0.0));
+            }
+            if plan.segments > 0 {
+                out.push(marker(eval.eval(plan.segments - 1, 1.0).p, size * 0.3, light, 0.0));
+            }
+        }
+        if m.points() {
+            let step = if c.kind == KindName::QuadraticDerivatives { 3 } else { 1 };
+            for p in c.points.iter().step_by(step) {
+                out.push(marker(*p, size * 0.5, color, (size * 0.2).max(1.2)));
+            }
+        }
+    }
+    out
+}
+
+/// The frame uniform of a validated scene: its camera, or the orthographic view.
+pub fn scene_frame(scene: &ValidScene) -> FrameUniform {
+    let size = [scene.width, scene.height];
+    match &scene.camera {
+        Some(cam) => {
+            let (centre, radius) = crate::scene::bounding_sphere(&scene.curves);
+            let aspect = scene.width as f64 / scene.height as f64;
+            FrameUniform::new(
+                cam.view_projection(aspect, centre, radius).as_mat4(),
+                size,
+                scene.antialias,
+            )
+        }
+        None => FrameUniform::orthographic(scene.view.0, scene.view.1, size, scene.antialias),
+    }
+}
+
+/// Depth format of 3D scenes.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
 impl Gpu {
-    /// Tessellates and renders a scene offscreen and reads the image back.
+    /// Tessellates and renders a scene offscreen and reads the image back (straight alpha).
     pub fn render(&self, scene: &ValidScene) -> Result<image::RgbaImage, Error> {
         let (width, height) = (scene.width, scene.height);
         let max = self.device.limits().max_texture_dimension_2d;
@@ -180,7 +290,28 @@ impl Gpu {
                 max,
             }));
         }
-        let mut batches = self.prepare(&scene.curves, Default::default())?;
+        let caps = self.adapter.get_downlevel_capabilities();
+        if !caps.flags.contains(wgpu::DownlevelFlags::VERTEX_STORAGE) {
+            return Err(Error::Gpu(format!(
+                "adapter {:?} cannot read storage buffers in vertex shaders, which strokes need",
+                self.adapter.get_info().name
+            )));
+        }
+        let samples = scene.msaa;
+        let depth = scene.camera.map(|_| DEPTH_FORMAT);
+        for format in std::iter::once(COLOR_FORMAT).chain(depth) {
+            let flags = self.adapter.get_texture_format_features(format).flags;
+            if !flags.sample_count_supported(samples) {
+                return Err(Error::Gpu(format!(
+                    "the adapter cannot render {format:?} with {samples} samples per pixel"
+                )));
+            }
+        }
+        let extras = scene
+            .curves
+            .iter()
+            .any(|c| matches!(c.style.paint, Paint::Speed { .. }));
+        let mut batches = self.prepare(&scene.curves, Options { extras })?;
         let tessellated = batches.iter().any(|b| b.offsets.is_some());
         if tessellated {
             // Adaptive curves: the GPU places the vertices; draws need the resulting ranges.
@@ -191,26 +322,63 @@ impl Gpu {
             })?;
             self.resolve_ranges(&mut batches)?;
         }
-        let renderer = self.checked(|| self.renderer(COLOR_FORMAT))?;
-        let view_group =
-            renderer.view_bind_group(&self.device, &view_transform(scene.view.0, scene.view.1))?;
-        let texture = self.checked(|| {
-            self.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("target"),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: COLOR_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
+        let renderer = self.checked(|| self.stroke_renderer(COLOR_FORMAT, samples, depth))?;
+        let frame = renderer.frame(&self.device, &scene_frame(scene))?;
+        let speeds = speed_ranges(&scene.curves);
+        let strokes = batches
+            .iter()
+            .map(|b| renderer.strokes(&self.device, b, &style_records(&scene.curves, &speeds, b)))
+            .collect::<Result<Vec<_>, _>>()?;
+        let markers = renderer.markers(&self.device, &markers(&scene.curves))?;
+        let texture_with = |label, format, samples, usage| {
+            self.checked(|| {
+                self.device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: wgpu::Extent3d {
+                        width,
+                        height,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: samples,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage,
+                    view_formats: &[],
+                })
             })
-        })?;
+        };
+        let texture = texture_with(
+            "target",
+            COLOR_FORMAT,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        )?;
         let target = texture.create_view(&Default::default());
+        let multisampled = match samples {
+            1 => None,
+            _ => Some(
+                texture_with(
+                    "multisampled target",
+                    COLOR_FORMAT,
+                    samples,
+                    wgpu::TextureUsages::RENDER_ATTACHMENT,
+                )?
+                .create_view(&Default::default()),
+            ),
+        };
+        let depth_view = match depth {
+            Some(format) => Some(
+                texture_with(
+                    "depth",
+                    format,
+                    samples,
+                    wgpu::TextureUsages::RENDER_ATTACHMENT,
+                )?
+                .create_view(&Default::default()),
+            ),
+            None => None,
+        };
         // Rows of a texture-to-buffer copy are padded to 256 bytes.
         let row = width * 4;
         let padded =
@@ -221,7 +389,14 @@ impl Gpu {
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
+        // The target holds premultiplied colours.
         let [r, g, b, a] = scene.background.map(f64::from);
+        let clear = wgpu::Color {
+            r: r * a,
+            g: g * a,
+            b: b * a,
+            a,
+        };
         self.submit_checked(|enc| {
             if !tessellated {
                 for b in &batches {
@@ -229,25 +404,39 @@ impl Gpu {
                 }
             }
             {
+                let (view, resolve_target) = match &multisampled {
+                    Some(ms) => (ms, Some(&target)),
+                    None => (&target, None),
+                };
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("lines"),
+                    label: Some("strokes"),
                     color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &target,
+                        view,
                         depth_slice: None,
-                        resolve_target: None,
+                        resolve_target,
                         ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                            load: wgpu::LoadOp::Clear(clear),
                             store: wgpu::StoreOp::Store,
                         },
                     })],
-                    depth_stencil_attachment: None,
+                    depth_stencil_attachment: depth_view.as_ref().map(|view| {
+                        wgpu::RenderPassDepthStencilAttachment {
+                            view,
+                            depth_ops: Some(wgpu::Operations {
+                                load: wgpu::LoadOp::Clear(1.0),
+                                store: wgpu::StoreOp::Discard,
+                            }),
+                            stencil_ops: None,
+                        }
+                    }),
                     timestamp_writes: None,
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
-                for b in &batches {
-                    renderer.draw(&mut pass, b, &view_group);
+                for s in &strokes {
+                    renderer.draw(&mut pass, &frame, s);
                 }
+                renderer.draw_markers(&mut pass, &frame, &markers);
             }
             enc.copy_texture_to_buffer(
                 wgpu::TexelCopyTextureInfo {
@@ -277,7 +466,20 @@ impl Gpu {
             let start = y * padded as usize;
             pixels.extend_from_slice(&data[start..start + row as usize]);
         }
+        unpremultiply(&mut pixels);
         image::RgbaImage::from_raw(width, height, pixels)
             .ok_or_else(|| Error::Gpu("readback size mismatch".into()))
+    }
+}
+
+/// Premultiplied to straight alpha, as PNG stores it (opaque pixels are unchanged).
+fn unpremultiply(pixels: &mut [u8]) {
+    for p in pixels.chunks_exact_mut(4) {
+        let a = p[3] as u32;
+        if a != 0 && a != 255 {
+            for c in &mut p[..3] {
+                *c = ((*c as u32 * 255 + a / 2) / a).min(255) as u8;
+            }
+        }
     }
 }

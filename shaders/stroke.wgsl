@@ -1,0 +1,342 @@
+// Wide, anti-aliased strokes and markers, read straight from the compute output.
+//
+// Stroke: one screen-space quad per polyline segment (6 vertices, instance = curve). The quad
+// covers the segment's capsule of radius `reach`; the fragment shader keeps a pixel only when
+// this segment is the nearest of itself and its two neighbours (ties to the later one, so each
+// pixel of a curve is drawn once), then computes the signed distance `sd` (pixels, negative
+// inside) to the stroke made of the three segments' butt-ended bands, the joins at both ends
+// and the caps, and the coverage `clamp(0.5 − sd, 0, 1)`. Output is premultiplied alpha.
+
+struct Frame {
+    view_proj: mat4x4<f32>,
+    // Image size in pixels.
+    viewport: vec2<f32>,
+    antialias: u32,
+    _pad: u32,
+    // Colour maps: 4 maps × 9 stops (rgb, a unused).
+    maps: array<vec4<f32>, 36>,
+}
+
+struct Style {
+    first: u32,
+    count: u32,
+    flags: u32,
+    width: f32,
+    miter_limit: f32,
+    speed_lo: f32,
+    speed_hi: f32,
+    _pad: f32,
+    color0: vec4<f32>,
+    color1: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+@group(1) @binding(0) var<storage, read> vertices: array<vec4<f32>>;
+// Two vec4 per vertex: velocity.xyz and s, acceleration.xyz and padding.
+@group(1) @binding(1) var<storage, read> extras: array<vec4<f32>>;
+@group(1) @binding(2) var<storage, read> styles: array<Style>;
+
+const JOIN_MITER: u32 = 0u;
+const JOIN_BEVEL: u32 = 1u;
+const JOIN_ROUND: u32 = 2u;
+const CAP_SQUARE: u32 = 1u;
+const CAP_ROUND: u32 = 2u;
+const PAINT_GRADIENT: u32 = 1u;
+const PAINT_SPEED: u32 = 2u;
+const HAS_PREV: u32 = 256u;
+const HAS_NEXT: u32 = 512u;
+// Lengths below this (pixels) have no direction.
+const TINY: f32 = 1e-6;
+const FAR: f32 = 1e9;
+
+// Clip position of a scene point.
+fn project(p: vec3<f32>) -> vec4<f32> {
+    return frame.view_proj * vec4<f32>(p, 1.0);
+}
+
+// Framebuffer pixels (y down, as @builtin(position) in the fragment stage) and depth.
+fn to_pixels(c: vec4<f32>) -> vec3<f32> {
+    let ndc = c.xyz / c.w;
+    return vec3<f32>((ndc.x + 1.0) * 0.5 * frame.viewport.x, (1.0 - ndc.y) * 0.5 * frame.viewport.y, ndc.z);
+}
+
+fn to_clip(p: vec2<f32>, z: f32) -> vec4<f32> {
+    return vec4<f32>(p.x / frame.viewport.x * 2.0 - 1.0, 1.0 - p.y / frame.viewport.y * 2.0, z, 1.0);
+}
+
+// Corner `i` of a quad drawn as two triangles: (along, across) signs in {0, 1}.
+fn corner(i: u32) -> vec2<f32> {
+    let along = select(0.0, 1.0, i == 1u || i == 4u || i == 5u);
+    let across = select(0.0, 1.0, i == 2u || i == 3u || i == 5u);
+    return vec2<f32>(along, across);
+}
+
+fn colormap(map: u32, x: f32) -> vec3<f32> {
+    let f = clamp(x, 0.0, 1.0) * 8.0;
+    let i = min(u32(floor(f)), 7u);
+    let t = f - f32(i);
+    return mix(frame.maps[map * 9u + i].rgb, frame.maps[map * 9u + i + 1u].rgb, t);
+}
+
+// Straight RGBA of the curve at vertex `v`.
+fn paint(st: Style, v: u32) -> vec4<f32> {
+    let mode = (st.flags >> 4u) & 3u;
+    if mode == PAINT_GRADIENT {
+        let p0 = vertices[st.first].w;
+        let p1 = vertices[st.first + st.count - 1u].w;
+        var f = 0.0;
+        if p1 != p0 {
+            f = (vertices[v].w - p0) / (p1 - p0);
+        }
+        return mix(st.color0, st.color1, clamp(f, 0.0, 1.0));
+    }
+    if mode == PAINT_SPEED {
+        let speed = length(extras[2u * v].xyz);
+        let f = (speed - st.speed_lo) / max(st.speed_hi - st.speed_lo, 1e-30);
+        return vec4<f32>(colormap((st.flags >> 6u) & 3u, f), st.color0.a);
+    }
+    return st.color0;
+}
+
+struct StrokeOut {
+    @builtin(position) clip: vec4<f32>,
+    // Segment ends a, b in pixels.
+    @location(0) @interpolate(flat) seg: vec4<f32>,
+    // The previous vertex and the next one beyond b, in pixels (valid per HAS_PREV / HAS_NEXT).
+    @location(1) @interpolate(flat) nbr: vec4<f32>,
+    @location(2) @interpolate(flat) color_a: vec4<f32>,
+    @location(3) @interpolate(flat) color_b: vec4<f32>,
+    // Half width, miter limit, alpha scale of strokes thinner than a pixel.
+    @location(4) @interpolate(flat) shape: vec4<f32>,
+    @location(5) @interpolate(flat) flags: u32,
+}
+
+@vertex
+fn vs_stroke(@builtin(vertex_index) index: u32, @builtin(instance_index) curve: u32) -> StrokeOut {
+    let st = styles[curve];
+    let k = index / 6u;
+    var out: StrokeOut;
+    // Outside the clip volume: the triangle is dropped.
+    out.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);
+    let i = st.first + k;
+    let last = st.first + st.count - 1u;
+    var ca = project(vertices[i].xyz);
+    var cb = project(vertices[i + 1u].xyz);
+    // Clip the segment against the near plane (clip z = 0).
+    if ca.z < 0.0 && cb.z < 0.0 {
+        return out;
+    }
+    if ca.z < 0.0 {
+        ca = mix(ca, cb, ca.z / (ca.z - cb.z));
+    }
+    if cb.z < 0.0 {
+        cb = mix(cb, ca, cb.z / (cb.z - ca.z));
+    }
+    var flags = st.flags;
+    var nbr = vec4<f32>(0.0);
+    if i > st.first {
+        let c = project(vertices[i - 1u].xyz);
+        if c.z >= 0.0 {
+            nbr = vec4<f32>(to_pixels(c).xy, nbr.zw);
+            flags |= HAS_PREV;
+        }
+    }
+    if i + 2u <= last {
+        let c = project(vertices[i + 2u].xyz);
+        if c.z >= 0.0 {
+            nbr = vec4<f32>(nbr.xy, to_pixels(c).xy);
+            flags |= HAS_NEXT;
+        }
+    }
+    let a = to_pixels(ca);
+    let b = to_pixels(cb);
+    let hw = max(st.width, 1.0) * 0.5;
+    // Square caps reach hw·√2 from the end vertex, miters hw·limit from the joint.
+    var reach = hw * 1.5;
+    if (st.flags & 3u) == JOIN_MITER {
+        reach = max(reach, hw * st.miter_limit);
+    }
+    reach += 1.0;
+    let d = b.xy - a.xy;
+    let len = length(d);
+    var dir = vec2<f32>(1.0, 0.0);
+    if len > TINY {
+        dir = d / len;
+    }
+    let nrm = vec2<f32>(-dir.y, dir.x);
+    let c = corner(index % 6u);
+    let along = mix(-reach, len + reach, c.x);
+    let p = a.xy + dir * along + nrm * mix(-reach, reach, c.y);
+    let z = mix(a.z, b.z, clamp(along / max(len, TINY), 0.0, 1.0));
+    out.clip = to_clip(p, z);
+    out.seg = vec4<f32>(a.xy, b.xy);
+    out.nbr = nbr;
+    out.color_a = paint(st, i);
+    out.color_b = paint(st, i + 1u);
+    out.shape = vec4<f32>(hw, st.miter_limit, min(st.width, 1.0), 0.0);
+    out.flags = flags;
+    return out;
+}
+
+// Distance from x to the segment ab (used for ownership: the same expression in every quad
+// that evaluates this segment, so neighbours agree on ties).
+fn segment_distance(x: vec2<f32>, a: vec2<f32>, b: vec2<f32>) -> f32 {
+    let d = b - a;
+    let l2 = dot(d, d);
+    var t = 0.0;
+    if l2 > 0.0 {
+        t = clamp(dot(x - a, d) / l2, 0.0, 1.0);
+    }
+    return length(x - (a + d * t));
+}
+
+// Signed distance to a miter or bevel join at joint j, for x in its outer wedge (past the end
+// of the incoming segment and before the start of the outgoing one): inside both infinite
+// bands of half width hw, which is the miter; cut at hw·cos(θ/2) along the outer bisector for
+// a bevel, or when the miter ratio 1/cos(θ/2) exceeds the limit (θ: the turning angle).
+fn join(r: vec2<f32>, t_in: vec2<f32>, t_out: vec2<f32>, hw: f32, kind: u32, limit: f32) -> f32 {
+    let n_in = vec2<f32>(-t_in.y, t_in.x);
+    let n_out = vec2<f32>(-t_out.y, t_out.x);
+    var sd = max(abs(dot(r, n_in)), abs(dot(r, n_out))) - hw;
+    let m = t_in - t_out;
+    let ml = length(m);
+    let cos_half = length(t_in + t_out) * 0.5;
+    if ml > TINY && (kind == JOIN_BEVEL || cos_half * limit < 1.0) {
+        sd = max(sd, dot(r, m / ml) - hw * cos_half);
+    }
+    return sd;
+}
+
+// Signed distance to the end at e of a curve running along t (pointing out of the stroke), for
+// x beyond it: a square cut at e (butt) or half a width further (square).
+fn cap_distance(r: vec2<f32>, t: vec2<f32>, hw: f32, cap: u32) -> f32 {
+    let along = dot(r, t);
+    let across = abs(t.x * r.y - t.y * r.x);
+    return max(across - hw, along - select(0.0, hw, cap == CAP_SQUARE));
+}
+
+fn coverage(sd: f32) -> f32 {
+    if frame.antialias != 0u {
+        return clamp(0.5 - sd, 0.0, 1.0);
+    }
+    return select(0.0, 1.0, sd <= 0.0);
+}
+
+fn direction(d: vec2<f32>) -> vec2<f32> {
+    let l = length(d);
+    return select(vec2<f32>(0.0), d / l, l > TINY);
+}
+
+@fragment
+fn fs_stroke(in: StrokeOut) -> @location(0) vec4<f32> {
+    let x = in.clip.xy;
+    let a = in.seg.xy;
+    let b = in.seg.zw;
+    let p = in.nbr.xy;
+    let n = in.nbr.zw;
+    let has_prev = (in.flags & HAS_PREV) != 0u;
+    let has_next = (in.flags & HAS_NEXT) != 0u;
+    let own = segment_distance(x, a, b);
+    if has_prev && segment_distance(x, p, a) < own {
+        discard;
+    }
+    if has_next && segment_distance(x, b, n) <= own {
+        discard;
+    }
+    // This segment is the nearest: `own` is the distance to the polyline, so the round-joined,
+    // round-capped stroke has signed distance own − hw. Joins and caps change it only beyond
+    // the segment's ends.
+    let hw = in.shape.x;
+    let limit = in.shape.y;
+    let kind = in.flags & 3u;
+    let cap = (in.flags >> 2u) & 3u;
+    let t_prev = select(vec2<f32>(0.0), direction(a - p), has_prev);
+    let t_next = select(vec2<f32>(0.0), direction(n - b), has_next);
+    var t_own = direction(b - a);
+    let len = length(b - a);
+    if len <= TINY {
+        t_own = select(t_next, t_prev, any(t_prev != vec2<f32>(0.0)));
+    }
+    let pointless = all(t_own == vec2<f32>(0.0));
+    var sd = own - hw;
+    if pointless {
+        // A point: a disc with round caps, nothing otherwise (as SVG draws zero-length paths).
+        if cap != CAP_ROUND && !has_prev && !has_next {
+            discard;
+        }
+    } else {
+        let ra = x - a;
+        if dot(ra, t_own) < 0.0 {
+            if !has_prev {
+                if cap != CAP_ROUND {
+                    sd = cap_distance(ra, -t_own, hw, cap);
+                }
+            } else if kind != JOIN_ROUND && dot(ra, t_prev) > 0.0 && any(t_prev != vec2<f32>(0.0)) {
+                sd = join(ra, t_prev, t_own, hw, kind, limit);
+            }
+        }
+        let rb = x - b;
+        if dot(rb, t_own) > 0.0 {
+            if !has_next {
+                if cap != CAP_ROUND {
+                    sd = cap_distance(rb, t_own, hw, cap);
+                }
+            } else if kind != JOIN_ROUND && dot(rb, t_next) < 0.0 && any(t_next != vec2<f32>(0.0)) {
+                sd = join(rb, t_own, t_next, hw, kind, limit);
+            }
+        }
+    }
+    let cov = coverage(sd);
+    if cov <= 0.0 {
+        discard;
+    }
+    let t = clamp(dot(x - a, t_own) / max(len, TINY), 0.0, 1.0);
+    let color = mix(in.color_a, in.color_b, t);
+    let alpha = color.a * cov * in.shape.z;
+    return vec4<f32>(color.rgb * alpha, alpha);
+}
+
+struct MarkerOut {
+    @builtin(position) clip: vec4<f32>,
+    // Centre in pixels, outer radius, ring thickness (0: filled).
+    @location(0) @interpolate(flat) disc: vec4<f32>,
+    @location(1) @interpolate(flat) color: vec4<f32>,
+}
+
+@vertex
+fn vs_marker(
+    @builtin(vertex_index) index: u32,
+    @location(0) position_radius: vec4<f32>,
+    @location(1) color: vec4<f32>,
+    @location(2) ring: vec4<f32>,
+) -> MarkerOut {
+    var out: MarkerOut;
+    out.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);
+    let c = project(position_radius.xyz);
+    if c.z < 0.0 {
+        return out;
+    }
+    let centre = to_pixels(c);
+    let r = position_radius.w;
+    let reach = r + 1.0;
+    let k = corner(index);
+    out.clip = to_clip(centre.xy + mix(vec2<f32>(-reach), vec2<f32>(reach), k), centre.z);
+    out.disc = vec4<f32>(centre.xy, r, ring.x);
+    out.color = color;
+    return out;
+}
+
+@fragment
+fn fs_marker(in: MarkerOut) -> @location(0) vec4<f32> {
+    let d = length(in.clip.xy - in.disc.xy);
+    var sd = d - in.disc.z;
+    if in.disc.w > 0.0 {
+        sd = max(sd, in.disc.z - in.disc.w - d);
+    }
+    let cov = coverage(sd);
+    if cov <= 0.0 {
+        discard;
+    }
+    let alpha = in.color.a * cov;
+    return vec4<f32>(in.color.rgb * alpha, alpha);
+}

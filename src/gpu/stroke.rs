@@ -1,0 +1,380 @@
+//! Wide strokes with joins, caps, analytic anti-aliasing, gradients and colour by speed, and
+//! markers: pipelines for the caller's target, recording into the caller's render pass.
+//!
+//! The stroke pipeline reads the batch's vertex buffer (and, for colour by speed, its extras)
+//! as storage buffers in the vertex stage, so adapters need `DownlevelFlags::VERTEX_STORAGE`
+//! (every Vulkan, Metal and DX12 adapter, and GL 4.3+; not WebGL2).
+
+use super::{buffer_with, GpuBatch};
+use crate::error::Error;
+use crate::style::{Colormap, Marker, StyleRecord};
+use bytemuck::{Pod, Zeroable};
+use glam::Mat4;
+
+/// WGSL source of the stroke and marker stages.
+pub const SHADER: &str = include_str!("../../shaders/stroke.wgsl");
+
+/// Colour maps in the shader's table, in [`Colormap::index`] order.
+const MAPS: [Colormap; 4] = [
+    Colormap::Balanced,
+    Colormap::Viridis,
+    Colormap::Magma,
+    Colormap::Turbo,
+];
+
+/// Per-frame uniform (`Frame` in WGSL, 656 bytes): the camera and the image size.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct FrameUniform {
+    /// Scene to clip space, column-major (`P·V`, or the orthographic view).
+    pub view_proj: [[f32; 4]; 4],
+    /// Image size in pixels.
+    pub viewport: [f32; 2],
+    /// 1: analytic coverage; 0: hard edges.
+    pub antialias: u32,
+    /// Padding.
+    pub _pad: u32,
+    /// The colour maps' stops.
+    pub maps: [[f32; 4]; 36],
+}
+
+impl FrameUniform {
+    /// A frame with scene-to-clip matrix `view_proj` for an image of `size` pixels.
+    pub fn new(view_proj: Mat4, size: [u32; 2], antialias: bool) -> FrameUniform {
+        let mut maps = [[0.0; 4]; 36];
+        for (m, map) in MAPS.iter().enumerate() {
+            debug_assert_eq!(map.index() as usize, m);
+            for (s, stop) in map.stops().iter().enumerate() {
+                let [r, g, b] = stop.map(|c| c as f32 / 255.0);
+                maps[m * 9 + s] = [r, g, b, 1.0];
+            }
+        }
+        FrameUniform {
+            view_proj: view_proj.to_cols_array_2d(),
+            viewport: [size[0] as f32, size[1] as f32],
+            antialias: antialias as u32,
+            _pad: 0,
+            maps,
+        }
+    }
+
+    /// The orthographic 2D view mapping the rectangle `[min, max]` of x and y onto the image
+    /// (y up); z is ignored (depth 0).
+    pub fn orthographic(
+        min: [f64; 2],
+        max: [f64; 2],
+        size: [u32; 2],
+        antialias: bool,
+    ) -> FrameUniform {
+        let v = super::render::view_transform(min, max);
+        let m = Mat4::from_cols_array_2d(&[
+            [v.scale[0], 0.0, 0.0, 0.0],
+            [0.0, v.scale[1], 0.0, 0.0],
+            [0.0; 4],
+            [v.offset[0], v.offset[1], 0.0, 1.0],
+        ]);
+        FrameUniform::new(m, size, antialias)
+    }
+}
+
+/// A frame uniform on the GPU and its bind group.
+pub struct Frame {
+    buffer: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+}
+
+impl Frame {
+    /// Rewrites the uniform (a new camera or image size): one `write_buffer`.
+    pub fn update(&self, queue: &wgpu::Queue, uniform: &FrameUniform) {
+        queue.write_buffer(&self.buffer, 0, bytemuck::bytes_of(uniform));
+    }
+}
+
+/// The per-curve style records of one batch on the GPU, bound with its vertex buffers.
+pub struct Strokes {
+    buffer: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    counts: Vec<u32>,
+}
+
+impl Strokes {
+    /// Rewrites the records in place (same number of curves; the vertex ranges must match the
+    /// batch's).
+    pub fn update(&mut self, queue: &wgpu::Queue, styles: &[StyleRecord]) -> Result<(), Error> {
+        if styles.len() != self.counts.len() {
+            return Err(Error::BatchShape(format!(
+                "{} style records for a batch of {} curves",
+                styles.len(),
+                self.counts.len()
+            )));
+        }
+        queue.write_buffer(&self.buffer, 0, bytemuck::cast_slice(styles));
+        self.counts = styles.iter().map(|s| s.count).collect();
+        Ok(())
+    }
+}
+
+/// Marker instances on the GPU.
+pub struct Markers {
+    buffer: wgpu::Buffer,
+    count: u32,
+}
+
+/// Stroke and marker pipelines for one colour format, sample count and depth format.
+///
+/// ```no_run
+/// # fn demo(gpu: &splinetess::Gpu, batch: &splinetess::gpu::GpuBatch,
+/// #         records: &[splinetess::style::StyleRecord], pass: &mut wgpu::RenderPass<'_>)
+/// #         -> Result<(), splinetess::Error> {
+/// use splinetess::gpu::{FrameUniform, StrokeRenderer};
+/// let renderer = StrokeRenderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm, 1, None);
+/// let frame = renderer.frame(&gpu.device, &FrameUniform::orthographic([0.0; 2], [1.0; 2], [512, 512], true))?;
+/// let strokes = renderer.strokes(&gpu.device, batch, records)?;
+/// renderer.draw(pass, &frame, &strokes);
+/// # Ok(()) }
+/// ```
+pub struct StrokeRenderer {
+    stroke: wgpu::RenderPipeline,
+    marker: wgpu::RenderPipeline,
+    frame_layout: wgpu::BindGroupLayout,
+    batch_layout: wgpu::BindGroupLayout,
+    /// Bound in place of the extras of batches packed without them.
+    no_extras: wgpu::Buffer,
+}
+
+fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+impl StrokeRenderer {
+    /// Creates the pipelines for the caller's colour `format`, `sample_count` and depth format
+    /// (then strokes and markers test and write depth with `LessEqual`). Blending is
+    /// premultiplied alpha (`One, OneMinusSrcAlpha`).
+    pub fn new(
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        sample_count: u32,
+        depth_format: Option<wgpu::TextureFormat>,
+    ) -> StrokeRenderer {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("stroke.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("frame"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let batch_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("strokes"),
+            entries: &[storage_entry(0), storage_entry(1), storage_entry(2)],
+        });
+        let stroke_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("stroke"),
+            bind_group_layouts: &[Some(&frame_layout), Some(&batch_layout)],
+            immediate_size: 0,
+        });
+        let marker_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("marker"),
+            bind_group_layouts: &[Some(&frame_layout)],
+            immediate_size: 0,
+        });
+        let depth_stencil = depth_format.map(|format| wgpu::DepthStencilState {
+            format,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::LessEqual),
+            stencil: Default::default(),
+            bias: Default::default(),
+        });
+        let blend = wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING;
+        let targets = [Some(wgpu::ColorTargetState {
+            format,
+            blend: Some(blend),
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
+        let marker_buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Marker>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4],
+        })];
+        let pipeline = |label: &str,
+                        layout: &wgpu::PipelineLayout,
+                        vs: &str,
+                        fs: &str,
+                        buffers: &[Option<wgpu::VertexBufferLayout<'_>>]| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some(vs),
+                    compilation_options: Default::default(),
+                    buffers,
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: depth_stencil.clone(),
+                multisample: wgpu::MultisampleState {
+                    count: sample_count,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some(fs),
+                    compilation_options: Default::default(),
+                    targets: &targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let stroke = pipeline("stroke", &stroke_layout, "vs_stroke", "fs_stroke", &[]);
+        let marker = pipeline(
+            "marker",
+            &marker_layout,
+            "vs_marker",
+            "fs_marker",
+            &marker_buffers,
+        );
+        let no_extras = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("no extras"),
+            size: 64,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        StrokeRenderer {
+            stroke,
+            marker,
+            frame_layout,
+            batch_layout,
+            no_extras,
+        }
+    }
+
+    /// The frame uniform on the GPU (`UNIFORM | COPY_DST`, so [`Frame::update`] can rewrite it).
+    pub fn frame(&self, device: &wgpu::Device, uniform: &FrameUniform) -> Result<Frame, Error> {
+        let buffer = buffer_with(
+            device,
+            "frame",
+            bytemuck::bytes_of(uniform),
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        )?;
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("frame"),
+            layout: &self.frame_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: buffer.as_entire_binding(),
+            }],
+        });
+        Ok(Frame { buffer, bind_group })
+    }
+
+    /// Binds `batch`'s vertex buffer (and extras) with one [`StyleRecord`] per curve of the
+    /// batch, whose `first`/`count` are the curve's range in `batch.ranges`. Colour by speed
+    /// needs a batch packed with `Options { extras: true }`.
+    pub fn strokes(
+        &self,
+        device: &wgpu::Device,
+        batch: &GpuBatch,
+        styles: &[StyleRecord],
+    ) -> Result<Strokes, Error> {
+        if styles.len() != batch.ranges.len() {
+            return Err(Error::BatchShape(format!(
+                "{} style records for a batch of {} curves",
+                styles.len(),
+                batch.ranges.len()
+            )));
+        }
+        let speed = styles.iter().any(|s| (s.flags >> 4) & 3 == 2);
+        if speed && batch.extras.is_none() {
+            return Err(Error::BatchShape(
+                "colour by speed needs a batch packed with extras (derivatives)".into(),
+            ));
+        }
+        let buffer = buffer_with(
+            device,
+            "styles",
+            bytemuck::cast_slice(styles),
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        )?;
+        let extras = batch.extras.as_ref().unwrap_or(&self.no_extras);
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("strokes"),
+            layout: &self.batch_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: batch.vertices.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: extras.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: buffer.as_entire_binding(),
+                },
+            ],
+        });
+        Ok(Strokes {
+            buffer,
+            bind_group,
+            counts: styles.iter().map(|s| s.count).collect(),
+        })
+    }
+
+    /// Marker instances on the GPU.
+    pub fn markers(&self, device: &wgpu::Device, markers: &[Marker]) -> Result<Markers, Error> {
+        let buffer = buffer_with(
+            device,
+            "markers",
+            bytemuck::cast_slice(markers),
+            wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        )?;
+        Ok(Markers {
+            buffer,
+            count: markers.len() as u32,
+        })
+    }
+
+    /// Records the strokes of one batch: per curve one draw of `6·(count − 1)` vertices, the
+    /// instance index selecting its style record.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, frame: &Frame, strokes: &Strokes) {
+        pass.set_pipeline(&self.stroke);
+        pass.set_bind_group(0, &frame.bind_group, &[]);
+        pass.set_bind_group(1, &strokes.bind_group, &[]);
+        for (i, &count) in strokes.counts.iter().enumerate() {
+            if count >= 2 {
+                pass.draw(0..6 * (count - 1), i as u32..i as u32 + 1);
+            }
+        }
+    }
+
+    /// Records the markers (drawn over the strokes when recorded after them).
+    pub fn draw_markers(&self, pass: &mut wgpu::RenderPass<'_>, frame: &Frame, markers: &Markers) {
+        if markers.count == 0 {
+            return;
+        }
+        pass.set_pipeline(&self.marker);
+        pass.set_bind_group(0, &frame.bind_group, &[]);
+        pass.set_vertex_buffer(0, markers.buffer.slice(..));
+        pass.draw(0..6, 0..markers.count);
+    }
+}
