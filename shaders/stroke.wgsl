@@ -151,8 +151,12 @@ fn vs_stroke(@builtin(vertex_index) index: u32, @builtin(instance_index) curve: 
     let a = to_pixels(ca);
     let b = to_pixels(cb);
     let hw = max(st.width, 1.0) * 0.5;
-    // Square caps reach hw·√2 from the end vertex, miters hw·limit from the joint.
-    var reach = hw * 1.5;
+    // The stroke ends within hw of the polyline, except square caps (hw·√2 from the end
+    // vertex) and miters (hw·limit from the joint); one more pixel for the coverage ramp.
+    var reach = hw;
+    if ((st.flags >> 2u) & 3u) == CAP_SQUARE {
+        reach = hw * 1.4143;
+    }
     if (st.flags & 3u) == JOIN_MITER {
         reach = max(reach, hw * st.miter_limit);
     }

@@ -490,7 +490,10 @@ fn check_camera(cam: &Camera, has_view: bool) -> Result<(), SceneError> {
         return err("up must not be zero or parallel to the view direction");
     }
     if !(cam.fov_y > 0.0 && cam.fov_y < 180.0) {
-        return err(&format!("fov_y must be in (0, 180) degrees, got {}", cam.fov_y));
+        return err(&format!(
+            "fov_y must be in (0, 180) degrees, got {}",
+            cam.fov_y
+        ));
     }
     Ok(())
 }

@@ -363,7 +363,10 @@ mod tests {
         for i in 0..=256 {
             let c = Colormap::Balanced.sample(i as f64 / 256.0);
             let (on_dark, on_white) = (contrast(c, dark), contrast(c, [1.0; 3]));
-            assert!(on_dark >= 3.0 && on_white >= 3.0, "{i}: {c:?} {on_dark} {on_white}");
+            assert!(
+                on_dark >= 3.0 && on_white >= 3.0,
+                "{i}: {c:?} {on_dark} {on_white}"
+            );
         }
         // The claim is not vacuous: viridis' dark end fails it.
         assert!(contrast(Colormap::Viridis.sample(0.0), dark) < 3.0);

@@ -1,6 +1,7 @@
 //! Property-based hostile scenes (proptest): every kind and `ends`, huge, tiny and duplicate
-//! coordinates, degenerate windows, wrong counts, odd parameters. Whatever comes in, validation
-//! gives a typed error or the curves tessellate, and then GPU and CPU agree.
+//! coordinates, degenerate windows, wrong counts, odd parameters, styles and cameras. Whatever
+//! comes in, validation gives a typed error or the scene renders and the curves tessellate, and
+//! then GPU and CPU agree.
 
 mod common;
 
@@ -9,7 +10,8 @@ use proptest::strategy::ValueTree;
 use splinetess::batch::Options;
 use splinetess::cpu;
 use splinetess::kind::{Ends, KindName};
-use splinetess::scene::{CurveSpec, Ease, SpacingName};
+use splinetess::scene::{ColorBy, ColorSpec, CurveSpec, Ease, SpacingName};
+use splinetess::style::{Camera, Cap, Join, Markers};
 
 fn coordinate() -> impl Strategy<Value = f64> {
     prop_oneof![
@@ -121,14 +123,70 @@ fn curve() -> impl Strategy<Value = CurveSpec> {
         )
 }
 
+/// Style fields, hostile ones among them: widths and sizes out of range, conflicting paints.
+fn style() -> impl Strategy<Value = (Option<f64>, Join, Cap, Option<f64>, u8)> {
+    let number = prop_oneof![
+        4 => 0.2..40.0f64,
+        1 => prop_oneof![Just(0.0), Just(-3.0), Just(1e9), Just(600.0), Just(1e-300)],
+    ];
+    (
+        prop::option::weighted(0.7, number.clone()),
+        prop::sample::select(vec![Join::Miter, Join::Bevel, Join::Round]),
+        prop::sample::select(vec![Cap::Butt, Cap::Square, Cap::Round]),
+        prop::option::weighted(0.3, prop_oneof![Just(0.5), 1.0..40.0f64]),
+        0u8..5,
+    )
+}
+
+fn camera() -> impl Strategy<Value = Camera> {
+    let v =
+        || prop::array::uniform3(prop_oneof![4 => -20.0..20.0f64, 1 => Just(0.0), 1 => Just(1e30)]);
+    (
+        v(),
+        v(),
+        v(),
+        prop_oneof![4 => 1.0..170.0f64, 1 => Just(0.0), 1 => Just(180.0)],
+    )
+        .prop_map(|(eye, target, up, fov_y)| Camera {
+            eye,
+            target,
+            up,
+            fov_y,
+        })
+}
+
 fn scene() -> impl Strategy<Value = splinetess::Scene> {
-    prop::collection::vec(curve(), 0..6).prop_map(|curves| splinetess::Scene {
-        width: Some(64),
-        height: Some(64),
-        background: None,
-        view: None,
-        curves,
-    })
+    (
+        prop::collection::vec((curve(), style()), 0..6),
+        prop::option::weighted(0.2, camera()),
+        prop::option::weighted(0.2, prop_oneof![Just(1u32), Just(4), Just(2), Just(0)]),
+        prop::option::weighted(0.2, prop::bool::ANY),
+    )
+        .prop_map(|(curves, camera, msaa, antialias)| splinetess::Scene {
+            width: Some(64),
+            height: Some(64),
+            camera,
+            msaa,
+            antialias,
+            curves: curves
+                .into_iter()
+                .map(|(mut c, (width, join, cap, miter_limit, paint))| {
+                    c.width = width;
+                    c.join = Some(join);
+                    c.cap = Some(cap);
+                    c.miter_limit = miter_limit;
+                    match paint {
+                        1 => c.gradient = Some(vec![ColorSpec::Hex("#ff0000".into()); 2]),
+                        2 => c.color_by = Some(ColorBy::Speed),
+                        3 => c.markers = Some(Markers::Both),
+                        4 => c.speed_range = Some([1.0, 0.5]),
+                        _ => {}
+                    }
+                    c
+                })
+                .collect(),
+            ..Default::default()
+        })
 }
 
 proptest! {
@@ -160,6 +218,9 @@ proptest! {
         let c = cpu::tessellate_with(&valid.curves, options);
         prop_assert!(c.vertices.iter().all(|v| v.position.iter().all(|x| x.is_finite())));
         let Some(gpu) = common::gpu() else { return Ok(()) };
+        // Every valid scene renders, whatever its style and camera.
+        let image = gpu.render(&valid);
+        prop_assert!(image.is_ok(), "{:?}", image.err());
         let g = gpu.tessellate_with(&valid.curves, options).unwrap();
         prop_assert_eq!(g.ranges.len(), c.ranges.len());
         for (i, (curve, plan)) in valid.curves.iter().zip(&plans).enumerate() {

@@ -1,7 +1,7 @@
 //! The hairline renderer (every curve one 1-px line strip, straight from the compute output) and
 //! the blocking offscreen render of a scene with strokes and markers, and its readback.
 
-use super::stroke::FrameUniform;
+use super::stroke::{FrameUniform, StrokeRenderer};
 use super::{Gpu, GpuBatch};
 use crate::batch::Options;
 use crate::cpu::{self, Evaluator};
@@ -10,8 +10,8 @@ use crate::kind::KindName;
 use crate::plan::Plan;
 use crate::scene::{Curve, ValidScene};
 use crate::style::{Marker, Paint, StyleRecord};
-use glam::DVec3;
 use bytemuck::{Pod, Zeroable};
+use glam::DVec3;
 
 /// WGSL source of the line stage.
 pub const SHADER: &str = include_str!("../../shaders/lines.wgsl");
@@ -185,10 +185,13 @@ pub fn speed_ranges(curves: &[Curve]) -> Vec<[f64; 2]> {
             Paint::Speed { range: Some(r), .. } => r,
             Paint::Speed { range: None, .. } => {
                 let t = cpu::tessellate_with(std::slice::from_ref(c), Options { extras: true });
-                let (lo, hi) = t.extras.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), e| {
-                    let s = e.speed() as f64;
-                    (lo.min(s), hi.max(s))
-                });
+                let (lo, hi) = t
+                    .extras
+                    .iter()
+                    .fold((f64::INFINITY, 0.0f64), |(lo, hi), e| {
+                        let s = e.speed() as f64;
+                        (lo.min(s), hi.max(s))
+                    });
                 if lo.is_finite() {
                     [lo, hi]
                 } else {
@@ -245,11 +248,20 @@ pub fn markers(curves: &[Curve]) -> Vec<Marker> {
                 out.push(marker(eval.eval(seg, 0.0).p, size * 0.3, light, 0.0));
             }
             if plan.segments > 0 {
-                out.push(marker(eval.eval(plan.segments - 1, 1.0).p, size * 0.3, light, 0.0));
+                out.push(marker(
+                    eval.eval(plan.segments - 1, 1.0).p,
+                    size * 0.3,
+                    light,
+                    0.0,
+                ));
             }
         }
         if m.points() {
-            let step = if c.kind == KindName::QuadraticDerivatives { 3 } else { 1 };
+            let step = if c.kind == KindName::QuadraticDerivatives {
+                3
+            } else {
+                1
+            };
             for p in c.points.iter().step_by(step) {
                 out.push(marker(*p, size * 0.5, color, (size * 0.2).max(1.2)));
             }
@@ -274,6 +286,9 @@ pub fn scene_frame(scene: &ValidScene) -> FrameUniform {
         None => FrameUniform::orthographic(scene.view.0, scene.view.1, size, scene.antialias),
     }
 }
+
+/// Most segments drawn in one render pass of [`Gpu::render`].
+pub const PASS_SEGMENTS: u64 = 1 << 18;
 
 /// Depth format of 3D scenes.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -397,16 +412,43 @@ impl Gpu {
             b: b * a,
             a,
         };
+        // Render passes of at most PASS_SEGMENTS segments: lavapipe bins a whole pass before it
+        // rasterizes (about 470 bytes per segment quad), so one pass for millions of segments
+        // would need gigabytes.
+        let mut passes: Vec<Vec<(usize, std::ops::Range<usize>)>> = vec![vec![]];
+        let mut in_pass = 0u64;
+        for (b, s) in strokes.iter().enumerate() {
+            let mut start = 0;
+            for (i, n) in StrokeRenderer::segments(s).enumerate() {
+                if in_pass + n as u64 > PASS_SEGMENTS && in_pass > 0 {
+                    if let Some(p) = passes.last_mut() {
+                        p.push((b, start..i));
+                    }
+                    passes.push(vec![]);
+                    start = i;
+                    in_pass = 0;
+                }
+                in_pass += n as u64;
+            }
+            if let Some(p) = passes.last_mut() {
+                p.push((b, start..usize::MAX));
+            }
+        }
         self.submit_checked(|enc| {
             if !tessellated {
                 for b in &batches {
                     self.tessellator.encode(enc, b);
                 }
             }
-            {
+            let last = passes.len() - 1;
+            for (k, draws) in passes.iter().enumerate() {
                 let (view, resolve_target) = match &multisampled {
-                    Some(ms) => (ms, Some(&target)),
+                    Some(ms) => (ms, (k == last).then_some(&target)),
                     None => (&target, None),
+                };
+                let load = match k {
+                    0 => wgpu::LoadOp::Clear(clear),
+                    _ => wgpu::LoadOp::Load,
                 };
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("strokes"),
@@ -415,7 +457,7 @@ impl Gpu {
                         depth_slice: None,
                         resolve_target,
                         ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(clear),
+                            load,
                             store: wgpu::StoreOp::Store,
                         },
                     })],
@@ -423,8 +465,11 @@ impl Gpu {
                         wgpu::RenderPassDepthStencilAttachment {
                             view,
                             depth_ops: Some(wgpu::Operations {
-                                load: wgpu::LoadOp::Clear(1.0),
-                                store: wgpu::StoreOp::Discard,
+                                load: match k {
+                                    0 => wgpu::LoadOp::Clear(1.0),
+                                    _ => wgpu::LoadOp::Load,
+                                },
+                                store: wgpu::StoreOp::Store,
                             }),
                             stencil_ops: None,
                         }
@@ -433,10 +478,12 @@ impl Gpu {
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
-                for s in &strokes {
-                    renderer.draw(&mut pass, &frame, s);
+                for (b, curves) in draws {
+                    renderer.draw_curves(&mut pass, &frame, &strokes[*b], curves.clone());
                 }
-                renderer.draw_markers(&mut pass, &frame, &markers);
+                if k == last {
+                    renderer.draw_markers(&mut pass, &frame, &markers);
+                }
             }
             enc.copy_texture_to_buffer(
                 wgpu::TexelCopyTextureInfo {

@@ -95,20 +95,20 @@ pub struct Strokes {
     buffer: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     counts: Vec<u32>,
+    /// One indirect draw per curve, recorded as one `multi_draw_indirect` where the device has
+    /// `INDIRECT_FIRST_INSTANCE` (lavapipe keeps state per direct draw: 2.5 KB each).
+    indirect: Option<wgpu::Buffer>,
 }
 
 impl Strokes {
     /// Rewrites the records in place (same number of curves; the vertex ranges must match the
     /// batch's).
     pub fn update(&mut self, queue: &wgpu::Queue, styles: &[StyleRecord]) -> Result<(), Error> {
-        if styles.len() != self.counts.len() {
-            return Err(Error::BatchShape(format!(
-                "{} style records for a batch of {} curves",
-                styles.len(),
-                self.counts.len()
-            )));
-        }
+        check_styles(styles, self.counts.len())?;
         queue.write_buffer(&self.buffer, 0, bytemuck::cast_slice(styles));
+        if let Some(args) = &self.indirect {
+            queue.write_buffer(args, 0, bytemuck::cast_slice(&draw_args(styles)));
+        }
         self.counts = styles.iter().map(|s| s.count).collect();
         Ok(())
     }
@@ -155,9 +155,39 @@ fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
+/// One record per curve, in vertex order (the shader finds a vertex's curve by binary search).
+fn check_styles(styles: &[StyleRecord], curves: usize) -> Result<(), Error> {
+    if styles.len() != curves {
+        return Err(Error::BatchShape(format!(
+            "{} style records for a batch of {curves} curves",
+            styles.len()
+        )));
+    }
+    let ordered = styles
+        .windows(2)
+        .all(|w| w[0].first + w[0].count <= w[1].first);
+    if !ordered {
+        return Err(Error::BatchShape(
+            "style records must be in vertex order with disjoint ranges".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// Per curve the arguments of its draw: six vertices per segment, the instance selecting the
+/// curve's record (`DrawIndirectArgs` layout).
+fn draw_args(styles: &[StyleRecord]) -> Vec<[u32; 4]> {
+    styles
+        .iter()
+        .enumerate()
+        .map(|(i, s)| [6 * s.count.saturating_sub(1), 1, 0, i as u32])
+        .collect()
+}
+
 impl StrokeRenderer {
     /// Creates the pipelines for the caller's colour `format`, `sample_count` and depth format
-    /// (then strokes and markers test and write depth with `LessEqual`). Blending is
+    /// (then strokes test and write depth with `LessEqual`; markers are annotations, drawn over
+    /// everything without a depth test). Blending is
     /// premultiplied alpha (`One, OneMinusSrcAlpha`).
     pub fn new(
         device: &wgpu::Device,
@@ -218,7 +248,8 @@ impl StrokeRenderer {
                         layout: &wgpu::PipelineLayout,
                         vs: &str,
                         fs: &str,
-                        buffers: &[Option<wgpu::VertexBufferLayout<'_>>]| {
+                        buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                        depth_test: bool| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(layout),
@@ -229,7 +260,13 @@ impl StrokeRenderer {
                     buffers,
                 },
                 primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: depth_stencil.clone(),
+                depth_stencil: depth_stencil.clone().map(|mut d| {
+                    if !depth_test {
+                        d.depth_write_enabled = Some(false);
+                        d.depth_compare = Some(wgpu::CompareFunction::Always);
+                    }
+                    d
+                }),
                 multisample: wgpu::MultisampleState {
                     count: sample_count,
                     ..Default::default()
@@ -244,13 +281,21 @@ impl StrokeRenderer {
                 cache: None,
             })
         };
-        let stroke = pipeline("stroke", &stroke_layout, "vs_stroke", "fs_stroke", &[]);
+        let stroke = pipeline(
+            "stroke",
+            &stroke_layout,
+            "vs_stroke",
+            "fs_stroke",
+            &[],
+            true,
+        );
         let marker = pipeline(
             "marker",
             &marker_layout,
             "vs_marker",
             "fs_marker",
             &marker_buffers,
+            false,
         );
         let no_extras = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("no extras"),
@@ -295,13 +340,7 @@ impl StrokeRenderer {
         batch: &GpuBatch,
         styles: &[StyleRecord],
     ) -> Result<Strokes, Error> {
-        if styles.len() != batch.ranges.len() {
-            return Err(Error::BatchShape(format!(
-                "{} style records for a batch of {} curves",
-                styles.len(),
-                batch.ranges.len()
-            )));
-        }
+        check_styles(styles, batch.ranges.len())?;
         let speed = styles.iter().any(|s| (s.flags >> 4) & 3 == 2);
         if speed && batch.extras.is_none() {
             return Err(Error::BatchShape(
@@ -333,10 +372,23 @@ impl StrokeRenderer {
                 },
             ],
         });
+        let indirect = match device
+            .features()
+            .contains(wgpu::Features::INDIRECT_FIRST_INSTANCE)
+        {
+            true => Some(buffer_with(
+                device,
+                "stroke draws",
+                bytemuck::cast_slice(&draw_args(styles)),
+                wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_DST,
+            )?),
+            false => None,
+        };
         Ok(Strokes {
             buffer,
             bind_group,
             counts: styles.iter().map(|s| s.count).collect(),
+            indirect,
         })
     }
 
@@ -354,17 +406,49 @@ impl StrokeRenderer {
         })
     }
 
-    /// Records the strokes of one batch: per curve one draw of `6·(count − 1)` vertices, the
-    /// instance index selecting its style record.
+    /// Records the strokes of one batch: per curve a draw of `6·(count − 1)` vertices (a quad
+    /// per segment), its instance index selecting the curve's record; one `multi_draw_indirect`
+    /// where the device has `INDIRECT_FIRST_INSTANCE`.
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, frame: &Frame, strokes: &Strokes) {
+        self.draw_curves(pass, frame, strokes, 0..strokes.counts.len());
+    }
+
+    /// Records the strokes of the batch's curves `curves` only (to split a huge batch over
+    /// several render passes).
+    pub fn draw_curves(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        frame: &Frame,
+        strokes: &Strokes,
+        curves: std::ops::Range<usize>,
+    ) {
+        let curves = curves.start.min(strokes.counts.len())..curves.end.min(strokes.counts.len());
+        if curves.is_empty() {
+            return;
+        }
         pass.set_pipeline(&self.stroke);
         pass.set_bind_group(0, &frame.bind_group, &[]);
         pass.set_bind_group(1, &strokes.bind_group, &[]);
-        for (i, &count) in strokes.counts.iter().enumerate() {
-            if count >= 2 {
-                pass.draw(0..6 * (count - 1), i as u32..i as u32 + 1);
+        match &strokes.indirect {
+            Some(args) => pass.multi_draw_indirect(
+                args,
+                curves.start as u64 * 16,
+                (curves.end - curves.start) as u32,
+            ),
+            None => {
+                for i in curves {
+                    let count = strokes.counts[i];
+                    if count >= 2 {
+                        pass.draw(0..6 * (count - 1), i as u32..i as u32 + 1);
+                    }
+                }
             }
         }
+    }
+
+    /// Segments of each curve of `strokes`.
+    pub fn segments(strokes: &Strokes) -> impl Iterator<Item = u32> + '_ {
+        strokes.counts.iter().map(|c| c.saturating_sub(1))
     }
 
     /// Records the markers (drawn over the strokes when recorded after them).
