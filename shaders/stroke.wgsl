@@ -233,6 +233,20 @@ fn direction(d: vec2<f32>) -> vec2<f32> {
 
 @fragment
 fn fs_stroke(in: StrokeOut) -> @location(0) vec4<f32> {
+    return shade_stroke(in);
+}
+
+// Multisampled targets: reading the sample index makes the shader run once per sample, at the
+// sample's position, so coverage (and hard edges without anti-aliasing) is resolved per sample.
+@fragment
+fn fs_stroke_samples(in: StrokeOut, @builtin(sample_index) sample: u32) -> @location(0) vec4<f32> {
+    if sample >= 64u {
+        discard;
+    }
+    return shade_stroke(in);
+}
+
+fn shade_stroke(in: StrokeOut) -> vec4<f32> {
     let x = in.clip.xy;
     let a = in.seg.xy;
     let b = in.seg.zw;
@@ -264,8 +278,9 @@ fn fs_stroke(in: StrokeOut) -> @location(0) vec4<f32> {
     let pointless = all(t_own == vec2<f32>(0.0));
     var sd = own - hw;
     if pointless {
-        // A point: a disc with round caps, nothing otherwise (as SVG draws zero-length paths).
-        if cap != CAP_ROUND && !has_prev && !has_next {
+        // A point (and its neighbours too): a disc with round caps, nothing otherwise (as SVG
+        // draws zero-length paths).
+        if cap != CAP_ROUND {
             discard;
         }
     } else {
@@ -332,6 +347,18 @@ fn vs_marker(
 
 @fragment
 fn fs_marker(in: MarkerOut) -> @location(0) vec4<f32> {
+    return shade_marker(in);
+}
+
+@fragment
+fn fs_marker_samples(in: MarkerOut, @builtin(sample_index) sample: u32) -> @location(0) vec4<f32> {
+    if sample >= 64u {
+        discard;
+    }
+    return shade_marker(in);
+}
+
+fn shade_marker(in: MarkerOut) -> vec4<f32> {
     let d = length(in.clip.xy - in.disc.xy);
     var sd = d - in.disc.z;
     if in.disc.w > 0.0 {

@@ -176,10 +176,17 @@ fn scene() -> impl Strategy<Value = splinetess::Scene> {
                     c.cap = Some(cap);
                     c.miter_limit = miter_limit;
                     match paint {
-                        1 => c.gradient = Some(vec![ColorSpec::Hex("#ff0000".into()); 2]),
-                        2 => c.color_by = Some(ColorBy::Speed),
+                        1 => {
+                            c.color = None;
+                            c.gradient = Some(vec![ColorSpec::Hex("#ff0000".into()); 2]);
+                        }
+                        2 | 4 => {
+                            c.color = None;
+                            c.color_by = Some(ColorBy::Speed);
+                            // An empty range: rejected.
+                            c.speed_range = (paint == 4).then_some([1.0, 0.5]);
+                        }
                         3 => c.markers = Some(Markers::Both),
-                        4 => c.speed_range = Some([1.0, 0.5]),
                         _ => {}
                     }
                     c

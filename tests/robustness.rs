@@ -34,19 +34,36 @@ fn an_empty_scene_renders_the_background() {
 }
 
 #[test]
-fn a_zero_length_curve_renders_nothing_and_errors_nowhere() {
+fn a_zero_length_curve_draws_a_dot_with_round_caps_only_and_errors_nowhere() {
     let Some(gpu) = common::gpu() else { return };
-    let json = r##"{"width": 64, "height": 64, "view": {"min": [0, 0], "max": [10, 10]}, "curves": [
-        {"kind": "catmull-rom", "points": [[5, 5], [5, 5], [5, 5], [5, 5]], "color": "#ffffff"},
-        {"kind": "bspline", "points": [[3, 3], [3, 3]], "ends": "extend", "spacing": "arc-length", "color": "#ffffff"},
-        {"kind": "natural", "points": [[2, 2], [2, 2], [2, 2]], "tolerance": 0.5, "color": "#ffffff"}]}"##;
-    let scene = Scene::from_json(json).unwrap().validate().unwrap();
+    // As SVG draws zero-length paths: nothing with butt or square caps, a disc with round caps.
+    let scene_with = |cap: &str| {
+        let json = r##"{"width": 64, "height": 64, "view": {"min": [0, 0], "max": [10, 10]}, "curves": [
+        {"kind": "catmull-rom", "points": [[5, 5], [5, 5], [5, 5], [5, 5]], "color": "#ffffff", "width": 6, "cap": "CAP"},
+        {"kind": "bspline", "points": [[3, 3], [3, 3]], "ends": "extend", "spacing": "arc-length", "color": "#ffffff", "width": 6, "cap": "CAP"},
+        {"kind": "natural", "points": [[2, 8], [2, 8], [2, 8]], "tolerance": 0.5, "color": "#ffffff", "width": 6, "cap": "CAP"}]}"##;
+        Scene::from_json(&json.replace("CAP", cap))
+            .unwrap()
+            .validate()
+            .unwrap()
+    };
+    for cap in ["butt", "square"] {
+        let img = gpu.render(&scene_with(cap)).unwrap();
+        assert_eq!(
+            lit(&img, [16, 16, 24, 255]),
+            0,
+            "a point-like curve with {cap} caps drew pixels"
+        );
+    }
+    let scene = scene_with("round");
     let img = gpu.render(&scene).unwrap();
-    assert_eq!(
-        lit(&img, [16, 16, 24, 255]),
-        0,
-        "a point-like curve drew pixels"
-    );
+    // Three discs of diameter 6 px: about 28 pixels each, centred on the points.
+    let n = lit(&img, [16, 16, 24, 255]);
+    assert!((3 * 20..=3 * 40).contains(&n), "{n} pixels lit");
+    for (x, y) in [(5.0, 5.0), (3.0, 3.0), (2.0, 8.0)] {
+        let (px, py) = ((x * 6.4) as u32, ((10.0 - y) * 6.4) as u32);
+        assert_eq!(img.get_pixel(px, py).0, [255; 4], "no dot at ({x}, {y})");
+    }
     let t = gpu
         .tessellate_with(&scene.curves, splinetess::batch::Options { extras: true })
         .unwrap();

@@ -313,6 +313,16 @@ impl Gpu {
             )));
         }
         let samples = scene.msaa;
+        if samples > 1
+            && !caps
+                .flags
+                .contains(wgpu::DownlevelFlags::MULTISAMPLED_SHADING)
+        {
+            return Err(Error::Gpu(format!(
+                "adapter {:?} cannot shade per sample, which msaa needs",
+                self.adapter.get_info().name
+            )));
+        }
         let depth = scene.camera.map(|_| DEPTH_FORMAT);
         for format in std::iter::once(COLOR_FORMAT).chain(depth) {
             let flags = self.adapter.get_texture_format_features(format).flags;

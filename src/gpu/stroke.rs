@@ -281,11 +281,17 @@ impl StrokeRenderer {
                 cache: None,
             })
         };
+        // Multisampled targets shade per sample (needs `DownlevelFlags::MULTISAMPLED_SHADING`).
+        let per_sample = sample_count > 1;
         let stroke = pipeline(
             "stroke",
             &stroke_layout,
             "vs_stroke",
-            "fs_stroke",
+            if per_sample {
+                "fs_stroke_samples"
+            } else {
+                "fs_stroke"
+            },
             &[],
             true,
         );
@@ -293,7 +299,11 @@ impl StrokeRenderer {
             "marker",
             &marker_layout,
             "vs_marker",
-            "fs_marker",
+            if per_sample {
+                "fs_marker_samples"
+            } else {
+                "fs_marker"
+            },
             &marker_buffers,
             false,
         );

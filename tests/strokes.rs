@@ -1,0 +1,276 @@
+//! Strokes measured in pixels: widths, caps and joins by their exact areas, anti-aliasing on and
+//! off, MSAA, premultiplied blending, gradients, colour by speed, the 3D camera with depth, and
+//! markers. Views map one scene unit to one pixel, backgrounds are black and strokes white, so
+//! a pixel's red channel is its coverage.
+
+mod common;
+
+use splinetess::style::Colormap;
+use splinetess::Scene;
+
+fn render(json: &str) -> Option<image::RgbaImage> {
+    let gpu = common::gpu()?;
+    let scene = Scene::from_json(json).unwrap().validate().unwrap();
+    Some(gpu.render(&scene).unwrap())
+}
+
+/// A 64 × 64 scene, one unit per pixel, black background, with these curves.
+fn scene(curves: &str) -> String {
+    format!(
+        r##"{{"width": 64, "height": 64, "background": "#000000",
+            "view": {{"min": [0, 0], "max": [64, 64]}}, "curves": [{curves}]}}"##
+    )
+}
+
+fn coverage(img: &image::RgbaImage) -> f64 {
+    img.pixels().map(|p| p[0] as f64 / 255.0).sum()
+}
+
+fn column(img: &image::RgbaImage, x: u32) -> f64 {
+    (0..img.height())
+        .map(|y| img.get_pixel(x, y)[0] as f64 / 255.0)
+        .sum()
+}
+
+fn row(img: &image::RgbaImage, y: u32) -> f64 {
+    (0..img.width())
+        .map(|x| img.get_pixel(x, y)[0] as f64 / 255.0)
+        .sum()
+}
+
+#[test]
+fn width_is_in_pixels_and_thin_strokes_fade() {
+    for width in [0.5, 1.0, 2.5, 6.0, 13.0] {
+        let Some(img) = render(&scene(&format!(
+            r##"{{"kind": "linear", "points": [[4, 32.3], [60, 32.3]], "width": {width}, "color": "#ffffff"}}"##
+        ))) else {
+            return;
+        };
+        for x in [20, 32, 45] {
+            let c = column(&img, x);
+            assert!(
+                (c - width).abs() < 0.05,
+                "width {width}: column {x} covers {c}"
+            );
+        }
+    }
+}
+
+#[test]
+fn caps_end_the_stroke_as_specified() {
+    // A horizontal stroke from x = 16 to 48, 8 px wide: area 256 with butt caps, 320 with
+    // square caps, 256 + π·4² with round caps (two half discs).
+    let pi16 = std::f64::consts::PI * 16.0;
+    for (cap, centre_row, area) in [
+        ("butt", 32.0, 256.0),
+        ("square", 40.0, 320.0),
+        ("round", 40.0, 256.0 + pi16),
+    ] {
+        let Some(img) = render(&scene(&format!(
+            r##"{{"kind": "linear", "points": [[16, 32], [48, 32]], "width": 8, "cap": "{cap}", "color": "#ffffff"}}"##
+        ))) else {
+            return;
+        };
+        // Image row 31 holds y ∈ [32, 33] in scene units, inside the stroke's centre.
+        let r = row(&img, 31);
+        assert!((r - centre_row).abs() < 0.6, "{cap}: centre row {r}");
+        let a = coverage(&img);
+        assert!(
+            (a - area).abs() < 0.01 * area,
+            "{cap}: area {a}, expected {area}"
+        );
+    }
+}
+
+#[test]
+fn joins_fill_the_outer_corner_exactly() {
+    // A right angle (16,16) → (48,16) → (48,48), 10 px wide, butt caps. The legs cover
+    // 320 + 320 − 25; the outer corner square is 5 × 5: a miter fills it (25), a bevel half of
+    // it (12.5), a round join a quarter disc (π·25/4). A miter limit below √2 bevels a right
+    // angle.
+    let legs = 615.0;
+    let quarter = std::f64::consts::PI * 25.0 / 4.0;
+    for (join, limit, area) in [
+        ("miter", 4.0, legs + 25.0),
+        ("miter", 1.3, legs + 12.5),
+        ("bevel", 4.0, legs + 12.5),
+        ("round", 4.0, legs + quarter),
+    ] {
+        let Some(img) = render(&scene(&format!(
+            r##"{{"kind": "linear", "points": [[16, 16], [48, 16], [48, 48]], "samples_per_segment": 1,
+                 "width": 10, "cap": "butt", "join": "{join}", "miter_limit": {limit}, "color": "#ffffff"}}"##
+        ))) else {
+            return;
+        };
+        let a = coverage(&img);
+        assert!(
+            (a - area).abs() < 1.5,
+            "{join} (limit {limit}): area {a}, expected {area}"
+        );
+        // The outermost pixel of the corner, (52.5, 11.5), is inside only the miter.
+        let corner = img.get_pixel(52, 64 - 12)[0];
+        assert_eq!(
+            corner > 200,
+            join == "miter" && limit > 1.4,
+            "{join} {limit}: {corner}"
+        );
+    }
+}
+
+#[test]
+fn a_translucent_curve_covers_each_pixel_once_and_curves_blend_premultiplied() {
+    // Sharp zigzag, many samples per segment: every joint overlaps its neighbours' quads.
+    let Some(img) = render(&scene(
+        r##"{"kind": "linear", "points": [[4, 8], [16, 56], [28, 8], [40, 56], [52, 8], [60, 40]],
+             "width": 7, "color": "#ffffff80"},
+            {"kind": "catmull-rom", "points": [[0, 0], [4, 30], [30, 34], [60, 28], [64, 64]],
+             "width": 9, "color": "#ffffff80", "samples_per_segment": 64}"##,
+    )) else {
+        return;
+    };
+    // One curve: at most 128/255; where both cross: 128 + 127·(1 − 0.5) ≈ 191.
+    let max = img.pixels().map(|p| p[0]).max().unwrap();
+    assert!((189..=193).contains(&max), "brightest pixel {max}");
+    let once = img.pixels().filter(|p| (126..=130).contains(&p[0])).count();
+    let twice = img.pixels().filter(|p| p[0] >= 189).count();
+    let above_once = img.pixels().filter(|p| (131..189).contains(&p[0])).count();
+    assert!(once > 500 && twice > 20, "{once} {twice}");
+    // Only anti-aliased rims of the crossing may lie between the two levels.
+    assert!(above_once < twice, "{above_once} pixels double-blended");
+}
+
+#[test]
+fn antialiasing_off_gives_two_levels_and_msaa_gives_quarters() {
+    let curves = r##"{"kind": "catmull-rom", "points": [[0, 10], [8, 12], [30, 50], [56, 20], [64, 30]],
+                      "width": 5, "color": "#ffffff"}"##;
+    let with = |extra: &str| {
+        render(&format!(
+            r##"{{"width": 64, "height": 64, "background": "#000000", {extra}
+                "view": {{"min": [0, 0], "max": [64, 64]}}, "curves": [{curves}]}}"##
+        ))
+    };
+    let Some(smooth) = with("") else { return };
+    let Some(hard) = with(r#""antialias": false,"#) else {
+        return;
+    };
+    let Some(msaa) = with(r#""antialias": false, "msaa": 4,"#) else {
+        return;
+    };
+    let levels = |img: &image::RgbaImage| {
+        let mut v: Vec<u8> = img.pixels().map(|p| p[0]).collect();
+        v.sort();
+        v.dedup();
+        v
+    };
+    assert_eq!(levels(&hard), vec![0, 255]);
+    assert!(levels(&smooth).len() > 50, "{:?}", levels(&smooth));
+    // Four samples: coverage in quarters (the resolve averages them).
+    let quarters = levels(&msaa);
+    assert!(quarters.len() > 2, "{quarters:?}");
+    for v in quarters {
+        let q = v as f64 / 63.75;
+        assert!(
+            (q - q.round()).abs() < 0.05,
+            "level {v} is not a multiple of 1/4"
+        );
+    }
+    // All three cover about the same area: 5 px times the length.
+    let (a, b, c) = (coverage(&smooth), coverage(&hard), coverage(&msaa));
+    assert!(
+        (a - b).abs() < 0.03 * a && (a - c).abs() < 0.03 * a,
+        "{a} {b} {c}"
+    );
+}
+
+#[test]
+fn a_gradient_runs_from_the_first_vertex_to_the_last() {
+    let Some(img) = render(&scene(
+        r##"{"kind": "linear", "points": [[0, 32], [32, 32], [64, 32]], "width": 6,
+             "gradient": ["#ff0000", "#0000ff"]}"##,
+    )) else {
+        return;
+    };
+    for (x, t) in [(2u32, 2.5 / 64.0), (32, 32.5 / 64.0), (61, 61.5 / 64.0)] {
+        let p = img.get_pixel(x, 31).0;
+        let (r, b) = ((1.0 - t) * 255.0, t * 255.0);
+        assert!(
+            (p[0] as f64 - r).abs() < 3.0 && (p[2] as f64 - b).abs() < 3.0 && p[1] == 0,
+            "x {x}: {p:?}"
+        );
+    }
+}
+
+#[test]
+fn colour_by_speed_maps_the_slowest_and_fastest_vertex_to_the_map_ends() {
+    // Linear segments are traversed at constant speed |Δp| per unit of u: 16 then 48.
+    let json = |range: &str| {
+        scene(&format!(
+            r##"{{"kind": "linear", "points": [[0, 32], [16, 32], [64, 32]], "width": 6,
+                 "color_by": "speed", "colormap": "viridis"{range}}}"##
+        ))
+    };
+    let close = |p: [u8; 4], c: [f32; 3]| (0..3).all(|k| (p[k] as f32 - c[k] * 255.0).abs() < 3.0);
+    let Some(img) = render(&json("")) else { return };
+    let map = Colormap::Viridis;
+    assert!(close(img.get_pixel(8, 31).0, map.sample(0.0)));
+    assert!(close(img.get_pixel(40, 31).0, map.sample(1.0)));
+    let Some(img) = render(&json(r#", "speed_range": [0, 64]"#)) else {
+        return;
+    };
+    assert!(close(img.get_pixel(8, 31).0, map.sample(0.25)));
+    assert!(close(img.get_pixel(40, 31).0, map.sample(0.75)));
+}
+
+#[test]
+fn the_camera_keeps_widths_in_pixels_and_depth_decides_what_is_in_front() {
+    // Looking down −z from (0, 0, 10): a red line at z = 0 and, drawn first, a green one
+    // crossing it at z = 5 (nearer); both 6 px wide.
+    let Some(img) = render(
+        r##"{"width": 128, "height": 128, "background": "#000000",
+            "camera": {"eye": [0, 0, 10], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y": 60},
+            "curves": [
+              {"kind": "linear", "points": [[0, -1.5, 5], [0, 1.5, 5]], "width": 6, "color": "#00ff00"},
+              {"kind": "linear", "points": [[-4, 0, 0], [4, 0, 0]], "width": 6, "color": "#ff0000"}]}"##,
+    ) else {
+        return;
+    };
+    let centre = img.get_pixel(64, 64).0;
+    assert_eq!(
+        centre,
+        [0, 255, 0, 255],
+        "the nearer line must cover the crossing"
+    );
+    // Widths: count lit pixels across each line away from the crossing.
+    let red: f64 = (0..128)
+        .map(|y| img.get_pixel(30, y)[0] as f64 / 255.0)
+        .sum();
+    let green: f64 = (0..128)
+        .map(|x| img.get_pixel(x, 40)[1] as f64 / 255.0)
+        .sum();
+    assert!(
+        (red - 6.0).abs() < 0.1 && (green - 6.0).abs() < 0.1,
+        "{red} {green}"
+    );
+}
+
+#[test]
+fn markers_show_control_points_as_rings_and_joints_as_dots() {
+    // A Bézier whose handles lie off the curve: rings there, hollow; dots at its two joints.
+    let Some(img) = render(&scene(
+        r##"{"kind": "bezier", "points": [[8, 8], [8, 56], [56, 56], [56, 8]], "width": 2,
+             "color": "#ff0000", "markers": "both", "marker_size": 12}"##,
+    )) else {
+        return;
+    };
+    let px = |x: f64, y: f64| img.get_pixel(x as u32, (64.0 - y) as u32).0;
+    // Handle (8, 56): ring of outer radius 6, 2.4 px thick; its centre is background.
+    assert_eq!(px(8.5, 56.5), [0, 0, 0, 255]);
+    let ring = px(8.5 + 4.8, 56.5);
+    assert!(ring[0] > 230 && ring[1] < 20, "ring pixel {ring:?}");
+    // Joint (end point 56, 8): a filled dot, 60 % towards white from the curve's red.
+    let dot = px(56.5, 8.5);
+    assert!(
+        dot[0] == 255 && (150..=156).contains(&dot[1]),
+        "dot {dot:?}"
+    );
+}
