@@ -1,8 +1,10 @@
-//! An engine that owns its device: it draws its own triangle and splinetess's curves in one
-//! render pass, animating the curves' control points for a few frames with in-place updates,
-//! and saves the last frame as `engine.png`. `tests/engine.rs` runs the same code.
+//! An engine that owns its device: it draws its own triangle and splinetess's curves (wide,
+//! anti-aliased strokes) in one render pass, animating the curves' control points for a few
+//! frames with in-place updates, and saves the last frame as `engine.png`. `tests/engine.rs`
+//! runs the same code.
 
-use splinetess::gpu::{view_transform, LineRenderer, Tessellator};
+use splinetess::gpu::{speed_ranges, style_records, FrameUniform, StrokeRenderer, Tessellator};
+use splinetess::style::Paint;
 use splinetess::{Batch, Curve, Ends, KindName};
 
 const WIDTH: u32 = 320;
@@ -27,18 +29,29 @@ pub fn curves(frame: u32) -> Vec<Curve> {
                 [0.26, 0.65, 0.96, 1.0],
                 [0.4, 0.73, 0.42, 1.0],
             ][i];
+            c.style.width = 5.0;
+            if i == 2 {
+                c.style.paint = Paint::Gradient {
+                    from: c.color,
+                    to: [1.0, 1.0, 1.0, 0.3],
+                };
+            }
             c
         })
         .collect()
 }
 
-/// What a frame loop reports: the image of the last frame, and whether the vertex buffer was
-/// the same buffer in every frame.
+/// What a frame loop reports: the image of the last frame, whether the vertex buffer was the
+/// same buffer in every frame, and the device's live buffers after each frame.
 pub struct Frames {
     /// The last frame.
     pub image: image::RgbaImage,
     /// The batch's vertex buffer never changed.
     pub same_buffers: bool,
+    /// Buffers alive on the device after each frame (wgpu's internal counters).
+    pub live_buffers: Vec<isize>,
+    /// Buffers splinetess created during each frame.
+    pub created: Vec<u64>,
     /// The last frame's vertices, read back.
     pub vertices: Vec<splinetess::Vertex>,
 }
@@ -96,25 +109,40 @@ pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, frames: u32) -> Frames {
 
     // splinetess on the engine's device: pipelines once, buffers once.
     let tessellator = Tessellator::new(device);
-    let renderer = LineRenderer::new(device, FORMAT);
+    let renderer = StrokeRenderer::new(device, FORMAT, 1, None);
     let camera = renderer
-        .view_bind_group(device, &view_transform([-1.0, -2.0], [11.0, 9.0]))
-        .expect("view uniform");
+        .frame(
+            device,
+            &FrameUniform::orthographic([-1.0, -2.0], [11.0, 9.0], [WIDTH, HEIGHT], true),
+        )
+        .expect("frame uniform");
+    let first = curves(0);
     let mut batch = tessellator
         .upload(
             device,
-            &Batch::new(&curves(0), Default::default()).expect("batch"),
+            &Batch::new(&first, Default::default()).expect("batch"),
         )
         .expect("upload");
+    let speeds = speed_ranges(&first);
+    let mut strokes = renderer
+        .strokes(device, &batch, &style_records(&first, &speeds, &batch))
+        .expect("strokes");
     let first_buffer = batch.vertices.clone();
     let mut same_buffers = true;
+    let mut live_buffers = Vec::new();
+    let mut created = Vec::new();
 
     for frame in 0..frames {
-        // Each frame: new control points, written in place.
-        let packed = Batch::new(&curves(frame), Default::default()).expect("batch");
+        // Each frame: new control points and styles, written in place.
+        let before = splinetess::gpu::buffers_created();
+        let now = curves(frame);
+        let packed = Batch::new(&now, Default::default()).expect("batch");
         tessellator
             .update(queue, &mut batch, &packed)
             .expect("same shape");
+        strokes
+            .update(queue, &style_records(&now, &speeds, &batch))
+            .expect("same curves");
         same_buffers &= batch.vertices == first_buffer;
         let mut encoder = device.create_command_encoder(&Default::default());
         tessellator.encode(&mut encoder, &batch);
@@ -142,9 +170,15 @@ pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, frames: u32) -> Frames {
             });
             pass.set_pipeline(&triangle);
             pass.draw(0..3, 0..1);
-            renderer.draw(&mut pass, &batch, &camera);
+            renderer.draw(&mut pass, &camera, &strokes);
         }
         queue.submit([encoder.finish()]);
+        // Only to count buffers: an engine would present here instead of waiting.
+        device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .expect("poll");
+        live_buffers.push(device.get_internal_counters().hal.buffers.read());
+        created.push(splinetess::gpu::buffers_created() - before);
     }
 
     // The engine's own readback of the last frame and of the vertices.
@@ -191,6 +225,8 @@ pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, frames: u32) -> Frames {
     Frames {
         image: image::RgbaImage::from_raw(WIDTH, HEIGHT, rgba).expect("size"),
         same_buffers,
+        live_buffers,
+        created,
         vertices,
     }
 }

@@ -11,6 +11,17 @@ fn the_engine_example_draws_its_geometry_and_the_curves() {
     let Some(gpu) = common::gpu() else { return };
     let frames = engine::run(&gpu.device, &gpu.queue, 5);
     assert!(frames.same_buffers, "a frame allocated a new vertex buffer");
+    // No frame after the first creates a buffer (wgpu's counters of live buffers).
+    let live = &frames.live_buffers;
+    assert!(live[0] > 0, "counters off? {live:?}");
+    assert!(live.iter().all(|&n| n == live[0]), "{live:?}");
+    // Nor one that is dropped again within the frame. (The counter is process-wide: this is the
+    // binary's only test, so no other test creates buffers meanwhile.)
+    assert!(
+        frames.created.iter().all(|&n| n == 0),
+        "{:?}",
+        frames.created
+    );
     // The last frame's vertices are the reference tessellation of frame 4's control points.
     let reference = splinetess::cpu::tessellate(&engine::curves(4));
     assert_eq!(frames.vertices.len(), reference.vertices.len());
@@ -28,11 +39,8 @@ fn the_engine_example_draws_its_geometry_and_the_curves() {
     };
     assert!(count([38, 38, 76]) > 10_000, "triangle missing");
     assert!(count([255, 135, 0]) > 100, "orange curve missing");
-}
 
-#[test]
-fn an_update_of_another_shape_is_an_error() {
-    let Some(gpu) = common::gpu() else { return };
+    // An update of another shape is an error, not a reallocation.
     let batch = splinetess::Batch::new(&engine::curves(0), Default::default()).unwrap();
     let mut uploaded = gpu.tessellator.upload(&gpu.device, &batch).unwrap();
     let fewer = splinetess::Batch::new(&engine::curves(0)[..2], Default::default()).unwrap();

@@ -34,6 +34,20 @@ fn backend_name(b: wgpu::Backends) -> &'static str {
     }
 }
 
+static BUFFERS_CREATED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// Buffers the library has created so far, on any device (a frame loop that only updates
+/// batches in place leaves it unchanged).
+pub fn buffers_created() -> u64 {
+    BUFFERS_CREATED.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// `device.create_buffer`, counted by [`buffers_created`].
+pub(crate) fn new_buffer(device: &wgpu::Device, desc: &wgpu::BufferDescriptor<'_>) -> wgpu::Buffer {
+    BUFFERS_CREATED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    device.create_buffer(desc)
+}
+
 /// A buffer filled with `contents` at creation, at least 64 bytes (wgpu rejects zero-sized
 /// bindings, so an empty batch still binds) and rounded up to 4. Unlike wgpu's
 /// `create_buffer_init`, a lost or failed device gives an error instead of a panic.
@@ -44,12 +58,15 @@ pub fn buffer_with(
     usage: wgpu::BufferUsages,
 ) -> Result<wgpu::Buffer, Error> {
     let size = (contents.len() as u64).div_ceil(4).max(16) * 4;
-    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(label),
-        size,
-        usage,
-        mapped_at_creation: true,
-    });
+    let buffer = new_buffer(
+        device,
+        &wgpu::BufferDescriptor {
+            label: Some(label),
+            size,
+            usage,
+            mapped_at_creation: true,
+        },
+    );
     {
         let mut view = buffer
             .get_mapped_range_mut(..)
@@ -247,12 +264,15 @@ impl Gpu {
         if size == 0 {
             return Ok(Vec::new());
         }
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
+        let staging = new_buffer(
+            &self.device,
+            &wgpu::BufferDescriptor {
+                label: Some("readback"),
+                size,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            },
+        );
         self.submit_checked(|enc| enc.copy_buffer_to_buffer(buffer, 0, &staging, 0, size))?;
         self.map_read(&staging)
     }

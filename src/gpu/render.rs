@@ -408,12 +408,15 @@ impl Gpu {
         let row = width * 4;
         let padded =
             row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("image readback"),
-            size: padded as u64 * height as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
+        let staging = super::new_buffer(
+            &self.device,
+            &wgpu::BufferDescriptor {
+                label: Some("image readback"),
+                size: padded as u64 * height as u64,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            },
+        );
         // The target holds premultiplied colours.
         let [r, g, b, a] = scene.background.map(f64::from);
         let clear = wgpu::Color {

@@ -307,12 +307,15 @@ impl StrokeRenderer {
             &marker_buffers,
             false,
         );
-        let no_extras = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("no extras"),
-            size: 64,
-            usage: wgpu::BufferUsages::STORAGE,
-            mapped_at_creation: false,
-        });
+        let no_extras = super::new_buffer(
+            device,
+            &wgpu::BufferDescriptor {
+                label: Some("no extras"),
+                size: 64,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            },
+        );
         StrokeRenderer {
             stroke,
             marker,

@@ -147,12 +147,15 @@ impl Tessellator {
         let bases = init("bases", bytemuck::cast_slice(&batch.bases), storage)?;
         let sampling = init("sampling", bytemuck::cast_slice(&batch.sampling), storage)?;
         let output = |label: &str, bytes: u64, usage: wgpu::BufferUsages| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: bytes.max(64),
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | usage,
-                mapped_at_creation: false,
-            })
+            super::new_buffer(
+                device,
+                &wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size: bytes.max(64),
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | usage,
+                    mapped_at_creation: false,
+                },
+            )
         };
         let vertex_count = batch.vertex_count as u64;
         let extras_size = if batch.options.extras {
