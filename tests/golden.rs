@@ -1,12 +1,14 @@
 //! Every scene in `golden/` renders to its reference PNG.
 //!
-//! Tolerance: lavapipe (Vulkan) and llvmpipe (GL) rasterise 1-px lines by different rules, so a
-//! pixel matches when some pixel of the other image within one pixel of it (3×3 neighbourhood)
-//! has every channel within `CHANNEL_TOLERANCE`. The comparison runs both ways, and the unmatched
-//! pixels may be at most `MAX_MISMATCH` of the reference's lit (non-background) pixels: measured
-//! GL-vs-Vulkan figures are 0 – 0.8 % for the line scenes, so 2 % passes both backends while a
-//! missing or moved curve still fails (`comparison_catches_a_missing_curve`). On failure `target/tmp/golden/NAME-actual.png`
-//! and `NAME-difference.png` (unmatched pixels in red) are written. `SPLINETESS_BLESS=1` rewrites
+//! Strokes are computed analytically in the fragment shader (coverage from the distance to the
+//! centre line), so the two CPU drivers agree nearly exactly: measured lavapipe (Vulkan) vs
+//! llvmpipe (GL) over every golden scene, the largest channel difference is 1/255 but for one
+//! pixel of `random_10k` (6/255). A pixel matches when every channel is within
+//! `CHANNEL_TOLERANCE` of the reference's pixel at the same place; at most `MAX_MISMATCH` of the
+//! reference's lit (non-background) pixels may be unmatched, which leaves room for a real GPU's
+//! arithmetic while a missing curve or one moved by a pixel fails
+//! (`comparison_catches_a_missing_curve`). On failure `target/tmp/golden/NAME-actual.png` and
+//! `NAME-difference.png` (unmatched pixels in red) are written. `SPLINETESS_BLESS=1` rewrites
 //! the references instead.
 
 mod common;
@@ -14,32 +16,22 @@ mod common;
 use image::RgbaImage;
 use std::path::{Path, PathBuf};
 
-const CHANNEL_TOLERANCE: u8 = 40;
-const MAX_MISMATCH: f64 = 0.02;
+const CHANNEL_TOLERANCE: u8 = 16;
+const MAX_MISMATCH: f64 = 0.002;
 
-fn matches_near(a: &RgbaImage, b: &RgbaImage, x: u32, y: u32) -> bool {
-    let p = a.get_pixel(x, y).0;
-    let (w, h) = b.dimensions();
-    for ny in y.saturating_sub(1)..=(y + 1).min(h - 1) {
-        for nx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
-            let q = b.get_pixel(nx, ny).0;
-            if p.iter()
-                .zip(q)
-                .all(|(u, v)| u.abs_diff(v) <= CHANNEL_TOLERANCE)
-            {
-                return true;
-            }
-        }
-    }
-    false
+fn matches(a: &RgbaImage, b: &RgbaImage, x: u32, y: u32) -> bool {
+    let (p, q) = (a.get_pixel(x, y).0, b.get_pixel(x, y).0);
+    p.iter()
+        .zip(q)
+        .all(|(u, v)| u.abs_diff(v) <= CHANNEL_TOLERANCE)
 }
 
-/// Pixels of `a` not matched in `b` or of `b` not matched in `a`, and the difference image.
+/// Pixels where `a` and `b` differ by more than the tolerance, and the difference image.
 fn mismatch(a: &RgbaImage, b: &RgbaImage) -> (u64, RgbaImage) {
     let mut diff = RgbaImage::from_pixel(a.width(), a.height(), image::Rgba([0, 0, 0, 255]));
     let mut bad = 0;
     for (x, y, p) in a.enumerate_pixels() {
-        let ok = matches_near(a, b, x, y) && matches_near(b, a, x, y);
+        let ok = matches(a, b, x, y);
         if !ok {
             bad += 1;
             diff.put_pixel(x, y, image::Rgba([255, 0, 0, 255]));
@@ -190,19 +182,17 @@ fn plot_basis_matches_its_references() {
 
 #[test]
 fn comparison_catches_a_moved_curve() {
-    // The tolerance must not hide real changes: a line moved by 3 px is a mismatch.
+    // The tolerance must not hide real changes: a line moved by 1 px is a mismatch, a change
+    // of the colour by 8/255 is not.
     let mut a = RgbaImage::from_pixel(64, 64, image::Rgba([16, 16, 24, 255]));
     let mut b = a.clone();
+    let mut c = a.clone();
     for x in 0..64 {
         a.put_pixel(x, 20, image::Rgba([255, 136, 0, 255]));
-        b.put_pixel(x, 23, image::Rgba([255, 136, 0, 255]));
+        b.put_pixel(x, 21, image::Rgba([255, 136, 0, 255]));
+        c.put_pixel(x, 20, image::Rgba([247, 144, 8, 255]));
     }
     assert_eq!(mismatch(&a, &b).0, 128);
-    // A 1-px shift is tolerated.
-    let mut c = RgbaImage::from_pixel(64, 64, image::Rgba([16, 16, 24, 255]));
-    for x in 0..64 {
-        c.put_pixel(x, 21, image::Rgba([255, 136, 0, 255]));
-    }
     assert_eq!(mismatch(&a, &c).0, 0);
 }
 
@@ -222,9 +212,9 @@ fn comparison_catches_a_missing_curve() {
             "dropping curve {drop} passed"
         );
     }
-    // And a curve moved by two pixels' worth of scene units.
+    // And a curve moved by one pixel's worth of scene units.
     let (min, max) = scene.view;
-    let shift = 2.5 * (max[0] - min[0]) / scene.width as f64;
+    let shift = (max[0] - min[0]) / scene.width as f64;
     for p in &mut scene.curves[2].points {
         p.x += shift;
     }
