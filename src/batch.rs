@@ -237,6 +237,16 @@ pub fn check_budget(plans: &[Plan], options: Options) -> Result<(), SceneError> 
 }
 
 /// Curves packed for the GPU: the contents of the storage buffers, plus per-curve vertex ranges.
+///
+/// ```
+/// use splinetess::{Batch, Curve, Ends, KindName};
+/// let pts = (0..5).map(|i| glam::DVec3::new(i as f64, (i % 2) as f64, 0.0)).collect();
+/// let curve = Curve::new(KindName::Bspline, Ends::Open, pts, vec![]);
+/// let batch = Batch::new(&[curve], Default::default())?;
+/// // Two segments of 16 samples: 33 vertices.
+/// assert_eq!(batch.ranges, vec![0..33]);
+/// # Ok::<(), splinetess::SceneError>(())
+/// ```
 #[derive(Debug, Clone, Default)]
 pub struct Batch {
     /// Per-curve records.

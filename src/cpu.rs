@@ -10,6 +10,15 @@ use glam::DVec3;
 use std::ops::Range;
 
 /// Vertices of a batch of curves and the range of each curve.
+///
+/// ```
+/// use splinetess::{Curve, Ends, KindName};
+/// let line = Curve::new(KindName::Linear, Ends::Open,
+///     vec![glam::DVec3::ZERO, glam::DVec3::X], vec![]);
+/// let t = splinetess::cpu::tessellate(&[line.clone(), line]);
+/// assert_eq!(t.ranges, vec![0..17, 17..34]);
+/// assert_eq!(t.curve(1)[16].position, [1.0, 0.0, 0.0]);
+/// ```
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Tessellation {
     /// All vertices, curve after curve.

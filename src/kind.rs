@@ -24,6 +24,13 @@ use std::fmt;
 pub type Basis = [[f64; 4]; 4];
 
 /// The curve representations of the spline lecture.
+///
+/// ```
+/// use splinetess::KindName;
+/// let k: KindName = "catmull-rom".parse().unwrap();
+/// assert_eq!(k.min_points(splinetess::Ends::Open), 4);
+/// assert!("spiral".parse::<KindName>().is_err());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum KindName {

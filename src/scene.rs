@@ -248,6 +248,17 @@ impl CurveSpec {
 }
 
 /// A scene as written in a JSON file.
+///
+/// ```
+/// let scene = splinetess::Scene::from_json(
+///     r##"{"width": 256, "height": 128, "curves": [
+///         {"kind": "catmull-rom", "points": [[0, 0], [1, 2], [3, 2], [4, 0]], "width": 3}]}"##,
+/// )?;
+/// let valid = scene.validate()?;
+/// assert_eq!((valid.width, valid.curves[0].style.width), (256, 3.0));
+/// assert!(splinetess::Scene::from_json(r#"{"curves": [], "widht": 1}"#).is_err());
+/// # Ok::<(), splinetess::SceneError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
@@ -299,6 +310,21 @@ pub enum Spacing {
 }
 
 /// A validated curve: what both tessellation paths consume.
+///
+/// ```
+/// use splinetess::{Curve, Ends, KindName};
+/// use glam::DVec3;
+/// // A Hermite segment from (0, 0) to (4, 0) leaving upwards and arriving downwards.
+/// let c = Curve::new(
+///     KindName::Hermite,
+///     Ends::Open,
+///     vec![DVec3::ZERO, DVec3::new(4.0, 0.0, 0.0)],
+///     vec![DVec3::new(4.0, 4.0, 0.0), DVec3::new(4.0, -4.0, 0.0)],
+/// );
+/// let t = splinetess::cpu::tessellate(&[c]);
+/// let mid = t.vertices[8].position; // u = 1/2
+/// assert!((mid[0] - 2.0).abs() < 1e-6 && (mid[1] - 1.0).abs() < 1e-6);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Curve {
     /// Kind.

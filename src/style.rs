@@ -187,6 +187,18 @@ impl Markers {
 }
 
 /// The look of one curve.
+///
+/// ```
+/// use splinetess::style::{Cap, Join, Paint, Style};
+/// let style = Style {
+///     width: 6.0,
+///     join: Join::Miter,
+///     cap: Cap::Butt,
+///     paint: Paint::Gradient { from: [1.0, 0.0, 0.0, 1.0], to: [0.0, 0.0, 1.0, 1.0] },
+///     ..Style::default()
+/// };
+/// assert_eq!(style.miter_limit, 4.0);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Style {
     /// Stroke width in pixels, `(0, MAX_WIDTH]`; below one pixel the stroke is drawn one pixel
@@ -221,6 +233,16 @@ impl Default for Style {
 }
 
 /// A perspective camera as written in a scene file.
+///
+/// ```
+/// use glam::{DVec3, DVec4};
+/// let cam = splinetess::style::Camera { eye: [0.0, -10.0, 0.0], target: [0.0; 3],
+///     up: [0.0, 0.0, 1.0], fov_y: 45.0 };
+/// let m = cam.view_projection(1.0, DVec3::ZERO, 1.0);
+/// let c = m * DVec4::new(0.0, 0.0, 0.0, 1.0);
+/// // The target lands in the image centre, between the near and far planes.
+/// assert!(c.x.abs() < 1e-12 && c.y.abs() < 1e-12 && (0.0..1.0).contains(&(c.z / c.w)));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Camera {

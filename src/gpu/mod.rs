@@ -93,6 +93,14 @@ fn checked<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Result<T, Error> 
 type StrokeKey = (wgpu::TextureFormat, u32, Option<wgpu::TextureFormat>);
 
 /// A headless device with the library's pipelines.
+///
+/// ```no_run
+/// let scene = splinetess::Scene::from_json(&std::fs::read_to_string("scene.json")?)?.validate()?;
+/// let gpu = splinetess::Gpu::new()?; // Vulkan (lavapipe will do), else GL
+/// gpu.render(&scene)?.save("out.png")?;
+/// let vertices = gpu.tessellate(&scene.curves)?;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub struct Gpu {
     /// The adapter the device came from.
     pub adapter: wgpu::Adapter,

@@ -38,7 +38,18 @@ pub fn view_transform(min: [f64; 2], max: [f64; 2]) -> ViewUniform {
     }
 }
 
-/// Line-strip pipeline for one colour target format.
+/// Line-strip pipeline for one colour target format: 1-px hairlines from the vertex buffer as
+/// plain vertex input, for targets whose adapters lack vertex-stage storage buffers.
+///
+/// ```no_run
+/// # fn demo(device: &wgpu::Device, pass: &mut wgpu::RenderPass<'_>,
+/// #         batch: &splinetess::gpu::GpuBatch) -> Result<(), splinetess::Error> {
+/// use splinetess::gpu::{view_transform, LineRenderer};
+/// let lines = LineRenderer::new(device, wgpu::TextureFormat::Rgba8Unorm);
+/// let view = lines.view_bind_group(device, &view_transform([0.0, 0.0], [10.0, 10.0]))?;
+/// lines.draw(pass, batch, &view);
+/// # Ok(()) }
+/// ```
 pub struct LineRenderer {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,

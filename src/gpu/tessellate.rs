@@ -17,6 +17,18 @@ pub const WORKGROUP_SIZE: u32 = 64;
 pub const SCAN_BLOCK: u32 = 1024;
 
 /// The compute pipelines; create once per device.
+///
+/// ```no_run
+/// # fn demo(device: &wgpu::Device, queue: &wgpu::Queue, curves: &[splinetess::Curve])
+/// #     -> Result<(), splinetess::Error> {
+/// use splinetess::{gpu::Tessellator, Batch};
+/// let tessellator = Tessellator::new(device);
+/// let batch = tessellator.upload(device, &Batch::new(curves, Default::default())?)?;
+/// let mut encoder = device.create_command_encoder(&Default::default());
+/// tessellator.encode(&mut encoder, &batch); // fills batch.vertices
+/// queue.submit([encoder.finish()]);
+/// # Ok(()) }
+/// ```
 pub struct Tessellator {
     measure: wgpu::ComputePipeline,
     accumulate: wgpu::ComputePipeline,
@@ -30,6 +42,18 @@ pub struct Tessellator {
 }
 
 /// A batch uploaded to the GPU, with its output vertex buffer.
+///
+/// The vertices are usable by the caller's own pipelines, as vertex input
+/// (`Float32x4`, stride 16) or as `array<vec4<f32>>` storage:
+///
+/// ```no_run
+/// # fn demo(pass: &mut wgpu::RenderPass<'_>, batch: &splinetess::gpu::GpuBatch) {
+/// pass.set_vertex_buffer(0, batch.vertices.slice(..));
+/// for range in &batch.ranges {
+///     pass.draw(range.clone(), 0..1); // one line strip per curve
+/// }
+/// # }
+/// ```
 pub struct GpuBatch {
     /// Output: [`Vertex`] records (16 bytes: `vec4<f32>`), usage `STORAGE | VERTEX | COPY_SRC`.
     pub vertices: wgpu::Buffer,
