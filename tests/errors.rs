@@ -175,6 +175,19 @@ fn tolerance_is_checked() {
         s.curves[0].sampling,
         splinetess::scene::Sampling::Tolerance(0.25)
     );
+    // Through a camera: the pixel size at the nearest control point. Eye 10 units above the
+    // z = 0 plane, 90° field of view over 100 px: 2·10·tan 45° / 100 = 0.2 units per pixel.
+    let s = Scene::from_json(&format!(
+        r#"{{"width": 100, "height": 100, "camera": {{"eye": [0, 0, 10], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y": 90}},
+            "curves": [{{{base}, "tolerance": 0.5}}]}}"#
+    ))
+    .unwrap()
+    .validate()
+    .unwrap();
+    match s.curves[0].sampling {
+        splinetess::scene::Sampling::Tolerance(t) => assert!((t - 0.1).abs() < 1e-12, "{t}"),
+        other => panic!("{other:?}"),
+    }
 }
 
 /// Every input error, through the library and through the CLI: the same message, one line on

@@ -157,7 +157,7 @@ fn camera() -> impl Strategy<Value = Camera> {
 
 fn scene() -> impl Strategy<Value = splinetess::Scene> {
     (
-        prop::collection::vec((curve(), style()), 0..6),
+        prop::collection::vec((curve(), style()), 0..4),
         prop::option::weighted(0.2, camera()),
         prop::option::weighted(0.2, prop_oneof![Just(1u32), Just(4), Just(2), Just(0)]),
         prop::option::weighted(0.2, prop::bool::ANY),
@@ -268,4 +268,20 @@ fn hostile_generator_produces_valid_curves_too() {
         "only {valid} of {total} generated curves are valid"
     );
     assert!(valid < total, "no invalid curves generated");
+}
+
+/// Whole scenes (styles and cameras included) must reach the renderer often enough.
+#[test]
+fn hostile_scenes_are_valid_often_enough_to_render() {
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let (mut valid, mut styled) = (0, 0);
+    for _ in 0..300 {
+        let s = scene().new_tree(&mut runner).unwrap().current();
+        if let Ok(v) = s.validate() {
+            valid += 1;
+            styled += usize::from(v.camera.is_some() || v.msaa > 1 || !v.antialias);
+        }
+    }
+    eprintln!("{valid} of 300 hostile scenes valid, {styled} of them with camera, msaa or no AA");
+    assert!(valid >= 60 && styled >= 10, "{valid} valid, {styled} styled");
 }

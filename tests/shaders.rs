@@ -2,15 +2,18 @@
 //! declare have the layout of their Rust twins.
 
 use splinetess::batch::{CurveHeader, Extra, Params, SegmentSampling, Vertex};
-use splinetess::gpu::ViewUniform;
+use splinetess::gpu::{FrameUniform, ViewUniform};
+use splinetess::style::StyleRecord;
 
 fn module(path: &std::path::Path) -> naga::Module {
     let text = std::fs::read_to_string(path).unwrap();
     let module = naga::front::wgsl::parse_str(&text)
         .unwrap_or_else(|e| panic!("{}: {}", path.display(), e.emit_to_string(&text)));
+    // Per-sample shading (`@builtin(sample_index)`) is the one capability used: the stroke
+    // shader's entry points for multisampled targets.
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::empty(),
+        naga::valid::Capabilities::MULTISAMPLED_SHADING,
     )
     .validate(&module)
     .unwrap_or_else(|e| panic!("{}: {}", path.display(), e.emit_to_string(&text)));
@@ -99,4 +102,30 @@ fn rust_structs_match_wgsl_layouts() {
     assert_eq!(std::mem::size_of::<Vertex>(), 16);
     let lines = module(&root.join("lines.wgsl"));
     same_layout!(lines, "View", ViewUniform, [scale, offset]);
+    let stroke = module(&root.join("stroke.wgsl"));
+    same_layout!(
+        stroke,
+        "Frame",
+        FrameUniform,
+        [view_proj, viewport, antialias, _pad, maps]
+    );
+    same_layout!(
+        stroke,
+        "Style",
+        StyleRecord,
+        [
+            first,
+            count,
+            flags,
+            width,
+            miter_limit,
+            speed_lo,
+            speed_hi,
+            _pad,
+            color0,
+            color1
+        ]
+    );
+    // Markers are vertex input: three Float32x4 attributes.
+    assert_eq!(std::mem::size_of::<splinetess::style::Marker>(), 48);
 }
