@@ -283,5 +283,8 @@ fn hostile_scenes_are_valid_often_enough_to_render() {
         }
     }
     eprintln!("{valid} of 300 hostile scenes valid, {styled} of them with camera, msaa or no AA");
-    assert!(valid >= 60 && styled >= 10, "{valid} valid, {styled} styled");
+    assert!(
+        valid >= 60 && styled >= 10,
+        "{valid} valid, {styled} styled"
+    );
 }
