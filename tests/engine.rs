@@ -40,6 +40,18 @@ fn the_engine_example_draws_its_geometry_and_the_curves() {
     assert!(count([38, 38, 76]) > 10_000, "triangle missing");
     assert!(count([255, 135, 0]) > 100, "orange curve missing");
 
+    // Without INDIRECT_FIRST_INSTANCE the strokes are drawn one draw per curve: same picture.
+    let (device, queue) = pollster::block_on(gpu.adapter.request_device(&Default::default()))
+        .expect("a second device without optional features");
+    assert!(!device
+        .features()
+        .contains(wgpu::Features::INDIRECT_FIRST_INSTANCE));
+    let direct = engine::run(&device, &queue, 5);
+    assert!(
+        direct.image == frames.image,
+        "direct draws and multi_draw_indirect differ"
+    );
+
     // An update of another shape is an error, not a reallocation.
     let batch = splinetess::Batch::new(&engine::curves(0), Default::default()).unwrap();
     let mut uploaded = gpu.tessellator.upload(&gpu.device, &batch).unwrap();
