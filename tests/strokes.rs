@@ -274,3 +274,24 @@ fn markers_show_control_points_as_rings_and_joints_as_dots() {
         "dot {dot:?}"
     );
 }
+
+#[test]
+fn translucent_curves_in_3d_blend_over_what_lies_behind_them() {
+    // The nearer (green) curve is listed first; drawn in that order with a depth test, the far
+    // (red) one would vanish under it. Far to near, the crossing shows both.
+    let Some(img) = render(
+        r##"{"width": 128, "height": 128, "background": "#000000",
+            "camera": {"eye": [0, 0, 10], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y": 60},
+            "curves": [
+              {"kind": "linear", "points": [[0, -1.5, 5], [0, 1.5, 5]], "width": 6, "color": "#00ff0080"},
+              {"kind": "linear", "points": [[-4, 0, 0], [4, 0, 0]], "width": 6, "color": "#ff000080"}]}"##,
+    ) else {
+        return;
+    };
+    let p = img.get_pixel(64, 64).0;
+    // red·½ under green·½: r = 255·½·½, g = 255·½.
+    assert!(
+        (p[0] as i32 - 64).abs() <= 2 && (p[1] as i32 - 128).abs() <= 2,
+        "{p:?}"
+    );
+}

@@ -301,6 +301,21 @@ pub fn scene_frame(scene: &ValidScene) -> FrameUniform {
 /// Most segments drawn in one render pass of [`Gpu::render`].
 pub const PASS_SEGMENTS: u64 = 1 << 18;
 
+/// The curves in painter's order for a camera: farthest first, by the distance from the eye to
+/// the centroid of their control points (stable, so equal distances keep the scene's order).
+/// Depth testing still decides crossings; the order makes translucent curves and anti-aliased
+/// rims blend over what lies behind them.
+pub fn far_to_near(curves: &[Curve], camera: &crate::style::Camera) -> Vec<Curve> {
+    let eye = DVec3::from(camera.eye);
+    let distance = |c: &Curve| {
+        let n = c.points.len().max(1) as f64;
+        (c.points.iter().sum::<DVec3>() / n - eye).length()
+    };
+    let mut keyed: Vec<(f64, &Curve)> = curves.iter().map(|c| (distance(c), c)).collect();
+    keyed.sort_by(|a, b| b.0.total_cmp(&a.0));
+    keyed.into_iter().map(|(_, c)| c.clone()).collect()
+}
+
 /// Depth format of 3D scenes.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
@@ -343,11 +358,18 @@ impl Gpu {
                 )));
             }
         }
-        let extras = scene
-            .curves
+        let sorted;
+        let curves = match &scene.camera {
+            Some(cam) => {
+                sorted = far_to_near(&scene.curves, cam);
+                &sorted
+            }
+            None => &scene.curves,
+        };
+        let extras = curves
             .iter()
             .any(|c| matches!(c.style.paint, Paint::Speed { .. }));
-        let mut batches = self.prepare(&scene.curves, Options { extras })?;
+        let mut batches = self.prepare(curves, Options { extras })?;
         let tessellated = batches.iter().any(|b| b.offsets.is_some());
         if tessellated {
             // Adaptive curves: the GPU places the vertices; draws need the resulting ranges.
@@ -360,12 +382,12 @@ impl Gpu {
         }
         let renderer = self.checked(|| self.stroke_renderer(COLOR_FORMAT, samples, depth))?;
         let frame = renderer.frame(&self.device, &scene_frame(scene))?;
-        let speeds = speed_ranges(&scene.curves);
+        let speeds = speed_ranges(curves);
         let strokes = batches
             .iter()
-            .map(|b| renderer.strokes(&self.device, b, &style_records(&scene.curves, &speeds, b)))
+            .map(|b| renderer.strokes(&self.device, b, &style_records(curves, &speeds, b)))
             .collect::<Result<Vec<_>, _>>()?;
-        let markers = renderer.markers(&self.device, &markers(&scene.curves))?;
+        let markers = renderer.markers(&self.device, &markers(curves))?;
         let texture_with = |label, format, samples, usage| {
             self.checked(|| {
                 self.device.create_texture(&wgpu::TextureDescriptor {
