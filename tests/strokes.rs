@@ -221,17 +221,23 @@ fn colour_by_speed_maps_the_slowest_and_fastest_vertex_to_the_map_ends() {
     assert!(close(img.get_pixel(40, 31).0, map.sample(0.75)));
 }
 
+/// Looking down −z from (0, 0, 10): a line at z = 5 (nearer, listed first) in colour `near`
+/// crossing one at z = 0 in colour `far`, both 6 px wide.
+fn crossing(near: &str, far: &str) -> String {
+    format!(
+        r##"{{"width": 128, "height": 128, "background": "#000000",
+            "camera": {{"eye": [0, 0, 10], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y": 60}},
+            "curves": [
+              {{"kind": "linear", "points": [[0, -1.5, 5], [0, 1.5, 5]], "width": 6, "color": "{near}"}},
+              {{"kind": "linear", "points": [[-4, 0, 0], [4, 0, 0]], "width": 6, "color": "{far}"}}]}}"##
+    )
+}
+
 #[test]
 fn the_camera_keeps_widths_in_pixels_and_depth_decides_what_is_in_front() {
     // Looking down −z from (0, 0, 10): a red line at z = 0 and, drawn first, a green one
     // crossing it at z = 5 (nearer); both 6 px wide.
-    let Some(img) = render(
-        r##"{"width": 128, "height": 128, "background": "#000000",
-            "camera": {"eye": [0, 0, 10], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y": 60},
-            "curves": [
-              {"kind": "linear", "points": [[0, -1.5, 5], [0, 1.5, 5]], "width": 6, "color": "#00ff00"},
-              {"kind": "linear", "points": [[-4, 0, 0], [4, 0, 0]], "width": 6, "color": "#ff0000"}]}"##,
-    ) else {
+    let Some(img) = render(&crossing("#00ff00", "#ff0000")) else {
         return;
     };
     let centre = img.get_pixel(64, 64).0;
@@ -279,13 +285,7 @@ fn markers_show_control_points_as_rings_and_joints_as_dots() {
 fn translucent_curves_in_3d_blend_over_what_lies_behind_them() {
     // The nearer (green) curve is listed first; drawn in that order with a depth test, the far
     // (red) one would vanish under it. Far to near, the crossing shows both.
-    let Some(img) = render(
-        r##"{"width": 128, "height": 128, "background": "#000000",
-            "camera": {"eye": [0, 0, 10], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y": 60},
-            "curves": [
-              {"kind": "linear", "points": [[0, -1.5, 5], [0, 1.5, 5]], "width": 6, "color": "#00ff0080"},
-              {"kind": "linear", "points": [[-4, 0, 0], [4, 0, 0]], "width": 6, "color": "#ff000080"}]}"##,
-    ) else {
+    let Some(img) = render(&crossing("#00ff0080", "#ff000080")) else {
         return;
     };
     let p = img.get_pixel(64, 64).0;

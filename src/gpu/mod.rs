@@ -92,6 +92,44 @@ fn checked<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Result<T, Error> 
 
 type StrokeKey = (wgpu::TextureFormat, u32, Option<wgpu::TextureFormat>);
 
+/// The entry of `cache` for `key`, made on first use.
+fn cached<K: PartialEq, R>(
+    cache: &std::sync::Mutex<Vec<(K, std::sync::Arc<R>)>>,
+    key: K,
+    make: impl FnOnce() -> R,
+) -> std::sync::Arc<R> {
+    let mut cache = cache
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some((_, r)) = cache.iter().find(|(k, _)| *k == key) {
+        return r.clone();
+    }
+    let r = std::sync::Arc::new(make());
+    cache.push((key, r.clone()));
+    r
+}
+
+/// Layout of one uniform buffer at binding 0, visible to `visibility`.
+pub(crate) fn uniform_layout(
+    device: &wgpu::Device,
+    label: &str,
+    visibility: wgpu::ShaderStages,
+) -> wgpu::BindGroupLayout {
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }],
+    })
+}
+
 /// A headless device with the library's pipelines.
 ///
 /// ```no_run
@@ -208,31 +246,16 @@ impl Gpu {
         samples: u32,
         depth: Option<wgpu::TextureFormat>,
     ) -> std::sync::Arc<StrokeRenderer> {
-        let key = (format, samples, depth);
-        let mut cache = self
-            .strokes
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
-        if let Some((_, r)) = cache.iter().find(|(k, _)| *k == key) {
-            return r.clone();
-        }
-        let r = std::sync::Arc::new(StrokeRenderer::new(&self.device, format, samples, depth));
-        cache.push((key, r.clone()));
-        r
+        cached(&self.strokes, (format, samples, depth), || {
+            StrokeRenderer::new(&self.device, format, samples, depth)
+        })
     }
 
     /// The hairline renderer for `format`, created once.
     pub fn renderer(&self, format: wgpu::TextureFormat) -> std::sync::Arc<LineRenderer> {
-        let mut cache = self
-            .renderers
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
-        if let Some((_, r)) = cache.iter().find(|(f, _)| *f == format) {
-            return r.clone();
-        }
-        let r = std::sync::Arc::new(LineRenderer::new(&self.device, format));
-        cache.push((format, r.clone()));
-        r
+        cached(&self.renderers, format, || {
+            LineRenderer::new(&self.device, format)
+        })
     }
 
     /// Runs `record` in an error scope that catches validation and out-of-memory errors, submits

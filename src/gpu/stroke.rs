@@ -199,19 +199,8 @@ impl StrokeRenderer {
             label: Some("stroke.wgsl"),
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
         });
-        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("frame"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
-        });
+        let frame_layout =
+            super::uniform_layout(device, "frame", wgpu::ShaderStages::VERTEX_FRAGMENT);
         let batch_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("strokes"),
             entries: &[storage_entry(0), storage_entry(1), storage_entry(2)],
