@@ -109,7 +109,7 @@ pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, frames: u32) -> Frames {
 
     // splinetess on the engine's device: pipelines once, buffers once.
     let tessellator = Tessellator::new(device);
-    let renderer = StrokeRenderer::new(device, FORMAT, 1, None);
+    let renderer = StrokeRenderer::new(device, FORMAT, 1, None).expect("stroke pipelines");
     let camera = renderer
         .frame(
             device,

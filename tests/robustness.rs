@@ -214,3 +214,24 @@ fn a_lost_device_is_an_error_not_a_panic() {
     assert!(gpu.render(&scene).is_err());
     assert!(gpu.tessellate(&scene.curves).is_err());
 }
+
+#[test]
+fn a_renderer_the_device_cannot_build_is_an_error_and_the_device_lives_on() {
+    let Some(gpu) = common::gpu() else { return };
+    let three =
+        splinetess::gpu::StrokeRenderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm, 3, None);
+    let e = three.err().expect("sample count 3 accepted");
+    assert!(e.to_string().to_lowercase().contains("sample"), "{e}");
+    let depth_as_colour = splinetess::gpu::StrokeRenderer::new(
+        &gpu.device,
+        wgpu::TextureFormat::Depth32Float,
+        1,
+        None,
+    );
+    assert!(depth_as_colour.is_err());
+    let scene = Scene::from_json(r#"{"width": 16, "height": 16, "curves": []}"#)
+        .unwrap()
+        .validate()
+        .unwrap();
+    assert!(gpu.render(&scene).is_ok());
+}

@@ -92,21 +92,21 @@ fn checked<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Result<T, Error> 
 
 type StrokeKey = (wgpu::TextureFormat, u32, Option<wgpu::TextureFormat>);
 
-/// The entry of `cache` for `key`, made on first use.
-fn cached<K: PartialEq, R>(
+/// The entry of `cache` for `key`, made on first use (a failure is not cached).
+fn cached<K: PartialEq, R, E>(
     cache: &std::sync::Mutex<Vec<(K, std::sync::Arc<R>)>>,
     key: K,
-    make: impl FnOnce() -> R,
-) -> std::sync::Arc<R> {
+    make: impl FnOnce() -> Result<R, E>,
+) -> Result<std::sync::Arc<R>, E> {
     let mut cache = cache
         .lock()
         .unwrap_or_else(std::sync::PoisonError::into_inner);
     if let Some((_, r)) = cache.iter().find(|(k, _)| *k == key) {
-        return r.clone();
+        return Ok(r.clone());
     }
-    let r = std::sync::Arc::new(make());
+    let r = std::sync::Arc::new(make()?);
     cache.push((key, r.clone()));
-    r
+    Ok(r)
 }
 
 /// Layout of one uniform buffer at binding 0, visible to `visibility`.
@@ -245,7 +245,8 @@ impl Gpu {
         format: wgpu::TextureFormat,
         samples: u32,
         depth: Option<wgpu::TextureFormat>,
-    ) -> std::sync::Arc<StrokeRenderer> {
+    ) -> Result<std::sync::Arc<StrokeRenderer>, Error> {
+        self.failed()?;
         cached(&self.strokes, (format, samples, depth), || {
             StrokeRenderer::new(&self.device, format, samples, depth)
         })
@@ -253,9 +254,13 @@ impl Gpu {
 
     /// The hairline renderer for `format`, created once.
     pub fn renderer(&self, format: wgpu::TextureFormat) -> std::sync::Arc<LineRenderer> {
-        cached(&self.renderers, format, || {
-            LineRenderer::new(&self.device, format)
-        })
+        let made = cached(&self.renderers, format, || {
+            Ok::<_, std::convert::Infallible>(LineRenderer::new(&self.device, format))
+        });
+        match made {
+            Ok(r) => r,
+            Err(never) => match never {},
+        }
     }
 
     /// Runs `record` in an error scope that catches validation and out-of-memory errors, submits

@@ -368,7 +368,7 @@ impl Gpu {
             })?;
             self.resolve_ranges(&mut batches)?;
         }
-        let renderer = self.checked(|| self.stroke_renderer(COLOR_FORMAT, samples, depth))?;
+        let renderer = self.stroke_renderer(COLOR_FORMAT, samples, depth)?;
         let frame = renderer.frame(&self.device, &scene_frame(scene))?;
         let speeds = speed_ranges(curves);
         let strokes = batches

@@ -127,7 +127,7 @@ pub struct Markers {
 /// #         records: &[splinetess::style::StyleRecord], pass: &mut wgpu::RenderPass<'_>)
 /// #         -> Result<(), splinetess::Error> {
 /// use splinetess::gpu::{FrameUniform, StrokeRenderer};
-/// let renderer = StrokeRenderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm, 1, None);
+/// let renderer = StrokeRenderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm, 1, None)?;
 /// let frame = renderer.frame(&gpu.device, &FrameUniform::orthographic([0.0; 2], [1.0; 2], [512, 512], true))?;
 /// let strokes = renderer.strokes(&gpu.device, batch, records)?;
 /// renderer.draw(pass, &frame, &strokes);
@@ -189,7 +189,23 @@ impl StrokeRenderer {
     /// (then strokes test and write depth with `LessEqual`; markers are annotations, drawn over
     /// everything without a depth test). Blending is
     /// premultiplied alpha (`One, OneMinusSrcAlpha`).
+    ///
+    /// Errors (instead of wgpu's uncaptured-error handler) when the device cannot build them:
+    /// a format it cannot render or blend, an unsupported sample count, or no per-sample shading
+    /// (`DownlevelFlags::MULTISAMPLED_SHADING`) for a multisampled target. The error scope
+    /// resolves at once; nothing waits for the GPU.
     pub fn new(
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        sample_count: u32,
+        depth_format: Option<wgpu::TextureFormat>,
+    ) -> Result<StrokeRenderer, Error> {
+        super::checked(device, || {
+            StrokeRenderer::build(device, format, sample_count, depth_format)
+        })
+    }
+
+    fn build(
         device: &wgpu::Device,
         format: wgpu::TextureFormat,
         sample_count: u32,
