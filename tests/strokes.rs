@@ -295,3 +295,75 @@ fn translucent_curves_in_3d_blend_over_what_lies_behind_them() {
         "{p:?}"
     );
 }
+
+/// Distance from `p` to the segment `a b`.
+fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l2 = dx * dx + dy * dy;
+    let t = if l2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    ((p[0] - a[0] - t * dx).powi(2) + (p[1] - a[1] - t * dy).powi(2)).sqrt()
+}
+
+#[test]
+fn coverage_is_the_distance_to_the_polyline_on_random_curves() {
+    // Round joins and caps: the stroke is every point within w/2 of the polyline, so the
+    // coverage of a pixel centre is clamp(½ − (d − w/2), 0, 1) with d its distance to the
+    // polyline: computed here in f64 from the GPU's own vertices, for random B-splines over
+    // increasing x, widths 1–6 px, bends gentler than the half width. (Bends tighter than that
+    // fold the stroke over itself and blend twice on their inner side: with y spread over
+    // 20–76 px and widths to 9 px one pixel in 150 000 was 0.11 too bright; README, "Limits".)
+    let Some(gpu) = common::gpu() else { return };
+    let mut rng = splinetess::scene::Rng::new(2027);
+    let mut worst = 0.0f64;
+    let mut pixels = 0usize;
+    for case in 0..16 {
+        let n = rng.int(4, 8);
+        let pts: Vec<String> = (0..n)
+            .map(|i| {
+                let x = 8.0 + 80.0 * i as f64 / (n - 1) as f64;
+                format!("[{x:.3}, {:.3}]", rng.range(38.0, 58.0))
+            })
+            .collect();
+        let width = rng.range(1.0, 6.0);
+        let json = format!(
+            r##"{{"width": 96, "height": 96, "background": "#000000",
+                "view": {{"min": [0, 0], "max": [96, 96]}}, "curves": [
+                {{"kind": "bspline", "points": [{}], "width": {width:.3}, "color": "#ffffff",
+                  "samples_per_segment": {}}}]}}"##,
+            pts.join(", "),
+            rng.int(2, 24)
+        );
+        let scene = Scene::from_json(&json).unwrap().validate().unwrap();
+        let img = gpu.render(&scene).unwrap();
+        let t = gpu.tessellate(&scene.curves).unwrap();
+        let poly: Vec<[f64; 2]> = t
+            .vertices
+            .iter()
+            .map(|v| [v.position[0] as f64, v.position[1] as f64])
+            .collect();
+        let hw = width.max(1.0) / 2.0;
+        for (x, y, p) in img.enumerate_pixels() {
+            // Pixel centre in scene units (y up).
+            let c = [x as f64 + 0.5, 96.0 - (y as f64 + 0.5)];
+            let d = poly
+                .windows(2)
+                .map(|s| segment_distance(c, s[0], s[1]))
+                .fold(f64::INFINITY, f64::min);
+            let expected = (0.5 - (d - hw)).clamp(0.0, 1.0) * width.min(1.0);
+            let got = p[0] as f64 / 255.0;
+            let e = (got - expected).abs();
+            worst = worst.max(e);
+            pixels += 1;
+            assert!(
+                e <= 2.0 / 255.0,
+                "case {case}: pixel ({x}, {y}) {got} vs {expected}: {json}"
+            );
+        }
+    }
+    // Rounding to 8 bits gives 0.5/255 (measured worst: 0.56/255); the rest is f32 against f64.
+    eprintln!("worst pixel {worst:.4} over {pixels} pixels");
+}
