@@ -246,6 +246,19 @@ fn the_camera_keeps_widths_in_pixels_and_depth_decides_what_is_in_front() {
         [0, 255, 0, 255],
         "the nearer line must cover the crossing"
     );
+    // The same with a multisampled colour and depth target.
+    let msaa = crossing("#00ff00", "#ff0000").replacen('{', r#"{"msaa": 4, "#, 1);
+    let Some(ms) = render(&msaa) else { return };
+    assert_eq!(ms.get_pixel(64, 64).0, [0, 255, 0, 255]);
+    let differ = ms
+        .pixels()
+        .zip(img.pixels())
+        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(u, v)| u.abs_diff(v) > 64))
+        .count();
+    assert!(
+        differ < 100,
+        "{differ} pixels differ by more than a quarter"
+    );
     // Widths: count lit pixels across each line away from the crossing.
     let red: f64 = (0..128)
         .map(|y| img.get_pixel(30, y)[0] as f64 / 255.0)
