@@ -106,7 +106,7 @@ struct StrokeOut {
     @location(1) @interpolate(flat) nbr: vec4<f32>,
     @location(2) @interpolate(flat) color_a: vec4<f32>,
     @location(3) @interpolate(flat) color_b: vec4<f32>,
-    // Half width, miter limit, alpha scale of strokes thinner than a pixel.
+    // Half width, miter limit, alpha scale of strokes thinner than a pixel, reach.
     @location(4) @interpolate(flat) shape: vec4<f32>,
     @location(5) @interpolate(flat) flags: u32,
 }
@@ -151,16 +151,16 @@ fn vs_stroke(@builtin(vertex_index) index: u32, @builtin(instance_index) curve: 
     let a = to_pixels(ca);
     let b = to_pixels(cb);
     let hw = max(st.width, 1.0) * 0.5;
-    // The stroke ends within hw of the polyline, except square caps (hw·√2 from the end
-    // vertex) and miters (hw·limit from the joint); one more pixel for the coverage ramp.
-    var reach = hw;
+    // Coverage is positive where d < ½: within hw + ½ of the polyline, or √2 times that at a
+    // square cap's corners, or `limit` times that at a miter's tip.
+    var ext = 1.0;
     if ((st.flags >> 2u) & 3u) == CAP_SQUARE {
-        reach = hw * 1.4143;
+        ext = 1.4143;
     }
     if (st.flags & 3u) == JOIN_MITER {
-        reach = max(reach, hw * st.miter_limit);
+        ext = max(ext, st.miter_limit);
     }
-    reach += 1.0;
+    let reach = ext * (hw + 0.5);
     let d = b.xy - a.xy;
     let len = length(d);
     var dir = vec2<f32>(1.0, 0.0);
@@ -177,7 +177,7 @@ fn vs_stroke(@builtin(vertex_index) index: u32, @builtin(instance_index) curve: 
     out.nbr = nbr;
     out.color_a = paint(st, i);
     out.color_b = paint(st, i + 1u);
-    out.shape = vec4<f32>(hw, st.miter_limit, min(st.width, 1.0), 0.0);
+    out.shape = vec4<f32>(hw, st.miter_limit, min(st.width, 1.0), reach);
     out.flags = flags;
     return out;
 }
@@ -255,6 +255,10 @@ fn shade_stroke(in: StrokeOut) -> vec4<f32> {
     let has_prev = (in.flags & HAS_PREV) != 0u;
     let has_next = (in.flags & HAS_NEXT) != 0u;
     let own = segment_distance(x, a, b);
+    // Beyond the reach nothing is covered: skip the neighbours.
+    if own >= in.shape.w {
+        discard;
+    }
     if has_prev && segment_distance(x, p, a) < own {
         discard;
     }
