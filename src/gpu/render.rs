@@ -174,9 +174,11 @@ impl LineRenderer {
     }
 }
 
-/// Speeds at the two ends of the colour map of each curve: the scene's `speed_range`, or the
-/// slowest and fastest vertex of the curve's reference tessellation (`[0, 1]` for curves not
-/// coloured by speed).
+/// Speeds at the two ends of the colour map of each curve, without a GPU readback (for frame
+/// loops): the scene's `speed_range`, or the slowest and fastest vertex of the curve's f64
+/// reference tessellation, which costs an arc-length quadrature per vertex — give long curves a
+/// `speed_range`. `[0, 1]` for curves not coloured by speed. (`Gpu::render` reads the speeds
+/// back from the GPU's derivatives instead.)
 pub fn speed_ranges(curves: &[Curve]) -> Vec<[f64; 2]> {
     curves
         .iter()
@@ -308,6 +310,72 @@ pub fn far_to_near(curves: &[Curve], camera: &crate::style::Camera) -> Vec<Curve
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 impl Gpu {
+    /// Speeds at the ends of each curve's colour map: `speed_range` where given, else the
+    /// slowest and fastest vertex read back from the tessellated batches' derivatives (the
+    /// values the shader colours with); `[0, 1]` for curves not coloured by speed.
+    fn measured_speed_ranges(
+        &self,
+        curves: &[Curve],
+        batches: &[GpuBatch],
+    ) -> Result<Vec<[f64; 2]>, Error> {
+        let mut out: Vec<[f64; 2]> = curves
+            .iter()
+            .map(|c| match c.style.paint {
+                Paint::Speed { range: Some(r), .. } => r,
+                _ => [0.0, 1.0],
+            })
+            .collect();
+        // (curve, byte offset in the staging buffer, vertices) of each curve to measure.
+        let mut wanted = Vec::new();
+        let mut bytes = 0u64;
+        let extra = std::mem::size_of::<crate::batch::Extra>() as u64;
+        for b in batches {
+            for (i, r) in b.ranges.iter().enumerate() {
+                let c = b.first_curve + i;
+                if matches!(curves[c].style.paint, Paint::Speed { range: None, .. }) {
+                    wanted.push((c, b, r.clone(), bytes));
+                    bytes += (r.end - r.start) as u64 * extra;
+                }
+            }
+        }
+        if bytes == 0 {
+            return Ok(out);
+        }
+        let staging = super::new_buffer(
+            &self.device,
+            &wgpu::BufferDescriptor {
+                label: Some("speed readback"),
+                size: bytes,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            },
+        );
+        self.submit_checked(|enc| {
+            for (_, b, r, at) in &wanted {
+                if let Some(extras) = &b.extras {
+                    let len = (r.end - r.start) as u64 * extra;
+                    enc.copy_buffer_to_buffer(extras, r.start as u64 * extra, &staging, *at, len);
+                }
+            }
+        })?;
+        let data: Vec<crate::batch::Extra> =
+            bytemuck::pod_collect_to_vec(&self.map_read(&staging)?);
+        for (c, _, r, at) in wanted {
+            let first = (at / extra) as usize;
+            let n = (r.end - r.start) as usize;
+            let (lo, hi) = data[first..first + n]
+                .iter()
+                .map(|e| e.speed() as f64)
+                .fold((f64::INFINITY, 0.0f64), |(lo, hi), s| {
+                    (lo.min(s), hi.max(s))
+                });
+            if lo.is_finite() {
+                out[c] = [lo, hi];
+            }
+        }
+        Ok(out)
+    }
+
     /// Tessellates and renders a scene offscreen and reads the image back (straight alpha).
     pub fn render(&self, scene: &ValidScene) -> Result<image::RgbaImage, Error> {
         let (width, height) = (scene.width, scene.height);
@@ -358,19 +426,26 @@ impl Gpu {
             .iter()
             .any(|c| matches!(c.style.paint, Paint::Speed { .. }));
         let mut batches = self.prepare(curves, Options { extras })?;
-        let tessellated = batches.iter().any(|b| b.offsets.is_some());
+        let adaptive = batches.iter().any(|b| b.offsets.is_some());
+        let measure_speeds = curves
+            .iter()
+            .any(|c| matches!(c.style.paint, Paint::Speed { range: None, .. }));
+        // Adaptive curves: the GPU places the vertices, and draws need the resulting ranges;
+        // speed ranges come from the GPU's derivatives. Either needs the compute pass first.
+        let tessellated = adaptive || measure_speeds;
         if tessellated {
-            // Adaptive curves: the GPU places the vertices; draws need the resulting ranges.
             self.submit_checked(|enc| {
                 for b in &batches {
                     self.tessellator.encode(enc, b);
                 }
             })?;
+        }
+        if adaptive {
             self.resolve_ranges(&mut batches)?;
         }
+        let speeds = self.measured_speed_ranges(curves, &batches)?;
         let renderer = self.stroke_renderer(COLOR_FORMAT, samples, depth)?;
         let frame = renderer.frame(&self.device, &scene_frame(scene))?;
-        let speeds = speed_ranges(curves);
         let strokes = batches
             .iter()
             .map(|b| renderer.strokes(&self.device, b, &style_records(curves, &speeds, b)))
