@@ -120,6 +120,14 @@ impl Colormap {
         }
     }
 
+    /// Every map, in the order of the shader's table ([`Colormap::index`]).
+    pub const ALL: [Colormap; 4] = [
+        Colormap::Balanced,
+        Colormap::Viridis,
+        Colormap::Magma,
+        Colormap::Turbo,
+    ];
+
     /// Index of the map in the shader's table.
     pub fn index(self) -> u32 {
         self as u32
@@ -312,7 +320,15 @@ pub struct StyleRecord {
     pub color1: [f32; 4],
 }
 
+/// Paint code of colour by speed in [`StyleRecord::flags`] (`PAINT_SPEED` in WGSL).
+const PAINT_SPEED: u32 = 2;
+
 impl StyleRecord {
+    /// Whether the record colours by speed (and so reads the batch's derivatives).
+    pub fn paints_speed(&self) -> bool {
+        (self.flags >> 4) & 3 == PAINT_SPEED
+    }
+
     /// The record of a curve drawn from `range` of its batch.
     pub fn new(
         style: &Style,
@@ -323,7 +339,7 @@ impl StyleRecord {
         let (paint, map, color1, color0) = match style.paint {
             Paint::Solid => (0, 0, color, color),
             Paint::Gradient { from, to } => (1, 0, to, from),
-            Paint::Speed { map, .. } => (2, map.index(), color, color),
+            Paint::Speed { map, .. } => (PAINT_SPEED, map.index(), color, color),
         };
         StyleRecord {
             first: range.start,
@@ -354,6 +370,17 @@ pub struct Marker {
     pub ring: f32,
     /// Padding.
     pub _pad: [f32; 3],
+}
+
+/// The slowest and fastest of these vertices, `None` for none.
+pub fn speed_extent(extras: &[crate::batch::Extra]) -> Option<[f64; 2]> {
+    let (lo, hi) = extras
+        .iter()
+        .map(|e| e.speed() as f64)
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), s| {
+            (lo.min(s), hi.max(s))
+        });
+    lo.is_finite().then_some([lo, hi])
 }
 
 /// WCAG relative luminance of an sRGB colour.

@@ -9,7 +9,7 @@ use crate::error::Error;
 use crate::kind::KindName;
 use crate::plan::Plan;
 use crate::scene::{Curve, ValidScene};
-use crate::style::{Marker, Paint, StyleRecord};
+use crate::style::{speed_extent, Marker, Paint, StyleRecord};
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
 
@@ -186,18 +186,7 @@ pub fn speed_ranges(curves: &[Curve]) -> Vec<[f64; 2]> {
             Paint::Speed { range: Some(r), .. } => r,
             Paint::Speed { range: None, .. } => {
                 let t = cpu::tessellate_with(std::slice::from_ref(c), Options { extras: true });
-                let (lo, hi) = t
-                    .extras
-                    .iter()
-                    .fold((f64::INFINITY, 0.0f64), |(lo, hi), e| {
-                        let s = e.speed() as f64;
-                        (lo.min(s), hi.max(s))
-                    });
-                if lo.is_finite() {
-                    [lo, hi]
-                } else {
-                    [0.0, 1.0]
-                }
+                speed_extent(&t.extras).unwrap_or([0.0, 1.0])
             }
             _ => [0.0, 1.0],
         })
@@ -363,14 +352,8 @@ impl Gpu {
         for (c, _, r, at) in wanted {
             let first = (at / extra) as usize;
             let n = (r.end - r.start) as usize;
-            let (lo, hi) = data[first..first + n]
-                .iter()
-                .map(|e| e.speed() as f64)
-                .fold((f64::INFINITY, 0.0f64), |(lo, hi), s| {
-                    (lo.min(s), hi.max(s))
-                });
-            if lo.is_finite() {
-                out[c] = [lo, hi];
+            if let Some(r) = speed_extent(&data[first..first + n]) {
+                out[c] = r;
             }
         }
         Ok(out)

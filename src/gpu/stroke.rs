@@ -14,14 +14,6 @@ use glam::Mat4;
 /// WGSL source of the stroke and marker stages.
 pub const SHADER: &str = include_str!("../../shaders/stroke.wgsl");
 
-/// Colour maps in the shader's table, in [`Colormap::index`] order.
-const MAPS: [Colormap; 4] = [
-    Colormap::Balanced,
-    Colormap::Viridis,
-    Colormap::Magma,
-    Colormap::Turbo,
-];
-
 /// Per-frame uniform (`Frame` in WGSL, 656 bytes): the camera and the image size.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -42,8 +34,8 @@ impl FrameUniform {
     /// A frame with scene-to-clip matrix `view_proj` for an image of `size` pixels.
     pub fn new(view_proj: Mat4, size: [u32; 2], antialias: bool) -> FrameUniform {
         let mut maps = [[0.0; 4]; 36];
-        for (m, map) in MAPS.iter().enumerate() {
-            debug_assert_eq!(map.index() as usize, m);
+        for map in Colormap::ALL {
+            let m = map.index() as usize;
             for (s, stop) in map.stops().iter().enumerate() {
                 let [r, g, b] = stop.map(|c| c as f32 / 255.0);
                 maps[m * 9 + s] = [r, g, b, 1.0];
@@ -155,7 +147,7 @@ fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
-/// One record per curve, in vertex order (the shader finds a vertex's curve by binary search).
+/// One record per curve, with disjoint ranges in vertex order, as a batch's ranges are.
 fn check_styles(styles: &[StyleRecord], curves: usize) -> Result<(), Error> {
     if styles.len() != curves {
         return Err(Error::BatchShape(format!(
@@ -359,7 +351,7 @@ impl StrokeRenderer {
         styles: &[StyleRecord],
     ) -> Result<Strokes, Error> {
         check_styles(styles, batch.ranges.len())?;
-        let speed = styles.iter().any(|s| (s.flags >> 4) & 3 == 2);
+        let speed = styles.iter().any(StyleRecord::paints_speed);
         if speed && batch.extras.is_none() {
             return Err(Error::BatchShape(
                 "colour by speed needs a batch packed with extras (derivatives)".into(),
