@@ -28,7 +28,10 @@ struct Params {
     curve_count: u32,
     segment_count: u32,
     flags: u32,
-    _pad: u32,
+    // Control values per curve (uniform-shape batches).
+    control_step: u32,
+    // Every curve's header but for its bases (uniform-shape batches).
+    shape: CurveHeader,
 }
 
 // bases[i].rows[k] is row k of basis matrix i: the coefficients of u^k for the geometry entries.
@@ -60,6 +63,16 @@ const ADAPTIVE: u32 = 32u;
 const WANT_EXTRAS: u32 = 1u;
 const SCAN: u32 = 2u;
 const MAX_SAMPLES: u32 = 4096u;
+
+// Pipeline specialisation (`Tessellator` picks one per batch): the header flags any curve of the
+// batch has, and the params flags it may set. Branches of features a batch lacks become
+// constant-false and the driver drops them; on lavapipe the untaken branches of a shared entry
+// point cost 3–5×. Defaults: everything possible (the general pipeline).
+override CURVE_FLAGS: u32 = 0xffffffffu;
+override BATCH_FLAGS: u32 = 0xffffffffu;
+// Every curve has the header `params.shape` (bases aside): a segment's curve is one division
+// away, and no header is read from memory.
+override UNIFORM_SHAPE: bool = false;
 
 const WORKGROUP: u32 = 64u;
 // Pieces of the per-segment arc-length table.
@@ -97,8 +110,34 @@ fn global_index(gid: vec3<u32>, groups: vec3<u32>) -> u32 {
     return gid.x + gid.y * groups.x * WORKGROUP;
 }
 
-// The curve owning global segment g: the last header with segment_base <= g.
+// Whether curve header `h` has flag `f` (constant false when no curve of the batch has it).
+fn has(h: CurveHeader, f: u32) -> bool {
+    return (CURVE_FLAGS & f) != 0u && (h.flags & f) != 0u;
+}
+
+// Whether the dispatch has params flag `f`.
+fn batch_has(f: u32) -> bool {
+    return (BATCH_FLAGS & f) != 0u && (params.flags & f) != 0u;
+}
+
+// Header of curve c.
+fn header(c: u32) -> CurveHeader {
+    if UNIFORM_SHAPE {
+        var h = params.shape;
+        h.control_base = c * params.control_step;
+        h.vertex_base = c * h.vertex_count;
+        h.segment_base = c * h.segments;
+        return h;
+    }
+    return headers[c];
+}
+
+// The curve owning global segment g.
 fn find_curve(g: u32) -> u32 {
+    if UNIFORM_SHAPE {
+        return g / params.shape.segments;
+    }
+    // The last header with segment_base <= g.
     var lo = 0u;
     var hi = params.curve_count;
     while hi - lo > 1u {
@@ -201,7 +240,7 @@ fn lagrange(h: CurveHeader, span: u32, u: f32) -> Eval {
 }
 
 fn eval_at(h: CurveHeader, seg: u32, u: f32) -> Eval {
-    if (h.flags & LAGRANGE) != 0u {
+    if has(h, LAGRANGE) {
         return lagrange(h, seg, u);
     }
     return horner(coeffs(h, seg), u);
@@ -258,7 +297,7 @@ fn measure(@builtin(global_invocation_id) gid: vec3<u32>,
     if g >= params.segment_count {
         return;
     }
-    let h = headers[find_curve(g)];
+    let h = header(find_curve(g));
     let seg = g - h.segment_base;
     var s = 0.0;
     for (var q = 0u; q < PIECES; q++) {
@@ -274,7 +313,7 @@ fn accumulate(@builtin(global_invocation_id) gid: vec3<u32>,
     if c >= params.curve_count {
         return;
     }
-    let h = headers[c];
+    let h = header(c);
     let starts_at = params.segment_count * PIECES;
     var s = 0.0;
     for (var i = 0u; i < h.segments; i++) {
@@ -289,7 +328,7 @@ fn emit(h: CurveHeader, seg: u32, u: f32, index: u32, e: Eval, s: f32) {
     var param = f32(seg) + u;
     var d1 = e.d1;
     var d2 = e.d2;
-    if (h.flags & TIMED) != 0u {
+    if has(h, TIMED) {
         // Per-segment Hermite data carries (start time, duration) in the w of its first two
         // control values; derivatives become d/dt = (d/du) / duration.
         let w = h.control_base + seg * h.stride;
@@ -300,7 +339,7 @@ fn emit(h: CurveHeader, seg: u32, u: f32, index: u32, e: Eval, s: f32) {
         d2 = d2 / (duration * duration);
     }
     vertices[index] = vec4<f32>(e.p, param);
-    if (params.flags & WANT_EXTRAS) != 0u {
+    if batch_has(WANT_EXTRAS) {
         extras[index] = Extra(vec4<f32>(d1, s), vec4<f32>(d2, 0.0));
     }
 }
@@ -370,7 +409,7 @@ fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
 // Samples of segment `seg`: S, or Wang's formula for an adaptive curve:
 // n = ⌈√(0.75·M/tol)⌉ with M = max(|a₂/3|, |a₂/3 + a₃|), the Bézier second differences.
 fn samples_of(h: CurveHeader, seg: u32) -> u32 {
-    if (h.flags & ADAPTIVE) == 0u {
+    if !has(h, ADAPTIVE) {
         return h.samples;
     }
     let c = coeffs(h, seg);
@@ -382,7 +421,7 @@ fn samples_of(h: CurveHeader, seg: u32) -> u32 {
 
 // Vertices segment `seg` writes.
 fn vertices_of(h: CurveHeader, seg: u32) -> u32 {
-    if (h.flags & FRAMES) != 0u {
+    if has(h, FRAMES) {
         return sampling[h.sampling_base + seg].count;
     }
     return samples_of(h, seg) + select(0u, 1u, seg + 1u == h.segments);
@@ -390,10 +429,10 @@ fn vertices_of(h: CurveHeader, seg: u32) -> u32 {
 
 // Index of the first vertex of segment g (global) of curve h.
 fn segment_start(h: CurveHeader, g: u32, seg: u32) -> u32 {
-    if (params.flags & SCAN) != 0u {
+    if batch_has(SCAN) {
         return offsets[g];
     }
-    if (h.flags & FRAMES) != 0u {
+    if has(h, FRAMES) {
         return h.vertex_base + sampling[h.sampling_base + seg].first;
     }
     return h.vertex_base + seg * h.samples;
@@ -401,7 +440,7 @@ fn segment_start(h: CurveHeader, g: u32, seg: u32) -> u32 {
 
 // Index of the curve's first vertex.
 fn curve_start(h: CurveHeader) -> u32 {
-    if (params.flags & SCAN) != 0u {
+    if batch_has(SCAN) {
         return offsets[h.segment_base];
     }
     return h.vertex_base;
@@ -419,7 +458,7 @@ fn count(@builtin(global_invocation_id) gid: vec3<u32>,
     if g >= params.segment_count {
         return;
     }
-    let h = headers[find_curve(g)];
+    let h = header(find_curve(g));
     offsets[g] = vertices_of(h, g - h.segment_base);
 }
 
@@ -528,12 +567,12 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
     if g >= params.segment_count {
         return;
     }
-    let h = headers[find_curve(g)];
+    let h = header(find_curve(g));
     let seg = g - h.segment_base;
-    let want_s = (params.flags & WANT_EXTRAS) != 0u;
+    let want_s = batch_has(WANT_EXTRAS);
     let last = seg + 1u == h.segments;
 
-    if (h.flags & ARC_LENGTH) != 0u {
+    if has(h, ARC_LENGTH) {
         // This invocation writes the vertex slots of segment `seg` in the uniform layout, each at
         // its share of the curve's (eased) length.
         let starts_at = params.segment_count * PIECES;
@@ -545,7 +584,7 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
         for (var k = 0u; k < count; k++) {
             let index = seg * h.samples + k;
             var x = f32(index) / n;
-            if (h.flags & EASE_IN_OUT) != 0u {
+            if has(h, EASE_IN_OUT) {
                 x = x * x * (3.0 - 2.0 * x);
             }
             let wanted = total * x;
@@ -566,7 +605,7 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
     var count = samples + select(0u, 1u, last);
     var u0 = 0.0;
     var du = 1.0 / f32(samples);
-    if (h.flags & FRAMES) != 0u {
+    if has(h, FRAMES) {
         let f = sampling[h.sampling_base + seg];
         count = f.count;
         u0 = f.u0;
@@ -576,10 +615,10 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
     if want_s {
         s0 = lengths[params.segment_count * PIECES + g];
     }
-    if (h.flags & LAGRANGE) != 0u {
+    if has(h, LAGRANGE) {
         for (var k = 0u; k < count; k++) {
             var u = u0 + f32(k) * du;
-            if (h.flags & FRAMES) == 0u {
+            if !has(h, FRAMES) {
                 u = f32(k) / f32(samples);
             }
             var s = 0.0;
@@ -591,7 +630,7 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
         return;
     }
     let c = coeffs(h, seg);
-    if !want_s && (h.flags & (FRAMES | TIMED)) == 0u {
+    if !want_s && !has(h, FRAMES) && !has(h, TIMED) {
         // The common case, kept free of per-vertex branches and divisions: uniform samples,
         // positions only.
         let step = 1.0 / f32(samples);
@@ -611,7 +650,7 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
     for (var k = 0u; k < count; k++) {
         // k/S by division keeps u = 1 exact at the end of the segment.
         var u = f32(k) / inv_s;
-        if (h.flags & FRAMES) != 0u {
+        if has(h, FRAMES) {
             u = u0 + f32(k) * du;
         }
         var s = 0.0;

@@ -71,7 +71,7 @@ pub const LENGTH_PIECES: u32 = 16;
 
 /// Per-curve record of the compute shader (`CurveHeader` in WGSL), 48 bytes.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Pod, Zeroable)]
 pub struct CurveHeader {
     /// Index of the curve's first control value in the control buffer.
     pub control_base: u32,
@@ -114,9 +114,9 @@ pub struct SegmentSampling {
     pub du: f32,
 }
 
-/// Uniform parameters of one dispatch (`Params` in WGSL).
+/// Uniform parameters of one dispatch (`Params` in WGSL), 64 bytes.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct Params {
     /// Curves in the batch.
     pub curve_count: u32,
@@ -124,8 +124,11 @@ pub struct Params {
     pub segment_count: u32,
     /// `WANT_EXTRAS` and `SCAN` bits.
     pub flags: u32,
-    /// Padding.
-    pub _pad: u32,
+    /// Uniform-shape batches ([`Batch::uniform_shape`]): control values per curve.
+    pub control_step: u32,
+    /// Uniform-shape batches: the header every curve shares, but for its bases (curve `c` starts
+    /// at control `c·control_step`, vertex `c·vertex_count`, segment `c·segments`).
+    pub shape: CurveHeader,
 }
 
 /// What a tessellation computes besides positions.
@@ -414,13 +417,55 @@ impl Batch {
 
     /// The dispatch parameters.
     pub fn params(&self) -> Params {
+        let (control_step, shape) = self.uniform_shape().unwrap_or_default();
         Params {
             curve_count: self.headers.len() as u32,
             segment_count: self.segment_count,
-            flags: if self.options.extras { WANT_EXTRAS } else { 0 }
-                | if self.scan { SCAN } else { 0 },
-            _pad: 0,
+            flags: self.params_flags(),
+            control_step,
+            shape,
         }
+    }
+
+    /// `WANT_EXTRAS` and `SCAN` as this batch needs them.
+    pub fn params_flags(&self) -> u32 {
+        (if self.options.extras { WANT_EXTRAS } else { 0 }) | if self.scan { SCAN } else { 0 }
+    }
+
+    /// The union of the curves' `FLAG_*` bits.
+    pub fn curve_flags(&self) -> u32 {
+        self.headers.iter().fold(0, |f, h| f | h.flags)
+    }
+
+    /// `(control values per curve, shared header)` when every curve has the same header but for
+    /// where it starts (same kind, point count, sampling and basis matrix; not frame-sampled or
+    /// adaptive): the shader then derives a segment's curve by one division and reads no
+    /// header. The shared header's bases are zero.
+    pub fn uniform_shape(&self) -> Option<(u32, CurveHeader)> {
+        let first = *self.headers.first()?;
+        if first.flags & (FLAG_FRAMES | FLAG_ADAPTIVE) != 0 {
+            return None;
+        }
+        let step = match self.headers.get(1) {
+            Some(h) => h.control_base,
+            None => self.control.len() as u32,
+        };
+        let shape = CurveHeader {
+            control_base: 0,
+            vertex_base: 0,
+            segment_base: 0,
+            ..first
+        };
+        let same = self.headers.iter().enumerate().all(|(c, h)| {
+            let c = c as u32;
+            *h == CurveHeader {
+                control_base: c * step,
+                vertex_base: c * first.vertex_count,
+                segment_base: c * first.segments,
+                ..shape
+            }
+        });
+        same.then_some((step, shape))
     }
 }
 

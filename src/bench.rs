@@ -6,6 +6,7 @@
 //! from wall time around submit + wait (the `timer` field says which).
 
 use crate::batch::Options;
+use crate::batch::Vertex;
 use crate::cpu::{self, Tessellation};
 use crate::error::Error;
 use crate::gpu::Gpu;
@@ -78,6 +79,9 @@ pub struct Measurement {
     pub device: String,
     /// Chunks the batch was split into (GPU).
     pub chunks: usize,
+    /// Throughput as a fraction of the write floor measured in the same run on the same
+    /// side: `gpu-floor` for GPU paths, `cpu-fill-N` (same thread count) for CPU paths.
+    pub floor_fraction: Option<f64>,
 }
 
 /// Random curves for the benchmark: control points uniform in `[0, 1000]^dims`.
@@ -168,6 +172,7 @@ fn finish(path: String, cfg: &BenchConfig, vertices: usize, ms: f64) -> Measurem
         timer: "wall".into(),
         device: String::new(),
         chunks: 0,
+        floor_fraction: None,
     }
 }
 
@@ -248,31 +253,455 @@ pub fn bench_gpu(gpu: &Gpu, curves: &[Curve], cfg: &BenchConfig) -> Result<Measu
 }
 
 /// Measures the CPU reference path (`fast = false`, f64) or the fast f32 path with `threads`
-/// threads.
-pub fn bench_cpu(curves: &[Curve], threads: usize, fast: bool, cfg: &BenchConfig) -> Measurement {
+/// threads. The fast path writes into one output reused between runs, as an engine or a
+/// benchmark loop would; its first (cold) run, which allocates and first-touches the output, is
+/// returned as a second measurement, `cpu-fast-N-cold`.
+pub fn bench_cpu(
+    curves: &[Curve],
+    threads: usize,
+    fast: bool,
+    cfg: &BenchConfig,
+) -> Vec<Measurement> {
     let mut times = Vec::with_capacity(cfg.runs);
     let mut vertices = 0;
     let mut progress = Progress::new();
-    for run in 0..cfg.warmup.min(1) + cfg.runs {
+    let mut out = Tessellation::default();
+    let mut cold = None;
+    for run in 0..1 + cfg.runs {
         progress.tick(&format!("cpu x{threads} run"), run + 1, cfg.runs + 1);
         let t = Instant::now();
-        let out = if fast {
-            cpu::tessellate_fast(curves, threads)
+        if fast {
+            cpu::tessellate_fast_into(curves, threads, &mut out);
         } else {
-            cpu::tessellate_parallel(curves, Options::default(), threads)
-        };
+            out = cpu::tessellate_parallel(curves, Options::default(), threads);
+        }
         let elapsed = ms(t.elapsed());
         vertices = out.vertices.len();
-        if run >= cfg.warmup.min(1) {
+        if run == 0 {
+            cold = Some(elapsed);
+        } else {
             times.push(elapsed);
         }
     }
     progress.done();
     let name = if fast { "cpu-fast" } else { "cpu-ref" };
-    let mut m = finish(format!("{name}-{threads}"), cfg, vertices, median(times));
-    m.device = format!(
+    let device = format!(
         "{threads} thread(s), {}",
         if fast { "f32 Horner" } else { "f64 reference" }
     );
+    let mut m = finish(format!("{name}-{threads}"), cfg, vertices, median(times));
+    m.device.clone_from(&device);
+    let mut rows = vec![m];
+    if let (true, Some(cold)) = (fast, cold) {
+        let mut c = finish(format!("{name}-{threads}-cold"), cfg, vertices, cold);
+        c.device = format!("{device}, first run: new output");
+        rows.push(c);
+    }
+    rows
+}
+
+/// The CPU write floor: filling an output of `vertices` 16-byte vertices, reused between runs,
+/// on `threads` threads (`cpu-fill-N`).
+pub fn bench_fill(vertices: usize, threads: usize, cfg: &BenchConfig) -> Measurement {
+    let mut out = vec![<Vertex as bytemuck::Zeroable>::zeroed(); vertices];
+    let threads = threads.clamp(1, vertices.max(1));
+    let mut times = Vec::with_capacity(cfg.runs);
+    for run in 0..1 + cfg.runs {
+        let v = Vertex {
+            position: [run as f32, 1.0, 2.0],
+            param: 3.0,
+        };
+        let t = Instant::now();
+        let chunk = vertices.div_ceil(threads).max(1);
+        std::thread::scope(|scope| {
+            let mut parts = out.chunks_mut(chunk);
+            let first = parts.next();
+            for part in parts {
+                scope.spawn(move || part.fill(v));
+            }
+            if let Some(part) = first {
+                part.fill(v);
+            }
+        });
+        std::hint::black_box(&out);
+        if run > 0 {
+            times.push(ms(t.elapsed()));
+        }
+    }
+    let mut m = finish(format!("cpu-fill-{threads}"), cfg, vertices, median(times));
+    m.device = format!("{threads} thread(s), fill of the same bytes");
     m
+}
+
+/// The GPU write floors: `gpu-floor` (one invocation per vertex, consecutive lanes on
+/// consecutive vertices) and `gpu-floor-segment` (one invocation per segment, the tessellator's
+/// store pattern), storing as many bytes as the batch's tessellation into a buffer of its size,
+/// timed like [`bench_gpu`]. Curves are assumed alike (`cfg`'s shape).
+pub fn bench_gpu_floor(
+    gpu: &Gpu,
+    vertices: u32,
+    segments_per_curve: u32,
+    cfg: &BenchConfig,
+) -> Result<Vec<Measurement>, Error> {
+    let device = &gpu.device;
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("floor.wgsl"),
+        source: wgpu::ShaderSource::Wgsl(include_str!("../shaders/floor.wgsl").into()),
+    });
+    let segment_count = (cfg.curves as u32).saturating_mul(segments_per_curve);
+    let params: [u32; 4] = [
+        vertices,
+        segment_count,
+        segments_per_curve.max(1),
+        cfg.samples,
+    ];
+    let uniform = crate::gpu::buffer_with(
+        device,
+        "floor params",
+        bytemuck::cast_slice(&params),
+        wgpu::BufferUsages::UNIFORM,
+    )?;
+    let output = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("floor output"),
+        size: (vertices as u64 * 16).max(16),
+        usage: wgpu::BufferUsages::STORAGE,
+        mapped_at_creation: false,
+    });
+    let mut rows = Vec::new();
+    for (entry, items, path) in [
+        ("per_vertex", vertices, "gpu-floor"),
+        ("per_segment", segment_count, "gpu-floor-segment"),
+    ] {
+        let pipeline = gpu.checked(|| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: None,
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        })?;
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("floor"),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: output.as_entire_binding(),
+                },
+            ],
+        });
+        let (gx, gy) = gpu.tessellator.grid(items);
+        let times = time_passes(gpu, cfg, |pass| {
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.dispatch_workgroups(gx, gy, 1);
+        })?;
+        let mut m = finish(path.into(), cfg, vertices as usize, median(times.0));
+        m.timer = times.1.into();
+        m.device = format!("{} ({entry} stores only)", gpu.describe());
+        rows.push(m);
+    }
+    Ok(rows)
+}
+
+/// Runs `record` (which records the work of one compute pass) `warmup + runs` times and returns the measured milliseconds of each run (timestamps around the passes when
+/// the device has them, else wall time of submit and wait) and the timer's name.
+fn time_passes(
+    gpu: &Gpu,
+    cfg: &BenchConfig,
+    mut record: impl FnMut(&mut wgpu::ComputePass<'_>),
+) -> Result<(Vec<f64>, &'static str), Error> {
+    let timestamps = gpu
+        .device
+        .features()
+        .contains(wgpu::Features::TIMESTAMP_QUERY);
+    let queries = timestamps.then(|| {
+        gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("bench"),
+            ty: wgpu::QueryType::Timestamp,
+            count: 2,
+        })
+    });
+    let resolve = queries.as_ref().map(|_| {
+        gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("timestamps"),
+            size: 16,
+            usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        })
+    });
+    let period_ns = gpu.queue.get_timestamp_period() as f64;
+    let mut times = Vec::with_capacity(cfg.runs);
+    for run in 0..cfg.warmup + cfg.runs {
+        let t = Instant::now();
+        gpu.submit_checked(|enc| {
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("bench"),
+                    timestamp_writes: queries.as_ref().map(|q| wgpu::ComputePassTimestampWrites {
+                        query_set: q,
+                        beginning_of_pass_write_index: Some(0),
+                        end_of_pass_write_index: Some(1),
+                    }),
+                });
+                record(&mut pass);
+            }
+            if let (Some(q), Some(r)) = (&queries, &resolve) {
+                enc.resolve_query_set(q, 0..2, r, 0);
+            }
+        })?;
+        let wall = ms(t.elapsed());
+        let measured = match &resolve {
+            Some(r) => {
+                let raw = gpu.read_buffer(r, 16)?;
+                let ticks: &[u64] = bytemuck::cast_slice(&raw);
+                ticks[1].saturating_sub(ticks[0]) as f64 * period_ns / 1e6
+            }
+            None => wall,
+        };
+        if run >= cfg.warmup {
+            times.push(measured);
+        }
+    }
+    Ok((times, if timestamps { "timestamp" } else { "wall" }))
+}
+
+/// `Gpu::tessellate` end to end, as a caller sees it (`gpu-e2e`): pack, upload, compute and
+/// readback of `curves`, wall time, median of `cfg.runs`.
+pub fn bench_gpu_e2e(gpu: &Gpu, curves: &[Curve], cfg: &BenchConfig) -> Result<Measurement, Error> {
+    let mut times = Vec::with_capacity(cfg.runs);
+    let mut vertices = 0;
+    for run in 0..1 + cfg.runs {
+        let t = Instant::now();
+        let out = gpu.tessellate(curves)?;
+        vertices = out.vertices.len();
+        if run > 0 {
+            times.push(ms(t.elapsed()));
+        }
+    }
+    let mut m = finish("gpu-e2e".into(), cfg, vertices, median(times));
+    m.device = format!("{} (pack + upload + compute + readback)", gpu.describe());
+    Ok(m)
+}
+
+/// Sets `floor_fraction` of every row from the floors among them.
+pub fn set_floor_fractions(rows: &mut [Measurement]) {
+    let rate = |path: &str| rows.iter().find(|m| m.path == path).map(|m| m.mverts_per_s);
+    let gpu = rate("gpu-floor");
+    let fills: Vec<(String, f64)> = rows
+        .iter()
+        .filter(|m| m.path.starts_with("cpu-fill-"))
+        .map(|m| (m.path["cpu-fill-".len()..].to_string(), m.mverts_per_s))
+        .collect();
+    for m in rows.iter_mut() {
+        let floor = if m.path.starts_with("gpu") {
+            gpu
+        } else {
+            // cpu-fast-2, cpu-fast-2-cold, cpu-ref-2 -> cpu-fill-2
+            let threads = m.path.split('-').nth(2).unwrap_or("");
+            fills.iter().find(|(t, _)| t == threads).map(|(_, r)| *r)
+        };
+        m.floor_fraction = floor.map(|f| m.mverts_per_s / f);
+    }
+}
+
+/// `splinetess bench`'s options.
+#[derive(Debug, Clone, clap::Args)]
+pub struct BenchArgs {
+    /// Curves in the batch (not with --sweep, which runs 10², 10³ … 10⁶).
+    #[arg(long, conflicts_with = "sweep")]
+    pub curves: Option<usize>,
+    /// Control points per curve (must fit the kind: 3k+1 for Bézier, 2k+1 for quadratic, 3k for
+    /// quadratic-derivatives, 2 to 24 for Lagrange).
+    #[arg(long, default_value_t = 8)]
+    pub points: usize,
+    /// Samples per segment.
+    #[arg(long, default_value_t = 16)]
+    pub samples: u32,
+    /// Curve kind.
+    #[arg(long, default_value = "catmull-rom")]
+    pub kind: KindName,
+    /// 2 or 3 dimensions.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
+    pub dims: u8,
+    /// Measured GPU runs (median reported).
+    #[arg(long, default_value_t = 10)]
+    pub runs: usize,
+    /// Measured CPU runs per thread count.
+    #[arg(long, default_value_t = 3)]
+    pub cpu_runs: usize,
+    /// Skip the CPU paths.
+    #[arg(long)]
+    pub no_cpu: bool,
+    /// One JSON object per line instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Run N = 10², 10³ … 10⁶ and print a table of throughput against N.
+    #[arg(long)]
+    pub sweep: bool,
+    /// With --sweep: draw throughput against N into this PNG.
+    #[arg(long, requires = "sweep")]
+    pub plot: Option<std::path::PathBuf>,
+}
+
+impl BenchArgs {
+    /// The configuration these options ask for, or why they cannot be honoured.
+    pub fn config(&self) -> Result<BenchConfig, Error> {
+        let usage = |m: String| Err(Error::Usage(m));
+        if self.curves == Some(0) {
+            return usage("bench: --curves must be at least 1".into());
+        }
+        if self.runs == 0 || self.cpu_runs == 0 {
+            return usage("bench: --runs and --cpu-runs must be at least 1".into());
+        }
+        if self.samples == 0 || self.samples > crate::scene::MAX_SAMPLES {
+            return usage(format!(
+                "bench: --samples must be 1 to {}",
+                crate::scene::MAX_SAMPLES
+            ));
+        }
+        let n = self.points;
+        let fits = match self.kind {
+            KindName::Bezier => n >= 4 && (n - 1) % 3 == 0,
+            KindName::Quadratic => n >= 3 && (n - 1) % 2 == 0,
+            KindName::QuadraticDerivatives => n >= 3 && n % 3 == 0,
+            KindName::Lagrange => (2..=crate::scene::MAX_LAGRANGE_POINTS).contains(&n),
+            k => n >= k.min_points(k.ends()[0]),
+        };
+        if !fits {
+            let rule = match self.kind {
+                KindName::Bezier => "3k+1 points (4, 7, 10, …)".to_string(),
+                KindName::Quadratic => "2k+1 points (3, 5, 7, …)".to_string(),
+                KindName::QuadraticDerivatives => "3k points (3, 6, 9, …)".to_string(),
+                KindName::Lagrange => {
+                    format!("2 to {} points", crate::scene::MAX_LAGRANGE_POINTS)
+                }
+                k => format!("at least {} points", k.min_points(k.ends()[0])),
+            };
+            return usage(format!(
+                "bench: --kind {} needs {rule}, not --points {n}",
+                self.kind
+            ));
+        }
+        Ok(BenchConfig {
+            curves: self.curves.unwrap_or(BenchConfig::default().curves),
+            points: n,
+            samples: self.samples,
+            kind: self.kind,
+            dims: self.dims,
+            runs: self.runs,
+            ..Default::default()
+        })
+    }
+}
+
+/// Every row of one `bench` size: the GPU floors, the GPU kernel, `Gpu::tessellate` end to end,
+/// and (unless `no_cpu`) the CPU fill floors, the reference and the fast path on one and on all
+/// threads; with `floor_fraction` set.
+pub fn measure_all(
+    gpu: &Gpu,
+    cfg: &BenchConfig,
+    cpu_runs: usize,
+    no_cpu: bool,
+) -> Result<Vec<Measurement>, Error> {
+    let set = random_curves(cfg)?;
+    let kernel = bench_gpu(gpu, &set, cfg)?;
+    let segments = crate::plan::segment_count(cfg.kind, cfg.kind.ends()[0], set[0].points.len());
+    let mut rows = bench_gpu_floor(gpu, kernel.vertices as u32, segments as u32, cfg)?;
+    rows.push(kernel);
+    rows.push(bench_gpu_e2e(
+        gpu,
+        &set,
+        &BenchConfig {
+            runs: cpu_runs,
+            ..cfg.clone()
+        },
+    )?);
+    if !no_cpu {
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let cpu_cfg = BenchConfig {
+            runs: cpu_runs,
+            ..cfg.clone()
+        };
+        let counts: Vec<usize> = if threads > 1 {
+            vec![1, threads]
+        } else {
+            vec![1]
+        };
+        for &t in &counts {
+            rows.push(bench_fill(rows[0].vertices, t, &cpu_cfg));
+        }
+        for fast in [false, true] {
+            for &t in &counts {
+                rows.extend(bench_cpu(&set, t, fast, &cpu_cfg));
+            }
+        }
+    }
+    set_floor_fractions(&mut rows);
+    Ok(rows)
+}
+
+/// Runs `bench` as the command line asks: prints the table (or JSON lines) and returns every
+/// row (for `--plot`).
+pub fn run(gpu: &Gpu, args: &BenchArgs) -> Result<Vec<Measurement>, Error> {
+    let cfg = args.config()?;
+    let sizes: Vec<usize> = if args.sweep {
+        (2..=6).map(|e| 10usize.pow(e)).collect()
+    } else {
+        vec![cfg.curves]
+    };
+    if !args.json {
+        println!(
+            "{:>18} {:>8} {:>9} {:>9} {:>9} {:>6} {:>6} {:>8} {:>7} {:>8}  timer/device",
+            "path",
+            "curves",
+            "vertices",
+            "ms",
+            "Mverts/s",
+            "GB/s",
+            "floor",
+            "pack ms",
+            "upload",
+            "readback",
+        );
+    }
+    let mut all = Vec::new();
+    for n in sizes {
+        let cfg = BenchConfig {
+            curves: n,
+            ..cfg.clone()
+        };
+        let rows = measure_all(gpu, &cfg, args.cpu_runs, args.no_cpu)?;
+        for m in &rows {
+            if args.json {
+                println!("{}", serde_json::to_string(m).unwrap_or_default());
+            } else {
+                let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.2}"));
+                println!(
+                    "{:>18} {:>8} {:>9} {:>9.3} {:>9.1} {:>6.2} {:>6} {:>8} {:>7} {:>8}  {} {}",
+                    m.path,
+                    m.curves,
+                    m.vertices,
+                    m.ms,
+                    m.mverts_per_s,
+                    m.gbytes_per_s,
+                    m.floor_fraction
+                        .map_or("-".to_string(), |f| format!("{f:.2}")),
+                    opt(m.pack_ms),
+                    opt(m.upload_ms),
+                    opt(m.readback_ms),
+                    m.timer,
+                    m.device
+                );
+            }
+        }
+        all.extend(rows);
+    }
+    Ok(all)
 }

@@ -9,6 +9,9 @@ use crate::scene::{Curve, Spacing};
 use glam::DVec3;
 use std::ops::Range;
 
+mod fast;
+pub use fast::tessellate_fast_into;
+
 /// Vertices of a batch of curves and the range of each curve.
 ///
 /// ```
@@ -377,7 +380,7 @@ pub fn tessellate_parallel(curves: &[Curve], options: Options, threads: usize) -
 /// Writes one plan's vertices into `out` (exactly `plan.vertex_count` long) in f32, the way the
 /// compute shader does for plain segments: `a = B·G` once per segment (in f64, rounded), then
 /// Horner's rule per sample. Plans that are not plain cubics go through the reference.
-fn fast_plan(plan: &Plan, out: &mut [Vertex]) {
+pub(crate) fn fast_plan(plan: &Plan, out: &mut [Vertex]) {
     let (Form::Cubic { basis, stride }, Samples::Uniform(s), Spacing::Parameter, None) =
         (&plan.form, &plan.samples, plan.spacing, &plan.timing)
     else {
@@ -409,58 +412,10 @@ fn fast_plan(plan: &Plan, out: &mut [Vertex]) {
     }
 }
 
-/// Fast CPU path on `threads` threads: `a = B·G` once per segment, then f32 Horner per sample
-/// like the shader's plain path, writing straight into one preallocated buffer. Positions only; agrees with
-/// the f64 reference within f32 rounding (tested).
+/// Fast CPU path on `threads` threads into a new [`Tessellation`] (see
+/// [`tessellate_fast_into`], which reuses the output).
 pub fn tessellate_fast(curves: &[Curve], threads: usize) -> Tessellation {
-    let counts: Vec<usize> = curves.iter().map(crate::plan::vertex_count).collect();
-    let mut ranges = Vec::with_capacity(curves.len());
-    let mut total = 0u32;
-    for n in &counts {
-        ranges.push(total..total + *n as u32);
-        total += *n as u32;
-    }
-    let mut vertices = vec![
-        Vertex {
-            position: [0.0; 3],
-            param: 0.0
-        };
-        total as usize
-    ];
-    let threads = threads.max(1).min(curves.len().max(1));
-    // Contiguous runs of curves with about equal vertex counts, one per thread; each thread
-    // builds its curves' plans and writes its own part of the output.
-    let mut jobs: Vec<(&[Curve], &[usize], &mut [Vertex])> = Vec::with_capacity(threads);
-    let (mut rest_curves, mut rest_counts, mut rest_out) = (curves, &counts[..], &mut vertices[..]);
-    for t in 0..threads {
-        let want = rest_out.len() / (threads - t);
-        let (mut n, mut v) = (0, 0);
-        while n < rest_counts.len() && (v < want || t + 1 == threads) {
-            v += rest_counts[n];
-            n += 1;
-        }
-        let (c, c_rest) = rest_curves.split_at(n);
-        let (k, k_rest) = rest_counts.split_at(n);
-        let (o, o_rest) = rest_out.split_at_mut(v);
-        jobs.push((c, k, o));
-        rest_curves = c_rest;
-        rest_counts = k_rest;
-        rest_out = o_rest;
-    }
-    std::thread::scope(|scope| {
-        for (curves, counts, out) in jobs {
-            scope.spawn(move || {
-                let mut offset = 0;
-                for (c, n) in curves.iter().zip(counts) {
-                    fast_plan(&Plan::new(c), &mut out[offset..offset + n]);
-                    offset += n;
-                }
-            });
-        }
-    });
-    Tessellation {
-        vertices,
-        extras: Vec::new(),
-        ranges,
-    }
+    let mut t = Tessellation::default();
+    tessellate_fast_into(curves, threads, &mut t);
+    t
 }

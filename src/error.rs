@@ -336,11 +336,14 @@ pub enum Error {
     /// Encoding the PNG.
     #[error("PNG encoding: {0}")]
     Image(String),
+    /// Command-line options that cannot be honoured as given (exit code 2).
+    #[error("{0}")]
+    Usage(String),
 }
 
 impl Error {
     /// Whether the error is the user's input (exit code 2) rather than the machine (exit code 3).
     pub fn is_input(&self) -> bool {
-        matches!(self, Error::Scene(_) | Error::Read { .. })
+        matches!(self, Error::Scene(_) | Error::Read { .. } | Error::Usage(_))
     }
 }

@@ -368,8 +368,22 @@ impl Kind {
 /// `tangents` is used by Hermite only. The array can be shorter than the last window for kinds
 /// whose basis has zero columns there (linear, quadratic): readers treat missing entries as zero.
 pub fn control_array(kind: &Kind, ends: Ends, points: &[DVec3], tangents: &[DVec3]) -> Vec<DVec3> {
+    let mut c = Vec::with_capacity(2 * points.len() + 4);
+    control_array_into(kind, ends, points, tangents, &mut c);
+    c
+}
+
+/// [`control_array`] into `c` (cleared first), so that a caller tessellating many curves reuses
+/// one allocation.
+pub fn control_array_into(
+    kind: &Kind,
+    ends: Ends,
+    points: &[DVec3],
+    tangents: &[DVec3],
+    c: &mut Vec<DVec3>,
+) {
     let n = points.len();
-    let mut c = Vec::with_capacity(2 * n + 4);
+    c.clear();
     match kind {
         Kind::Hermite => {
             for (p, m) in points.iter().zip(tangents) {
@@ -381,7 +395,7 @@ pub fn control_array(kind: &Kind, ends: Ends, points: &[DVec3], tangents: &[DVec
                 c.push(tangents[0]);
             }
         }
-        Kind::Cardinal(_) | Kind::Bspline => c.extend(window_points(points, ends)),
+        Kind::Cardinal(_) | Kind::Bspline => window_points_into(points, ends, c),
         _ => {
             c.extend_from_slice(points);
             if ends == Ends::Closed && n > 0 {
@@ -389,14 +403,19 @@ pub fn control_array(kind: &Kind, ends: Ends, points: &[DVec3], tangents: &[DVec
             }
         }
     }
-    c
 }
 
 /// The points of a four-wide window chain: phantom end points for `extend`, wrapped neighbours
 /// for `closed`, the points themselves for `open`. Window `i` is `[i, i+4)` of the result.
 pub fn window_points(points: &[DVec3], ends: Ends) -> Vec<DVec3> {
+    let mut c = Vec::with_capacity(points.len() + 3);
+    window_points_into(points, ends, &mut c);
+    c
+}
+
+/// Appends [`window_points`] to `c`.
+fn window_points_into(points: &[DVec3], ends: Ends, c: &mut Vec<DVec3>) {
     let n = points.len();
-    let mut c = Vec::with_capacity(n + 3);
     match ends {
         Ends::Extend if n >= 2 => {
             c.push(2.0 * points[0] - points[1]);
@@ -411,7 +430,6 @@ pub fn window_points(points: &[DVec3], ends: Ends) -> Vec<DVec3> {
         }
         _ => c.extend_from_slice(points),
     }
-    c
 }
 
 /// The blending functions `b_j(u) = Σ_k B[k][j] u^k` at `u`.

@@ -75,41 +75,7 @@ enum Command {
         points: usize,
     },
     /// Measure batched tessellation throughput on the GPU and CPU paths.
-    Bench {
-        /// Curves in the batch.
-        #[arg(long, default_value_t = 100_000)]
-        curves: usize,
-        /// Control points per curve.
-        #[arg(long, default_value_t = 8)]
-        points: usize,
-        /// Samples per segment.
-        #[arg(long, default_value_t = 16)]
-        samples: u32,
-        /// Curve kind.
-        #[arg(long, default_value = "catmull-rom")]
-        kind: KindName,
-        /// 2 or 3 dimensions.
-        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
-        dims: u8,
-        /// Measured GPU runs (median reported).
-        #[arg(long, default_value_t = 10)]
-        runs: usize,
-        /// Measured CPU runs per thread count.
-        #[arg(long, default_value_t = 3)]
-        cpu_runs: usize,
-        /// Skip the CPU paths.
-        #[arg(long)]
-        no_cpu: bool,
-        /// One JSON object per line instead of a table.
-        #[arg(long)]
-        json: bool,
-        /// Run N = 10², 10³ … 10⁶ and print a table of throughput against N.
-        #[arg(long)]
-        sweep: bool,
-        /// With --sweep: draw throughput against N into this PNG.
-        #[arg(long)]
-        plot: Option<PathBuf>,
-    },
+    Bench(bench::BenchArgs),
     /// Write a scene of random curves of mixed kinds (for tests and benchmarks).
     RandomScene {
         /// Number of curves.
@@ -197,95 +163,13 @@ fn run(cli: Cli) -> Result<(), Error> {
             let image = open_gpu(cli.verbose)?.render(&scene.validate()?)?;
             io::write_png(&output, &image)?;
         }
-        Command::Bench {
-            curves,
-            points,
-            samples,
-            kind,
-            dims,
-            runs,
-            cpu_runs,
-            no_cpu,
-            json,
-            sweep,
-            plot,
-        } => {
-            let cfg = bench::BenchConfig {
-                curves,
-                points,
-                samples,
-                kind,
-                dims,
-                runs: runs.max(1),
-                ..Default::default()
-            };
+        Command::Bench(args) => {
+            args.config()?;
             let gpu = open_gpu(cli.verbose)?;
-            let sizes: Vec<usize> = if sweep {
-                (2..=6).map(|e| 10usize.pow(e)).collect()
-            } else {
-                vec![curves]
-            };
-            let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-            let mut all = Vec::new();
-            if !json {
-                println!(
-                    "{:>10} {:>9} {:>10} {:>10} {:>12} {:>8} {:>9} {:>9} {:>9}  timer/device",
-                    "path",
-                    "curves",
-                    "vertices",
-                    "ms",
-                    "Mverts/s",
-                    "GB/s",
-                    "pack ms",
-                    "upload",
-                    "readback",
-                );
-            }
-            for n in sizes {
-                let cfg = bench::BenchConfig {
-                    curves: n,
-                    ..cfg.clone()
-                };
-                let set = bench::random_curves(&cfg)?;
-                let mut results = vec![bench::bench_gpu(&gpu, &set, &cfg)?];
-                if !no_cpu {
-                    let cpu_cfg = bench::BenchConfig {
-                        runs: cpu_runs.max(1),
-                        ..cfg.clone()
-                    };
-                    for fast in [false, true] {
-                        results.push(bench::bench_cpu(&set, 1, fast, &cpu_cfg));
-                        if threads > 1 {
-                            results.push(bench::bench_cpu(&set, threads, fast, &cpu_cfg));
-                        }
-                    }
-                }
-                for m in &results {
-                    if json {
-                        println!("{}", serde_json::to_string(m).unwrap_or_default());
-                    } else {
-                        let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.2}"));
-                        println!(
-                            "{:>10} {:>9} {:>10} {:>10.3} {:>12.1} {:>8.2} {:>9} {:>9} {:>9}  {} {}",
-                            m.path,
-                            m.curves,
-                            m.vertices,
-                            m.ms,
-                            m.mverts_per_s,
-                            m.gbytes_per_s,
-                            opt(m.pack_ms),
-                            opt(m.upload_ms),
-                            opt(m.readback_ms),
-                            m.timer,
-                            m.device
-                        );
-                    }
-                }
-                all.extend(results);
-            }
-            if let Some(path) = plot {
+            let all = bench::run(&gpu, &args)?;
+            if let Some(path) = &args.plot {
                 let scene = splinetess::plot::throughput_scene(&all, 720, 440);
-                io::write_png(&path, &gpu.render(&scene.validate()?)?)?;
+                io::write_png(path, &gpu.render(&scene.validate()?)?)?;
             }
         }
         Command::RandomScene {

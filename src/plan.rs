@@ -437,7 +437,7 @@ impl Plan {
 }
 
 /// The basis-matrix kind of a curve evaluated by its own matrix (no lowering).
-fn matrix_kind(kind: KindName, tcb: &[Tcb]) -> Kind {
+pub(crate) fn matrix_kind(kind: KindName, tcb: &[Tcb]) -> Kind {
     match kind {
         KindName::Linear => Kind::Linear,
         KindName::Quadratic => Kind::Quadratic,

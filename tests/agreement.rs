@@ -316,3 +316,84 @@ fn the_largest_segments_are_complete_in_every_mode() {
         }
     }
 }
+
+/// Curves of `kind` as `bench` makes them: `points` each, 5 samples per segment.
+fn bench_curves(kind: splinetess::KindName, points: usize, curves: usize, seed: u64) -> Vec<Curve> {
+    let cfg = splinetess::bench::BenchConfig {
+        curves,
+        points,
+        samples: 5,
+        kind,
+        seed,
+        ..Default::default()
+    };
+    splinetess::bench::random_curves(&cfg).unwrap()
+}
+
+/// The pipelines the tessellator specialises per batch (uniform shape: no header reads; plain:
+/// no feature branches) compute what the reference does, kind by kind, and so does the CPU fast
+/// path on 1 – 3 threads.
+#[test]
+fn every_pipeline_variant_agrees_with_the_reference() {
+    use splinetess::gpu::Variant;
+    use splinetess::KindName as K;
+    let Some(gpu) = common::gpu() else { return };
+    for kind in K::ALL {
+        let (a, b) = match kind {
+            K::Bezier => (7, 10),
+            K::QuadraticDerivatives => (6, 9),
+            _ => (7, 9),
+        };
+        let alike = bench_curves(kind, a, 400, 31);
+        let other = bench_curves(kind, b, 400, 32);
+        let uneven: Vec<Curve> = alike
+            .iter()
+            .zip(&other)
+            .flat_map(|(x, y)| [x.clone(), y.clone()])
+            .collect();
+        for (curves, uniform) in [(&alike, true), (&uneven, false)] {
+            let batch = splinetess::Batch::new(curves, Default::default()).unwrap();
+            let v = Variant::of(&batch);
+            assert_eq!(v.uniform_shape, uniform, "{kind}");
+            let plain = !matches!(kind, K::Lagrange) && v.curve_flags == 0;
+            assert_eq!(
+                plain,
+                kind != K::Lagrange,
+                "{kind}: flags {:#x}",
+                v.curve_flags
+            );
+            let reference = cpu::tessellate(curves);
+            let (worst, extent) = compare(&gpu.tessellate(curves).unwrap(), &reference);
+            assert!(
+                worst <= 1e-5 * extent,
+                "{kind} uniform {uniform}: worst {worst:e}"
+            );
+            for threads in [1, 2, 3] {
+                let (worst, extent) = compare(&cpu::tessellate_fast(curves, threads), &reference);
+                assert!(
+                    worst <= 1e-5 * extent,
+                    "{kind}, {threads} threads: worst {worst:e}"
+                );
+            }
+        }
+    }
+}
+
+/// The fast path splits work by segments: one long curve is shared by every thread, and the
+/// seams between threads' shares fall inside it.
+#[test]
+fn fast_path_splits_one_long_curve_exactly() {
+    let curves = bench_curves(splinetess::KindName::CatmullRom, 5003, 1, 33);
+    let reference = cpu::tessellate(&curves);
+    let one = cpu::tessellate_fast(&curves, 1);
+    for threads in [2, 3, 7] {
+        let mut t = cpu::Tessellation::default();
+        // Reused output: a second call into the same buffers gives the same vertices.
+        for _ in 0..2 {
+            cpu::tessellate_fast_into(&curves, threads, &mut t);
+            assert_eq!(t, one, "{threads} threads");
+        }
+    }
+    let (worst, extent) = compare(&one, &reference);
+    assert!(worst <= 1e-5 * extent, "worst {worst:e}");
+}

@@ -91,7 +91,7 @@ fn rust_structs_match_wgsl_layouts() {
         tess,
         "Params",
         Params,
-        [curve_count, segment_count, flags, _pad]
+        [curve_count, segment_count, flags, control_step, shape]
     );
     same_layout!(tess, "Sampling", SegmentSampling, [first, count, u0, du]);
     // Extra is two vec4s: velocity.xyz + s, acceleration.xyz + pad.

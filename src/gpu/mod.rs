@@ -10,7 +10,7 @@ pub use render::{
     ViewUniform, COLOR_FORMAT, DEPTH_FORMAT,
 };
 pub use stroke::{Frame, FrameUniform, Markers, StrokeRenderer, Strokes};
-pub use tessellate::{GpuBatch, Tessellator};
+pub use tessellate::{GpuBatch, Tessellator, Variant};
 
 use crate::error::Error;
 

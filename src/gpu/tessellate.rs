@@ -16,7 +16,7 @@ pub const WORKGROUP_SIZE: u32 = 64;
 /// Segments per block of the prefix scan (`SCAN_BLOCK` in the shader).
 pub const SCAN_BLOCK: u32 = 1024;
 
-/// The compute pipelines; create once per device.
+/// The compute shader and its specialised pipelines; create once per device.
 ///
 /// ```no_run
 /// # fn demo(device: &wgpu::Device, queue: &wgpu::Queue, curves: &[splinetess::Curve])
@@ -30,15 +30,49 @@ pub const SCAN_BLOCK: u32 = 1024;
 /// # Ok(()) }
 /// ```
 pub struct Tessellator {
-    measure: wgpu::ComputePipeline,
-    accumulate: wgpu::ComputePipeline,
-    count: wgpu::ComputePipeline,
-    scan_reduce: wgpu::ComputePipeline,
-    scan_blocks: wgpu::ComputePipeline,
-    scan_apply: wgpu::ComputePipeline,
-    tessellate: wgpu::ComputePipeline,
+    module: wgpu::ShaderModule,
+    pipeline_layout: wgpu::PipelineLayout,
     layout: wgpu::BindGroupLayout,
+    variants: std::sync::Mutex<Vec<(Variant, std::sync::Arc<Pipelines>)>>,
     max_groups: u32,
+}
+
+/// What a batch needs of the compute shader: the pipeline-overridable constants of
+/// `shaders/tessellate.wgsl` (`CURVE_FLAGS`, `BATCH_FLAGS`, `UNIFORM_SHAPE`). Each variant is
+/// compiled once per [`Tessellator`], on first use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Variant {
+    /// Union of the curves' header flags.
+    pub curve_flags: u32,
+    /// Params flags (derivatives, GPU-placed outputs).
+    pub batch_flags: u32,
+    /// Every curve shares one header ([`Batch::uniform_shape`]).
+    pub uniform_shape: bool,
+}
+
+impl Variant {
+    /// The variant `batch` needs.
+    pub fn of(batch: &Batch) -> Variant {
+        Variant {
+            curve_flags: batch.curve_flags(),
+            batch_flags: batch.params_flags(),
+            uniform_shape: batch.uniform_shape().is_some(),
+        }
+    }
+
+    /// Whether the arc-length passes run (derivatives or arc-length spacing).
+    fn needs_lengths(&self) -> bool {
+        self.batch_flags & crate::batch::WANT_EXTRAS != 0
+            || self.curve_flags & crate::batch::FLAG_ARC_LENGTH != 0
+    }
+}
+
+/// The compute pipelines of one [`Variant`]; passes the variant never runs are not compiled.
+struct Pipelines {
+    variant: Variant,
+    lengths: Option<[wgpu::ComputePipeline; 2]>,
+    scan: Option<[wgpu::ComputePipeline; 4]>,
+    tessellate: wgpu::ComputePipeline,
 }
 
 /// A batch uploaded to the GPU, with its output vertex buffer.
@@ -82,6 +116,7 @@ pub struct GpuBatch {
     curve_count: u32,
     needs_lengths: bool,
     bind_group: wgpu::BindGroup,
+    pipelines: std::sync::Arc<Pipelines>,
 }
 
 fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
@@ -98,7 +133,8 @@ fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
 }
 
 impl Tessellator {
-    /// Compiles the compute pipeline on `device`.
+    /// Prepares the compute shader on `device` (pipelines are compiled per [`Variant`] when a
+    /// batch first needs them).
     pub fn new(device: &wgpu::Device) -> Tessellator {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("tessellate.wgsl"),
@@ -132,31 +168,66 @@ impl Tessellator {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = |entry: &str| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(entry),
-                layout: Some(&pipeline_layout),
-                module: &module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            })
-        };
         Tessellator {
-            measure: pipeline("measure"),
-            accumulate: pipeline("accumulate"),
-            count: pipeline("count"),
-            scan_reduce: pipeline("scan_reduce"),
-            scan_blocks: pipeline("scan_blocks"),
-            scan_apply: pipeline("scan_apply"),
-            tessellate: pipeline("tessellate"),
+            module,
+            pipeline_layout,
             layout,
+            variants: Default::default(),
             max_groups: device.limits().max_compute_workgroups_per_dimension,
         }
     }
 
-    /// Creates the batch's buffers and uploads its curves.
+    /// The pipelines of `variant`, compiled on first use.
+    fn pipelines(&self, device: &wgpu::Device, variant: Variant) -> std::sync::Arc<Pipelines> {
+        let made = super::cached(&self.variants, variant, || {
+            let constants = [
+                ("CURVE_FLAGS", variant.curve_flags as f64),
+                ("BATCH_FLAGS", variant.batch_flags as f64),
+                (
+                    "UNIFORM_SHAPE",
+                    if variant.uniform_shape { 1.0 } else { 0.0 },
+                ),
+            ];
+            let pipeline = |entry: &str| {
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(entry),
+                    layout: Some(&self.pipeline_layout),
+                    module: &self.module,
+                    entry_point: Some(entry),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
+                    cache: None,
+                })
+            };
+            let scan = variant.batch_flags & crate::batch::SCAN != 0;
+            Ok::<_, std::convert::Infallible>(Pipelines {
+                variant,
+                lengths: variant
+                    .needs_lengths()
+                    .then(|| [pipeline("measure"), pipeline("accumulate")]),
+                scan: scan.then(|| {
+                    [
+                        pipeline("count"),
+                        pipeline("scan_reduce"),
+                        pipeline("scan_blocks"),
+                        pipeline("scan_apply"),
+                    ]
+                }),
+                tessellate: pipeline("tessellate"),
+            })
+        });
+        match made {
+            Ok(p) => p,
+            Err(never) => match never {},
+        }
+    }
+
+    /// Creates the batch's buffers and uploads its curves (compiling the pipelines of its
+    /// [`Variant`] when no earlier batch needed them).
     pub fn upload(&self, device: &wgpu::Device, batch: &Batch) -> Result<GpuBatch, Error> {
+        let pipelines = self.pipelines(device, Variant::of(batch));
         let init = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
             super::buffer_with(device, label, contents, usage)
         };
@@ -276,6 +347,7 @@ impl Tessellator {
             curve_count: batch.headers.len() as u32,
             needs_lengths: batch.needs_lengths,
             bind_group,
+            pipelines,
         })
     }
 
@@ -300,6 +372,7 @@ impl Tessellator {
             || batch.segment_count != gpu.segment_count
             || batch.scan
             || batch.needs_lengths != gpu.needs_lengths
+            || Variant::of(batch) != gpu.pipelines.variant
         {
             return Err(Error::BatchShape(format!(
                 "update needs a batch of the same shape: (headers, control, bases, sampling) {:?} vs {:?}, vertices {} vs {}",
@@ -324,7 +397,7 @@ impl Tessellator {
     }
 
     /// Workgroup grid covering `items` invocations (2D beyond one dimension's limit).
-    fn grid(&self, items: u32) -> (u32, u32) {
+    pub(crate) fn grid(&self, items: u32) -> (u32, u32) {
         let groups = items.div_ceil(WORKGROUP_SIZE);
         let x = groups.min(self.max_groups).max(1);
         (x, groups.div_ceil(x))
@@ -358,27 +431,28 @@ impl Tessellator {
         });
         pass.set_bind_group(0, &batch.bind_group, &[]);
         let (sx, sy) = self.grid(batch.segment_count);
-        if batch.needs_lengths {
-            pass.set_pipeline(&self.measure);
+        let p = &batch.pipelines;
+        if let (true, Some([measure, accumulate])) = (batch.needs_lengths, &p.lengths) {
+            pass.set_pipeline(measure);
             pass.dispatch_workgroups(sx, sy, 1);
             let (cx, cy) = self.grid(batch.curve_count);
-            pass.set_pipeline(&self.accumulate);
+            pass.set_pipeline(accumulate);
             pass.dispatch_workgroups(cx, cy, 1);
         }
-        if batch.offsets.is_some() {
-            pass.set_pipeline(&self.count);
+        if let (Some(_), Some([count, reduce, blocks_pass, apply])) = (&batch.offsets, &p.scan) {
+            pass.set_pipeline(count);
             pass.dispatch_workgroups(sx, sy, 1);
             let blocks = batch.segment_count.div_ceil(SCAN_BLOCK);
             let bx = blocks.min(self.max_groups).max(1);
             let by = blocks.div_ceil(bx);
-            pass.set_pipeline(&self.scan_reduce);
+            pass.set_pipeline(reduce);
             pass.dispatch_workgroups(bx, by, 1);
-            pass.set_pipeline(&self.scan_blocks);
+            pass.set_pipeline(blocks_pass);
             pass.dispatch_workgroups(1, 1, 1);
-            pass.set_pipeline(&self.scan_apply);
+            pass.set_pipeline(apply);
             pass.dispatch_workgroups(bx, by, 1);
         }
-        pass.set_pipeline(&self.tessellate);
+        pass.set_pipeline(&p.tessellate);
         pass.dispatch_workgroups(sx, sy, 1);
     }
 }
