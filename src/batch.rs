@@ -5,7 +5,6 @@ use crate::error::SceneError;
 use crate::plan::{Form, Plan, Samples};
 use crate::scene::{Curve, Ease, Spacing};
 use bytemuck::{Pod, Zeroable};
-use std::collections::HashMap;
 use std::ops::Range;
 
 /// One tessellated vertex: position and the curve parameter.
@@ -175,16 +174,28 @@ pub fn chunks(
     max_binding: u64,
     max_segments: u64,
 ) -> Result<Vec<Range<usize>>, SceneError> {
+    let needs: Vec<([u64; 6], u64)> = plans
+        .iter()
+        .map(|p| (curve_bytes(p, options), p.segments as u64))
+        .collect();
+    chunk_ranges(&needs, max_binding, max_segments)
+}
+
+/// [`chunks`] from each curve's buffer bytes and segments.
+fn chunk_ranges(
+    needs: &[([u64; 6], u64)],
+    max_binding: u64,
+    max_segments: u64,
+) -> Result<Vec<Range<usize>>, SceneError> {
     let mut out = Vec::new();
     let mut start = 0;
     let mut used = [0u64; 6];
     let mut segments = 0u64;
-    for (i, plan) in plans.iter().enumerate() {
-        let need = curve_bytes(plan, options);
+    for (i, (need, segs)) in needs.iter().enumerate() {
         // 3 padding control values at the end of every chunk.
-        let fits = |used: &[u64; 6], segs: u64| {
+        let fits = |used: &[u64; 6], total: u64| {
             (0..6).all(|k| used[k] + need[k] + if k == 2 { 48 } else { 0 } <= max_binding)
-                && segs + plan.segments as u64 <= max_segments
+                && total + segs <= max_segments
         };
         if !fits(&used, segments) {
             if i == start {
@@ -211,17 +222,128 @@ pub fn chunks(
         for k in 0..6 {
             used[k] += need[k];
         }
-        segments += plan.segments as u64;
+        segments += segs;
     }
-    if start < plans.len() {
-        out.push(start..plans.len());
+    if start < needs.len() {
+        out.push(start..needs.len());
     }
     Ok(out)
 }
 
+/// A curve as packing sees it: evaluated by its kind's own basis matrix straight from its points
+/// (no plan built: the control array is written in place), or lowered to a [`Plan`] first
+/// (natural, per-point tcb, times, Lagrange, adaptive or frame sampling, arc-length spacing).
+#[derive(Debug, Clone)]
+pub enum Lowered {
+    /// A matrix kind with uniform samples and parameter spacing.
+    Direct {
+        /// The kind's matrix and window rule.
+        kind: crate::kind::Kind,
+        /// Samples per segment.
+        samples: u32,
+        /// Segments.
+        segments: usize,
+        /// Length of the control array.
+        control: usize,
+    },
+    /// Anything else.
+    Plan(Box<Plan>),
+}
+
+impl Lowered {
+    /// Lowers `c` (cheaply when it is direct).
+    pub fn new(c: &Curve) -> Lowered {
+        match crate::cpu::direct(c) {
+            Some((kind, samples)) => Lowered::Direct {
+                samples,
+                segments: kind.segments(c.points.len(), c.ends),
+                control: crate::kind::control_len(&kind, c.ends, c.points.len()),
+                kind,
+            },
+            None => Lowered::Plan(Box::new(Plan::new(c))),
+        }
+    }
+
+    /// Vertices to reserve ([`vertex_bound`]).
+    pub fn vertex_bound(&self) -> usize {
+        match self {
+            Lowered::Direct {
+                samples, segments, ..
+            } => segments * *samples as usize + 1,
+            Lowered::Plan(p) => vertex_bound(p),
+        }
+    }
+
+    fn segments(&self) -> usize {
+        match self {
+            Lowered::Direct { segments, .. } => *segments,
+            Lowered::Plan(p) => p.segments,
+        }
+    }
+
+    /// GPU memory per buffer, as [`curve_bytes`].
+    fn bytes(&self, options: Options) -> [u64; 6] {
+        match self {
+            Lowered::Plan(p) => curve_bytes(p, options),
+            Lowered::Direct {
+                segments, control, ..
+            } => {
+                let v = self.vertex_bound() as u64;
+                [
+                    v * std::mem::size_of::<Vertex>() as u64,
+                    if options.extras {
+                        v * std::mem::size_of::<Extra>() as u64
+                    } else {
+                        0
+                    },
+                    *control as u64 * 16,
+                    std::mem::size_of::<CurveHeader>() as u64,
+                    *segments as u64 * (LENGTH_PIECES as u64 + 2) * 4 + 8,
+                    0,
+                ]
+            }
+        }
+    }
+}
+
+/// Lowers curves on `threads` threads.
+pub fn lower(curves: &[Curve], threads: usize) -> Vec<Lowered> {
+    let threads = threads.clamp(1, curves.len().max(1));
+    let per = curves.len().div_ceil(threads).max(1);
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = curves
+            .chunks(per)
+            .map(|part| scope.spawn(move || part.iter().map(Lowered::new).collect::<Vec<_>>()))
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_default())
+            .collect()
+    })
+}
+
+/// [`chunks`] and [`check_budget`] for lowered curves.
+pub fn chunks_lowered(
+    lowered: &[Lowered],
+    options: Options,
+    max_binding: u64,
+    max_segments: u64,
+) -> Result<Vec<Range<usize>>, SceneError> {
+    let vertices: u64 = lowered.iter().map(|l| l.vertex_bound() as u64).sum();
+    budget(vertices, options)?;
+    let needs: Vec<([u64; 6], u64)> = lowered
+        .iter()
+        .map(|l| (l.bytes(options), l.segments() as u64))
+        .collect();
+    chunk_ranges(&needs, max_binding, max_segments)
+}
+
 /// Checks a whole batch against [`MAX_OUTPUT_BYTES`] before anything is allocated.
 pub fn check_budget(plans: &[Plan], options: Options) -> Result<(), SceneError> {
-    let vertices: u64 = plans.iter().map(|p| vertex_bound(p) as u64).sum();
+    budget(plans.iter().map(|p| vertex_bound(p) as u64).sum(), options)
+}
+
+fn budget(vertices: u64, options: Options) -> Result<(), SceneError> {
     let per_vertex = std::mem::size_of::<Vertex>() as u64
         + if options.extras {
             std::mem::size_of::<Extra>() as u64
@@ -287,11 +409,181 @@ pub fn vertex_bound(plan: &Plan) -> usize {
     }
 }
 
+fn check_totals(vertices: u64, segments: u64, options: Options) -> Result<(), SceneError> {
+    let per_vertex = std::mem::size_of::<Vertex>() as u64
+        + if options.extras {
+            std::mem::size_of::<Extra>() as u64
+        } else {
+            0
+        };
+    let bytes = vertices * per_vertex;
+    if bytes > MAX_OUTPUT_BYTES || segments > u32::MAX as u64 / 16 {
+        return Err(SceneError::TooLarge {
+            vertices,
+            bytes,
+            budget: MAX_OUTPUT_BYTES,
+        });
+    }
+    Ok(())
+}
+
+/// One curve's packing input.
+enum Source<'a> {
+    /// A matrix kind read straight from the points: kind, samples per segment, segments.
+    Direct(&'a crate::kind::Kind, u32, usize),
+    /// A lowered curve.
+    Plan(&'a Plan),
+}
+
+/// Packs curves one after another into a batch, reusing its scratch space.
+#[derive(Default)]
+struct Packer {
+    control: Vec<glam::DVec3>,
+    /// The last basis matrix seen and its index: consecutive curves mostly share one.
+    last_basis: Option<([[f32; 4]; 4], u32)>,
+    /// The last direct kind and its matrix's index (the cardinal family's matrix is computed).
+    last_kind: Option<(crate::kind::Kind, u32)>,
+}
+
+impl Packer {
+    fn basis(&mut self, b: &mut Batch, m: [[f32; 4]; 4]) -> u32 {
+        match self.last_basis {
+            Some((last, i)) if last == m => i,
+            _ => {
+                let i = b.basis_index(m);
+                self.last_basis = Some((m, i));
+                i
+            }
+        }
+    }
+
+    /// Appends curve `c` to `b`.
+    fn push(&mut self, b: &mut Batch, c: &Curve, src: Source<'_>) {
+        let (seg_base, vert_base) = (b.segment_count, b.vertex_count);
+        let control_base = b.control.len() as u32;
+        let sampling_base = b.sampling.len() as u32;
+        let header = match src {
+            Source::Direct(kind, samples, segments) => {
+                crate::kind::control_array_into(
+                    kind,
+                    c.ends,
+                    &c.points,
+                    &c.tangents,
+                    &mut self.control,
+                );
+                b.control.extend(
+                    self.control
+                        .iter()
+                        .map(|p| [p.x as f32, p.y as f32, p.z as f32, 0.0]),
+                );
+                let basis = match self.last_kind {
+                    Some((k, i)) if k == *kind => i,
+                    _ => {
+                        let i = self.basis(b, kind.basis().map(|r| r.map(|v| v as f32)));
+                        self.last_kind = Some((*kind, i));
+                        i
+                    }
+                };
+                let count = (segments * samples as usize + 1) as u32;
+                CurveHeader {
+                    control_base,
+                    stride: kind.stride() as u32,
+                    segments: segments as u32,
+                    samples,
+                    vertex_base: vert_base,
+                    basis,
+                    segment_base: seg_base,
+                    flags: 0,
+                    sampling_base,
+                    points: c.points.len() as u32,
+                    vertex_count: count,
+                    tolerance: 0.0,
+                }
+            }
+            Source::Plan(plan) => {
+                let mut flags = 0;
+                let (basis, stride) = match &plan.form {
+                    Form::Cubic { basis, stride } => (basis.map(|r| r.map(|v| v as f32)), *stride),
+                    Form::Lagrange { .. } => ([[0.0; 4]; 4], 1),
+                };
+                let bi = self.basis(b, basis);
+                b.control.extend(
+                    plan.control
+                        .iter()
+                        .map(|p| [p.x as f32, p.y as f32, p.z as f32, 0.0]),
+                );
+                let local = &mut b.control[control_base as usize..];
+                if let Form::Lagrange { weights } = &plan.form {
+                    flags |= FLAG_LAGRANGE;
+                    for (v, w) in local.iter_mut().zip(weights) {
+                        v[3] = *w as f32;
+                    }
+                }
+                if let Some(timing) = &plan.timing {
+                    flags |= FLAG_TIMED;
+                    for (i, [start, duration]) in timing.iter().enumerate() {
+                        local[i * stride][3] = *start as f32;
+                        local[i * stride + 1][3] = *duration as f32;
+                    }
+                }
+                let mut tolerance = 0.0f32;
+                let samples = match &plan.samples {
+                    Samples::Uniform(s) => *s,
+                    Samples::Adaptive { tolerance: t, .. } => {
+                        flags |= FLAG_ADAPTIVE;
+                        b.scan = true;
+                        tolerance = *t as f32;
+                        0
+                    }
+                    Samples::Frames(f) => {
+                        flags |= FLAG_FRAMES;
+                        b.sampling.extend(f.iter().map(|s| SegmentSampling {
+                            first: s.first,
+                            count: s.count,
+                            u0: s.u0 as f32,
+                            du: s.du as f32,
+                        }));
+                        0
+                    }
+                };
+                if let Spacing::ArcLength(ease) = plan.spacing {
+                    flags |= FLAG_ARC_LENGTH;
+                    if ease == Ease::InOut {
+                        flags |= FLAG_EASE_IN_OUT;
+                    }
+                    b.needs_lengths = true;
+                }
+                let count = vertex_bound(plan) as u32;
+                CurveHeader {
+                    control_base,
+                    stride: stride as u32,
+                    segments: plan.segments as u32,
+                    samples,
+                    vertex_base: vert_base,
+                    basis: bi,
+                    segment_base: seg_base,
+                    flags,
+                    sampling_base,
+                    points: c.points.len() as u32,
+                    vertex_count: count,
+                    tolerance,
+                }
+            }
+        };
+        b.ranges.push(vert_base..vert_base + header.vertex_count);
+        b.colors.push(c.color);
+        b.segment_count += header.segments;
+        // By the bound: adaptive curves reserve one vertex per segment more than the f64 count.
+        b.vertex_count += header.vertex_count;
+        b.headers.push(header);
+    }
+}
+
 impl Batch {
     /// Packs curves; errors only when the output would exceed [`MAX_OUTPUT_BYTES`].
     pub fn new(curves: &[Curve], options: Options) -> Result<Batch, SceneError> {
-        let plans: Vec<Plan> = curves.iter().map(Plan::new).collect();
-        Batch::from_plans(curves, &plans, options)
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        Batch::from_lowered(curves, &lower(curves, threads), options, threads)
     }
 
     /// Packs curves whose plans are already built.
@@ -302,117 +594,148 @@ impl Batch {
     ) -> Result<Batch, SceneError> {
         let vertices: u64 = plans.iter().map(|p| p.vertex_count as u64).sum();
         let segments: u64 = plans.iter().map(|p| p.segments as u64).sum();
-        let per_vertex = std::mem::size_of::<Vertex>() as u64
-            + if options.extras {
-                std::mem::size_of::<Extra>() as u64
-            } else {
-                0
-            };
-        let bytes = vertices * per_vertex;
-        if bytes > MAX_OUTPUT_BYTES || segments > u32::MAX as u64 / 16 {
-            return Err(SceneError::TooLarge {
-                vertices,
-                bytes,
-                budget: MAX_OUTPUT_BYTES,
-            });
+        check_totals(vertices, segments, options)?;
+        let mut b = Batch::empty(curves.len(), options);
+        let mut packer = Packer::default();
+        for (c, plan) in curves.iter().zip(plans) {
+            packer.push(&mut b, c, Source::Plan(plan));
         }
-        let mut b = Batch {
-            headers: Vec::with_capacity(curves.len()),
-            colors: Vec::with_capacity(curves.len()),
-            ranges: Vec::with_capacity(curves.len()),
-            segment_count: segments as u32,
-            vertex_count: vertices as u32,
+        Ok(b.finish())
+    }
+
+    /// Packs lowered curves ([`lower`]) on `threads` threads: each packs a run of curves into
+    /// its own part, then the parts are joined with their bases offset.
+    pub fn from_lowered(
+        curves: &[Curve],
+        lowered: &[Lowered],
+        options: Options,
+        threads: usize,
+    ) -> Result<Batch, SceneError> {
+        let count = |l: &Lowered| match l {
+            Lowered::Plan(p) => p.vertex_count as u64,
+            direct => direct.vertex_bound() as u64,
+        };
+        let vertices: u64 = lowered.iter().map(count).sum();
+        let segments: u64 = lowered.iter().map(|l| l.segments() as u64).sum();
+        check_totals(vertices, segments, options)?;
+        // Parts of at least 4096 curves: below that a thread costs more than it saves.
+        let threads = threads.clamp(1, curves.len().div_ceil(4096).max(1));
+        let per = curves.len().div_ceil(threads).max(1);
+        let pack_part = |range: Range<usize>| {
+            let mut b = Batch::empty(range.len(), options);
+            b.control.reserve(
+                lowered[range.clone()]
+                    .iter()
+                    .map(|l| match l {
+                        Lowered::Direct { control, .. } => *control,
+                        Lowered::Plan(p) => p.control.len(),
+                    })
+                    .sum::<usize>()
+                    + 3,
+            );
+            let mut packer = Packer::default();
+            for i in range {
+                let src = match &lowered[i] {
+                    Lowered::Plan(p) => Source::Plan(p),
+                    Lowered::Direct {
+                        kind,
+                        samples,
+                        segments,
+                        ..
+                    } => Source::Direct(kind, *samples, *segments),
+                };
+                packer.push(&mut b, &curves[i], src);
+            }
+            b
+        };
+        let ranges: Vec<Range<usize>> = (0..curves.len())
+            .step_by(per)
+            .map(|s| s..(s + per).min(curves.len()))
+            .collect();
+        let mut parts: Vec<Batch> = if ranges.len() <= 1 {
+            ranges.into_iter().map(pack_part).collect()
+        } else {
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = ranges
+                    .into_iter()
+                    .map(|r| scope.spawn(move || pack_part(r)))
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| h.join().unwrap_or_default())
+                    .collect()
+            })
+        };
+        if parts.len() == 1 {
+            return Ok(parts.remove(0).finish());
+        }
+        let mut b = Batch::empty(curves.len(), options);
+        b.control
+            .reserve(parts.iter().map(|p| p.control.len()).sum());
+        for part in parts {
+            let (control, vertex, segment, sampling) = (
+                b.control.len() as u32,
+                b.vertex_count,
+                b.segment_count,
+                b.sampling.len() as u32,
+            );
+            let remap: Vec<u32> = part.bases.iter().map(|m| b.basis_index(*m)).collect();
+            b.headers.extend(part.headers.iter().map(|h| CurveHeader {
+                control_base: h.control_base + control,
+                vertex_base: h.vertex_base + vertex,
+                segment_base: h.segment_base + segment,
+                sampling_base: h.sampling_base + sampling,
+                basis: remap[h.basis as usize],
+                ..*h
+            }));
+            b.control.extend_from_slice(&part.control);
+            b.sampling.extend_from_slice(&part.sampling);
+            b.colors.extend_from_slice(&part.colors);
+            b.ranges
+                .extend(part.ranges.iter().map(|r| r.start + vertex..r.end + vertex));
+            b.vertex_count += part.vertex_count;
+            b.segment_count += part.segment_count;
+            b.needs_lengths |= part.needs_lengths;
+            b.scan |= part.scan;
+        }
+        Ok(b.finish())
+    }
+
+    fn empty(curves: usize, options: Options) -> Batch {
+        Batch {
+            headers: Vec::with_capacity(curves),
+            colors: Vec::with_capacity(curves),
+            ranges: Vec::with_capacity(curves),
             options,
             needs_lengths: options.extras,
             ..Default::default()
-        };
-        let mut basis_index: HashMap<[u32; 16], u32> = HashMap::new();
-        let (mut seg_base, mut vert_base) = (0u32, 0u32);
-        for (c, plan) in curves.iter().zip(plans) {
-            let mut flags = 0;
-            let (basis, stride) = match &plan.form {
-                Form::Cubic { basis, stride } => (basis.map(|r| r.map(|v| v as f32)), *stride),
-                Form::Lagrange { .. } => ([[0.0; 4]; 4], 1),
-            };
-            let key: [u32; 16] = bytemuck::cast(basis);
-            let next = b.bases.len() as u32;
-            let bi = *basis_index.entry(key).or_insert(next);
-            if bi == next {
-                b.bases.push(basis);
-            }
-            let control_base = b.control.len() as u32;
-            b.control.extend(
-                plan.control
-                    .iter()
-                    .map(|p| [p.x as f32, p.y as f32, p.z as f32, 0.0]),
-            );
-            let local = &mut b.control[control_base as usize..];
-            if let Form::Lagrange { weights } = &plan.form {
-                flags |= FLAG_LAGRANGE;
-                for (v, w) in local.iter_mut().zip(weights) {
-                    v[3] = *w as f32;
-                }
-            }
-            if let Some(timing) = &plan.timing {
-                flags |= FLAG_TIMED;
-                for (i, [start, duration]) in timing.iter().enumerate() {
-                    local[i * stride][3] = *start as f32;
-                    local[i * stride + 1][3] = *duration as f32;
-                }
-            }
-            let sampling_base = b.sampling.len() as u32;
-            let mut tolerance = 0.0f32;
-            let samples = match &plan.samples {
-                Samples::Uniform(s) => *s,
-                Samples::Adaptive { tolerance: t, .. } => {
-                    flags |= FLAG_ADAPTIVE;
-                    b.scan = true;
-                    tolerance = *t as f32;
-                    0
-                }
-                Samples::Frames(f) => {
-                    flags |= FLAG_FRAMES;
-                    b.sampling.extend(f.iter().map(|s| SegmentSampling {
-                        first: s.first,
-                        count: s.count,
-                        u0: s.u0 as f32,
-                        du: s.du as f32,
-                    }));
-                    0
-                }
-            };
-            if let Spacing::ArcLength(ease) = plan.spacing {
-                flags |= FLAG_ARC_LENGTH;
-                if ease == Ease::InOut {
-                    flags |= FLAG_EASE_IN_OUT;
-                }
-                b.needs_lengths = true;
-            }
-            let count = vertex_bound(plan) as u32;
-            b.headers.push(CurveHeader {
-                control_base,
-                stride: stride as u32,
-                segments: plan.segments as u32,
-                samples,
-                vertex_base: vert_base,
-                basis: bi,
-                segment_base: seg_base,
-                flags,
-                sampling_base,
-                points: c.points.len() as u32,
-                vertex_count: count,
-                tolerance,
-            });
-            b.ranges.push(vert_base..vert_base + count);
-            b.colors.push(c.color);
-            seg_base += plan.segments as u32;
-            vert_base += count;
         }
-        b.control.extend([[0.0; 4]; 3]);
-        if b.bases.is_empty() {
-            b.bases.push([[0.0; 4]; 4]);
+    }
+
+    /// Index of basis matrix `m` in `bases`, added when new (a linear search: batches hold a
+    /// handful of distinct matrices).
+    fn basis_index(&mut self, m: [[f32; 4]; 4]) -> u32 {
+        let key: [u32; 16] = bytemuck::cast(m);
+        match self
+            .bases
+            .iter()
+            .position(|b| bytemuck::cast::<_, [u32; 16]>(*b) == key)
+        {
+            Some(i) => i as u32,
+            None => {
+                self.bases.push(m);
+                (self.bases.len() - 1) as u32
+            }
         }
-        Ok(b)
+    }
+
+    /// The padding after the last control value, and a basis for empty batches.
+    fn finish(mut self) -> Batch {
+        self.control.extend([[0.0; 4]; 3]);
+        if self.bases.is_empty() {
+            self.bases.push([[0.0; 4]; 4]);
+        }
+        self
     }
 
     /// The dispatch parameters.
@@ -480,6 +803,43 @@ mod tests {
         let mut c = Curve::new(KindName::Linear, Ends::Open, pts, vec![]);
         c.sampling = crate::scene::Sampling::PerSegment(samples);
         c
+    }
+
+    #[test]
+    fn parallel_packing_equals_packing_plan_by_plan() {
+        // Mixed kinds, times, frames, adaptive and arc-length curves: parts of 4096 curves.
+        let scene = crate::scene::random_scene(20_000, 5, 4.0, 512)
+            .validate()
+            .unwrap();
+        let curves = &scene.curves;
+        let plans: Vec<Plan> = curves.iter().map(Plan::new).collect();
+        for options in [Options::default(), Options { extras: true }] {
+            let one = Batch::from_plans(curves, &plans, options).unwrap();
+            for threads in [1, 3] {
+                let par =
+                    Batch::from_lowered(curves, &lower(curves, threads), options, threads).unwrap();
+                assert_eq!(par.headers, one.headers);
+                assert_eq!(par.control, one.control);
+                assert_eq!(par.bases, one.bases);
+                assert_eq!(par.sampling, one.sampling);
+                assert_eq!(par.colors, one.colors);
+                assert_eq!(par.ranges, one.ranges);
+                assert_eq!(
+                    (
+                        par.segment_count,
+                        par.vertex_count,
+                        par.needs_lengths,
+                        par.scan
+                    ),
+                    (
+                        one.segment_count,
+                        one.vertex_count,
+                        one.needs_lengths,
+                        one.scan
+                    )
+                );
+            }
+        }
     }
 
     #[test]

@@ -238,8 +238,13 @@ pub fn bench_gpu(gpu: &Gpu, curves: &[Curve], cfg: &BenchConfig) -> Result<Measu
         }
     }
     progress.done();
+    // Readback into an output already sized, as `gpu-e2e` does after its first run.
+    let mut out = Tessellation {
+        vertices: vec![<Vertex as bytemuck::Zeroable>::zeroed(); vertices],
+        ..Default::default()
+    };
     let t = Instant::now();
-    let out: Tessellation = gpu.read_back(&mut batches)?;
+    gpu.read_back_into(&mut batches, &mut out)?;
     let readback_ms = ms(t.elapsed());
     debug_assert_eq!(out.vertices.len(), vertices);
     let mut m = finish("gpu".into(), cfg, vertices, median(times));
@@ -472,14 +477,16 @@ fn time_passes(
     Ok((times, if timestamps { "timestamp" } else { "wall" }))
 }
 
-/// `Gpu::tessellate` end to end, as a caller sees it (`gpu-e2e`): pack, upload, compute and
-/// readback of `curves`, wall time, median of `cfg.runs`.
+/// `Gpu::tessellate_into` end to end, as a caller sees it (`gpu-e2e`): pack, upload, compute
+/// and readback of `curves` into an output reused between runs, wall time, median of
+/// `cfg.runs` after one unmeasured run.
 pub fn bench_gpu_e2e(gpu: &Gpu, curves: &[Curve], cfg: &BenchConfig) -> Result<Measurement, Error> {
     let mut times = Vec::with_capacity(cfg.runs);
     let mut vertices = 0;
+    let mut out = Tessellation::default();
     for run in 0..1 + cfg.runs {
         let t = Instant::now();
-        let out = gpu.tessellate(curves)?;
+        gpu.tessellate_into(curves, Options::default(), &mut out)?;
         vertices = out.vertices.len();
         if run > 0 {
             times.push(ms(t.elapsed()));

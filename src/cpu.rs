@@ -10,6 +10,7 @@ use glam::DVec3;
 use std::ops::Range;
 
 mod fast;
+pub(crate) use fast::direct;
 pub use fast::tessellate_fast_into;
 
 /// Vertices of a batch of curves and the range of each curve.

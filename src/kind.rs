@@ -373,6 +373,20 @@ pub fn control_array(kind: &Kind, ends: Ends, points: &[DVec3], tangents: &[DVec
     c
 }
 
+/// Length of [`control_array`] for `n` points, without building it.
+pub fn control_len(kind: &Kind, ends: Ends, n: usize) -> usize {
+    let closed = usize::from(ends == Ends::Closed && n > 0);
+    match kind {
+        Kind::Hermite => 2 * n + 2 * closed,
+        Kind::Cardinal(_) | Kind::Bspline => match ends {
+            Ends::Extend if n >= 2 => n + 2,
+            Ends::Closed if n >= 2 => n + 3,
+            _ => n,
+        },
+        _ => n + closed,
+    }
+}
+
 /// [`control_array`] into `c` (cleared first), so that a caller tessellating many curves reuses
 /// one allocation.
 pub fn control_array_into(
@@ -440,4 +454,35 @@ pub fn blend(basis: &Basis, u: f64) -> [f64; 4] {
         *bj = (0..4).map(|k| powers[k] * basis[k][j]).sum();
     }
     b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn control_len_is_the_length_of_the_control_array() {
+        let points: Vec<DVec3> = (0..9).map(|i| DVec3::new(i as f64, 1.0, 0.0)).collect();
+        let kinds = [
+            Kind::Linear,
+            Kind::Quadratic,
+            Kind::QuadraticDerivatives,
+            Kind::Hermite,
+            Kind::Cardinal(Tcb::default()),
+            Kind::Bezier,
+            Kind::Bspline,
+        ];
+        for kind in kinds {
+            for ends in [Ends::Open, Ends::Extend, Ends::Closed, Ends::Natural] {
+                for n in [2, 4, 7, 9] {
+                    let c = control_array(&kind, ends, &points[..n], &points[..n]);
+                    assert_eq!(
+                        control_len(&kind, ends, n),
+                        c.len(),
+                        "{kind:?} {ends:?} {n}"
+                    );
+                }
+            }
+        }
+    }
 }

@@ -18,7 +18,7 @@ use glam::Vec4;
 /// whose control values follow from the points, uniform samples, parameter spacing, no times);
 /// `None` for curves that need a lowering first (natural, per-point tcb, times, Lagrange,
 /// adaptive or frame sampling, arc-length spacing).
-fn direct(c: &Curve) -> Option<(Kind, u32)> {
+pub(crate) fn direct(c: &Curve) -> Option<(Kind, u32)> {
     use crate::kind::KindName as K;
     let Sampling::PerSegment(s) = c.sampling else {
         return None;

@@ -189,9 +189,17 @@ impl Gpu {
     pub fn from_adapter(adapter: wgpu::Adapter) -> Result<Gpu, Error> {
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("splinetess"),
-            // Timestamps let `bench` time the compute pass itself.
+            // Timestamps let `bench` time the compute pass itself; on a CPU adapter (lavapipe),
+            // whose buffers are host memory, mappable output buffers are read back in place
+            // instead of through a staging copy.
             required_features: adapter.features()
-                & (wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::INDIRECT_FIRST_INSTANCE),
+                & (wgpu::Features::TIMESTAMP_QUERY
+                    | wgpu::Features::INDIRECT_FIRST_INSTANCE
+                    | if adapter.get_info().device_type == wgpu::DeviceType::Cpu {
+                        wgpu::Features::MAPPABLE_PRIMARY_BUFFERS
+                    } else {
+                        wgpu::Features::empty()
+                    }),
             required_limits: adapter.limits(),
             ..Default::default()
         }))
@@ -295,10 +303,25 @@ impl Gpu {
         self.failed()
     }
 
-    /// Copies `size` bytes of `buffer` (which needs `COPY_SRC`) back to the CPU.
+    /// Copies `size` bytes of `buffer` (which needs `COPY_SRC`, or `MAP_READ`) back to the CPU.
     pub fn read_buffer(&self, buffer: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, Error> {
+        self.read_with(buffer, size, <[u8]>::to_vec)
+    }
+
+    /// Hands the first `size` bytes of `buffer` to `f`: from a mapping of the buffer itself when
+    /// it has `MAP_READ` (on CPU adapters, [`Tessellator`]'s outputs do), else from a staging
+    /// copy (`buffer` needs `COPY_SRC`).
+    pub fn read_with<R>(
+        &self,
+        buffer: &wgpu::Buffer,
+        size: u64,
+        f: impl FnOnce(&[u8]) -> R,
+    ) -> Result<R, Error> {
         if size == 0 {
-            return Ok(Vec::new());
+            return Ok(f(&[]));
+        }
+        if buffer.usage().contains(wgpu::BufferUsages::MAP_READ) {
+            return self.mapped(buffer, size, f);
         }
         let staging = new_buffer(
             &self.device,
@@ -310,24 +333,36 @@ impl Gpu {
             },
         );
         self.submit_checked(|enc| enc.copy_buffer_to_buffer(buffer, 0, &staging, 0, size))?;
-        self.map_read(&staging)
+        self.mapped(&staging, size, f)
     }
 
     /// Maps a `MAP_READ` buffer and copies its contents out.
     pub fn map_read(&self, staging: &wgpu::Buffer) -> Result<Vec<u8>, Error> {
+        self.mapped(staging, staging.size(), <[u8]>::to_vec)
+    }
+
+    /// Maps `..size` of a `MAP_READ` buffer, runs `f` on it, unmaps.
+    fn mapped<R>(
+        &self,
+        buffer: &wgpu::Buffer,
+        size: u64,
+        f: impl FnOnce(&[u8]) -> R,
+    ) -> Result<R, Error> {
         let (tx, rx) = std::sync::mpsc::channel();
-        staging.map_async(wgpu::MapMode::Read, .., move |r| {
+        buffer.map_async(wgpu::MapMode::Read, ..size, move |r| {
             let _ = tx.send(r);
         });
         self.wait()?;
         rx.recv()
             .map_err(|_| Error::Gpu("buffer map callback never ran".into()))?
             .map_err(|e| Error::Gpu(format!("mapping a readback buffer: {e}")))?;
-        let data = staging
-            .get_mapped_range(..)
-            .map_err(|e| Error::Gpu(format!("reading a mapped buffer: {e}")))?
-            .to_vec();
-        staging.unmap();
-        Ok(data)
+        let out = {
+            let view = buffer
+                .get_mapped_range(..size)
+                .map_err(|e| Error::Gpu(format!("reading a mapped buffer: {e}")))?;
+            f(&view)
+        };
+        buffer.unmap();
+        Ok(out)
     }
 }

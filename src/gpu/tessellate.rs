@@ -5,7 +5,6 @@ use super::Gpu;
 use crate::batch::{Batch, Extra, Options, Vertex, LENGTH_PIECES};
 use crate::cpu::Tessellation;
 use crate::error::Error;
-use crate::plan::Plan;
 use crate::scene::Curve;
 use std::ops::Range;
 
@@ -241,13 +240,25 @@ impl Tessellator {
         let control = init("control", bytemuck::cast_slice(&batch.control), storage)?;
         let bases = init("bases", bytemuck::cast_slice(&batch.bases), storage)?;
         let sampling = init("sampling", bytemuck::cast_slice(&batch.sampling), storage)?;
+        // Where storage buffers can be mapped (CPU adapters), outputs are read back in place.
+        let mappable = if device
+            .features()
+            .contains(wgpu::Features::MAPPABLE_PRIMARY_BUFFERS)
+        {
+            wgpu::BufferUsages::MAP_READ
+        } else {
+            wgpu::BufferUsages::empty()
+        };
         let output = |label: &str, bytes: u64, usage: wgpu::BufferUsages| {
             super::new_buffer(
                 device,
                 &wgpu::BufferDescriptor {
                     label: Some(label),
                     size: bytes.max(64),
-                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | usage,
+                    usage: wgpu::BufferUsages::STORAGE
+                        | wgpu::BufferUsages::COPY_SRC
+                        | mappable
+                        | usage,
                     mapped_at_creation: false,
                 },
             )
@@ -461,23 +472,30 @@ impl Gpu {
     /// Packs curves into batches that fit this device's buffer-binding and dispatch limits
     /// (one batch unless the curves need more).
     pub fn pack(&self, curves: &[Curve], options: Options) -> Result<Vec<Batch>, Error> {
-        let plans: Vec<Plan> = curves.iter().map(Plan::new).collect();
-        crate::batch::check_budget(&plans, options)?;
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let lowered = crate::batch::lower(curves, threads);
         let limits = self.device.limits();
         let max_binding = limits
             .max_storage_buffer_binding_size
             .min(limits.max_buffer_size);
         let max_segments =
             limits.max_compute_workgroups_per_dimension as u64 * 65535 * WORKGROUP_SIZE as u64;
-        let ranges = crate::batch::chunks(
-            &plans,
+        let ranges = crate::batch::chunks_lowered(
+            &lowered,
             options,
             max_binding,
             max_segments.min(u32::MAX as u64 / 32),
         )?;
         ranges
             .into_iter()
-            .map(|r| Ok(Batch::from_plans(&curves[r.clone()], &plans[r], options)?))
+            .map(|r| {
+                Ok(Batch::from_lowered(
+                    &curves[r.clone()],
+                    &lowered[r],
+                    options,
+                    threads,
+                )?)
+            })
             .collect()
     }
 
@@ -524,23 +542,37 @@ impl Gpu {
 
     /// Reads tessellated chunks back as one tessellation with global vertex ranges.
     pub fn read_back(&self, batches: &mut [GpuBatch]) -> Result<Tessellation, Error> {
-        self.resolve_ranges(batches)?;
         let mut t = Tessellation::default();
+        self.read_back_into(batches, &mut t)?;
+        Ok(t)
+    }
+
+    /// As [`Gpu::read_back`], into `t`, whose buffers are reused: each output is copied once,
+    /// from a mapping of the GPU buffer (CPU adapters) or of one staging copy.
+    pub fn read_back_into(
+        &self,
+        batches: &mut [GpuBatch],
+        t: &mut Tessellation,
+    ) -> Result<(), Error> {
+        self.resolve_ranges(batches)?;
+        t.vertices.clear();
+        t.extras.clear();
+        t.ranges.clear();
         for b in batches.iter() {
             let n = b.vertex_count as u64;
             let base = t.vertices.len() as u32;
-            let bytes = self.read_buffer(&b.vertices, n * 16)?;
-            t.vertices
-                .extend_from_slice(bytemuck::cast_slice::<u8, Vertex>(&bytes));
+            self.read_with(&b.vertices, n * 16, |bytes| {
+                t.vertices.extend_from_slice(bytemuck::cast_slice(bytes))
+            })?;
             if let Some(e) = &b.extras {
-                let bytes = self.read_buffer(e, n * 32)?;
-                t.extras
-                    .extend_from_slice(bytemuck::cast_slice::<u8, Extra>(&bytes));
+                self.read_with(e, n * 32, |bytes| {
+                    t.extras.extend_from_slice(bytemuck::cast_slice(bytes))
+                })?;
             }
             t.ranges
                 .extend(b.ranges.iter().map(|r| r.start + base..r.end + base));
         }
-        Ok(t)
+        Ok(())
     }
 
     /// Tessellates on the GPU and reads the vertices back.
@@ -554,12 +586,25 @@ impl Gpu {
         curves: &[Curve],
         options: Options,
     ) -> Result<Tessellation, Error> {
+        let mut t = Tessellation::default();
+        self.tessellate_into(curves, options, &mut t)?;
+        Ok(t)
+    }
+
+    /// As [`Gpu::tessellate_with`], into `t`, whose buffers are reused (a loop that tessellates
+    /// every frame allocates no output after the first).
+    pub fn tessellate_into(
+        &self,
+        curves: &[Curve],
+        options: Options,
+        t: &mut Tessellation,
+    ) -> Result<(), Error> {
         let mut batches = self.prepare(curves, options)?;
         self.submit_checked(|enc| {
             for b in &batches {
                 self.tessellator.encode(enc, b);
             }
         })?;
-        self.read_back(&mut batches)
+        self.read_back_into(&mut batches, t)
     }
 }
