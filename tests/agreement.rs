@@ -397,3 +397,86 @@ fn fast_path_splits_one_long_curve_exactly() {
     let (worst, extent) = compare(&one, &reference);
     assert!(worst <= 1e-5 * extent, "worst {worst:e}");
 }
+
+/// `tessellate_into` reuses its output and, for batches of the same shape, its GPU buffers:
+/// moved control points give the reference's vertices, a new shape gets new buffers, and
+/// adaptive batches (placed by the GPU) are never reused stale.
+#[test]
+fn repeated_tessellation_into_kept_buffers_is_exact() {
+    let Some(gpu) = common::gpu() else { return };
+    let mut t = Tessellation::default();
+    let check = |curves: &[Curve], t: &Tessellation| {
+        let (worst, extent) = compare(t, &cpu::tessellate(curves));
+        assert!(worst <= 1e-5 * extent, "worst {worst:e}");
+    };
+    let a = bench_curves(splinetess::KindName::Bspline, 7, 3000, 41);
+    let b = bench_curves(splinetess::KindName::Bspline, 7, 3000, 42);
+    let other = bench_curves(splinetess::KindName::Bezier, 10, 2000, 43);
+    for curves in [&a, &b, &a, &other, &b] {
+        gpu.tessellate_into(curves, Default::default(), &mut t)
+            .unwrap();
+        check(curves, &t);
+    }
+    let adaptive: Vec<Curve> = [&a, &b]
+        .iter()
+        .map(|set| {
+            let mut c = set[0].clone();
+            c.sampling = splinetess::scene::Sampling::Tolerance(0.05 + set[1].points[0].x * 1e-4);
+            c
+        })
+        .collect();
+    for c in &adaptive {
+        let one = std::slice::from_ref(c);
+        gpu.tessellate_into(one, Default::default(), &mut t)
+            .unwrap();
+        let reference = cpu::tessellate(one);
+        // GPU counts (f32) may exceed the f64 ones by one per segment.
+        let segments = reference.vertices.last().unwrap().param as usize;
+        let (n, m) = (t.vertices.len(), reference.vertices.len());
+        assert!(n >= m && n <= m + segments, "{n} vertices vs {m}");
+        for (g, r) in [
+            (t.vertices[0], reference.vertices[0]),
+            (t.vertices[n - 1], reference.vertices[m - 1]),
+        ] {
+            let d = (glam::Vec3::from(g.position) - glam::Vec3::from(r.position)).length();
+            assert!(d < 1e-2, "{g:?} vs {r:?}");
+        }
+    }
+    gpu.release_buffers();
+}
+
+/// Readback through a staging copy (buffers the device cannot map) and straight from a mapped
+/// output (CPU adapters) give the bytes that were written.
+#[test]
+fn both_readback_paths_return_the_bytes() {
+    let Some(gpu) = common::gpu() else { return };
+    let bytes: Vec<u8> = (0..4096u32)
+        .flat_map(|i| i.wrapping_mul(2_654_435_761).to_le_bytes())
+        .collect();
+    let plain = splinetess::gpu::buffer_with(
+        &gpu.device,
+        "test",
+        &bytes,
+        wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+    )
+    .unwrap();
+    assert_eq!(gpu.read_buffer(&plain, bytes.len() as u64).unwrap(), bytes);
+    let curves = bench_curves(splinetess::KindName::CatmullRom, 8, 100, 44);
+    let mut batches = gpu.prepare(&curves, Default::default()).unwrap();
+    let mapped = gpu
+        .device
+        .features()
+        .contains(wgpu::Features::MAPPABLE_PRIMARY_BUFFERS);
+    assert_eq!(
+        batches[0]
+            .vertices
+            .usage()
+            .contains(wgpu::BufferUsages::MAP_READ),
+        mapped
+    );
+    gpu.submit_checked(|enc| gpu.tessellator.encode(enc, &batches[0]))
+        .unwrap();
+    let t = gpu.read_back(&mut batches).unwrap();
+    let (worst, extent) = compare(&t, &cpu::tessellate(&curves));
+    assert!(worst <= 1e-5 * extent, "worst {worst:e}");
+}

@@ -150,6 +150,8 @@ pub struct Gpu {
     pub tessellator: Tessellator,
     renderers: std::sync::Mutex<Vec<(wgpu::TextureFormat, std::sync::Arc<LineRenderer>)>>,
     strokes: std::sync::Mutex<Vec<(StrokeKey, std::sync::Arc<StrokeRenderer>)>>,
+    /// The last [`Gpu::tessellate_into`]'s batches, reused by the next call of the same shape.
+    kept: std::sync::Mutex<Vec<GpuBatch>>,
     /// The first error that escaped every error scope, or the device-lost message: reported by
     /// the next call instead of a panic in wgpu's default handler.
     failure: std::sync::Arc<std::sync::Mutex<Option<String>>>,
@@ -225,6 +227,7 @@ impl Gpu {
             tessellator,
             renderers: Default::default(),
             strokes: Default::default(),
+            kept: Default::default(),
             failure,
         })
     }

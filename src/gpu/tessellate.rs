@@ -114,6 +114,8 @@ pub struct GpuBatch {
     segment_count: u32,
     curve_count: u32,
     needs_lengths: bool,
+    /// Outputs placed by the GPU (adaptive curves): not reusable by [`Tessellator::update`].
+    scan: bool,
     bind_group: wgpu::BindGroup,
     pipelines: std::sync::Arc<Pipelines>,
 }
@@ -357,6 +359,7 @@ impl Tessellator {
             segment_count: batch.segment_count,
             curve_count: batch.headers.len() as u32,
             needs_lengths: batch.needs_lengths,
+            scan: batch.scan,
             bind_group,
             pipelines,
         })
@@ -586,25 +589,58 @@ impl Gpu {
         curves: &[Curve],
         options: Options,
     ) -> Result<Tessellation, Error> {
-        let mut t = Tessellation::default();
-        self.tessellate_into(curves, options, &mut t)?;
-        Ok(t)
-    }
-
-    /// As [`Gpu::tessellate_with`], into `t`, whose buffers are reused (a loop that tessellates
-    /// every frame allocates no output after the first).
-    pub fn tessellate_into(
-        &self,
-        curves: &[Curve],
-        options: Options,
-        t: &mut Tessellation,
-    ) -> Result<(), Error> {
         let mut batches = self.prepare(curves, options)?;
         self.submit_checked(|enc| {
             for b in &batches {
                 self.tessellator.encode(enc, b);
             }
         })?;
-        self.read_back_into(&mut batches, t)
+        self.read_back(&mut batches)
+    }
+
+    /// As [`Gpu::tessellate_with`], into `t`, whose buffers are reused (a loop that tessellates
+    /// every frame allocates no output after the first). The GPU buffers are kept too: the next
+    /// call whose batches have the same shape (same curve, control, segment and vertex counts,
+    /// no adaptive curves) only writes its inputs into them ([`Tessellator::update`]), sparing
+    /// the allocation and first touch of every output. [`Gpu::release_buffers`] frees them.
+    pub fn tessellate_into(
+        &self,
+        curves: &[Curve],
+        options: Options,
+        t: &mut Tessellation,
+    ) -> Result<(), Error> {
+        let packed = self.pack(curves, options)?;
+        let mut kept = self
+            .kept
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let reused = kept.len() == packed.len()
+            && kept
+                .iter_mut()
+                .zip(&packed)
+                .all(|(g, b)| self.tessellator.update(&self.queue, g, b).is_ok());
+        if !reused {
+            kept.clear();
+            *kept = self.checked(|| self.upload(&packed))??;
+        }
+        drop(packed);
+        self.submit_checked(|enc| {
+            for b in kept.iter() {
+                self.tessellator.encode(enc, b);
+            }
+        })?;
+        let result = self.read_back_into(&mut kept, t);
+        if result.is_err() || kept.iter().any(|b| b.scan) {
+            kept.clear();
+        }
+        result
+    }
+
+    /// Frees the GPU buffers [`Gpu::tessellate_into`] keeps for its next call.
+    pub fn release_buffers(&self) {
+        self.kept
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .clear();
     }
 }
