@@ -113,12 +113,16 @@ pub enum SceneError {
         b: &'static str,
     },
     /// Keyframe times that do not increase.
-    #[error("curve {curve}: times must be strictly increasing, but time {index} is not above time {}", index - 1)]
+    #[error("curve {curve}: times must be strictly increasing, but times[{index}] = {value} is not above times[{}] = {previous}", index - 1)]
     TimesNotIncreasing {
         /// Curve index.
         curve: usize,
         /// First offending index.
         index: usize,
+        /// Its time.
+        value: f64,
+        /// The time before it.
+        previous: f64,
     },
     /// `ends: clamped` without both end tangents.
     #[error("curve {curve}: ends 'clamped' needs `start_tangent` and `end_tangent`")]
@@ -152,15 +156,17 @@ pub enum SceneError {
     },
     /// A `frame_step` so small that the curve would produce too many vertices.
     #[error(
-        "curve {curve}: frame_step gives {frames:.0} frames, more than the {max} allowed per curve"
+        "curve {curve}: frame_step gives {frames:.0} frames per {per}, more than the {max} allowed per {per}"
     )]
     TooManyFrames {
         /// Curve index.
         curve: usize,
-        /// Frames it would produce.
+        /// Frames it would produce (in its longest segment, or in all).
         frames: f64,
         /// Most allowed.
         max: f64,
+        /// What the limit counts: `"segment"` or `"curve"`.
+        per: &'static str,
     },
     /// Hermite tangents do not pair up with the points.
     #[error("curve {curve}: hermite needs one tangent per point: {tangents} tangents for {points} points")]

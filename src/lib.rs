@@ -22,6 +22,12 @@ pub mod style;
 pub use batch::{Batch, Vertex};
 pub use cpu::Tessellation;
 pub use error::{Error, SceneError};
+/// The glam this crate is built on (0.30): `Mat4` for [`gpu::FrameUniform::new`], `DVec3` for
+/// [`Curve`] points.
+pub use glam;
 pub use gpu::Gpu;
 pub use kind::{Ends, Kind, KindName};
 pub use scene::{Curve, Scene, ValidScene};
+/// The wgpu this crate is built on (exactly 30.0.2): engines name `splinetess::wgpu` so that their
+/// device, textures and passes are the types the renderers take.
+pub use wgpu;

@@ -192,7 +192,7 @@ pub struct CurveSpec {
     /// Colour map for `color_by` (default `balanced`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub colormap: Option<Colormap>,
-    /// Speeds at the two ends of the colour map (default: the curve's slowest and fastest).
+    /// Speeds at the two ends of the colour map (default: 0 and the curve's fastest vertex).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed_range: Option<[f64; 2]>,
     /// `none` (default), `points` (rings at control points), `joints` (dots at segment joints)
@@ -512,8 +512,19 @@ fn check_camera(cam: &Camera, has_view: bool) -> Result<(), SceneError> {
     if dir.length() == 0.0 {
         return err("eye and target are the same point");
     }
-    if up.length() == 0.0 || dir.normalize().cross(up.normalize()).length() < 1e-6 {
-        return err("up must not be zero or parallel to the view direction");
+    if up.length() == 0.0 {
+        return err("up must not be zero or parallel to the view direction; it is zero");
+    }
+    if dir.normalize().cross(up.normalize()).length() < 1e-6 {
+        let given = if cam.up == style::DEFAULT_UP {
+            " (`up` defaults to [0, 0, 1], so a camera looking straight along z needs one)"
+        } else {
+            ""
+        };
+        return err(&format!(
+            "up must not be zero or parallel to the view direction; up [{}, {}, {}] is parallel to it{given}: give an `up` across the view, e.g. [0, 1, 0]",
+            cam.up[0], cam.up[1], cam.up[2]
+        ));
     }
     if !(cam.fov_y > 0.0 && cam.fov_y < 180.0) {
         return err(&format!(
@@ -744,7 +755,12 @@ impl CurveSpec {
                 for (i, x) in t.iter().enumerate() {
                     finite(curve, "time", i, *x)?;
                     if i > 0 && *x <= t[i - 1] {
-                        return Err(SceneError::TimesNotIncreasing { curve, index: i });
+                        return Err(SceneError::TimesNotIncreasing {
+                            curve,
+                            index: i,
+                            value: *x,
+                            previous: t[i - 1],
+                        });
                     }
                 }
                 Some(t.clone())
@@ -801,6 +817,7 @@ impl CurveSpec {
                         curve,
                         frames,
                         max: MAX_FRAMES,
+                        per: "curve",
                     });
                 }
                 Sampling::FrameStep(step)
@@ -879,6 +896,7 @@ impl CurveSpec {
                     curve,
                     frames: per_segment,
                     max: MAX_SAMPLES as f64,
+                    per: "segment",
                 });
             }
         }

@@ -159,7 +159,8 @@ pub enum Paint {
         to: [f32; 4],
     },
     /// `|f′|` at each vertex through a colour map, from `range[0]` (map start) to `range[1]`
-    /// (map end); `None`: the curve's own slowest and fastest vertex.
+    /// (map end); `None`: from 0 to the curve's fastest vertex, so that a colour means the
+    /// same speed along the whole curve and small variations do not span the whole map.
     Speed {
         /// The map.
         map: Colormap,
@@ -266,8 +267,11 @@ pub struct Camera {
     pub fov_y: f64,
 }
 
+/// The camera's `up` when a scene gives none.
+pub const DEFAULT_UP: [f64; 3] = [0.0, 0.0, 1.0];
+
 fn default_up() -> [f64; 3] {
-    [0.0, 0.0, 1.0]
+    DEFAULT_UP
 }
 
 fn default_fov() -> f64 {
@@ -372,15 +376,13 @@ pub struct Marker {
     pub _pad: [f32; 3],
 }
 
-/// The slowest and fastest of these vertices, `None` for none.
+/// The default speed range of these vertices: `[0, fastest]`, `None` for no vertices.
 pub fn speed_extent(extras: &[crate::batch::Extra]) -> Option<[f64; 2]> {
-    let (lo, hi) = extras
+    let hi = extras
         .iter()
         .map(|e| e.speed() as f64)
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), s| {
-            (lo.min(s), hi.max(s))
-        });
-    lo.is_finite().then_some([lo, hi])
+        .fold(None, |hi: Option<f64>, s| Some(hi.map_or(s, |h| h.max(s))))?;
+    Some([0.0, hi])
 }
 
 /// WCAG relative luminance of an sRGB colour.

@@ -261,3 +261,49 @@ fn every_input_error_reads_the_same_through_the_cli() {
         assert!(!out.exists());
     }
 }
+
+/// A top-down camera without `up` is told that the default up is the problem; times name
+/// indices and values; frame_step's per-segment limit says "segment".
+#[test]
+fn camera_times_and_frame_step_messages_name_what_is_wrong() {
+    let line = r#""kind": "linear", "points": [[0,0],[1,1]]"#;
+    let m = msg(&format!(
+        r#"{{"camera": {{"eye": [0,0,5], "target": [0,0,0]}}, "curves": [{{{line}}}]}}"#
+    ));
+    assert!(m.contains("up [0, 0, 1] is parallel"), "{m}");
+    assert!(m.contains("`up` defaults to [0, 0, 1]"), "{m}");
+    assert!(m.contains("e.g. [0, 1, 0]"), "{m}");
+    // An explicit parallel up is not blamed on the default.
+    let m = msg(&format!(
+        r#"{{"camera": {{"eye": [0,0,5], "target": [0,0,0], "up": [0,0,-2]}}, "curves": [{{{line}}}]}}"#
+    ));
+    assert!(
+        m.contains("up [0, 0, -2] is parallel") && !m.contains("defaults"),
+        "{m}"
+    );
+    // The suggested up works.
+    Scene::from_json(&format!(
+        r#"{{"camera": {{"eye": [0,0,5], "target": [0,0,0], "up": [0,1,0]}}, "curves": [{{{line}}}]}}"#
+    ))
+    .unwrap()
+    .validate()
+    .unwrap();
+    let m = msg(
+        r#"{"curves": [{"kind": "natural", "points": [[0,0],[1,1],[2,0],[3,1]], "times": [0, 2, 1, 3]}]}"#,
+    );
+    assert!(m.contains("times[2] = 1 is not above times[1] = 2"), "{m}");
+    let m = msg(&format!(
+        r#"{{"curves": [{{{line}, "frame_step": 0.0001}}]}}"#
+    ));
+    assert!(
+        m.contains("10001 frames per segment, more than the 4096 allowed per segment"),
+        "{m}"
+    );
+    let m = msg(
+        r#"{"curves": [{"kind": "natural", "points": [[0,0],[1,1],[2,0]], "times": [0, 1, 2], "frame_step": 1e-8}]}"#,
+    );
+    assert!(
+        m.contains("frames per curve, more than the 16777216 allowed per curve"),
+        "{m}"
+    );
+}

@@ -201,8 +201,9 @@ fn a_gradient_runs_from_the_first_vertex_to_the_last() {
 }
 
 #[test]
-fn colour_by_speed_maps_the_slowest_and_fastest_vertex_to_the_map_ends() {
-    // Linear segments are traversed at constant speed |Δp| per unit of u: 16 then 48.
+fn colour_by_speed_maps_zero_and_the_fastest_vertex_to_the_map_ends() {
+    // Linear segments are traversed at constant speed |Δp| per unit of u: 16 then 48; the
+    // default range is [0, 48], so colour means speed (16 sits a third of the way along).
     let json = |range: &str| {
         scene(&format!(
             r##"{{"kind": "linear", "points": [[0, 32], [16, 32], [64, 32]], "width": 6,
@@ -212,8 +213,9 @@ fn colour_by_speed_maps_the_slowest_and_fastest_vertex_to_the_map_ends() {
     let close = |p: [u8; 4], c: [f32; 3]| (0..3).all(|k| (p[k] as f32 - c[k] * 255.0).abs() < 3.0);
     let Some(img) = render(&json("")) else { return };
     let map = Colormap::Viridis;
-    assert!(close(img.get_pixel(8, 31).0, map.sample(0.0)));
+    assert!(close(img.get_pixel(8, 31).0, map.sample(1.0 / 3.0)));
     assert!(close(img.get_pixel(40, 31).0, map.sample(1.0)));
+    assert!(!close(img.get_pixel(8, 31).0, map.sample(0.0)));
     let Some(img) = render(&json(r#", "speed_range": [0, 64]"#)) else {
         return;
     };

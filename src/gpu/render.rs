@@ -175,7 +175,7 @@ impl LineRenderer {
 }
 
 /// Speeds at the two ends of the colour map of each curve, without a GPU readback (for frame
-/// loops): the scene's `speed_range`, or the slowest and fastest vertex of the curve's f64
+/// loops): the scene's `speed_range`, or 0 and the fastest vertex of the curve's f64
 /// reference tessellation, which costs an arc-length quadrature per vertex — give long curves a
 /// `speed_range`. `[0, 1]` for curves not coloured by speed. (`Gpu::render` reads the speeds
 /// back from the GPU's derivatives instead.)
@@ -300,7 +300,7 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 impl Gpu {
     /// Speeds at the ends of each curve's colour map: `speed_range` where given, else the
-    /// slowest and fastest vertex read back from the tessellated batches' derivatives (the
+    /// 0 and the fastest vertex read back from the tessellated batches' derivatives (the
     /// values the shader colours with); `[0, 1]` for curves not coloured by speed.
     fn measured_speed_ranges(
         &self,
