@@ -2,10 +2,13 @@
 //
 // Stroke: one screen-space quad per polyline segment (6 vertices, instance = curve). The quad
 // covers the segment's capsule of radius `reach`; the fragment shader keeps a pixel only when
-// this segment is the nearest of itself and its two neighbours (ties to the later one, so each
-// pixel of a curve is drawn once), then computes the signed distance `sd` (pixels, negative
-// inside) to the stroke made of the three segments' butt-ended bands, the joins at both ends
-// and the caps, and the coverage `clamp(0.5 − sd, 0, 1)`. Output is premultiplied alpha.
+// this segment is the nearest of the curve's segments within WINDOW segments on either side
+// (ties to the higher segment index, a total order, so each pixel of a curve is drawn once even
+// where pieces that are not neighbours overlap: tight bends, dense sampling, closed contours),
+// then computes the signed distance `sd` (pixels, negative inside) to the stroke made of the
+// segment's butt-ended band, the joins with its two neighbours and the caps, and the coverage
+// `clamp(0.5 − sd, 0, 1)`. Closed curves wrap: their seam is a join like every other joint, with
+// no caps. Output is premultiplied alpha.
 
 struct Frame {
     view_proj: mat4x4<f32>,
@@ -45,6 +48,15 @@ const PAINT_GRADIENT: u32 = 1u;
 const PAINT_SPEED: u32 = 2u;
 const HAS_PREV: u32 = 256u;
 const HAS_NEXT: u32 = 512u;
+// Style flag: the curve is closed (its last vertex repeats the first).
+const CLOSED: u32 = 1024u;
+// Segments on either side of a segment that compete for its pixels (bounds the fragment cost)...
+const WINDOW: u32 = 255u;
+// ... and within this many reaches of polyline: a U-turn tighter than the width overlaps
+// itself over about π reaches.
+const ARC: f32 = 8.0;
+// The vertex of a triangle whose flat outputs the rasterizer uses: 0 (first) or 2 (last, GL).
+override FLAT_VERTEX: u32 = 0u;
 // Lengths below this (pixels) have no direction.
 const TINY: f32 = 1e-6;
 const FAR: f32 = 1e9;
@@ -109,6 +121,9 @@ struct StrokeOut {
     // Half width, miter limit, alpha scale of strokes thinner than a pixel, reach.
     @location(4) @interpolate(flat) shape: vec4<f32>,
     @location(5) @interpolate(flat) flags: u32,
+    // The curve's first vertex, this segment's index, the segment count, and closed (bit 0),
+    // the competitors ahead (bits 8–15) and behind (16–23).
+    @location(6) @interpolate(flat) curve: vec4<u32>,
 }
 
 @vertex
@@ -119,9 +134,10 @@ fn vs_stroke(@builtin(vertex_index) index: u32, @builtin(instance_index) curve: 
     // Outside the clip volume: the triangle is dropped.
     out.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);
     let i = st.first + k;
-    let last = st.first + st.count - 1u;
+    let m = st.count - 1u;
+    let closed = (st.flags & CLOSED) != 0u && m >= 3u;
     var ca = project(vertices[i].xyz);
-    var cb = project(vertices[i + 1u].xyz);
+    var cb = project(vertices[st.first + wrap(k + 1u, m, closed)].xyz);
     // Clip the segment against the near plane (clip z = 0).
     if ca.z < 0.0 && cb.z < 0.0 {
         return out;
@@ -134,15 +150,17 @@ fn vs_stroke(@builtin(vertex_index) index: u32, @builtin(instance_index) curve: 
     }
     var flags = st.flags;
     var nbr = vec4<f32>(0.0);
-    if i > st.first {
-        let c = project(vertices[i - 1u].xyz);
+    // The vertex before a and the one after b; a closed curve wraps past its seam (its last
+    // vertex repeats the first, so the one before vertex 0 is vertex m − 1).
+    if k > 0u || closed {
+        let c = project(vertices[st.first + select(m - 1u, k - 1u, k > 0u)].xyz);
         if c.z >= 0.0 {
             nbr = vec4<f32>(to_pixels(c).xy, nbr.zw);
             flags |= HAS_PREV;
         }
     }
-    if i + 2u <= last {
-        let c = project(vertices[i + 2u].xyz);
+    if k + 1u < m || closed {
+        let c = project(vertices[st.first + wrap(k + 2u, m, closed)].xyz);
         if c.z >= 0.0 {
             nbr = vec4<f32>(nbr.xy, to_pixels(c).xy);
             flags |= HAS_NEXT;
@@ -161,6 +179,13 @@ fn vs_stroke(@builtin(vertex_index) index: u32, @builtin(instance_index) curve: 
         ext = max(ext, st.miter_limit);
     }
     let reach = ext * (hw + 0.5);
+    // Flat values come from one vertex of each triangle, the first (Vulkan, Metal, DX12) or
+    // the last (GL): only that one walks.
+    var n = vec2<u32>(0u);
+    if index % 3u == FLAT_VERTEX {
+        n = competitors(st.first, k, m, closed, a.xy, b.xy, reach, hw + 0.5);
+    }
+    out.curve = vec4<u32>(st.first, k, m, select(0u, 1u, closed) | n.x << 8u | n.y << 16u);
     let d = b.xy - a.xy;
     let len = length(d);
     var dir = vec2<f32>(1.0, 0.0);
@@ -231,6 +256,175 @@ fn direction(d: vec2<f32>) -> vec2<f32> {
     return select(vec2<f32>(0.0), d / l, l > TINY);
 }
 
+// Whether segment j at distance dj takes the pixel from segment k at distance dk: nearer, or as
+// near and later (the same decision seen from either segment).
+fn nearer(dj: f32, dk: f32, j: u32, k: u32) -> bool {
+    return dj < dk || (dj == dk && j > k);
+}
+
+// A clip-space segment clipped at the near plane as the vertex stage clips it, in pixels;
+// `ok` false when it lies wholly behind.
+struct PixelSegment {
+    a: vec2<f32>,
+    b: vec2<f32>,
+    ok: bool,
+}
+
+fn pixel_segment(c0: vec4<f32>, c1: vec4<f32>) -> PixelSegment {
+    var out: PixelSegment;
+    out.ok = !(c0.z < 0.0 && c1.z < 0.0);
+    var a = c0;
+    var b = c1;
+    if a.z < 0.0 {
+        a = mix(a, b, a.z / (a.z - b.z));
+    }
+    if b.z < 0.0 {
+        b = mix(b, a, b.z / (b.z - a.z));
+    }
+    out.a = to_pixels(a).xy;
+    out.b = to_pixels(b).xy;
+    return out;
+}
+
+// Vertex (or segment) v < 2m of a curve of m segments. A closed curve's vertex m repeats vertex
+// 0, but evaluated at the end of the last segment it may differ from it in the last bits:
+// vertex 0 is read in its place, so that every segment sees the same seam.
+fn wrap(v: u32, m: u32, closed: bool) -> u32 {
+    return select(v, v - m, closed && v >= m);
+}
+
+// Turning angle between unit directions u and v, in [0, π].
+fn turn(u: vec2<f32>, v: vec2<f32>) -> f32 {
+    return atan2(abs(u.x * v.y - u.y * v.x), dot(u, v));
+}
+
+// Whether segments pq and ab come closer than r: they cross, or an end of one is within r
+// of the other.
+fn close_to(p: vec2<f32>, q: vec2<f32>, a: vec2<f32>, b: vec2<f32>, r: f32) -> bool {
+    let d = min(
+        min(segment_distance(p, a, b), segment_distance(q, a, b)),
+        min(segment_distance(a, p, q), segment_distance(b, p, q)),
+    );
+    let pq = q - p;
+    let ab = b - a;
+    let cross = (pq.x * (a - p).y - pq.y * (a - p).x) * (pq.x * (b - p).y - pq.y * (b - p).x) < 0.0
+        && (ab.x * (p - a).y - ab.y * (p - a).x) * (ab.x * (q - a).y - ab.y * (q - a).x) < 0.0;
+    return cross || d < r;
+}
+
+// How many places ahead and behind segment k the fragment stage must look for a nearer segment
+// (0: none beyond the neighbours). A segment j two or more places away can take a pixel from
+// k only where the polyline between them bends back towards it: where it turns faster than a
+// circle of the stroke's reach (inside such a bend the stroke overlaps itself, and a pixel
+// near one leg of a corner is nearer to the other leg than to the pieces between), and where j
+// comes within two reaches of k. j is looked at when the polyline from k to j, `walked` pixels
+// long, turns by `turned` ≥ walked / (4·reach) (a factor 4 of margin: a corner turning by θ
+// makes pieces 2·reach·tan(θ/2) apart compete), within WINDOW places and ARC reaches. The walk
+// from j back to k crosses the same joints and lengths, so both make the same decision.
+// Overlapping pieces farther apart (a loop that crosses itself, long legs closer than the
+// width) blend twice.
+fn competitors(first: u32, k: u32, m: u32, closed: bool, a: vec2<f32>, b: vec2<f32>, reach: f32, round_reach: f32) -> vec2<u32> {
+    let arc = ARC * round_reach;
+    var ahead = min(WINDOW, m - 1u - k);
+    var behind = min(WINDOW, k);
+    if closed {
+        ahead = min(WINDOW, (m - 1u) / 2u);
+        behind = ahead;
+    }
+    let own = direction(b - a);
+    var n = vec2<u32>(0u);
+    // Forward: segment k + o runs from vertex k + o (p0) to k + o + 1 (p1); `walked` is the
+    // polyline's length from b to p0, `turned` the turning at the joints from b to p0.
+    var p0 = b;
+    var dir = own;
+    var turned = 0.0;
+    var walked = 0.0;
+    for (var o = 1u; o <= ahead; o++) {
+        let c = project(vertices[first + wrap(k + o + 1u, m, closed)].xyz);
+        if c.z < 0.0 || walked > arc {
+            break;
+        }
+        let p1 = to_pixels(c).xy;
+        let d = direction(p1 - p0);
+        if any(d != vec2<f32>(0.0)) {
+            if any(dir != vec2<f32>(0.0)) {
+                turned += turn(dir, d);
+            }
+            dir = d;
+        }
+        if o >= 2u && 4.0 * turned * round_reach >= walked {
+            if close_to(p0, p1, a, b, 2.0 * reach) {
+                n.x = o;
+            }
+        }
+        walked += length(p1 - p0);
+        p0 = p1;
+    }
+    // Backward: segment k − o runs from vertex k − o (p0) to k − o + 1 (p1).
+    var p1 = a;
+    dir = own;
+    turned = 0.0;
+    walked = 0.0;
+    for (var o = 1u; o <= behind; o++) {
+        let c = project(vertices[first + back(k, o, m)].xyz);
+        if c.z < 0.0 || walked > arc {
+            break;
+        }
+        let q = to_pixels(c).xy;
+        let d = direction(p1 - q);
+        if any(d != vec2<f32>(0.0)) {
+            if any(dir != vec2<f32>(0.0)) {
+                turned += turn(d, dir);
+            }
+            dir = d;
+        }
+        if o >= 2u && 4.0 * turned * round_reach >= walked {
+            if close_to(q, p1, a, b, 2.0 * reach) {
+                n.y = o;
+            }
+        }
+        walked += length(p1 - q);
+        p1 = q;
+    }
+    return n;
+}
+
+// The index `o ≤ m` places before k among m, wrapping (no integer division: lavapipe does not
+// vectorise it).
+fn back(k: u32, o: u32, m: u32) -> u32 {
+    return select(k - o, k + m - o, o > k);
+}
+
+// Whether segment k (at distance `own` from x) keeps x against the segments 2 ..= `ahead`
+// places after it and 2 ..= `behind` places before it (see `competitors`; the neighbours are
+// checked by the caller).
+fn owns(x: vec2<f32>, own: f32, first: u32, k: u32, m: u32, closed: bool, ahead: u32, behind: u32) -> bool {
+    if ahead >= 2u {
+        var c0 = project(vertices[first + wrap(k + 2u, m, closed)].xyz);
+        for (var o = 2u; o <= ahead; o++) {
+            let c1 = project(vertices[first + wrap(k + o + 1u, m, closed)].xyz);
+            let s = pixel_segment(c0, c1);
+            if s.ok && nearer(segment_distance(x, s.a, s.b), own, wrap(k + o, m, true), k) {
+                return false;
+            }
+            c0 = c1;
+        }
+    }
+    if behind >= 2u {
+        var c1 = project(vertices[first + back(k, 1u, m)].xyz);
+        for (var o = 2u; o <= behind; o++) {
+            let j = back(k, o, m);
+            let c0 = project(vertices[first + j].xyz);
+            let s = pixel_segment(c0, c1);
+            if s.ok && nearer(segment_distance(x, s.a, s.b), own, j, k) {
+                return false;
+            }
+            c1 = c0;
+        }
+    }
+    return true;
+}
+
 @fragment
 fn fs_stroke(in: StrokeOut) -> @location(0) vec4<f32> {
     return shade_stroke(in);
@@ -259,10 +453,18 @@ fn shade_stroke(in: StrokeOut) -> vec4<f32> {
     if own >= in.shape.w {
         discard;
     }
-    if has_prev && segment_distance(x, p, a) < own {
+    let k = in.curve.y;
+    let m = in.curve.z;
+    let closed = (in.curve.w & 1u) != 0u;
+    let ahead = (in.curve.w >> 8u) & 255u;
+    let behind = in.curve.w >> 16u;
+    if has_prev && nearer(segment_distance(x, p, a), own, back(k, 1u, m), k) {
         discard;
     }
-    if has_next && segment_distance(x, b, n) <= own {
+    if has_next && nearer(segment_distance(x, b, n), own, wrap(k + 1u, m, true), k) {
+        discard;
+    }
+    if (ahead >= 2u || behind >= 2u) && !owns(x, own, in.curve.x, k, m, closed, ahead, behind) {
         discard;
     }
     // This segment is the nearest: `own` is the distance to the polyline, so the round-joined,

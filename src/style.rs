@@ -6,7 +6,8 @@
 //! shader computes the signed distance `d` (pixels, negative inside) to the stroke near its
 //! segment and turns it into coverage `clamp(½ − d, 0, 1)` (a one-pixel box filter across the
 //! edge), or `d ≤ 0 ? 1 : 0` without anti-aliasing. Each pixel is drawn by one segment only: the
-//! nearest of itself and its two neighbours, so translucent curves do not darken at their joints.
+//! nearest of its two neighbours and the segments where the polyline bends back towards it, so
+//! translucent curves do not darken at their joints, tight bends or a closed curve's seam.
 
 use glam::{DMat4, DVec3};
 use serde::{Deserialize, Serialize};
@@ -306,7 +307,8 @@ pub struct StyleRecord {
     /// Its vertex count.
     pub count: u32,
     /// Join (bits 0–1: miter, bevel, round), cap (bits 2–3: butt, square, round), paint
-    /// (bits 4–5: solid, gradient, speed), colour map (bits 6–7).
+    /// (bits 4–5: solid, gradient, speed), colour map (bits 6–7), closed (bit 10: the seam is
+    /// a join, no caps).
     pub flags: u32,
     /// Width in pixels.
     pub width: f32,
@@ -326,6 +328,8 @@ pub struct StyleRecord {
 
 /// Paint code of colour by speed in [`StyleRecord::flags`] (`PAINT_SPEED` in WGSL).
 const PAINT_SPEED: u32 = 2;
+/// Flag of a closed curve in [`StyleRecord::flags`] (`CLOSED` in WGSL).
+const CLOSED: u32 = 1 << 10;
 
 impl StyleRecord {
     /// Whether the record colours by speed (and so reads the batch's derivatives).
@@ -333,12 +337,14 @@ impl StyleRecord {
         (self.flags >> 4) & 3 == PAINT_SPEED
     }
 
-    /// The record of a curve drawn from `range` of its batch.
+    /// The record of a curve drawn from `range` of its batch; `closed` for a curve with
+    /// `ends: closed` (its seam is then joined like every other joint).
     pub fn new(
         style: &Style,
         color: [f32; 4],
         range: &std::ops::Range<u32>,
         speeds: [f64; 2],
+        closed: bool,
     ) -> StyleRecord {
         let (paint, map, color1, color0) = match style.paint {
             Paint::Solid => (0, 0, color, color),
@@ -348,7 +354,11 @@ impl StyleRecord {
         StyleRecord {
             first: range.start,
             count: range.end - range.start,
-            flags: style.join as u32 | (style.cap as u32) << 2 | paint << 4 | map << 6,
+            flags: style.join as u32
+                | (style.cap as u32) << 2
+                | paint << 4
+                | map << 6
+                | if closed { CLOSED } else { 0 },
             width: style.width as f32,
             miter_limit: style.miter_limit as f32,
             speed_lo: speeds[0] as f32,

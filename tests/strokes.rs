@@ -323,14 +323,35 @@ fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     ((p[0] - a[0] - t * dx).powi(2) + (p[1] - a[1] - t * dy).powi(2)).sqrt()
 }
 
+/// The scene (96 px high, one unit per pixel) rendered, and the f64 distance from a pixel's
+/// centre to the GPU's own polyline of all its curves.
+fn render_with_distance(
+    gpu: &splinetess::Gpu,
+    scene: &splinetess::ValidScene,
+) -> (image::RgbaImage, impl Fn(u32, u32) -> f64) {
+    let img = gpu.render(scene).unwrap();
+    let t = gpu.tessellate(&scene.curves).unwrap();
+    let poly: Vec<[f64; 2]> = t
+        .vertices
+        .iter()
+        .map(|v| [v.position[0] as f64, v.position[1] as f64])
+        .collect();
+    let distance = move |x: u32, y: u32| {
+        // Pixel centre in scene units (y up).
+        let c = [x as f64 + 0.5, 96.0 - (y as f64 + 0.5)];
+        poly.windows(2)
+            .map(|s| segment_distance(c, s[0], s[1]))
+            .fold(f64::INFINITY, f64::min)
+    };
+    (img, distance)
+}
+
 #[test]
 fn coverage_is_the_distance_to_the_polyline_on_random_curves() {
     // Round joins and caps: the stroke is every point within w/2 of the polyline, so the
     // coverage of a pixel centre is clamp(½ − (d − w/2), 0, 1) with d its distance to the
     // polyline: computed here in f64 from the GPU's own vertices, for random B-splines over
-    // increasing x, widths 1–6 px, bends gentler than the half width. (Bends tighter than that
-    // fold the stroke over itself and blend twice on their inner side: with y spread over
-    // 20–76 px and widths to 9 px one pixel in 150 000 was 0.11 too bright; README, "Limits".)
+    // increasing x, widths 1–6 px. (Tighter bends: `a_curve_folding_over_itself_blends_once`.)
     let Some(gpu) = common::gpu() else { return };
     let mut rng = splinetess::scene::Rng::new(2027);
     let mut worst = 0.0f64;
@@ -353,21 +374,10 @@ fn coverage_is_the_distance_to_the_polyline_on_random_curves() {
             rng.int(2, 24)
         );
         let scene = Scene::from_json(&json).unwrap().validate().unwrap();
-        let img = gpu.render(&scene).unwrap();
-        let t = gpu.tessellate(&scene.curves).unwrap();
-        let poly: Vec<[f64; 2]> = t
-            .vertices
-            .iter()
-            .map(|v| [v.position[0] as f64, v.position[1] as f64])
-            .collect();
+        let (img, distance) = render_with_distance(gpu, &scene);
         let hw = width.max(1.0) / 2.0;
         for (x, y, p) in img.enumerate_pixels() {
-            // Pixel centre in scene units (y up).
-            let c = [x as f64 + 0.5, 96.0 - (y as f64 + 0.5)];
-            let d = poly
-                .windows(2)
-                .map(|s| segment_distance(c, s[0], s[1]))
-                .fold(f64::INFINITY, f64::min);
+            let d = distance(x, y);
             let expected = (0.5 - (d - hw)).clamp(0.0, 1.0) * width.min(1.0);
             let got = p[0] as f64 / 255.0;
             let e = (got - expected).abs();
@@ -381,4 +391,127 @@ fn coverage_is_the_distance_to_the_polyline_on_random_curves() {
     }
     // Rounding to 8 bits gives 0.5/255 (measured worst: 0.56/255); the rest is f32 against f64.
     eprintln!("worst pixel {worst:.4} over {pixels} pixels");
+}
+
+/// Renders `curve` (white, `alpha`, width `width`, one unit per pixel on a 96 × 96 black image)
+/// and returns the largest difference, in 1/255, between a pixel's red channel and
+/// `alpha · clamp(½ − (d − w/2), 0, 1)`, d the f64 distance from its centre to the GPU's
+/// polyline: the coverage of the stroke's union, each pixel blended once.
+fn union_error(gpu: &splinetess::Gpu, curve: &str, width: f64, alpha: f64) -> (f64, String) {
+    let json = format!(
+        r##"{{"width": 96, "height": 96, "background": "#000000",
+            "view": {{"min": [0, 0], "max": [96, 96]}}, "curves": [
+            {{{curve}, "width": {width}, "color": [1, 1, 1, {alpha}]}}]}}"##
+    );
+    let scene = Scene::from_json(&json).unwrap().validate().unwrap();
+    let (img, distance) = render_with_distance(gpu, &scene);
+    let hw = width / 2.0;
+    let mut worst = (0.0, String::new());
+    for (x, y, p) in img.enumerate_pixels() {
+        let d = distance(x, y);
+        let expected = alpha * (0.5 - (d - hw)).clamp(0.0, 1.0) * 255.0;
+        let e = (p[0] as f64 - expected).abs();
+        if e > worst.0 {
+            worst = (e, format!("pixel ({x}, {y}): {} vs {expected:.1}", p[0]));
+        }
+    }
+    worst
+}
+
+#[test]
+fn closed_curves_join_at_their_seam_for_every_kind() {
+    // Translucent, with butt caps: a cap at the seam would show as a darker disc (round) or a
+    // crack (butt); a closed curve has no ends, so its stroke is the union around the loop.
+    let Some(gpu) = common::gpu() else { return };
+    let ring = |n: usize, r: f64| -> String {
+        (0..n)
+            .map(|i| {
+                let a = 0.3 + i as f64 * std::f64::consts::TAU / n as f64;
+                format!("[{:.4}, {:.4}]", 48.0 + r * a.cos(), 48.0 + r * a.sin())
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let tangents = (0..4)
+        .map(|i| {
+            let a = 0.3 + i as f64 * std::f64::consts::FRAC_PI_2;
+            format!("[{:.4}, {:.4}]", -40.0 * a.sin(), 40.0 * a.cos())
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    let curves = [
+        format!(r#""kind": "linear", "points": [{}]"#, ring(5, 30.0)),
+        format!(r#""kind": "quadratic", "points": [{}]"#, ring(6, 30.0)),
+        format!(
+            r#""kind": "hermite", "points": [{}], "tangents": [{tangents}]"#,
+            ring(4, 30.0)
+        ),
+        format!(
+            r#""kind": "cardinal", "tension": 0.3, "points": [{}]"#,
+            ring(5, 30.0)
+        ),
+        format!(r#""kind": "catmull-rom", "points": [{}]"#, ring(4, 30.0)),
+        format!(
+            r#""kind": "kochanek-bartels", "continuity": -0.5, "points": [{}]"#,
+            ring(5, 30.0)
+        ),
+        format!(r#""kind": "bezier", "points": [{}]"#, ring(6, 34.0)),
+        format!(r#""kind": "bspline", "points": [{}]"#, ring(4, 40.0)),
+        format!(r#""kind": "natural", "points": [{}]"#, ring(4, 30.0)),
+    ];
+    for curve in &curves {
+        for cap in ["butt", "round", "square"] {
+            let c =
+                format!(r#"{curve}, "ends": "closed", "cap": "{cap}", "samples_per_segment": 24"#);
+            let (e, at) = union_error(gpu, &c, 16.0, 0.5);
+            assert!(e <= 2.0, "{c}: {e:.2}/255 at {at}");
+        }
+    }
+}
+
+#[test]
+fn a_curve_folding_over_itself_blends_once() {
+    // A tight turn sampled densely: its pieces overlap far from being neighbours (the issue's
+    // 50 %-alpha fold, and the over-bright corners of dense outlines); every pixel must be the
+    // union's coverage, none brighter.
+    let Some(gpu) = common::gpu() else { return };
+    for (curve, width) in [
+        (
+            r#""kind": "catmull-rom", "ends": "extend", "points": [[10, 10], [62, 44], [14, 60]], "samples_per_segment": 64"#,
+            12.0,
+        ),
+        (
+            r#""kind": "bezier", "points": [[10, 20], [90, 50], [90, 50], [10, 80]], "samples_per_segment": 100"#,
+            10.0,
+        ),
+        (
+            r#""kind": "bspline", "ends": "extend", "points": [[8, 40], [40, 46], [48, 70], [50, 44], [88, 40]], "samples_per_segment": 128"#,
+            9.0,
+        ),
+    ] {
+        for alpha in [0.5, 1.0] {
+            let (e, at) = union_error(gpu, curve, width, alpha);
+            assert!(e <= 2.0, "{curve} at alpha {alpha}: {e:.2}/255 at {at}");
+        }
+    }
+}
+
+#[test]
+fn a_closed_curve_has_one_joint_marker_at_its_seam() {
+    // A translucent closed square: the seam (its first point) gets one dot like every other
+    // joint, not a second one for the end of the last segment.
+    let Some(img) = render(&scene(
+        r##"{"kind": "linear", "ends": "closed", "points": [[16.5, 16.5], [48.5, 16.5], [48.5, 48.5], [16.5, 48.5]],
+             "width": 2, "color": "#ffffff80", "markers": "joints", "marker_size": 10}"##,
+    )) else {
+        return;
+    };
+    // The pixel whose centre is (x + ½, y + ½).
+    let px = |x: u32, y: u32| img.get_pixel(x, 63 - y).0;
+    let seam = px(16, 16);
+    for (x, y) in [(48, 16), (48, 48), (16, 48)] {
+        assert_eq!(px(x, y), seam, "joint ({x}, {y}) against the seam");
+    }
+    // Not vacuous: the dot is there (brighter than the stroke beside it).
+    assert!(seam[0] > px(32, 16)[0] + 20, "{seam:?}");
 }

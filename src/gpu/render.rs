@@ -201,7 +201,8 @@ pub fn style_records(curves: &[Curve], speeds: &[[f64; 2]], batch: &GpuBatch) ->
         .enumerate()
         .map(|(i, r)| {
             let c = &curves[batch.first_curve + i];
-            StyleRecord::new(&c.style, c.color, r, speeds[batch.first_curve + i])
+            let closed = c.ends == crate::kind::Ends::Closed;
+            StyleRecord::new(&c.style, c.color, r, speeds[batch.first_curve + i], closed)
         })
         .collect()
 }
@@ -237,7 +238,8 @@ pub fn markers(curves: &[Curve]) -> Vec<Marker> {
             for seg in 0..plan.segments {
                 out.push(marker(eval.eval(seg, 0.0).p, size * 0.3, light, 0.0));
             }
-            if plan.segments > 0 {
+            // A closed curve's last joint is its first.
+            if plan.segments > 0 && c.ends != crate::kind::Ends::Closed {
                 out.push(marker(
                     eval.eval(plan.segments - 1, 1.0).p,
                     size * 0.3,
@@ -371,9 +373,10 @@ impl Gpu {
             }));
         }
         let caps = self.adapter.get_downlevel_capabilities();
-        if !caps.flags.contains(wgpu::DownlevelFlags::VERTEX_STORAGE) {
+        let storage = wgpu::DownlevelFlags::VERTEX_STORAGE | wgpu::DownlevelFlags::FRAGMENT_STORAGE;
+        if !caps.flags.contains(storage) {
             return Err(Error::Gpu(format!(
-                "adapter {:?} cannot read storage buffers in vertex shaders, which strokes need",
+                "adapter {:?} cannot read storage buffers in vertex and fragment shaders, which strokes need",
                 self.adapter.get_info().name
             )));
         }

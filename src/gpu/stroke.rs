@@ -2,7 +2,8 @@
 //! markers: pipelines for the caller's target, recording into the caller's render pass.
 //!
 //! The stroke pipeline reads the batch's vertex buffer (and, for colour by speed, its extras)
-//! as storage buffers in the vertex stage, so adapters need `DownlevelFlags::VERTEX_STORAGE`
+//! as storage buffers in the vertex stage and the vertices again in the fragment stage (which
+//! segment owns a pixel), so adapters need `DownlevelFlags::VERTEX_STORAGE | FRAGMENT_STORAGE`
 //! (every Vulkan, Metal and DX12 adapter, and GL 4.3+; not WebGL2).
 
 use super::{buffer_with, GpuBatch};
@@ -134,10 +135,10 @@ pub struct StrokeRenderer {
     no_extras: wgpu::Buffer,
 }
 
-fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+fn storage_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
-        visibility: wgpu::ShaderStages::VERTEX,
+        visibility,
         ty: wgpu::BindingType::Buffer {
             ty: wgpu::BufferBindingType::Storage { read_only: true },
             has_dynamic_offset: false,
@@ -211,7 +212,12 @@ impl StrokeRenderer {
             super::uniform_layout(device, "frame", wgpu::ShaderStages::VERTEX_FRAGMENT);
         let batch_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("strokes"),
-            entries: &[storage_entry(0), storage_entry(1), storage_entry(2)],
+            // The fragment stage reads vertices to decide which segment owns a pixel.
+            entries: &[
+                storage_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
+                storage_entry(1, wgpu::ShaderStages::VERTEX),
+                storage_entry(2, wgpu::ShaderStages::VERTEX),
+            ],
         });
         let stroke_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("stroke"),
@@ -241,6 +247,13 @@ impl StrokeRenderer {
             step_mode: wgpu::VertexStepMode::Instance,
             attributes: &wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4],
         })];
+        // The vertex whose flat outputs a triangle uses (`FLAT_VERTEX` in WGSL): GL takes the
+        // last, the other backends the first.
+        let flat = match device.adapter_info().backend {
+            wgpu::Backend::Gl => 2.0,
+            _ => 0.0,
+        };
+        let vertex_constants = [("FLAT_VERTEX", flat)];
         let pipeline = |label: &str,
                         layout: &wgpu::PipelineLayout,
                         vs: &str,
@@ -253,7 +266,14 @@ impl StrokeRenderer {
                 vertex: wgpu::VertexState {
                     module: &module,
                     entry_point: Some(vs),
-                    compilation_options: Default::default(),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: if vs == "vs_stroke" {
+                            &vertex_constants
+                        } else {
+                            &[]
+                        },
+                        ..Default::default()
+                    },
                     buffers,
                 },
                 primitive: wgpu::PrimitiveState::default(),
