@@ -256,38 +256,51 @@ fn safe_length(v: vec3<f32>) -> f32 {
     return s * length(v / s);
 }
 
-fn speed(h: CurveHeader, seg: u32, u: f32) -> f32 {
-    return safe_length(eval_at(h, seg, u).d1);
+// |f′(u)| of segment `seg`, whose power coefficients (cubic forms) are `c`: the coefficients are
+// formed once per segment, not per quadrature node.
+fn speed(h: CurveHeader, seg: u32, c: Coeffs, u: f32) -> f32 {
+    if has(h, LAGRANGE) {
+        return safe_length(lagrange(h, seg, u).d1);
+    }
+    return safe_length(c.a1 + u * (2.0 * c.a2 + 3.0 * u * c.a3));
 }
 
 // ∫_a^b |f′(u)| du by 5-point Gauss-Legendre. Unrolled: lavapipe ends any loop after 65535
 // iterations per invocation, and this one runs for every quadrature of every vertex.
-fn gauss5(h: CurveHeader, seg: u32, a: f32, b: f32) -> f32 {
+fn gauss5(h: CurveHeader, seg: u32, c: Coeffs, a: f32, b: f32) -> f32 {
     let mid = 0.5 * (a + b);
     let half = 0.5 * (b - a);
     let x1 = 0.5384693101056831 * half;
     let x2 = 0.9061798459386640 * half;
-    let sum = 0.5688888888888889 * speed(h, seg, mid)
-        + 0.4786286704993665 * (speed(h, seg, mid + x1) + speed(h, seg, mid - x1))
-        + 0.2369268850561891 * (speed(h, seg, mid + x2) + speed(h, seg, mid - x2));
+    let sum = 0.5688888888888889 * speed(h, seg, c, mid)
+        + 0.4786286704993665 * (speed(h, seg, c, mid + x1) + speed(h, seg, c, mid - x1))
+        + 0.2369268850561891 * (speed(h, seg, c, mid + x2) + speed(h, seg, c, mid - x2));
     return sum * half;
 }
 
 // ∫_a^b |f′(u)| du as two 5-point Gauss-Legendre halves: halving the step near a cusp (where
 // |f′| has a kink) cuts the error fourfold.
-fn integrate(h: CurveHeader, seg: u32, a: f32, b: f32) -> f32 {
+fn integrate(h: CurveHeader, seg: u32, c: Coeffs, a: f32, b: f32) -> f32 {
     let mid = 0.5 * (a + b);
-    return gauss5(h, seg, a, mid) + gauss5(h, seg, mid, b);
+    return gauss5(h, seg, c, a, mid) + gauss5(h, seg, c, mid, b);
 }
 
 // Arc length of segment g (global index) from u = 0 to u.
-fn local_length(h: CurveHeader, seg: u32, g: u32, u: f32) -> f32 {
+// At the table's nodes (every sample when S divides 16) it is a lookup.
+fn local_length(h: CurveHeader, seg: u32, c: Coeffs, g: u32, u: f32) -> f32 {
+    if u >= 1.0 {
+        return lengths[g * PIECES + PIECES - 1u];
+    }
     let q = min(u32(u * f32(PIECES)), PIECES - 1u);
     var s = 0.0;
     if q > 0u {
         s = lengths[g * PIECES + q - 1u];
     }
-    return s + integrate(h, seg, f32(q) / f32(PIECES), u);
+    let node = f32(q) / f32(PIECES);
+    if u <= node {
+        return s;
+    }
+    return s + integrate(h, seg, c, node, u);
 }
 
 @compute @workgroup_size(64)
@@ -299,9 +312,10 @@ fn measure(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     let h = header(find_curve(g));
     let seg = g - h.segment_base;
+    let c = coeffs(h, seg);
     var s = 0.0;
     for (var q = 0u; q < PIECES; q++) {
-        s += integrate(h, seg, f32(q) / f32(PIECES), f32(q + 1u) / f32(PIECES));
+        s += integrate(h, seg, c, f32(q) / f32(PIECES), f32(q + 1u) / f32(PIECES));
         lengths[g * PIECES + q] = s;
     }
 }
@@ -359,6 +373,7 @@ fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
     }
     let seg = lo;
     let g = h.segment_base + seg;
+    let c = coeffs(h, seg);
     let r = wanted - lengths[starts_at + g];
     // The first table piece whose end reaches r (binary search: 4 steps).
     var q = 0u;
@@ -386,7 +401,7 @@ fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
     var a = u_lo;
     var b = u_hi;
     for (var it = 0u; it < 6u; it++) {
-        let f = s_lo + integrate(h, seg, u_lo, u) - r;
+        let f = s_lo + integrate(h, seg, c, u_lo, u) - r;
         if f == 0.0 {
             break;
         }
@@ -395,7 +410,7 @@ fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
         } else {
             a = u;
         }
-        let v = speed(h, seg, u);
+        let v = speed(h, seg, c, u);
         let newton = u - f / v;
         if v > 0.0 && newton >= a && newton <= b {
             u = newton;
@@ -615,6 +630,8 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
     if want_s {
         s0 = lengths[params.segment_count * PIECES + g];
     }
+    // Lagrange curves read these (unused) coefficients from values within the buffer's padding.
+    let c = coeffs(h, seg);
     if has(h, LAGRANGE) {
         for (var k = 0u; k < count; k++) {
             var u = u0 + f32(k) * du;
@@ -623,13 +640,12 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
             }
             var s = 0.0;
             if want_s {
-                s = s0 + local_length(h, seg, g, u);
+                s = s0 + local_length(h, seg, c, g, u);
             }
             emit(h, seg, u, first + k, lagrange(h, seg, u), s);
         }
         return;
     }
-    let c = coeffs(h, seg);
     if !want_s && !has(h, FRAMES) && !has(h, TIMED) {
         // The common case, kept free of per-vertex branches and divisions: uniform samples,
         // positions only.
@@ -655,7 +671,7 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
         }
         var s = 0.0;
         if want_s {
-            s = s0 + local_length(h, seg, g, u);
+            s = s0 + local_length(h, seg, c, g, u);
         }
         emit(h, seg, u, first + k, horner(c, u), s);
     }

@@ -33,6 +33,8 @@ pub struct BenchConfig {
     pub warmup: usize,
     /// Seed of the random control points.
     pub seed: u64,
+    /// Derivatives and arc length too (48 bytes per vertex instead of 16).
+    pub extras: bool,
 }
 
 impl Default for BenchConfig {
@@ -46,6 +48,24 @@ impl Default for BenchConfig {
             runs: 10,
             warmup: 3,
             seed: 1,
+            extras: false,
+        }
+    }
+}
+
+impl BenchConfig {
+    /// Bytes written per vertex.
+    pub fn vertex_bytes(&self) -> usize {
+        if self.extras {
+            48
+        } else {
+            16
+        }
+    }
+
+    fn options(&self) -> Options {
+        Options {
+            extras: self.extras,
         }
     }
 }
@@ -65,7 +85,7 @@ pub struct Measurement {
     pub ms: f64,
     /// Millions of vertices per second at the median.
     pub mverts_per_s: f64,
-    /// Output bytes per second (16-byte vertices), in GB/s.
+    /// Output bytes per second (16 bytes per vertex, 48 with derivatives), in GB/s.
     pub gbytes_per_s: f64,
     /// Packing curves into buffers on the CPU (GPU path), ms.
     pub pack_ms: Option<f64>,
@@ -165,7 +185,7 @@ fn finish(path: String, cfg: &BenchConfig, vertices: usize, ms: f64) -> Measurem
         vertices,
         ms,
         mverts_per_s: per_s / 1e6,
-        gbytes_per_s: per_s * 16.0 / 1e9,
+        gbytes_per_s: per_s * cfg.vertex_bytes() as f64 / 1e9,
         pack_ms: None,
         upload_ms: None,
         readback_ms: None,
@@ -176,13 +196,30 @@ fn finish(path: String, cfg: &BenchConfig, vertices: usize, ms: f64) -> Measurem
     }
 }
 
-/// Measures the GPU path on `curves`.
+/// Measures the GPU path on `curves`, with the pipelines specialised for the batch.
 pub fn bench_gpu(gpu: &Gpu, curves: &[Curve], cfg: &BenchConfig) -> Result<Measurement, Error> {
+    bench_gpu_as(gpu, curves, cfg, None)
+}
+
+/// [`bench_gpu`] with the pipelines of `variant` instead (`gpu-general` for
+/// [`Variant::GENERAL`](crate::gpu::Variant::GENERAL)).
+pub fn bench_gpu_as(
+    gpu: &Gpu,
+    curves: &[Curve],
+    cfg: &BenchConfig,
+    variant: Option<crate::gpu::Variant>,
+) -> Result<Measurement, Error> {
     let t = Instant::now();
-    let packed = gpu.pack(curves, Options::default())?;
+    let packed = gpu.pack(curves, cfg.options())?;
     let pack_ms = ms(t.elapsed());
     let t = Instant::now();
-    let mut batches = gpu.upload(&packed)?;
+    let mut batches = match variant {
+        None => gpu.upload(&packed)?,
+        Some(v) => packed
+            .iter()
+            .map(|b| gpu.tessellator.upload_as(&gpu.device, b, v))
+            .collect::<Result<Vec<_>, _>>()?,
+    };
     gpu.wait()?;
     let upload_ms = ms(t.elapsed());
     drop(packed);
@@ -247,7 +284,12 @@ pub fn bench_gpu(gpu: &Gpu, curves: &[Curve], cfg: &BenchConfig) -> Result<Measu
     gpu.read_back_into(&mut batches, &mut out)?;
     let readback_ms = ms(t.elapsed());
     debug_assert_eq!(out.vertices.len(), vertices);
-    let mut m = finish("gpu".into(), cfg, vertices, median(times));
+    let name = if variant.is_some() {
+        "gpu-general"
+    } else {
+        "gpu"
+    };
+    let mut m = finish(name.into(), cfg, vertices, median(times));
     m.pack_ms = Some(pack_ms);
     m.upload_ms = Some(upload_ms);
     m.readback_ms = Some(readback_ms);
@@ -278,7 +320,7 @@ pub fn bench_cpu(
         if fast {
             cpu::tessellate_fast_into(curves, threads, &mut out);
         } else {
-            out = cpu::tessellate_parallel(curves, Options::default(), threads);
+            out = cpu::tessellate_parallel(curves, cfg.options(), threads);
         }
         let elapsed = ms(t.elapsed());
         vertices = out.vertices.len();
@@ -308,8 +350,10 @@ pub fn bench_cpu(
 /// The CPU write floor: filling an output of `vertices` 16-byte vertices, reused between runs,
 /// on `threads` threads (`cpu-fill-N`).
 pub fn bench_fill(vertices: usize, threads: usize, cfg: &BenchConfig) -> Measurement {
-    let mut out = vec![<Vertex as bytemuck::Zeroable>::zeroed(); vertices];
-    let threads = threads.clamp(1, vertices.max(1));
+    // As many 16-byte records as the vertices' bytes.
+    let records = vertices * cfg.vertex_bytes() / 16;
+    let mut out = vec![<Vertex as bytemuck::Zeroable>::zeroed(); records];
+    let threads = threads.clamp(1, records.max(1));
     let mut times = Vec::with_capacity(cfg.runs);
     for run in 0..1 + cfg.runs {
         let v = Vertex {
@@ -317,7 +361,7 @@ pub fn bench_fill(vertices: usize, threads: usize, cfg: &BenchConfig) -> Measure
             param: 3.0,
         };
         let t = Instant::now();
-        let chunk = vertices.div_ceil(threads).max(1);
+        let chunk = records.div_ceil(threads).max(1);
         std::thread::scope(|scope| {
             let mut parts = out.chunks_mut(chunk);
             let first = parts.next();
@@ -353,30 +397,52 @@ pub fn bench_gpu_floor(
         label: Some("floor.wgsl"),
         source: wgpu::ShaderSource::Wgsl(include_str!("../shaders/floor.wgsl").into()),
     });
+    // With derivatives: as many 16-byte records as the vertices' bytes (per_vertex only).
+    let records = vertices * (cfg.vertex_bytes() / 16) as u32;
     let segment_count = (cfg.curves as u32).saturating_mul(segments_per_curve);
     let params: [u32; 4] = [
-        vertices,
+        records,
         segment_count,
         segments_per_curve.max(1),
         cfg.samples,
     ];
-    let uniform = crate::gpu::buffer_with(
-        device,
-        "floor params",
-        bytemuck::cast_slice(&params),
-        wgpu::BufferUsages::UNIFORM,
-    )?;
-    let output = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("floor output"),
-        size: (vertices as u64 * 16).max(16),
-        usage: wgpu::BufferUsages::STORAGE,
-        mapped_at_creation: false,
-    });
+    // Buffers of at most one binding's size, one dispatch each (as the tessellator chunks).
+    let limits = device.limits();
+    let max_records = (limits
+        .max_storage_buffer_binding_size
+        .min(limits.max_buffer_size)
+        / 16) as u32;
+    let mut parts = Vec::new();
+    let mut left = records;
+    while left > 0 || parts.is_empty() {
+        let n = left.min(max_records);
+        left -= n;
+        let count: [u32; 4] = [n, params[1], params[2], params[3]];
+        let uniform = crate::gpu::buffer_with(
+            device,
+            "floor params",
+            bytemuck::cast_slice(&count),
+            wgpu::BufferUsages::UNIFORM,
+        )?;
+        let output = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("floor output"),
+            size: (n as u64 * 16).max(16),
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        parts.push((n, uniform, output));
+    }
     let mut rows = Vec::new();
-    for (entry, items, path) in [
-        ("per_vertex", vertices, "gpu-floor"),
-        ("per_segment", segment_count, "gpu-floor-segment"),
-    ] {
+    // The per-segment pattern writes 16-byte vertices only.
+    let patterns: &[(&str, &str)] = if cfg.extras {
+        &[("per_vertex", "gpu-floor")]
+    } else {
+        &[
+            ("per_vertex", "gpu-floor"),
+            ("per_segment", "gpu-floor-segment"),
+        ]
+    };
+    for &(entry, path) in patterns {
         let pipeline = gpu.checked(|| {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(entry),
@@ -387,25 +453,37 @@ pub fn bench_gpu_floor(
                 cache: None,
             })
         })?;
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("floor"),
-            layout: &pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniform.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: output.as_entire_binding(),
-                },
-            ],
-        });
-        let (gx, gy) = gpu.tessellator.grid(items);
+        let dispatches: Vec<(wgpu::BindGroup, (u32, u32))> = parts
+            .iter()
+            .map(|(n, uniform, output)| {
+                let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("floor"),
+                    layout: &pipeline.get_bind_group_layout(0),
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: uniform.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: output.as_entire_binding(),
+                        },
+                    ],
+                });
+                let items = if entry == "per_vertex" {
+                    *n
+                } else {
+                    segment_count
+                };
+                (bind_group, gpu.tessellator.grid(items))
+            })
+            .collect();
         let times = time_passes(gpu, cfg, |pass| {
             pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups(gx, gy, 1);
+            for (bind_group, (gx, gy)) in &dispatches {
+                pass.set_bind_group(0, bind_group, &[]);
+                pass.dispatch_workgroups(*gx, *gy, 1);
+            }
         })?;
         let mut m = finish(path.into(), cfg, vertices as usize, median(times.0));
         m.timer = times.1.into();
@@ -486,7 +564,7 @@ pub fn bench_gpu_e2e(gpu: &Gpu, curves: &[Curve], cfg: &BenchConfig) -> Result<M
     let mut out = Tessellation::default();
     for run in 0..1 + cfg.runs {
         let t = Instant::now();
-        gpu.tessellate_into(curves, Options::default(), &mut out)?;
+        gpu.tessellate_into(curves, cfg.options(), &mut out)?;
         vertices = out.vertices.len();
         if run > 0 {
             times.push(ms(t.elapsed()));
@@ -546,6 +624,9 @@ pub struct BenchArgs {
     /// Skip the CPU paths.
     #[arg(long)]
     pub no_cpu: bool,
+    /// Also compute derivatives and arc length (48 bytes per vertex).
+    #[arg(long)]
+    pub derivatives: bool,
     /// One JSON object per line instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -603,6 +684,7 @@ impl BenchArgs {
             kind: self.kind,
             dims: self.dims,
             runs: self.runs,
+            extras: self.derivatives,
             ..Default::default()
         })
     }
@@ -622,6 +704,13 @@ pub fn measure_all(
     let segments = crate::plan::segment_count(cfg.kind, cfg.kind.ends()[0], set[0].points.len());
     let mut rows = bench_gpu_floor(gpu, kernel.vertices as u32, segments as u32, cfg)?;
     rows.push(kernel);
+    // The same batch through the unspecialised kernel: what specialisation gains, same run.
+    rows.push(bench_gpu_as(
+        gpu,
+        &set,
+        cfg,
+        Some(crate::gpu::Variant::GENERAL),
+    )?);
     rows.push(bench_gpu_e2e(
         gpu,
         &set,

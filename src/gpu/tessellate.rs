@@ -50,6 +50,21 @@ pub struct Variant {
 }
 
 impl Variant {
+    /// Every feature: one pipeline that runs any batch (the unspecialised kernel; an engine
+    /// that wants no compilation after start-up can use it for everything, at its cost).
+    pub const GENERAL: Variant = Variant {
+        curve_flags: u32::MAX,
+        batch_flags: u32::MAX,
+        uniform_shape: false,
+    };
+
+    /// Whether this variant's pipelines run batches that need `other`.
+    pub fn covers(&self, other: Variant) -> bool {
+        other.curve_flags & !self.curve_flags == 0
+            && other.batch_flags & !self.batch_flags == 0
+            && (other.uniform_shape || !self.uniform_shape)
+    }
+
     /// The variant `batch` needs.
     pub fn of(batch: &Batch) -> Variant {
         Variant {
@@ -228,7 +243,24 @@ impl Tessellator {
     /// Creates the batch's buffers and uploads its curves (compiling the pipelines of its
     /// [`Variant`] when no earlier batch needed them).
     pub fn upload(&self, device: &wgpu::Device, batch: &Batch) -> Result<GpuBatch, Error> {
-        let pipelines = self.pipelines(device, Variant::of(batch));
+        self.upload_as(device, batch, Variant::of(batch))
+    }
+
+    /// As [`Tessellator::upload`], run by the pipelines of `variant`, which must cover what the
+    /// batch needs ([`Variant::covers`]; [`Variant::GENERAL`] covers every batch).
+    pub fn upload_as(
+        &self,
+        device: &wgpu::Device,
+        batch: &Batch,
+        variant: Variant,
+    ) -> Result<GpuBatch, Error> {
+        if !variant.covers(Variant::of(batch)) {
+            return Err(Error::BatchShape(format!(
+                "pipeline variant {variant:?} does not cover the batch's {:?}",
+                Variant::of(batch)
+            )));
+        }
+        let pipelines = self.pipelines(device, variant);
         let init = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
             super::buffer_with(device, label, contents, usage)
         };
@@ -386,7 +418,7 @@ impl Tessellator {
             || batch.segment_count != gpu.segment_count
             || batch.scan
             || batch.needs_lengths != gpu.needs_lengths
-            || Variant::of(batch) != gpu.pipelines.variant
+            || !gpu.pipelines.variant.covers(Variant::of(batch))
         {
             return Err(Error::BatchShape(format!(
                 "update needs a batch of the same shape: (headers, control, bases, sampling) {:?} vs {:?}, vertices {} vs {}",
