@@ -343,7 +343,8 @@ pub fn check_budget(plans: &[Plan], options: Options) -> Result<(), SceneError> 
     budget(plans.iter().map(|p| vertex_bound(p) as u64).sum(), options)
 }
 
-fn budget(vertices: u64, options: Options) -> Result<(), SceneError> {
+/// Checks `vertices` vertices against [`MAX_OUTPUT_BYTES`].
+pub fn budget(vertices: u64, options: Options) -> Result<(), SceneError> {
     let per_vertex = std::mem::size_of::<Vertex>() as u64
         + if options.extras {
             std::mem::size_of::<Extra>() as u64

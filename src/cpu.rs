@@ -155,13 +155,16 @@ impl<'a> Evaluator<'a> {
 
     /// Arc length of segment `seg` from `u = 0` to `u`.
     pub fn length_to(&self, seg: usize, u: f64) -> f64 {
-        let pieces = ((u * PIECES as f64).ceil() as usize).max(1);
+        self.length_between(seg, 0.0, u)
+    }
+
+    /// Arc length of segment `seg` from `a` to `b`: 5-point Gauss-Legendre on
+    /// `⌈256·(b − a)⌉` equal pieces.
+    pub fn length_between(&self, seg: usize, a: f64, b: f64) -> f64 {
+        let pieces = (((b - a) * PIECES as f64).ceil() as usize).max(1);
+        let h = (b - a) / pieces as f64;
         (0..pieces)
-            .map(|i| {
-                let a = u * i as f64 / pieces as f64;
-                let b = u * (i + 1) as f64 / pieces as f64;
-                self.gauss(seg, a, b)
-            })
+            .map(|i| self.gauss(seg, a + h * i as f64, a + h * (i + 1) as f64))
             .sum()
     }
 
@@ -228,24 +231,83 @@ fn push(
 
 /// Tessellates one plan, appending to `out`.
 pub fn tessellate_plan(plan: &Plan, out: &mut Tessellation, opt: Options) {
+    tessellate_plan_by(plan, out, opt, ArcRule::Reference);
+}
+
+/// How the `s` column is integrated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ArcRule {
+    /// 5-point Gauss-Legendre on pieces of at most 1/256 of a segment (the reference).
+    Reference,
+    /// The compute shader's rule in f64: per segment a table of 16 pieces, each two 5-point
+    /// Gauss-Legendre halves; `s(u)` = the table at the piece below `u` plus the quadrature
+    /// from there (none at the table's nodes).
+    Tables,
+}
+
+const TABLE_PIECES: usize = crate::batch::LENGTH_PIECES as usize;
+
+fn tessellate_plan_by(plan: &Plan, out: &mut Tessellation, opt: Options, rule: ArcRule) {
     let e = Evaluator::new(plan);
     let want_lengths = opt.extras || matches!(plan.spacing, Spacing::ArcLength(_));
+    let halves = |seg: usize, a: f64, b: f64| {
+        let m = 0.5 * (a + b);
+        e.gauss(seg, a, m) + e.gauss(seg, m, b)
+    };
+    // Tables rule: cumulative length at the end of each piece of each segment.
+    let tables: Vec<[f64; TABLE_PIECES]> = if want_lengths && rule == ArcRule::Tables {
+        (0..plan.segments)
+            .map(|seg| {
+                let mut t = [0.0; TABLE_PIECES];
+                let mut acc = 0.0;
+                for (q, v) in t.iter_mut().enumerate() {
+                    let n = TABLE_PIECES as f64;
+                    acc += halves(seg, q as f64 / n, (q + 1) as f64 / n);
+                    *v = acc;
+                }
+                t
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
     // Arc length at the start of each segment.
     let mut starts = Vec::with_capacity(plan.segments + 1);
     let mut s = 0.0;
     for seg in 0..plan.segments {
         starts.push(s);
         if want_lengths {
-            s += e.length_to(seg, 1.0);
+            s += match tables.get(seg) {
+                Some(t) => t[TABLE_PIECES - 1],
+                None => e.length_to(seg, 1.0),
+            };
         }
     }
     starts.push(s);
-    let arc = |seg: usize, u: f64| {
-        if opt.extras {
-            starts[seg] + e.length_to(seg, u)
-        } else {
-            0.0
+    // Reference rule: samples come in order along each segment, so each one's arc length extends
+    // the previous one's by the quadrature over the gap.
+    let mut last = (usize::MAX, 0.0f64, 0.0f64);
+    let mut arc = |seg: usize, u: f64| {
+        if !opt.extras {
+            return 0.0;
         }
+        if let Some(t) = tables.get(seg) {
+            if u >= 1.0 {
+                return starts[seg] + t[TABLE_PIECES - 1];
+            }
+            let q = ((u * TABLE_PIECES as f64) as usize).min(TABLE_PIECES - 1);
+            let node = q as f64 / TABLE_PIECES as f64;
+            let below = if q > 0 { t[q - 1] } else { 0.0 };
+            let rest = if u > node { halves(seg, node, u) } else { 0.0 };
+            return starts[seg] + below + rest;
+        }
+        let (from, s0) = match last {
+            (s, lu, ls) if s == seg && u >= lu => (lu, ls),
+            _ => (0.0, 0.0),
+        };
+        let s = s0 + e.length_between(seg, from, u);
+        last = (seg, u, s);
+        starts[seg] + s
     };
     match (&plan.samples, plan.spacing) {
         (Samples::Uniform(_), Spacing::ArcLength(ease)) => {
@@ -300,23 +362,30 @@ pub fn tessellate(curves: &[Curve]) -> Tessellation {
     tessellate_with(curves, Options::default())
 }
 
-/// As [`tessellate_with`], but first checks the batch against the output budget
-/// ([`crate::batch::MAX_OUTPUT_BYTES`]), so an enormous request is an error, not an allocation
-/// failure.
+/// The CPU backend of `splinetess tessellate`: as [`tessellate_with`] on every available thread,
+/// with the `s` column integrated by the compute shader's rule (per-segment tables of 16 pieces,
+/// in f64) instead of the reference's pieces of 1/256: lengths within the GPU's accuracy, 1e-4
+/// of the curve's length (tested), at a tenth of the quadrature or less. First checks
+/// the batch against the output budget ([`crate::batch::MAX_OUTPUT_BYTES`]), so an enormous
+/// request is an error, not an allocation failure.
 pub fn try_tessellate_with(
     curves: &[Curve],
     options: Options,
 ) -> Result<Tessellation, crate::error::SceneError> {
-    let plans: Vec<Plan> = curves.iter().map(Plan::new).collect();
-    crate::batch::check_budget(&plans, options)?;
-    Ok(tessellate_plans(&plans, options))
+    let vertices: u64 = curves
+        .iter()
+        .map(|c| crate::batch::Lowered::new(c).vertex_bound() as u64)
+        .sum();
+    crate::batch::budget(vertices, options)?;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    Ok(parallel_by(curves, options, threads, ArcRule::Tables))
 }
 
-fn tessellate_plans(plans: &[Plan], options: Options) -> Tessellation {
+fn tessellate_plans(plans: &[Plan], options: Options, rule: ArcRule) -> Tessellation {
     let mut t = Tessellation::default();
     for plan in plans {
         let start = t.vertices.len() as u32;
-        tessellate_plan(plan, &mut t, options);
+        tessellate_plan_by(plan, &mut t, options, rule);
         t.ranges.push(start..t.vertices.len() as u32);
     }
     t
@@ -325,15 +394,23 @@ fn tessellate_plans(plans: &[Plan], options: Options) -> Tessellation {
 /// Tessellates every curve on the CPU with `options`.
 pub fn tessellate_with(curves: &[Curve], options: Options) -> Tessellation {
     let plans: Vec<Plan> = curves.iter().map(Plan::new).collect();
-    tessellate_plans(&plans, options)
+    tessellate_plans(&plans, options, ArcRule::Reference)
 }
 
 /// Tessellates on `threads` threads: contiguous runs of curves with about equal vertex counts,
 /// concatenated in order (same output as [`tessellate_with`]).
 pub fn tessellate_parallel(curves: &[Curve], options: Options, threads: usize) -> Tessellation {
+    parallel_by(curves, options, threads, ArcRule::Reference)
+}
+
+fn parallel_by(curves: &[Curve], options: Options, threads: usize, rule: ArcRule) -> Tessellation {
     let threads = threads.max(1).min(curves.len().max(1));
+    let run = |part: &[Curve]| {
+        let plans: Vec<Plan> = part.iter().map(Plan::new).collect();
+        tessellate_plans(&plans, options, rule)
+    };
     if threads == 1 {
-        return tessellate_with(curves, options);
+        return run(curves);
     }
     // Split by an estimate of the work: points × samples.
     let weight = |c: &Curve| {
@@ -359,7 +436,7 @@ pub fn tessellate_parallel(curves: &[Curve], options: Options, threads: usize) -
             .windows(2)
             .map(|w| {
                 let slice = &curves[w[0]..w[1]];
-                scope.spawn(move || tessellate_with(slice, options))
+                scope.spawn(move || run(slice))
             })
             .collect();
         handles

@@ -480,3 +480,32 @@ fn both_readback_paths_return_the_bytes() {
     let (worst, extent) = compare(&t, &cpu::tessellate(&curves));
     assert!(worst <= 1e-5 * extent, "worst {worst:e}");
 }
+
+/// The CLI's CPU backend (all threads, arc length from 16-piece tables as the GPU integrates
+/// it) gives the reference's vertices and derivatives exactly and its arc lengths within the
+/// GPU's documented accuracy, 1e-4 of each curve's length (4.3e-5 measured: near cusps, where
+/// |f′| has a kink, 32 quadrature pieces are less exact than the reference's 256), on a mixed
+/// scene (every kind, times, frames, adaptive, arc length).
+#[test]
+fn cpu_backend_with_length_tables_matches_the_reference() {
+    let scene = splinetess::scene::random_scene(1500, 27, 4.0, 512)
+        .validate()
+        .unwrap();
+    let options = splinetess::batch::Options { extras: true };
+    let fast = cpu::try_tessellate_with(&scene.curves, options).unwrap();
+    let reference = cpu::tessellate_with(&scene.curves, options);
+    assert_eq!(fast.ranges, reference.ranges);
+    assert_eq!(fast.vertices, reference.vertices);
+    let mut worst: f64 = 0.0;
+    for c in 0..scene.curves.len() {
+        let (f, r) = (fast.curve_extras(c), reference.curve_extras(c));
+        let length = r.iter().map(|e| e.s).fold(0.0f32, f32::max).max(1e-30) as f64;
+        for (a, b) in f.iter().zip(r) {
+            assert_eq!(a.velocity, b.velocity);
+            assert_eq!(a.acceleration, b.acceleration);
+            worst = worst.max((a.s as f64 - b.s as f64).abs() / length);
+        }
+    }
+    eprintln!("worst arc-length difference: {worst:e} of the curve's length");
+    assert!(worst <= 1e-4, "worst {worst:e}");
+}
