@@ -68,6 +68,7 @@ fn run(
     let mut control = Vec::new();
     let mut g: Vec<Vec4> = Vec::new();
     let mut us: Vec<f32> = Vec::new();
+    let mut matrix: Option<(Kind, [[f32; 4]; 4])> = None;
     let n = curves.len();
     // The first curve starting at g0, else the one holding it.
     let mut c = seg_base[..n].partition_point(|b| *b < g0);
@@ -100,7 +101,15 @@ fn run(
                 g.clear();
                 g.extend(control.iter().map(|p| p.as_vec3().extend(0.0)));
                 g.extend([Vec4::ZERO; 3]);
-                let basis = kind.basis().map(|r| r.map(|v| v as f32));
+                // Consecutive curves mostly share a kind: its matrix is formed once.
+                let basis = match matrix {
+                    Some((k, b)) if k == kind => b,
+                    _ => {
+                        let b = kind.basis().map(|r| r.map(|v| v as f32));
+                        matrix = Some((kind, b));
+                        b
+                    }
+                };
                 let stride = kind.stride();
                 for seg in lo..hi {
                     let n = s + usize::from(seg + 1 == segments);
