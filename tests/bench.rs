@@ -1,0 +1,123 @@
+//! `splinetess bench`: every row of the roofline on a small batch, and options that are honoured
+//! or refused with a reason (never silently changed).
+
+mod common;
+
+use std::process::{Command, Output};
+
+fn bench(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_splinetess"))
+        .arg("bench")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// The `splinetess: error:` lines of stderr (drivers may print their own lines).
+fn errors(o: &Output) -> Vec<String> {
+    String::from_utf8_lossy(&o.stderr)
+        .lines()
+        .filter(|l| l.starts_with("splinetess: error:"))
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn json_rows_cover_floors_kernels_and_cpu_paths_with_floor_fractions() {
+    if common::gpu().is_none() {
+        return;
+    }
+    for extra in [
+        &[][..],
+        &["--derivatives"][..],
+        &["--kind", "bezier", "--points", "10"][..],
+    ] {
+        let mut args = vec![
+            "--curves",
+            "300",
+            "--runs",
+            "2",
+            "--cpu-runs",
+            "1",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let o = bench(&args);
+        assert!(
+            o.status.success(),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let rows: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        let paths: Vec<&str> = rows.iter().map(|r| r["path"].as_str().unwrap()).collect();
+        for want in [
+            "gpu-floor",
+            "gpu",
+            "gpu-general",
+            "gpu-e2e",
+            "cpu-fill-1",
+            "cpu-ref-1",
+            "cpu-fast-1",
+            "cpu-fast-1-cold",
+        ] {
+            assert!(paths.contains(&want), "{extra:?}: no {want} in {paths:?}");
+        }
+        // Every path produced the same number of vertices, and every row but the reference
+        // has its fraction of the floor measured in the same run.
+        let n = rows[0]["vertices"].as_u64().unwrap();
+        assert!(n > 0);
+        for r in &rows {
+            assert_eq!(r["vertices"].as_u64(), Some(n), "{r}");
+            let floor = r["floor_fraction"].as_f64();
+            assert!(floor.is_some_and(|f| f > 0.0), "{r}");
+            if r["path"].as_str().unwrap().ends_with("floor") || r["path"] == "cpu-fill-1" {
+                assert_eq!(floor, Some(1.0));
+            }
+        }
+        let bytes = if extra.contains(&"--derivatives") {
+            48.0
+        } else {
+            16.0
+        };
+        let r = &rows[0];
+        let gbps = r["mverts_per_s"].as_f64().unwrap() * bytes / 1e3;
+        assert!((r["gbytes_per_s"].as_f64().unwrap() - gbps).abs() <= 1e-6 * gbps.max(1.0));
+    }
+}
+
+#[test]
+fn options_that_cannot_be_honoured_are_refused() {
+    let cases: [(&[&str], &str); 6] = [
+        (&["--curves", "0"], "--curves must be at least 1"),
+        (&["--runs", "0"], "--runs"),
+        (&["--kind", "bezier", "--points", "8"], "3k+1 points"),
+        (&["--kind", "lagrange", "--points", "40"], "2 to 24 points"),
+        (
+            &["--kind", "quadratic-derivatives", "--points", "7"],
+            "3k points",
+        ),
+        (&["--samples", "0"], "--samples must be 1 to"),
+    ];
+    for (args, needle) in cases {
+        let o = bench(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let e = errors(&o);
+        assert_eq!(e.len(), 1, "{args:?}: {e:?}");
+        assert!(e[0].contains(needle), "{args:?}: {e:?}");
+    }
+    // Combinations clap refuses: exit 2 and a message naming the option.
+    for (args, needle) in [
+        (&["--plot", "p.png"][..], "--sweep"),
+        (&["--sweep", "--curves", "10000"][..], "--curves"),
+    ] {
+        let o = bench(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains(needle),
+            "{args:?}"
+        );
+    }
+}
