@@ -212,14 +212,18 @@ pub fn bench_gpu_as(
     let t = Instant::now();
     let packed = gpu.pack(curves, cfg.options())?;
     let pack_ms = ms(t.elapsed());
-    let t = Instant::now();
-    let mut batches = match variant {
-        None => gpu.upload(&packed)?,
+    let upload = || match variant {
+        None => gpu.upload(&packed),
         Some(v) => packed
             .iter()
             .map(|b| gpu.tessellator.upload_as(&gpu.device, b, v))
-            .collect::<Result<Vec<_>, _>>()?,
+            .collect::<Result<Vec<_>, _>>(),
     };
+    // A first, unmeasured upload compiles the batch's pipelines (once per process).
+    drop(upload()?);
+    gpu.wait()?;
+    let t = Instant::now();
+    let mut batches = upload()?;
     gpu.wait()?;
     let upload_ms = ms(t.elapsed());
     drop(packed);
