@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use splinetess::kind::{KindName, Tcb};
+use splinetess::output::{self, Destination, Format};
 use splinetess::{batch::Options, bench, cpu, io, Error, Gpu, Scene, Tessellation};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -37,18 +38,24 @@ enum Command {
     Render {
         /// Scene JSON file; omitted: the demo scene.
         scene: Option<PathBuf>,
-        /// Output PNG.
+        /// Output PNG (`-`: standard output).
         #[arg(short, long, default_value = "splinetess.png")]
         output: PathBuf,
+        /// Output format (only png), for names without the extension.
+        #[arg(long)]
+        format: Option<Format>,
     },
     /// Tessellate a scene's curves into a CSV of vertices
     /// (curve,vertex,t,x,y,z,dx,dy,dz,ddx,ddy,ddz,s).
     Tessellate {
         /// Scene JSON file.
         scene: PathBuf,
-        /// Output CSV.
+        /// Output file, `.csv` or `.npy` (`-`: standard output).
         #[arg(short, long)]
         output: PathBuf,
+        /// Output format, csv or npy (default: from the extension; csv on standard output).
+        #[arg(long)]
+        format: Option<Format>,
         /// Which path evaluates the curves.
         #[arg(long, value_enum, default_value_t = Backend::Gpu)]
         backend: Backend,
@@ -58,9 +65,12 @@ enum Command {
     PlotBasis {
         /// The kind.
         kind: KindName,
-        /// Output PNG.
+        /// Output PNG (`-`: standard output).
         #[arg(short, long, default_value = "basis.png")]
         output: PathBuf,
+        /// Output format (only png), for names without the extension.
+        #[arg(long)]
+        format: Option<Format>,
         /// Tension (cardinal, kochanek-bartels).
         #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         tension: f64,
@@ -90,9 +100,12 @@ enum Command {
         /// Image width and height in pixels.
         #[arg(long, default_value_t = 512)]
         size: u32,
-        /// Output JSON.
+        /// Output JSON (`-`: standard output).
         #[arg(short, long)]
         output: PathBuf,
+        /// Output format (only json), for names without the extension.
+        #[arg(long)]
+        format: Option<Format>,
     },
 }
 
@@ -115,53 +128,74 @@ fn open_gpu(verbose: bool) -> Result<Gpu, Error> {
     Ok(gpu)
 }
 
+/// Renders `scene` and streams the PNG to `dest` band by band (the image is never held whole).
+fn write_render(
+    gpu: &Gpu,
+    scene: &splinetess::ValidScene,
+    dest: &Destination,
+) -> Result<(), Error> {
+    output::write(dest, |w| {
+        io::write_png_rows(w, scene.width, scene.height, |png| {
+            gpu.render_rows(scene, &mut |rows| {
+                png.write_all(rows).map_err(output::failed)
+            })
+        })
+    })
+}
+
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
-        Command::Render { scene, output } => {
+        Command::Render {
+            scene,
+            output,
+            format,
+        } => {
+            let dest = Destination::new(&output);
+            Format::choose(&dest, format, &[Format::Png])?;
             let scene = load_scene(scene.as_deref())?.validate()?;
             let gpu = open_gpu(cli.verbose)?;
-            let image = gpu.render(&scene)?;
-            io::write_png(&output, &image)?;
+            write_render(&gpu, &scene, &dest)?;
             if cli.verbose {
-                eprintln!("wrote {}", output.display());
+                eprintln!("wrote {}", dest.name());
             }
         }
         Command::Tessellate {
             scene,
             output,
+            format,
             backend,
         } => {
+            let dest = Destination::new(&output);
+            let _format = Format::choose(&dest, format, &[Format::Csv, Format::Npy])?;
             let scene = load_scene(Some(&scene))?.validate()?;
             let options = Options { extras: true };
             let t: Tessellation = match backend {
                 Backend::Cpu => cpu::try_tessellate_with(&scene.curves, options)?,
                 Backend::Gpu => open_gpu(cli.verbose)?.tessellate_with(&scene.curves, options)?,
             };
-            io::write_atomic(&output, io::csv(&t).as_bytes())?;
+            output::write(&dest, |w| io::write_csv(w, &t).map_err(output::failed))?;
             if cli.verbose {
-                eprintln!(
-                    "wrote {} vertices to {}",
-                    t.vertices.len(),
-                    output.display()
-                );
+                eprintln!("wrote {} vertices to {}", t.vertices.len(), dest.name());
             }
         }
         Command::PlotBasis {
             kind,
             output,
+            format,
             tension,
             bias,
             continuity,
             points,
         } => {
+            let dest = Destination::new(&output);
+            Format::choose(&dest, format, &[Format::Png])?;
             let tcb = Tcb {
                 tension,
                 bias,
                 continuity,
             };
             let scene = splinetess::plot::basis_scene(kind, tcb, points.clamp(2, 24), 640, 400);
-            let image = open_gpu(cli.verbose)?.render(&scene.validate()?)?;
-            io::write_png(&output, &image)?;
+            write_render(&open_gpu(cli.verbose)?, &scene.validate()?, &dest)?;
         }
         Command::Bench(args) => {
             args.config()?;
@@ -178,13 +212,15 @@ fn run(cli: Cli) -> Result<(), Error> {
             spread,
             size,
             output,
+            format,
         } => {
+            let dest = Destination::new(&output);
+            Format::choose(&dest, format, &[Format::Json])?;
             let scene = splinetess::scene::random_scene(curves, seed, spread, size);
-            let text = serde_json::to_string(&scene).map_err(|e| Error::Write {
-                path: output.display().to_string(),
-                source: std::io::Error::other(e),
+            output::write(&dest, |w| {
+                serde_json::to_writer(&mut *w, &scene)
+                    .map_err(|e| output::failed(std::io::Error::other(e)))
             })?;
-            io::write_atomic(&output, text.as_bytes())?;
         }
     }
     Ok(())
@@ -192,7 +228,7 @@ fn run(cli: Cli) -> Result<(), Error> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match run(cli) {
+    match output::remove_temporaries_on_signals().and_then(|()| run(cli)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("splinetess: error: {e}");

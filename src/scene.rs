@@ -403,11 +403,7 @@ pub struct ValidScene {
 impl Scene {
     /// Parses a scene from JSON text; errors carry line and column.
     pub fn from_json(text: &str) -> Result<Scene, SceneError> {
-        serde_json::from_str(text).map_err(|e| SceneError::Json {
-            line: e.line(),
-            column: e.column(),
-            message: strip_position(&e.to_string()),
-        })
+        crate::error::parse_scene_json(text)
     }
 
     /// Checks every field and returns the curves in the form the tessellators take.
@@ -550,13 +546,6 @@ pub fn bounding_sphere(curves: &[Curve]) -> (DVec3, f64) {
 }
 
 /// serde_json appends " at line L column C"; the error type carries those separately.
-fn strip_position(msg: &str) -> String {
-    match msg.rfind(" at line ") {
-        Some(i) => msg[..i].to_string(),
-        None => msg.to_string(),
-    }
-}
-
 fn vec3(curve: usize, what: &'static str, index: usize, v: &[f64]) -> Result<DVec3, SceneError> {
     let p = match v {
         [x, y] => DVec3::new(*x, *y, 0.0),

@@ -157,14 +157,17 @@ fn bad_input_exits_2_with_one_line_and_keeps_existing_output() {
         "{\"curves\": [\n{\"kind\": \"linear\", \"points\": [[0, 0]]}]}",
     )
     .unwrap();
+    let png = tmp("kept.png");
+    std::fs::write(&png, "precious").unwrap();
     let o = bin()
         .arg("render")
         .arg(&bad)
         .arg("-o")
-        .arg(&out)
+        .arg(&png)
         .output()
         .unwrap();
     assert_error(&o, 2, "needs at least 2 points, got 1");
+    assert_eq!(std::fs::read_to_string(&png).unwrap(), "precious");
 
     // Usage errors (clap) also exit 2.
     let o = bin().args(["render", "--no-such-flag"]).output().unwrap();

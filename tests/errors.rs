@@ -307,3 +307,63 @@ fn camera_times_and_frame_step_messages_name_what_is_wrong() {
         "{m}"
     );
 }
+
+#[test]
+fn a_scene_that_is_not_an_object_says_what_a_scene_must_be() {
+    for (json, found) in [
+        ("[1, 2]", "an array"),
+        ("\"scene\"", "a string"),
+        (" 3.5", "a number"),
+    ] {
+        let e = err(json);
+        assert_eq!(e, SceneError::NotAnObject { found }, "{json}");
+        assert_eq!(
+            e.to_string(),
+            format!("the scene must be a JSON object with a `curves` array, not {found}")
+        );
+    }
+    // Broken JSON is still a syntax error with its position.
+    assert!(matches!(err("[1,"), SceneError::Json { line: 1, .. }));
+}
+
+#[test]
+fn wrong_types_name_the_field_and_the_expected_type() {
+    let m = msg(r#"{"curves": [{"kind": "linear", "points": "no"}]}"#);
+    assert!(
+        m.contains("curves[0].points: invalid type: string \"no\", expected an array"),
+        "{m}"
+    );
+    let m = msg(r#"{"curves": [{"kind": "linear", "points": [[0, 0], [1, "a"]]}]}"#);
+    assert!(
+        m.contains("curves[0].points[1][1]: invalid type: string \"a\", expected a number"),
+        "{m}"
+    );
+    let m = msg(r#"{"width": "big", "curves": []}"#);
+    assert!(m.contains("width: invalid type: string \"big\""), "{m}");
+    let m = msg(r#"{"curves": [7]}"#);
+    assert!(
+        m.contains("curves[0]: invalid type: integer `7`, expected an object"),
+        "{m}"
+    );
+    let m = msg(r#"{"curves": {}}"#);
+    assert!(
+        m.contains("curves: invalid type: object, expected an array"),
+        "{m}"
+    );
+}
+
+#[test]
+fn unknown_names_suggest_the_nearest_known_one() {
+    let m = msg(r##"{"curves": [{"kind": "linear", "points": [[0,0],[1,1]], "colour": "#fff"}]}"##);
+    assert!(
+        m.contains("unknown field `colour`; did you mean `color`?"),
+        "{m}"
+    );
+    let m = msg(r#"{"curves": [{"kind": "catmul-rom", "points": [[0,0],[1,1]]}]}"#);
+    assert!(m.contains("did you mean `catmull-rom`?"), "{m}");
+    let m = msg(r#"{"curves": [], "widht": 3}"#);
+    assert!(m.contains("did you mean `width`?"), "{m}");
+    // Nothing near: no guess.
+    let m = msg(r#"{"curves": [], "zzzzzzzz": 3}"#);
+    assert!(!m.contains("did you mean"), "{m}");
+}

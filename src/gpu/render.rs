@@ -364,6 +364,24 @@ impl Gpu {
     /// Tessellates and renders a scene offscreen and reads the image back (straight alpha).
     pub fn render(&self, scene: &ValidScene) -> Result<image::RgbaImage, Error> {
         let (width, height) = (scene.width, scene.height);
+        let mut pixels = Vec::with_capacity(width as usize * height as usize * 4);
+        self.render_rows(scene, &mut |rows| {
+            pixels.extend_from_slice(rows);
+            Ok(())
+        })?;
+        image::RgbaImage::from_raw(width, height, pixels)
+            .ok_or_else(|| Error::Gpu("readback size mismatch".into()))
+    }
+
+    /// Renders like [`Gpu::render`], handing the image to `sink` top to bottom in bands of whole
+    /// rows (straight-alpha RGBA8, `4 · width` bytes a row): beside the GPU's own target, only one
+    /// band of at most [`READBACK_BAND_BYTES`] is held, so big images fit in bounded memory.
+    pub fn render_rows(
+        &self,
+        scene: &ValidScene,
+        sink: &mut dyn FnMut(&[u8]) -> Result<(), Error>,
+    ) -> Result<(), Error> {
+        let (width, height) = (scene.width, scene.height);
         let max = self.device.limits().max_texture_dimension_2d;
         if width > max || height > max {
             return Err(Error::Scene(crate::error::SceneError::ImageSize {
@@ -486,19 +504,6 @@ impl Gpu {
             ),
             None => None,
         };
-        // Rows of a texture-to-buffer copy are padded to 256 bytes.
-        let row = width * 4;
-        let padded =
-            row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let staging = super::new_buffer(
-            &self.device,
-            &wgpu::BufferDescriptor {
-                label: Some("image readback"),
-                size: padded as u64 * height as u64,
-                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                mapped_at_creation: false,
-            },
-        );
         // The target holds premultiplied colours.
         let [r, g, b, a] = scene.background.map(f64::from);
         let clear = wgpu::Color {
@@ -580,39 +585,85 @@ impl Gpu {
                     renderer.draw_markers(&mut pass, &frame, &markers);
                 }
             }
-            enc.copy_texture_to_buffer(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &texture,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d::ZERO,
-                    aspect: wgpu::TextureAspect::All,
-                },
-                wgpu::TexelCopyBufferInfo {
-                    buffer: &staging,
-                    layout: wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(padded),
-                        rows_per_image: Some(height),
-                    },
-                },
-                wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-            );
         })?;
-        let data = self.map_read(&staging)?;
-        let mut pixels = Vec::with_capacity((row * height) as usize);
-        for y in 0..height as usize {
-            let start = y * padded as usize;
-            pixels.extend_from_slice(&data[start..start + row as usize]);
+        self.read_rows(&texture, sink)
+    }
+
+    /// Copies `texture` (a single-sampled [`COLOR_FORMAT`] target) back in bands of rows.
+    fn read_rows(
+        &self,
+        texture: &wgpu::Texture,
+        sink: &mut dyn FnMut(&[u8]) -> Result<(), Error>,
+    ) -> Result<(), Error> {
+        let (width, height) = (texture.width(), texture.height());
+        // Rows of a texture-to-buffer copy are padded to 256 bytes.
+        let row = width * 4;
+        let padded =
+            row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let band = (READBACK_BAND_BYTES / padded as u64).clamp(1, height as u64) as u32;
+        let staging = super::new_buffer(
+            &self.device,
+            &wgpu::BufferDescriptor {
+                label: Some("image readback"),
+                size: padded as u64 * band as u64,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            },
+        );
+        let mut pixels = Vec::with_capacity((row * band) as usize);
+        for y0 in (0..height).step_by(band as usize) {
+            let rows = band.min(height - y0);
+            self.submit_checked(|enc| {
+                enc.copy_texture_to_buffer(
+                    wgpu::TexelCopyTextureInfo {
+                        texture,
+                        mip_level: 0,
+                        origin: wgpu::Origin3d { x: 0, y: y0, z: 0 },
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    wgpu::TexelCopyBufferInfo {
+                        buffer: &staging,
+                        layout: wgpu::TexelCopyBufferLayout {
+                            offset: 0,
+                            bytes_per_row: Some(padded),
+                            rows_per_image: Some(rows),
+                        },
+                    },
+                    wgpu::Extent3d {
+                        width,
+                        height: rows,
+                        depth_or_array_layers: 1,
+                    },
+                );
+            })?;
+            let slice = staging.slice(..padded as u64 * rows as u64);
+            let (tx, rx) = std::sync::mpsc::channel();
+            slice.map_async(wgpu::MapMode::Read, move |r| {
+                let _ = tx.send(r);
+            });
+            self.wait()?;
+            rx.recv()
+                .map_err(|_| Error::Gpu("buffer map callback never ran".into()))?
+                .map_err(|e| Error::Gpu(format!("mapping the image readback: {e}")))?;
+            pixels.clear();
+            {
+                let data = slice
+                    .get_mapped_range()
+                    .map_err(|e| Error::Gpu(format!("reading the image readback: {e}")))?;
+                for r in data.chunks_exact(padded as usize) {
+                    pixels.extend_from_slice(&r[..row as usize]);
+                }
+            }
+            staging.unmap();
+            unpremultiply(&mut pixels);
+            sink(&pixels)?;
         }
-        unpremultiply(&mut pixels);
-        image::RgbaImage::from_raw(width, height, pixels)
-            .ok_or_else(|| Error::Gpu("readback size mismatch".into()))
+        Ok(())
     }
 }
+
+/// Most bytes of one band of [`Gpu::render_rows`]'s readback.
+pub const READBACK_BAND_BYTES: u64 = 32 << 20;
 
 /// Premultiplied to straight alpha, as PNG stores it (opaque pixels are unchanged).
 fn unpremultiply(pixels: &mut [u8]) {
