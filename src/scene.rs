@@ -15,8 +15,15 @@ pub const DEFAULT_WIDTH: u32 = 512;
 pub const DEFAULT_HEIGHT: u32 = 512;
 /// Background when the scene gives none.
 pub const DEFAULT_BACKGROUND: [f32; 4] = [16.0 / 255.0, 16.0 / 255.0, 24.0 / 255.0, 1.0];
-/// Samples per segment when a curve gives none.
+/// Samples per segment when a curve gives no sampling and no image is known (`Curve::new`,
+/// `CurveSpec::validate`), and in a scene for Lagrange curves and arc-length spacing.
 pub const DEFAULT_SAMPLES: u32 = 16;
+/// Tolerance in pixels of a scene's curves that give no sampling (and support `tolerance`):
+/// adaptive sampling within a tenth of a pixel of the curve, smooth at any image size; a
+/// straight segment (every `linear` one) gets one sample. (At 0.25 px a polyline's direction
+/// turns by up to `8·tol/L` between pieces `L` pixels long, which shows as corners on long
+/// gentle curves: 7° every 15 px on the `quadratic` golden.)
+pub const DEFAULT_TOLERANCE_PX: f64 = 0.1;
 /// Largest accepted `samples_per_segment`.
 pub const MAX_SAMPLES: u32 = 4096;
 /// Loop iterations one GPU invocation may spend: lavapipe and llvmpipe (Mesa 22) end a shader's
@@ -151,7 +158,8 @@ pub struct CurveSpec {
     /// End condition (default: `open`; natural: `natural`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ends: Option<Ends>,
-    /// Samples per segment `S` (default 16).
+    /// Samples per segment `S` (default in a scene: adaptive at [`DEFAULT_TOLERANCE_PX`], or 16
+    /// for Lagrange and arc-length spacing).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub samples_per_segment: Option<u32>,
     /// One vertex per frame of this length (in `times` units, or segments without times),
@@ -471,7 +479,10 @@ impl Scene {
                 cam.units_per_pixel(nearest.max(near), height)
             }
         };
-        for c in &mut curves {
+        for (c, spec) in curves.iter_mut().zip(&self.curves) {
+            if spec.default_sampling() {
+                c.sampling = Sampling::Tolerance(DEFAULT_TOLERANCE_PX);
+            }
             if let Sampling::Tolerance(px) = c.sampling {
                 c.sampling = Sampling::Tolerance(px * units_per_pixel);
             }
@@ -581,6 +592,17 @@ fn finite(curve: usize, what: &'static str, index: usize, x: f64) -> Result<f64,
 }
 
 impl CurveSpec {
+    /// Whether a scene samples this curve adaptively at [`DEFAULT_TOLERANCE_PX`]: it gives none
+    /// of `samples_per_segment`, `frame_step` and `tolerance`, its kind supports a tolerance
+    /// (all but Lagrange) and its spacing is by parameter.
+    pub fn default_sampling(&self) -> bool {
+        self.samples_per_segment.is_none()
+            && self.frame_step.is_none()
+            && self.tolerance.is_none()
+            && self.kind != KindName::Lagrange
+            && self.spacing.unwrap_or_default() == SpacingName::Parameter
+    }
+
     /// Validates curve number `index` of a scene.
     pub fn validate(&self, index: usize) -> Result<Curve, SceneError> {
         let curve = index;

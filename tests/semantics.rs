@@ -324,3 +324,36 @@ fn quadratic_forms_meet_their_constraints() {
         }
     }
 }
+
+/// A scene's curves that give no sampling are adaptive at a tenth of a pixel (one sample per
+/// straight segment); Lagrange curves and arc-length spacing keep 16 samples per segment, as
+/// does a curve validated without an image.
+#[test]
+fn default_sampling_is_adaptive_at_a_tenth_of_a_pixel() {
+    use splinetess::scene::Sampling;
+    let scene = splinetess::Scene::from_json(
+        r#"{"width": 200, "height": 100, "view": {"min": [0, 0], "max": [20, 10]}, "curves": [
+            {"kind": "linear", "points": [[1, 1], [5, 8], [9, 1], [13, 8]]},
+            {"kind": "catmull-rom", "points": [[1, 1], [5, 8], [9, 1], [13, 8]]},
+            {"kind": "lagrange", "points": [[1, 1], [5, 8], [9, 1]]},
+            {"kind": "bspline", "points": [[1, 1], [5, 8], [9, 1], [13, 8]], "spacing": "arc-length"},
+            {"kind": "bezier", "points": [[1, 1], [5, 8], [9, 1], [13, 8]], "samples_per_segment": 3}]}"#,
+    )
+    .unwrap()
+    .validate()
+    .unwrap();
+    let s: Vec<Sampling> = scene.curves.iter().map(|c| c.sampling).collect();
+    // 0.1 px at 0.1 scene units per pixel.
+    assert_eq!(s[0], Sampling::Tolerance(0.1 * 0.1));
+    assert_eq!(s[1], Sampling::Tolerance(0.1 * 0.1));
+    assert_eq!(s[2], Sampling::PerSegment(16));
+    assert_eq!(s[3], Sampling::PerSegment(16));
+    assert_eq!(s[4], Sampling::PerSegment(3));
+    let t = cpu::tessellate(&scene.curves[..2]);
+    // Linear: one sample per segment, so a translucent polyline has no inner vertices.
+    assert_eq!(t.curve(0).len(), 4);
+    // Catmull-Rom: Wang's count for 0.01 units on each segment, more than 16 on this image.
+    assert!(t.curve(1).len() > 16, "{}", t.curve(1).len());
+    let spec = splinetess::scene::CurveSpec::new(KindName::CatmullRom, vec![vec![0.0, 0.0]; 4]);
+    assert_eq!(spec.validate(0).unwrap().sampling, Sampling::PerSegment(16));
+}

@@ -206,7 +206,7 @@ fn colour_by_speed_maps_zero_and_the_fastest_vertex_to_the_map_ends() {
     // default range is [0, 48], so colour means speed (16 sits a third of the way along).
     let json = |range: &str| {
         scene(&format!(
-            r##"{{"kind": "linear", "points": [[0, 32], [16, 32], [64, 32]], "width": 6,
+            r##"{{"kind": "linear", "points": [[0, 32], [16, 32], [64, 32]], "width": 6, "samples_per_segment": 16,
                  "color_by": "speed", "colormap": "viridis"{range}}}"##
         ))
     };
