@@ -429,14 +429,66 @@ fn check_totals(vertices: u64, segments: u64, options: Options) -> Result<(), Sc
 }
 
 /// One curve's packing input.
+#[derive(Clone, Copy)]
 enum Source<'a> {
-    /// A matrix kind read straight from the points: kind, samples per segment, segments.
-    Direct(&'a crate::kind::Kind, u32, usize),
+    /// A matrix kind read straight from the points: kind, samples per segment, segments,
+    /// control values.
+    Direct(&'a crate::kind::Kind, u32, usize, usize),
     /// A lowered curve.
     Plan(&'a Plan),
 }
 
-/// Packs curves one after another into a batch, reusing its scratch space.
+impl<'a> Source<'a> {
+    fn of(l: &'a Lowered) -> Source<'a> {
+        match l {
+            Lowered::Plan(p) => Source::Plan(p),
+            Lowered::Direct {
+                kind,
+                samples,
+                segments,
+                control,
+            } => Source::Direct(kind, *samples, *segments, *control),
+        }
+    }
+
+    /// What the curve takes of each buffer: control values, sampling records, segments, vertices
+    /// (the bound).
+    fn sizes(self) -> [usize; 4] {
+        match self {
+            Source::Direct(_, samples, segments, control) => {
+                [control, 0, segments, segments * samples as usize + 1]
+            }
+            Source::Plan(p) => [
+                p.control.len(),
+                match &p.samples {
+                    Samples::Frames(f) => f.len(),
+                    _ => 0,
+                },
+                p.segments,
+                vertex_bound(p),
+            ],
+        }
+    }
+}
+
+/// Where a run of curves is packed: its slices of the batch's buffers, and the batch-wide
+/// indices of its first control value, vertex, segment and sampling record.
+struct Sink<'a> {
+    headers: &'a mut [CurveHeader],
+    control: &'a mut [[f32; 4]],
+    sampling: &'a mut [SegmentSampling],
+    colors: &'a mut [[f32; 4]],
+    ranges: &'a mut [Range<u32>],
+    base: [u32; 4],
+    /// Written so far: curves, control values, sampling records, segments, vertices.
+    at: [usize; 5],
+    /// This run's basis matrices (header indices refer to them until the join remaps them).
+    bases: Vec<[[f32; 4]; 4]>,
+    scan: bool,
+    needs_lengths: bool,
+}
+
+/// Packs curves one after another into a sink, reusing its scratch space.
 #[derive(Default)]
 struct Packer {
     control: Vec<glam::DVec3>,
@@ -446,25 +498,47 @@ struct Packer {
     last_kind: Option<(crate::kind::Kind, u32)>,
 }
 
+/// Index of `m` in `bases`, added when new (a linear search: batches hold a handful of
+/// distinct matrices).
+fn basis_index(bases: &mut Vec<[[f32; 4]; 4]>, m: [[f32; 4]; 4]) -> u32 {
+    let key: [u32; 16] = bytemuck::cast(m);
+    match bases
+        .iter()
+        .position(|b| bytemuck::cast::<_, [u32; 16]>(*b) == key)
+    {
+        Some(i) => i as u32,
+        None => {
+            bases.push(m);
+            (bases.len() - 1) as u32
+        }
+    }
+}
+
+fn to_f32(p: &glam::DVec3) -> [f32; 4] {
+    [p.x as f32, p.y as f32, p.z as f32, 0.0]
+}
+
 impl Packer {
-    fn basis(&mut self, b: &mut Batch, m: [[f32; 4]; 4]) -> u32 {
+    fn basis(&mut self, sink: &mut Sink<'_>, m: [[f32; 4]; 4]) -> u32 {
         match self.last_basis {
             Some((last, i)) if last == m => i,
             _ => {
-                let i = b.basis_index(m);
+                let i = basis_index(&mut sink.bases, m);
                 self.last_basis = Some((m, i));
                 i
             }
         }
     }
 
-    /// Appends curve `c` to `b`.
-    fn push(&mut self, b: &mut Batch, c: &Curve, src: Source<'_>) {
-        let (seg_base, vert_base) = (b.segment_count, b.vertex_count);
-        let control_base = b.control.len() as u32;
-        let sampling_base = b.sampling.len() as u32;
-        let header = match src {
-            Source::Direct(kind, samples, segments) => {
+    /// Writes curve `c` at the sink's cursors.
+    fn push(&mut self, sink: &mut Sink<'_>, c: &Curve, src: Source<'_>) {
+        let [curve, at_control, at_sampling, at_segment, at_vertex] = sink.at;
+        let [n_control, n_sampling, _, _] = src.sizes();
+        let local = &mut sink.control[at_control..at_control + n_control];
+        let mut flags = 0;
+        let mut tolerance = 0.0f32;
+        let (stride, samples, segments, count, basis) = match src {
+            Source::Direct(kind, samples, segments, _) => {
                 crate::kind::control_array_into(
                     kind,
                     c.ends,
@@ -472,48 +546,28 @@ impl Packer {
                     &c.tangents,
                     &mut self.control,
                 );
-                b.control.extend(
-                    self.control
-                        .iter()
-                        .map(|p| [p.x as f32, p.y as f32, p.z as f32, 0.0]),
-                );
+                for (v, p) in local.iter_mut().zip(&self.control) {
+                    *v = to_f32(p);
+                }
                 let basis = match self.last_kind {
                     Some((k, i)) if k == *kind => i,
                     _ => {
-                        let i = self.basis(b, kind.basis().map(|r| r.map(|v| v as f32)));
+                        let i = self.basis(sink, kind.basis().map(|r| r.map(|v| v as f32)));
                         self.last_kind = Some((*kind, i));
                         i
                     }
                 };
-                let count = (segments * samples as usize + 1) as u32;
-                CurveHeader {
-                    control_base,
-                    stride: kind.stride() as u32,
-                    segments: segments as u32,
-                    samples,
-                    vertex_base: vert_base,
-                    basis,
-                    segment_base: seg_base,
-                    flags: 0,
-                    sampling_base,
-                    points: c.points.len() as u32,
-                    vertex_count: count,
-                    tolerance: 0.0,
-                }
+                let count = segments * samples as usize + 1;
+                (kind.stride(), samples, segments, count, basis)
             }
             Source::Plan(plan) => {
-                let mut flags = 0;
                 let (basis, stride) = match &plan.form {
                     Form::Cubic { basis, stride } => (basis.map(|r| r.map(|v| v as f32)), *stride),
                     Form::Lagrange { .. } => ([[0.0; 4]; 4], 1),
                 };
-                let bi = self.basis(b, basis);
-                b.control.extend(
-                    plan.control
-                        .iter()
-                        .map(|p| [p.x as f32, p.y as f32, p.z as f32, 0.0]),
-                );
-                let local = &mut b.control[control_base as usize..];
+                for (v, p) in local.iter_mut().zip(&plan.control) {
+                    *v = to_f32(p);
+                }
                 if let Form::Lagrange { weights } = &plan.form {
                     flags |= FLAG_LAGRANGE;
                     for (v, w) in local.iter_mut().zip(weights) {
@@ -527,23 +581,25 @@ impl Packer {
                         local[i * stride + 1][3] = *duration as f32;
                     }
                 }
-                let mut tolerance = 0.0f32;
                 let samples = match &plan.samples {
                     Samples::Uniform(s) => *s,
                     Samples::Adaptive { tolerance: t, .. } => {
                         flags |= FLAG_ADAPTIVE;
-                        b.scan = true;
+                        sink.scan = true;
                         tolerance = *t as f32;
                         0
                     }
                     Samples::Frames(f) => {
                         flags |= FLAG_FRAMES;
-                        b.sampling.extend(f.iter().map(|s| SegmentSampling {
-                            first: s.first,
-                            count: s.count,
-                            u0: s.u0 as f32,
-                            du: s.du as f32,
-                        }));
+                        let out = &mut sink.sampling[at_sampling..at_sampling + n_sampling];
+                        for (o, s) in out.iter_mut().zip(f) {
+                            *o = SegmentSampling {
+                                first: s.first,
+                                count: s.count,
+                                u0: s.u0 as f32,
+                                du: s.du as f32,
+                            };
+                        }
                         0
                     }
                 };
@@ -552,31 +608,39 @@ impl Packer {
                     if ease == Ease::InOut {
                         flags |= FLAG_EASE_IN_OUT;
                     }
-                    b.needs_lengths = true;
+                    sink.needs_lengths = true;
                 }
-                let count = vertex_bound(plan) as u32;
-                CurveHeader {
-                    control_base,
-                    stride: stride as u32,
-                    segments: plan.segments as u32,
-                    samples,
-                    vertex_base: vert_base,
-                    basis: bi,
-                    segment_base: seg_base,
-                    flags,
-                    sampling_base,
-                    points: c.points.len() as u32,
-                    vertex_count: count,
-                    tolerance,
-                }
+                let basis = self.basis(sink, basis);
+                (stride, samples, plan.segments, vertex_bound(plan), basis)
             }
         };
-        b.ranges.push(vert_base..vert_base + header.vertex_count);
-        b.colors.push(c.color);
-        b.segment_count += header.segments;
-        // By the bound: adaptive curves reserve one vertex per segment more than the f64 count.
-        b.vertex_count += header.vertex_count;
-        b.headers.push(header);
+        let [control_base, vertex_base, segment_base, sampling_base] = sink.base;
+        let vertex_base = vertex_base + at_vertex as u32;
+        sink.headers[curve] = CurveHeader {
+            control_base: control_base + at_control as u32,
+            stride: stride as u32,
+            segments: segments as u32,
+            samples,
+            vertex_base,
+            basis,
+            segment_base: segment_base + at_segment as u32,
+            flags,
+            sampling_base: sampling_base + at_sampling as u32,
+            points: c.points.len() as u32,
+            // By the bound: adaptive curves reserve one vertex per segment more than the f64
+            // count.
+            vertex_count: count as u32,
+            tolerance,
+        };
+        sink.ranges[curve] = vertex_base..vertex_base + count as u32;
+        sink.colors[curve] = c.color;
+        sink.at = [
+            curve + 1,
+            at_control + n_control,
+            at_sampling + n_sampling,
+            at_segment + segments,
+            at_vertex + count,
+        ];
     }
 }
 
@@ -593,150 +657,149 @@ impl Batch {
         plans: &[Plan],
         options: Options,
     ) -> Result<Batch, SceneError> {
-        let vertices: u64 = plans.iter().map(|p| p.vertex_count as u64).sum();
-        let segments: u64 = plans.iter().map(|p| p.segments as u64).sum();
-        check_totals(vertices, segments, options)?;
-        let mut b = Batch::empty(curves.len(), options);
-        let mut packer = Packer::default();
-        for (c, plan) in curves.iter().zip(plans) {
-            packer.push(&mut b, c, Source::Plan(plan));
-        }
-        Ok(b.finish())
+        let exact: u64 = plans.iter().map(|p| p.vertex_count as u64).sum();
+        let sources: Vec<Source<'_>> = plans.iter().map(Source::Plan).collect();
+        Batch::pack(curves, &sources, exact, options, 1)
     }
 
-    /// Packs lowered curves ([`lower`]) on `threads` threads: each packs a run of curves into
-    /// its own part, then the parts are joined with their bases offset.
+    /// Packs lowered curves ([`lower`]) on `threads` threads.
     pub fn from_lowered(
         curves: &[Curve],
         lowered: &[Lowered],
         options: Options,
         threads: usize,
     ) -> Result<Batch, SceneError> {
-        let count = |l: &Lowered| match l {
-            Lowered::Plan(p) => p.vertex_count as u64,
-            direct => direct.vertex_bound() as u64,
-        };
-        let vertices: u64 = lowered.iter().map(count).sum();
-        let segments: u64 = lowered.iter().map(|l| l.segments() as u64).sum();
-        check_totals(vertices, segments, options)?;
-        // Parts of at least 4096 curves: below that a thread costs more than it saves.
-        let threads = threads.clamp(1, curves.len().div_ceil(4096).max(1));
-        let per = curves.len().div_ceil(threads).max(1);
-        let pack_part = |range: Range<usize>| {
-            let mut b = Batch::empty(range.len(), options);
-            b.control.reserve(
-                lowered[range.clone()]
-                    .iter()
-                    .map(|l| match l {
-                        Lowered::Direct { control, .. } => *control,
-                        Lowered::Plan(p) => p.control.len(),
-                    })
-                    .sum::<usize>()
-                    + 3,
-            );
-            let mut packer = Packer::default();
-            for i in range {
-                let src = match &lowered[i] {
-                    Lowered::Plan(p) => Source::Plan(p),
-                    Lowered::Direct {
-                        kind,
-                        samples,
-                        segments,
-                        ..
-                    } => Source::Direct(kind, *samples, *segments),
-                };
-                packer.push(&mut b, &curves[i], src);
-            }
-            b
-        };
-        let ranges: Vec<Range<usize>> = (0..curves.len())
-            .step_by(per)
-            .map(|s| s..(s + per).min(curves.len()))
-            .collect();
-        let mut parts: Vec<Batch> = if ranges.len() <= 1 {
-            ranges.into_iter().map(pack_part).collect()
-        } else {
-            std::thread::scope(|scope| {
-                let handles: Vec<_> = ranges
-                    .into_iter()
-                    .map(|r| scope.spawn(move || pack_part(r)))
-                    .collect();
-                handles
-                    .into_iter()
-                    .map(|h| h.join().unwrap_or_default())
-                    .collect()
+        let exact: u64 = lowered
+            .iter()
+            .map(|l| match l {
+                Lowered::Plan(p) => p.vertex_count as u64,
+                direct => direct.vertex_bound() as u64,
             })
-        };
-        if parts.len() == 1 {
-            return Ok(parts.remove(0).finish());
-        }
-        let mut b = Batch::empty(curves.len(), options);
-        b.control
-            .reserve(parts.iter().map(|p| p.control.len()).sum());
-        for part in parts {
-            let (control, vertex, segment, sampling) = (
-                b.control.len() as u32,
-                b.vertex_count,
-                b.segment_count,
-                b.sampling.len() as u32,
-            );
-            let remap: Vec<u32> = part.bases.iter().map(|m| b.basis_index(*m)).collect();
-            b.headers.extend(part.headers.iter().map(|h| CurveHeader {
-                control_base: h.control_base + control,
-                vertex_base: h.vertex_base + vertex,
-                segment_base: h.segment_base + segment,
-                sampling_base: h.sampling_base + sampling,
-                basis: remap[h.basis as usize],
-                ..*h
-            }));
-            b.control.extend_from_slice(&part.control);
-            b.sampling.extend_from_slice(&part.sampling);
-            b.colors.extend_from_slice(&part.colors);
-            b.ranges
-                .extend(part.ranges.iter().map(|r| r.start + vertex..r.end + vertex));
-            b.vertex_count += part.vertex_count;
-            b.segment_count += part.segment_count;
-            b.needs_lengths |= part.needs_lengths;
-            b.scan |= part.scan;
-        }
-        Ok(b.finish())
+            .sum();
+        let sources: Vec<Source<'_>> = lowered.iter().map(Source::of).collect();
+        Batch::pack(curves, &sources, exact, options, threads)
     }
 
-    fn empty(curves: usize, options: Options) -> Batch {
-        Batch {
-            headers: Vec::with_capacity(curves),
-            colors: Vec::with_capacity(curves),
-            ranges: Vec::with_capacity(curves),
+    /// Every buffer is sized from the curves' [`Source::sizes`] first, then runs of curves are
+    /// written into their own slices in parallel (nothing is copied twice); basis-matrix indices
+    /// are remapped to the batch's list after the join.
+    fn pack(
+        curves: &[Curve],
+        sources: &[Source<'_>],
+        exact_vertices: u64,
+        options: Options,
+        threads: usize,
+    ) -> Result<Batch, SceneError> {
+        let sizes: Vec<[usize; 4]> = sources.iter().map(|s| s.sizes()).collect();
+        let total = sizes.iter().fold([0usize; 4], |a, s| {
+            [a[0] + s[0], a[1] + s[1], a[2] + s[2], a[3] + s[3]]
+        });
+        check_totals(exact_vertices, total[2] as u64, options)?;
+        let n = curves.len();
+        let zero = <CurveHeader as Zeroable>::zeroed();
+        let mut b = Batch {
+            headers: vec![zero; n],
+            // 3 zero values after the last, so that every four-wide window is in bounds.
+            control: vec![[0.0; 4]; total[0] + 3],
+            bases: Vec::new(),
+            sampling: vec![<SegmentSampling as Zeroable>::zeroed(); total[1]],
+            colors: vec![[0.0; 4]; n],
+            ranges: vec![0..0; n],
+            segment_count: total[2] as u32,
+            vertex_count: total[3] as u32,
             options,
             needs_lengths: options.extras,
-            ..Default::default()
-        }
-    }
-
-    /// Index of basis matrix `m` in `bases`, added when new (a linear search: batches hold a
-    /// handful of distinct matrices).
-    fn basis_index(&mut self, m: [[f32; 4]; 4]) -> u32 {
-        let key: [u32; 16] = bytemuck::cast(m);
-        match self
-            .bases
-            .iter()
-            .position(|b| bytemuck::cast::<_, [u32; 16]>(*b) == key)
+            scan: false,
+        };
+        // Runs of at least 4096 curves: below that a thread costs more than it saves.
+        let threads = threads.clamp(1, n.div_ceil(4096).max(1));
+        let per = n.div_ceil(threads).max(1);
+        // Split every buffer at the runs' starts.
+        let mut sinks = Vec::with_capacity(threads);
         {
-            Some(i) => i as u32,
-            None => {
-                self.bases.push(m);
-                (self.bases.len() - 1) as u32
+            let (mut h, mut c, mut s, mut col, mut r) = (
+                &mut b.headers[..],
+                &mut b.control[..],
+                &mut b.sampling[..],
+                &mut b.colors[..],
+                &mut b.ranges[..],
+            );
+            let mut base = [0usize; 4];
+            for start in (0..n).step_by(per) {
+                let end = (start + per).min(n);
+                let run = sizes[start..end].iter().fold([0usize; 4], |a, s| {
+                    [a[0] + s[0], a[1] + s[1], a[2] + s[2], a[3] + s[3]]
+                });
+                let (h0, h1) = std::mem::take(&mut h).split_at_mut(end - start);
+                let (c0, c1) = std::mem::take(&mut c).split_at_mut(run[0]);
+                let (s0, s1) = std::mem::take(&mut s).split_at_mut(run[1]);
+                let (col0, col1) = std::mem::take(&mut col).split_at_mut(end - start);
+                let (r0, r1) = std::mem::take(&mut r).split_at_mut(end - start);
+                (h, c, s, col, r) = (h1, c1, s1, col1, r1);
+                let sink = Sink {
+                    headers: h0,
+                    control: c0,
+                    sampling: s0,
+                    colors: col0,
+                    ranges: r0,
+                    base: [base[0], base[3], base[2], base[1]].map(|v| v as u32),
+                    at: [0; 5],
+                    bases: Vec::new(),
+                    scan: false,
+                    needs_lengths: false,
+                };
+                sinks.push((start..end, sink));
+                for k in 0..4 {
+                    base[k] += run[k];
+                }
             }
         }
-    }
-
-    /// The padding after the last control value, and a basis for empty batches.
-    fn finish(mut self) -> Batch {
-        self.control.extend([[0.0; 4]; 3]);
-        if self.bases.is_empty() {
-            self.bases.push([[0.0; 4]; 4]);
+        fn fill<'s>(
+            curves: &[Curve],
+            sources: &[Source<'_>],
+            (range, mut sink): (Range<usize>, Sink<'s>),
+        ) -> Sink<'s> {
+            let mut packer = Packer::default();
+            for i in range {
+                packer.push(&mut sink, &curves[i], sources[i]);
+            }
+            sink
         }
-        self
+        let fill = |job| fill(curves, sources, job);
+        let done: Vec<Sink<'_>> = if sinks.len() <= 1 {
+            sinks.into_iter().map(fill).collect()
+        } else {
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = sinks
+                    .into_iter()
+                    .map(|job| scope.spawn(move || fill(job)))
+                    .collect();
+                handles.into_iter().filter_map(|h| h.join().ok()).collect()
+            })
+        };
+        let mut bases = Vec::new();
+        let (mut scan, mut needs_lengths) = (false, options.extras);
+        for sink in done {
+            let remap: Vec<u32> = sink
+                .bases
+                .iter()
+                .map(|m| basis_index(&mut bases, *m))
+                .collect();
+            if remap.iter().enumerate().any(|(i, r)| *r != i as u32) {
+                for h in sink.headers.iter_mut() {
+                    h.basis = remap[h.basis as usize];
+                }
+            }
+            scan |= sink.scan;
+            needs_lengths |= sink.needs_lengths;
+        }
+        if bases.is_empty() {
+            bases.push([[0.0; 4]; 4]);
+        }
+        b.bases = bases;
+        b.scan = scan;
+        b.needs_lengths = needs_lengths;
+        Ok(b)
     }
 
     /// The dispatch parameters.
