@@ -228,57 +228,12 @@ pub fn bench_gpu_as(
     let upload_ms = ms(t.elapsed());
     drop(packed);
     let vertices: usize = batches.iter().map(|b| b.vertex_count as usize).sum();
-    let timestamps = gpu
-        .device
-        .features()
-        .contains(wgpu::Features::TIMESTAMP_QUERY);
-    let queries = timestamps.then(|| {
-        gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
-            label: Some("bench"),
-            ty: wgpu::QueryType::Timestamp,
-            count: 2 * batches.len() as u32,
-        })
-    });
-    let resolve = queries.as_ref().map(|_| {
-        gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("timestamps"),
-            size: 16 * batches.len() as u64,
-            usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        })
-    });
-    let period_ns = gpu.queue.get_timestamp_period() as f64;
-    let mut times = Vec::with_capacity(cfg.runs);
-    let mut progress = Progress::new();
-    for run in 0..cfg.warmup + cfg.runs {
-        progress.tick("gpu run", run + 1, cfg.warmup + cfg.runs);
-        let t = Instant::now();
-        gpu.submit_checked(|enc| {
-            for (i, b) in batches.iter().enumerate() {
-                let writes = queries.as_ref().map(|q| (q, 2 * i as u32));
-                gpu.tessellator.encode_timed(enc, b, writes);
-            }
-            if let (Some(q), Some(r)) = (&queries, &resolve) {
-                enc.resolve_query_set(q, 0..2 * batches.len() as u32, r, 0);
-            }
-        })?;
-        let wall = ms(t.elapsed());
-        let measured = match &resolve {
-            Some(r) => {
-                let raw = gpu.read_buffer(r, 16 * batches.len() as u64)?;
-                let ticks: &[u64] = bytemuck::cast_slice(&raw);
-                ticks
-                    .chunks(2)
-                    .map(|p| p[1].saturating_sub(p[0]) as f64 * period_ns / 1e6)
-                    .sum()
-            }
-            None => wall,
-        };
-        if run >= cfg.warmup {
-            times.push(measured);
+    let (times, timer) = time_runs(gpu, cfg, batches.len(), |enc, queries| {
+        for (i, b) in batches.iter().enumerate() {
+            let writes = queries.map(|q| (q, 2 * i as u32));
+            gpu.tessellator.encode_timed(enc, b, writes);
         }
-    }
-    progress.done();
+    })?;
     // Readback into an output already sized, as `gpu-e2e` does after its first run.
     let mut out = Tessellation {
         vertices: vec![<Vertex as bytemuck::Zeroable>::zeroed(); vertices],
@@ -297,7 +252,7 @@ pub fn bench_gpu_as(
     m.pack_ms = Some(pack_ms);
     m.upload_ms = Some(upload_ms);
     m.readback_ms = Some(readback_ms);
-    m.timer = if timestamps { "timestamp" } else { "wall" }.into();
+    m.timer = timer.into();
     m.device = gpu.describe();
     m.chunks = batches.len();
     Ok(m)
@@ -482,7 +437,15 @@ pub fn bench_gpu_floor(
                 (bind_group, gpu.tessellator.grid(items))
             })
             .collect();
-        let times = time_passes(gpu, cfg, |pass| {
+        let times = time_runs(gpu, cfg, 1, |enc, queries| {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("floor"),
+                timestamp_writes: queries.map(|q| wgpu::ComputePassTimestampWrites {
+                    query_set: q,
+                    beginning_of_pass_write_index: Some(0),
+                    end_of_pass_write_index: Some(1),
+                }),
+            });
             pass.set_pipeline(&pipeline);
             for (bind_group, (gx, gy)) in &dispatches {
                 pass.set_bind_group(0, bind_group, &[]);
@@ -497,58 +460,57 @@ pub fn bench_gpu_floor(
     Ok(rows)
 }
 
-/// Runs `record` (which records the work of one compute pass) `warmup + runs` times and returns the measured milliseconds of each run (timestamps around the passes when
-/// the device has them, else wall time of submit and wait) and the timer's name.
-fn time_passes(
+/// Runs `record` `warmup + runs` times, each in one submission, and returns the measured
+/// milliseconds of each run and the timer's name: with timestamp queries (`record` gets the
+/// query set and writes indices `2i`, `2i + 1` around its pass `i` of `passes`) the sum of the
+/// passes' GPU times, else the wall time of submit and wait.
+fn time_runs(
     gpu: &Gpu,
     cfg: &BenchConfig,
-    mut record: impl FnMut(&mut wgpu::ComputePass<'_>),
+    passes: usize,
+    mut record: impl FnMut(&mut wgpu::CommandEncoder, Option<&wgpu::QuerySet>),
 ) -> Result<(Vec<f64>, &'static str), Error> {
     let timestamps = gpu
         .device
         .features()
         .contains(wgpu::Features::TIMESTAMP_QUERY);
+    let count = 2 * passes as u32;
     let queries = timestamps.then(|| {
         gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
             label: Some("bench"),
             ty: wgpu::QueryType::Timestamp,
-            count: 2,
+            count,
         })
     });
     let resolve = queries.as_ref().map(|_| {
         gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("timestamps"),
-            size: 16,
+            size: 8 * count as u64,
             usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         })
     });
     let period_ns = gpu.queue.get_timestamp_period() as f64;
     let mut times = Vec::with_capacity(cfg.runs);
+    let mut progress = Progress::new();
     for run in 0..cfg.warmup + cfg.runs {
+        progress.tick("gpu run", run + 1, cfg.warmup + cfg.runs);
         let t = Instant::now();
         gpu.submit_checked(|enc| {
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("bench"),
-                    timestamp_writes: queries.as_ref().map(|q| wgpu::ComputePassTimestampWrites {
-                        query_set: q,
-                        beginning_of_pass_write_index: Some(0),
-                        end_of_pass_write_index: Some(1),
-                    }),
-                });
-                record(&mut pass);
-            }
+            record(enc, queries.as_ref());
             if let (Some(q), Some(r)) = (&queries, &resolve) {
-                enc.resolve_query_set(q, 0..2, r, 0);
+                enc.resolve_query_set(q, 0..count, r, 0);
             }
         })?;
         let wall = ms(t.elapsed());
         let measured = match &resolve {
             Some(r) => {
-                let raw = gpu.read_buffer(r, 16)?;
+                let raw = gpu.read_buffer(r, 8 * count as u64)?;
                 let ticks: &[u64] = bytemuck::cast_slice(&raw);
-                ticks[1].saturating_sub(ticks[0]) as f64 * period_ns / 1e6
+                ticks
+                    .chunks(2)
+                    .map(|p| p[1].saturating_sub(p[0]) as f64 * period_ns / 1e6)
+                    .sum()
             }
             None => wall,
         };
@@ -556,6 +518,7 @@ fn time_passes(
             times.push(measured);
         }
     }
+    progress.done();
     Ok((times, if timestamps { "timestamp" } else { "wall" }))
 }
 
