@@ -210,6 +210,9 @@ pub struct CurveSpec {
     /// Marker diameter in pixels (default 7).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub marker_size: Option<f64>,
+    /// Draw the control polygon beneath the curve (default false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control_polygon: Option<bool>,
 }
 
 /// What `color_by` colours a curve by.
@@ -251,6 +254,7 @@ impl CurveSpec {
             speed_range: None,
             markers: None,
             marker_size: None,
+            control_polygon: None,
         }
     }
 }
@@ -1050,6 +1054,7 @@ impl CurveSpec {
             paint,
             markers: self.markers.unwrap_or_default(),
             marker_size,
+            control_polygon: self.control_polygon.unwrap_or(false),
         })
     }
 }
@@ -1088,23 +1093,39 @@ pub fn parse_color(c: &ColorSpec) -> Result<[f32; 4], String> {
     }
 }
 
-/// Bounding box of all points plus [`VIEW_MARGIN`], widened to the image's aspect ratio.
-/// Degenerate boxes (no points, one point, a vertical line) get a unit extent. The derivative
-/// entries of `quadratic-derivatives` are vectors, not positions, and do not count.
+/// The view that fits what is drawn: the bounding box of the curves themselves (each cubic
+/// segment's exact extremes, where `f′(u) = 0` per axis; Lagrange spans sampled 64 times),
+/// and of the control points where rings or the control polygon show them, plus
+/// [`VIEW_MARGIN`] of its size and the pixels that strokes and markers reach beyond it, widened
+/// to the image's aspect ratio. Degenerate boxes (no points, one point, a vertical line) get a
+/// unit extent.
 pub fn default_view(curves: &[Curve], width: u32, height: u32) -> ([f64; 2], [f64; 2]) {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    let positions = curves.iter().flat_map(|c| {
-        let step = if c.kind == KindName::QuadraticDerivatives {
-            3
-        } else {
-            1
+    // Pixels drawn beyond the box, on every side.
+    let mut reach = 0.0f64;
+    for c in curves {
+        let (a, b) = curve_bounds(c);
+        lo = lo.min(a);
+        hi = hi.max(b);
+        let st = &c.style;
+        let hw = st.width.max(1.0) / 2.0;
+        let mut r = match (st.join, st.cap) {
+            (Join::Miter, _) => hw * st.miter_limit,
+            (_, Cap::Square) => hw * std::f64::consts::SQRT_2,
+            _ => hw,
         };
-        c.points.iter().step_by(step)
-    });
-    for p in positions {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
+        if st.markers != Markers::None {
+            r = r.max(st.marker_size / 2.0);
+        }
+        if st.markers.points() || st.control_polygon {
+            for p in control_positions(c) {
+                lo = lo.min(*p);
+                hi = hi.max(*p);
+            }
+        }
+        // Anti-aliasing adds a pixel.
+        reach = reach.max(r + 1.0);
     }
     if !lo.is_finite() {
         lo = DVec3::splat(-1.0);
@@ -1117,6 +1138,10 @@ pub fn default_view(curves: &[Curve], width: u32, height: u32) -> ([f64; 2], [f6
         size.x = 1.0;
         size.y = 1.0;
     }
+    // `reach` pixels on both sides of the content: size / (1 − 2·reach/pixels), at most ×10
+    // (strokes wider than the image stay cut).
+    size.x /= (1.0 - 2.0 * reach / width as f64).max(0.1);
+    size.y /= (1.0 - 2.0 * reach / height as f64).max(0.1);
     if size.x < size.y * aspect {
         size.x = size.y * aspect;
     } else {
@@ -1126,6 +1151,75 @@ pub fn default_view(curves: &[Curve], width: u32, height: u32) -> ([f64; 2], [f6
         [centre.x - size.x / 2.0, centre.y - size.y / 2.0],
         [centre.x + size.x / 2.0, centre.y + size.y / 2.0],
     )
+}
+
+/// The control points that are positions (the derivative entries of `quadratic-derivatives`
+/// are vectors).
+pub fn control_positions(c: &Curve) -> impl Iterator<Item = &DVec3> {
+    let step = if c.kind == KindName::QuadraticDerivatives {
+        3
+    } else {
+        1
+    };
+    c.points.iter().step_by(step)
+}
+
+/// Corners of the box around the curve itself.
+fn curve_bounds(c: &Curve) -> (DVec3, DVec3) {
+    use crate::plan::{coefficients, Form, Plan};
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    if c.points.is_empty() {
+        return (lo, hi);
+    }
+    let plan = Plan::new(c);
+    match &plan.form {
+        Form::Cubic { basis, stride } => {
+            for seg in 0..plan.segments {
+                let a = coefficients(basis, *stride, &plan.control, seg);
+                let at = |u: f64| a[0] + u * (a[1] + u * (a[2] + u * a[3]));
+                let mut add = |u: f64| {
+                    let p = at(u);
+                    lo = lo.min(p);
+                    hi = hi.max(p);
+                };
+                add(0.0);
+                add(1.0);
+                // Roots of f′(u) = a₁ + 2a₂u + 3a₃u² in (0, 1), axis by axis.
+                let (a1, a2, a3) = (a[1].to_array(), a[2].to_array(), a[3].to_array());
+                for ((c0, l), q) in a1.iter().zip(&a2).zip(&a3) {
+                    let (q, l, c0) = (3.0 * q, 2.0 * l, *c0);
+                    let roots: [f64; 2] = if q.abs() < 1e-12 * (l.abs() + c0.abs()).max(1e-300) {
+                        [if l != 0.0 { -c0 / l } else { -1.0 }, -1.0]
+                    } else {
+                        let disc = l * l - 4.0 * q * c0;
+                        if disc < 0.0 {
+                            [-1.0, -1.0]
+                        } else {
+                            let r = disc.sqrt();
+                            [(-l - r) / (2.0 * q), (-l + r) / (2.0 * q)]
+                        }
+                    };
+                    for u in roots {
+                        if u > 0.0 && u < 1.0 {
+                            add(u);
+                        }
+                    }
+                }
+            }
+        }
+        Form::Lagrange { .. } => {
+            let eval = crate::cpu::Evaluator::new(&plan);
+            for seg in 0..plan.segments {
+                for k in 0..=64 {
+                    let p = eval.eval(seg, k as f64 / 64.0).p;
+                    lo = lo.min(p);
+                    hi = hi.max(p);
+                }
+            }
+        }
+    }
+    (lo, hi)
 }
 
 /// SplitMix64: a tiny deterministic generator for random scenes and tests (not cryptographic).

@@ -226,7 +226,17 @@ pub struct Style {
     pub markers: Markers,
     /// Marker diameter in pixels.
     pub marker_size: f64,
+    /// Draw the control polygon (a 1-px line through the control points, beneath the curve).
+    pub control_polygon: bool,
 }
+
+/// Colour of control polygons.
+pub const CONTROL_POLYGON_COLOR: [f32; 4] = [
+    0x5c as f32 / 255.0,
+    0x5c as f32 / 255.0,
+    0x70 as f32 / 255.0,
+    1.0,
+];
 
 impl Default for Style {
     fn default() -> Style {
@@ -238,6 +248,7 @@ impl Default for Style {
             paint: Paint::Solid,
             markers: Markers::None,
             marker_size: DEFAULT_MARKER_SIZE,
+            control_polygon: false,
         }
     }
 }

@@ -136,9 +136,11 @@ fn default_view_keeps_aspect_and_margin() {
     .validate()
     .unwrap();
     let (min, max) = s.view;
-    // Height 10 plus 5 % each side = 11; width doubled for the 2:1 image.
-    assert!((max[1] - min[1] - 11.0).abs() < 1e-9);
-    assert!((max[0] - min[0] - 22.0).abs() < 1e-9);
+    // Height 10 plus 5 % each side = 11, plus the stroke's 1.75 px (half of 1.5 and a pixel of
+    // anti-aliasing) on each side of the 100 px: 11 / (1 − 3.5/100); width doubled for 2:1.
+    let h = 11.0 / (1.0 - 3.5 / 100.0);
+    assert!((max[1] - min[1] - h).abs() < 1e-9, "{min:?} {max:?}");
+    assert!((max[0] - min[0] - 2.0 * h).abs() < 1e-9);
     assert!(((min[0] + max[0]) / 2.0 - 5.0).abs() < 1e-9);
 }
 

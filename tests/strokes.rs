@@ -515,3 +515,80 @@ fn a_closed_curve_has_one_joint_marker_at_its_seam() {
     // Not vacuous: the dot is there (brighter than the stroke beside it).
     assert!(seam[0] > px(32, 16)[0] + 20, "{seam:?}");
 }
+
+#[test]
+fn the_automatic_view_fits_the_drawn_curve_with_its_width() {
+    // A Hermite segment with long tangents swings far outside its two control points; a wide
+    // stroke and markers reach further still. Nothing drawn may touch the image's border.
+    let Some(gpu) = common::gpu() else { return };
+    for extra in [
+        r#""width": 2"#,
+        r#""width": 30"#,
+        r#""width": 4, "markers": "joints", "marker_size": 40"#,
+        r#""width": 6, "join": "miter", "cap": "square""#,
+    ] {
+        let json = format!(
+            r##"{{"width": 200, "height": 100, "background": "#000000", "curves": [
+                {{"kind": "hermite", "points": [[0, 0], [4, 0]], "tangents": [[0, 30], [0, 30]],
+                  "color": "#ffffff", {extra}}}]}}"##
+        );
+        let scene = Scene::from_json(&json).unwrap().validate().unwrap();
+        let img = gpu.render(&scene).unwrap();
+        let (w, h) = img.dimensions();
+        let border = img
+            .enumerate_pixels()
+            .filter(|(x, y, _)| *x == 0 || *y == 0 || *x == w - 1 || *y == h - 1)
+            .filter(|(_, _, p)| p[0] > 0)
+            .count();
+        assert_eq!(border, 0, "{extra}: {border} border pixels lit");
+        // The curve fills the picture: its lit box spans most of the height.
+        let rows: Vec<u32> = img
+            .enumerate_pixels()
+            .filter(|(_, _, p)| p[0] > 128)
+            .map(|(_, y, _)| y)
+            .collect();
+        let span = rows.iter().max().unwrap() - rows.iter().min().unwrap();
+        assert!(
+            span > h / 2,
+            "{extra}: the curve spans only {span} of {h} rows"
+        );
+    }
+}
+
+#[test]
+fn control_polygons_are_drawn_beneath_the_curve() {
+    // A Bézier whose handles lie off the curve: the polygon's middle edge (y = 56.5) is grey with
+    // the option, background without; the curve itself is drawn over it.
+    let json = |polygon: &str| {
+        scene(&format!(
+            r##"{{"kind": "bezier", "points": [[8.5, 8.5], [8.5, 56.5], [56.5, 56.5], [56.5, 8.5]],
+                 "width": 2, "color": "#ff0000"{polygon}}}"##
+        ))
+    };
+    let Some(with) = render(&json(r#", "control_polygon": true"#)) else {
+        return;
+    };
+    let Some(without) = render(&json("")) else {
+        return;
+    };
+    // Pixel centre (32.5, 56.5) lies on the middle edge, 6 px above the curve.
+    let edge = with.get_pixel(32, 7).0;
+    let [r, g, b, _] = splinetess::style::CONTROL_POLYGON_COLOR.map(|c| c * 255.0);
+    assert!(
+        (edge[0] as f32 - r).abs() < 2.0
+            && (edge[1] as f32 - g).abs() < 2.0
+            && (edge[2] as f32 - b).abs() < 2.0,
+        "{edge:?}"
+    );
+    assert_eq!(without.get_pixel(32, 7).0, [0, 0, 0, 255]);
+    // Where the polygon meets the curve (the end point), the curve's red is on top.
+    let end = with.get_pixel(8, 55).0;
+    assert!(end[0] > 200 && end[1] < 60, "{end:?}");
+    // The option draws; it adds no vertices to the tessellation.
+    let valid = Scene::from_json(&json(r#", "control_polygon": true"#))
+        .unwrap()
+        .validate()
+        .unwrap();
+    let gpu = common::gpu().unwrap();
+    assert_eq!(gpu.tessellate(&valid.curves).unwrap().ranges.len(), 1);
+}

@@ -297,6 +297,31 @@ pub fn far_to_near(curves: &[Curve], camera: &crate::style::Camera) -> Vec<Curve
     keyed.into_iter().map(|(_, c)| c.clone()).collect()
 }
 
+/// The curves as drawn: each one with `control_polygon` preceded by its control polygon, a
+/// 1-px linear curve through its control positions (closed with it), in
+/// [`crate::style::CONTROL_POLYGON_COLOR`].
+pub fn with_control_polygons(curves: &[Curve]) -> Vec<Curve> {
+    let mut out = Vec::with_capacity(curves.len());
+    for c in curves {
+        if c.style.control_polygon {
+            let ends = match c.ends {
+                crate::kind::Ends::Closed => crate::kind::Ends::Closed,
+                _ => crate::kind::Ends::Open,
+            };
+            let points: Vec<DVec3> = crate::scene::control_positions(c).copied().collect();
+            if points.len() >= 2 {
+                let mut p = Curve::new(KindName::Linear, ends, points, vec![]);
+                p.sampling = crate::scene::Sampling::PerSegment(1);
+                p.color = crate::style::CONTROL_POLYGON_COLOR;
+                p.style.width = 1.0;
+                out.push(p);
+            }
+        }
+        out.push(c.clone());
+    }
+    out
+}
+
 /// Depth format of 3D scenes.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
@@ -418,13 +443,17 @@ impl Gpu {
                 )));
             }
         }
+        // Copies of the curves only when some add a control polygon.
+        let polygons = scene.curves.iter().any(|c| c.style.control_polygon);
+        let drawn = polygons.then(|| with_control_polygons(&scene.curves));
+        let drawn = drawn.as_deref().unwrap_or(&scene.curves);
         let sorted;
         let curves = match &scene.camera {
             Some(cam) => {
-                sorted = far_to_near(&scene.curves, cam);
+                sorted = far_to_near(drawn, cam);
                 &sorted
             }
-            None => &scene.curves,
+            None => drawn,
         };
         let extras = curves
             .iter()
