@@ -1,52 +1,272 @@
-//! Output encodings: CSV of vertices and PNG images, streamed into any writer (the CLI's writers
-//! come from [`crate::output`], which decides how a destination is replaced).
+//! Output encodings: vertices as CSV or NumPy `.npy`, and PNG images, streamed into any writer
+//! (the CLI's writers come from [`crate::output`], which decides how a destination is replaced).
 
+use crate::batch::{Extra, Vertex};
 use crate::cpu::Tessellation;
 use crate::error::Error;
 use crate::output::{self, Destination};
-use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;
 
-/// CSV with header `curve,vertex,t,x,y,z` and, when the tessellation has derivatives,
+/// One column of the vertex files (CSV and `.npy`), named as in their headers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Column {
+    /// The curve's 0-based index in the scene (u4).
+    Curve,
+    /// The vertex's index within its curve (u4).
+    Vertex,
+    /// The curve parameter: segment index + u, or the time when the curve has `times`.
+    T,
+    /// Position x.
+    X,
+    /// Position y.
+    Y,
+    /// Position z.
+    Z,
+    /// Velocity x (derivative with respect to u, or to time with `times`).
+    Dx,
+    /// Velocity y.
+    Dy,
+    /// Velocity z.
+    Dz,
+    /// Acceleration x.
+    Ddx,
+    /// Acceleration y.
+    Ddy,
+    /// Acceleration z.
+    Ddz,
+    /// Arc length from the curve's start.
+    S,
+}
+
+impl Column {
+    /// Every column, in the default order.
+    pub const ALL: [Column; 13] = [
+        Column::Curve,
+        Column::Vertex,
+        Column::T,
+        Column::X,
+        Column::Y,
+        Column::Z,
+        Column::Dx,
+        Column::Dy,
+        Column::Dz,
+        Column::Ddx,
+        Column::Ddy,
+        Column::Ddz,
+        Column::S,
+    ];
+
+    /// The header name.
+    pub fn name(self) -> &'static str {
+        [
+            "curve", "vertex", "t", "x", "y", "z", "dx", "dy", "dz", "ddx", "ddy", "ddz", "s",
+        ][self as usize]
+    }
+
+    /// Whether the column needs the derivatives and arc length.
+    pub fn is_extra(self) -> bool {
+        self as usize >= Column::Dx as usize
+    }
+
+    /// Parses a comma-separated list such as `x,y,s` (each name once, in the order written).
+    pub fn parse_list(list: &str) -> Result<Vec<Column>, Error> {
+        let mut out: Vec<Column> = Vec::new();
+        for name in list.split(',').map(str::trim) {
+            let c = Column::ALL
+                .into_iter()
+                .find(|c| c.name() == name)
+                .ok_or_else(|| {
+                    let known = Column::ALL.map(Column::name).join(",");
+                    Error::Usage(format!(
+                        "--columns: unknown column `{name}` (known: {known})"
+                    ))
+                })?;
+            if out.contains(&c) {
+                return Err(Error::Usage(format!("--columns: `{name}` given twice")));
+            }
+            out.push(c);
+        }
+        Ok(out)
+    }
+
+    /// The columns a tessellation has: all 13 with derivatives, else the first 6.
+    pub fn of(t: &Tessellation) -> &'static [Column] {
+        if t.extras.is_empty() {
+            &Column::ALL[..6]
+        } else {
+            &Column::ALL
+        }
+    }
+
+    /// The column of one vertex: an index, or the bits of an f32 value.
+    fn get(self, row: &Row<'_>) -> Cell {
+        let e = row.extra;
+        Cell::Value(match self {
+            Column::Curve => return Cell::Index(row.curve),
+            Column::Vertex => return Cell::Index(row.vertex),
+            Column::T => row.v.param,
+            Column::X => row.v.position[0],
+            Column::Y => row.v.position[1],
+            Column::Z => row.v.position[2],
+            Column::Dx => e.velocity[0],
+            Column::Dy => e.velocity[1],
+            Column::Dz => e.velocity[2],
+            Column::Ddx => e.acceleration[0],
+            Column::Ddy => e.acceleration[1],
+            Column::Ddz => e.acceleration[2],
+            Column::S => e.s,
+        })
+    }
+}
+
+enum Cell {
+    Index(u32),
+    Value(f32),
+}
+
+/// One vertex with its place.
+struct Row<'a> {
+    curve: u32,
+    vertex: u32,
+    v: &'a Vertex,
+    extra: &'a Extra,
+}
+
+/// Calls `f` for the vertices `rows` (indices into `t.vertices`), in order.
+fn for_rows(t: &Tessellation, rows: std::ops::Range<usize>, mut f: impl FnMut(&Row<'_>)) {
+    let zero = <Extra as bytemuck::Zeroable>::zeroed();
+    let mut c = t.ranges.partition_point(|r| (r.end as usize) <= rows.start);
+    let mut k = rows.start;
+    while k < rows.end && c < t.ranges.len() {
+        let r = &t.ranges[c];
+        let end = (r.end as usize).min(rows.end);
+        for row in k.max(r.start as usize)..end {
+            f(&Row {
+                curve: c as u32,
+                vertex: (row - r.start as usize) as u32,
+                v: &t.vertices[row],
+                extra: t.extras.get(row).unwrap_or(&zero),
+            });
+        }
+        k = end;
+        c += 1;
+    }
+}
+
+/// Rows per chunk of the parallel encoders.
+const CHUNK_ROWS: usize = 1 << 15;
+
+/// Encodes `t`'s vertices chunk by chunk on all threads with `encode` and writes the chunks to
+/// `w` in order (at most one chunk per thread is held at a time).
+fn write_chunked(
+    w: &mut dyn Write,
+    t: &Tessellation,
+    columns: &[Column],
+    encode: impl Fn(&Row<'_>, &mut Vec<u8>) + Sync,
+) -> std::io::Result<()> {
+    if columns.iter().any(|c| c.is_extra()) && t.extras.len() != t.vertices.len() {
+        return Err(std::io::Error::other(
+            "derivative columns asked of a tessellation without derivatives",
+        ));
+    }
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(16));
+    let n = t.vertices.len();
+    let mut bufs = vec![Vec::new(); threads];
+    for group in (0..n).step_by(CHUNK_ROWS * threads) {
+        std::thread::scope(|s| {
+            for (k, buf) in bufs.iter_mut().enumerate() {
+                let start = (group + k * CHUNK_ROWS).min(n);
+                let end = (start + CHUNK_ROWS).min(n);
+                let encode = &encode;
+                buf.clear();
+                s.spawn(move || for_rows(t, start..end, |row| encode(row, buf)));
+            }
+        });
+        for buf in &bufs {
+            w.write_all(buf)?;
+        }
+    }
+    Ok(())
+}
+
+/// CSV with the header line `curve,vertex,t,x,y,z` and, when the tessellation has derivatives,
 /// `dx,dy,dz,ddx,ddy,ddz,s`: one row per vertex, curves in scene order. `t` is the curve parameter
 /// (segment index + u, or the time when the curve has `times`); derivatives are with respect to
 /// `u`, or to time with `times`; `s` is the arc length from the curve's start.
 pub fn csv(t: &Tessellation) -> String {
     let mut out = Vec::new();
     // Writing to a Vec cannot fail.
-    let _ = write_csv(&mut out, t);
+    let _ = write_csv(&mut out, t, Column::of(t));
     String::from_utf8(out).unwrap_or_default()
 }
 
-/// Writes [`csv`]'s text to `w`, a few thousand rows at a time.
-pub fn write_csv(w: &mut dyn Write, t: &Tessellation) -> std::io::Result<()> {
-    let extras = !t.extras.is_empty();
-    let mut s = String::with_capacity(1 << 17);
-    s.push_str("curve,vertex,t,x,y,z");
-    if extras {
-        s.push_str(",dx,dy,dz,ddx,ddy,ddz,s");
-    }
-    s.push('\n');
-    for c in 0..t.ranges.len() {
-        let e = t.curve_extras(c);
-        for (i, v) in t.curve(c).iter().enumerate() {
-            let [x, y, z] = v.position;
-            // `{}` prints the shortest text that reads back to the same f32.
-            let _ = write!(s, "{c},{i},{},{x},{y},{z}", v.param);
-            if let Some(d) = e.get(i) {
-                let [dx, dy, dz] = d.velocity;
-                let [ax, ay, az] = d.acceleration;
-                let _ = write!(s, ",{dx},{dy},{dz},{ax},{ay},{az},{}", d.s);
+/// Writes `columns` of `t` as CSV: a header line of the column names, then one line per vertex.
+/// Values are the shortest decimal text that reads back to the same f32 (ryu).
+pub fn write_csv(w: &mut dyn Write, t: &Tessellation, columns: &[Column]) -> std::io::Result<()> {
+    let header = columns.iter().map(|c| c.name()).collect::<Vec<_>>();
+    writeln!(w, "{}", header.join(","))?;
+    write_chunked(w, t, columns, |row, out| {
+        let mut ints = itoa::Buffer::new();
+        let mut floats = ryu::Buffer::new();
+        for (k, c) in columns.iter().enumerate() {
+            if k > 0 {
+                out.push(b',');
             }
-            s.push('\n');
-            if s.len() >= 1 << 16 {
-                w.write_all(s.as_bytes())?;
-                s.clear();
-            }
+            let text = match c.get(row) {
+                Cell::Index(i) => ints.format(i),
+                Cell::Value(v) if v.is_finite() => trim_zero(floats.format_finite(v)),
+                Cell::Value(v) => floats.format(v),
+            };
+            out.extend_from_slice(text.as_bytes());
         }
-    }
-    w.write_all(s.as_bytes())
+        out.push(b'\n');
+    })
+}
+
+/// `1.0` as `1`, as Rust's and NumPy's shortest forms print whole numbers.
+fn trim_zero(s: &str) -> &str {
+    s.strip_suffix(".0").unwrap_or(s)
+}
+
+/// Writes `columns` of `t` as a NumPy `.npy` file (format version 1.0, little-endian): a
+/// one-dimensional structured array of one record per vertex, `curve` and `vertex` as `<u4`, every
+/// other column as `<f4`, so `np.load(path)["x"]` is the x column.
+pub fn write_npy(w: &mut dyn Write, t: &Tessellation, columns: &[Column]) -> std::io::Result<()> {
+    w.write_all(&npy_header(columns, t.vertices.len()))?;
+    write_chunked(w, t, columns, |row, out| {
+        for c in columns {
+            let bytes = match c.get(row) {
+                Cell::Index(i) => i.to_le_bytes(),
+                Cell::Value(v) => v.to_le_bytes(),
+            };
+            out.extend_from_slice(&bytes);
+        }
+    })
+}
+
+/// The `.npy` 1.0 header of `rows` records of `columns`: magic, version, header length, and the
+/// dictionary padded with spaces to a multiple of 64 bytes and ended by a newline.
+pub fn npy_header(columns: &[Column], rows: usize) -> Vec<u8> {
+    let descr = columns
+        .iter()
+        .map(|c| {
+            let ty = match c {
+                Column::Curve | Column::Vertex => "<u4",
+                _ => "<f4",
+            };
+            format!("('{}', '{ty}')", c.name())
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    let mut dict = format!("{{'descr': [{descr}], 'fortran_order': False, 'shape': ({rows},), }}");
+    let unpadded = 10 + dict.len() + 1;
+    dict.push_str(&" ".repeat(unpadded.next_multiple_of(64) - unpadded));
+    dict.push('\n');
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend_from_slice(&(dict.len() as u16).to_le_bytes());
+    out.extend_from_slice(dict.as_bytes());
+    out
 }
 
 /// Encodes a `width × height` straight-alpha RGBA8 PNG into `w` from the rows `rows` writes

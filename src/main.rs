@@ -1,11 +1,15 @@
 //! The `splinetess` command-line tool.
 
 use clap::{Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use splinetess::io::Column;
 use splinetess::kind::{KindName, Tcb};
 use splinetess::output::{self, Destination, Format};
 use splinetess::{batch::Options, bench, cpu, io, Error, Gpu, Scene, Tessellation};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::{Duration, Instant};
 
 /// The scene rendered when `render` is given none: every kind side by side.
 const DEMO_SCENE: &str = include_str!("../golden/demo.json");
@@ -17,7 +21,7 @@ const DEMO_SCENE: &str = include_str!("../golden/demo.json");
     about = "Tessellate and render spline trajectories on the GPU"
 )]
 struct Cli {
-    /// Print the adapter and timings on stderr.
+    /// Print the adapter and each stage's time on stderr.
     #[arg(long, short, global = true)]
     verbose: bool,
     #[command(subcommand)]
@@ -56,6 +60,9 @@ enum Command {
         /// Output format, csv or npy (default: from the extension; csv on standard output).
         #[arg(long)]
         format: Option<Format>,
+        /// Columns to write, comma-separated, in this order (default: all 13).
+        #[arg(long)]
+        columns: Option<String>,
         /// Which path evaluates the curves.
         #[arg(long, value_enum, default_value_t = Backend::Gpu)]
         backend: Backend,
@@ -109,6 +116,84 @@ enum Command {
     },
 }
 
+/// Runs the command's stages: with `--verbose`, each stage's wall time on stderr; on a terminal,
+/// a spinner for any stage still running after a second (nothing in pipes and CI logs).
+struct Stages {
+    verbose: bool,
+}
+
+impl Stages {
+    fn run<T>(&self, name: &str, f: impl FnOnce(&ProgressBar) -> T) -> T {
+        let (bar, _shown_after) = spinner(name);
+        let start = Instant::now();
+        let out = f(&bar);
+        bar.finish_and_clear();
+        if self.verbose {
+            let ms = start.elapsed().as_secs_f64() * 1e3;
+            eprintln!("{name:>16}: {ms:10.1} ms");
+        }
+        out
+    }
+
+    fn scene(&self, path: Option<&Path>) -> Result<splinetess::ValidScene, Error> {
+        let scene = self.run("parse", |_| load_scene(path))?;
+        Ok(self.run("validate", |_| scene.validate())?)
+    }
+
+    fn gpu(&self) -> Result<Gpu, Error> {
+        let gpu = self.run("adapter", |_| Gpu::new())?;
+        if self.verbose {
+            eprintln!("adapter: {}", gpu.describe());
+        }
+        Ok(gpu)
+    }
+}
+
+/// A spinner hidden until a second has passed (never shown when stderr is not a terminal); the
+/// returned sender ends the wait when dropped.
+fn spinner(name: &str) -> (ProgressBar, Option<std::sync::mpsc::Sender<()>>) {
+    if !std::io::stderr().is_terminal() {
+        return (ProgressBar::hidden(), None);
+    }
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
+    if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} {elapsed} {bytes}") {
+        bar.set_style(style);
+    }
+    bar.set_message(name.to_string());
+    bar.enable_steady_tick(Duration::from_millis(100));
+    let (tx, rx) = std::sync::mpsc::channel::<()>();
+    let shown = bar.clone();
+    std::thread::spawn(move || {
+        if rx.recv_timeout(Duration::from_secs(1))
+            == Err(std::sync::mpsc::RecvTimeoutError::Timeout)
+            && !shown.is_finished()
+        {
+            shown.set_draw_target(ProgressDrawTarget::stderr());
+        }
+    });
+    (bar, Some(tx))
+}
+
+/// Mesa's drivers print `error: XDG_RUNTIME_DIR is invalid or not set` while probing when the
+/// variable is unset (headless machines, CI): give the process a private runtime directory, 0700
+/// and ours as a login session's is, before any GPU instance exists.
+fn quiet_mesa() {
+    use std::os::unix::fs::{DirBuilderExt, MetadataExt};
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        return;
+    }
+    let Ok(me) = std::fs::metadata("/proc/self") else {
+        return;
+    };
+    let dir = std::env::temp_dir().join(format!("splinetess-runtime-{}", me.uid()));
+    let _ = std::fs::DirBuilder::new().mode(0o700).create(&dir);
+    if let Ok(m) = std::fs::symlink_metadata(&dir) {
+        if m.is_dir() && m.uid() == me.uid() && m.mode() & 0o777 == 0o700 {
+            std::env::set_var("XDG_RUNTIME_DIR", &dir);
+        }
+    }
+}
+
 fn load_scene(path: Option<&Path>) -> Result<Scene, Error> {
     let text = match path {
         Some(p) => std::fs::read_to_string(p).map_err(|source| Error::Read {
@@ -121,11 +206,7 @@ fn load_scene(path: Option<&Path>) -> Result<Scene, Error> {
 }
 
 fn open_gpu(verbose: bool) -> Result<Gpu, Error> {
-    let gpu = Gpu::new()?;
-    if verbose {
-        eprintln!("adapter: {}", gpu.describe());
-    }
-    Ok(gpu)
+    Stages { verbose }.gpu()
 }
 
 /// Renders `scene` and streams the PNG to `dest` band by band (the image is never held whole).
@@ -152,9 +233,12 @@ fn run(cli: Cli) -> Result<(), Error> {
         } => {
             let dest = Destination::new(&output);
             Format::choose(&dest, format, &[Format::Png])?;
-            let scene = load_scene(scene.as_deref())?.validate()?;
-            let gpu = open_gpu(cli.verbose)?;
-            write_render(&gpu, &scene, &dest)?;
+            let stages = Stages {
+                verbose: cli.verbose,
+            };
+            let scene = stages.scene(scene.as_deref())?;
+            let gpu = stages.gpu()?;
+            stages.run("render+write", |_| write_render(&gpu, &scene, &dest))?;
             if cli.verbose {
                 eprintln!("wrote {}", dest.name());
             }
@@ -163,17 +247,51 @@ fn run(cli: Cli) -> Result<(), Error> {
             scene,
             output,
             format,
+            columns,
             backend,
         } => {
             let dest = Destination::new(&output);
-            let _format = Format::choose(&dest, format, &[Format::Csv, Format::Npy])?;
-            let scene = load_scene(Some(&scene))?.validate()?;
-            let options = Options { extras: true };
-            let t: Tessellation = match backend {
-                Backend::Cpu => cpu::try_tessellate_with(&scene.curves, options)?,
-                Backend::Gpu => open_gpu(cli.verbose)?.tessellate_with(&scene.curves, options)?,
+            let format = Format::choose(&dest, format, &[Format::Csv, Format::Npy])?;
+            let columns = match columns {
+                Some(list) => Column::parse_list(&list)?,
+                None => Column::ALL.to_vec(),
             };
-            output::write(&dest, |w| io::write_csv(w, &t).map_err(output::failed))?;
+            let stages = Stages {
+                verbose: cli.verbose,
+            };
+            let scene = stages.scene(Some(&scene))?;
+            let options = Options {
+                extras: columns.iter().any(|c| c.is_extra()),
+            };
+            let t: Tessellation = match backend {
+                Backend::Cpu => stages.run("tessellate (cpu)", |_| {
+                    cpu::try_tessellate_with(&scene.curves, options)
+                })?,
+                Backend::Gpu => {
+                    let gpu = stages.gpu()?;
+                    // Gpu::tessellate_with's three steps, timed one by one.
+                    let mut batches =
+                        stages.run("pack+upload", |_| gpu.prepare(&scene.curves, options))?;
+                    stages.run("compute", |_| {
+                        gpu.submit_checked(|enc| {
+                            for b in &batches {
+                                gpu.tessellator.encode(enc, b);
+                            }
+                        })
+                    })?;
+                    stages.run("readback", |_| gpu.read_back(&mut batches))?
+                }
+            };
+            stages.run("write", |bar| {
+                output::write(&dest, |w| {
+                    let mut w = bar.wrap_write(w);
+                    match format {
+                        Format::Npy => io::write_npy(&mut w, &t, &columns),
+                        _ => io::write_csv(&mut w, &t, &columns),
+                    }
+                    .map_err(output::failed)
+                })
+            })?;
             if cli.verbose {
                 eprintln!("wrote {} vertices to {}", t.vertices.len(), dest.name());
             }
@@ -227,6 +345,8 @@ fn run(cli: Cli) -> Result<(), Error> {
 }
 
 fn main() -> ExitCode {
+    // Before any thread exists: the environment is only safe to change then.
+    quiet_mesa();
     let cli = Cli::parse();
     match output::remove_temporaries_on_signals().and_then(|()| run(cli)) {
         Ok(()) => ExitCode::SUCCESS,

@@ -185,3 +185,215 @@ fn runtime_errors_exit_3() {
     assert_error(&o, 3, "SPLINETESS_BACKEND");
     assert!(!tmp("never.png").exists());
 }
+
+/// A `.npy` file read back by hand: the header's dictionary text and the raw records.
+struct Npy {
+    dict: String,
+    data: Vec<u8>,
+}
+
+fn read_npy(path: &Path) -> Npy {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00", "magic and version 1.0");
+    let len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    assert_eq!((10 + len) % 64, 0, "header padded to 64 bytes");
+    let dict = std::str::from_utf8(&bytes[10..10 + len])
+        .unwrap()
+        .to_string();
+    assert!(dict.ends_with('\n'));
+    Npy {
+        dict,
+        data: bytes[10 + len..].to_vec(),
+    }
+}
+
+fn tessellate_to(scene: &Path, out: &Path, extra: &[&str]) {
+    let o = bin()
+        .arg("tessellate")
+        .args(extra)
+        .arg(scene)
+        .arg("-o")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn npy_holds_the_csv_values_with_named_fields() {
+    let scene = tmp("npy-scene.json");
+    let o = bin()
+        .args(["random-scene", "--curves", "40", "--seed", "5", "-o"])
+        .arg(&scene)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut backends = vec!["cpu"];
+    if common::gpu().is_some() {
+        backends.push("gpu");
+    }
+    for backend in backends {
+        let (csv, npy) = (tmp("v.csv"), tmp("v.npy"));
+        tessellate_to(&scene, &csv, &["--backend", backend]);
+        tessellate_to(&scene, &npy, &["--backend", backend]);
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let mut lines = text.lines();
+        let names: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+        assert!(rows.len() > 1000, "{} rows", rows.len());
+        let npy = read_npy(&npy);
+        let descr = names
+            .iter()
+            .map(|n| {
+                let ty = if *n == "curve" || *n == "vertex" {
+                    "<u4"
+                } else {
+                    "<f4"
+                };
+                format!("('{n}', '{ty}')")
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        assert!(
+            npy.dict.starts_with(&format!(
+                "{{'descr': [{descr}], 'fortran_order': False, 'shape': ({},), }}",
+                rows.len()
+            )),
+            "{}",
+            npy.dict
+        );
+        assert_eq!(names.len(), 13);
+        assert_eq!(npy.data.len(), rows.len() * 13 * 4);
+        // Every CSV value reads back to the very f32 the .npy holds.
+        for (r, rec) in rows.iter().zip(npy.data.chunks_exact(13 * 4)) {
+            for (k, field) in r.iter().enumerate() {
+                let raw: [u8; 4] = rec[k * 4..k * 4 + 4].try_into().unwrap();
+                if k < 2 {
+                    assert_eq!(field.parse::<u32>().unwrap(), u32::from_le_bytes(raw));
+                } else {
+                    let v: f32 = field.parse().unwrap();
+                    assert_eq!(v.to_bits(), f32::from_le_bytes(raw).to_bits(), "{r:?}");
+                }
+            }
+        }
+
+        // `--columns` picks and orders the fields in both formats.
+        let (csv2, npy2) = (tmp("v2.csv"), tmp("v2.npy"));
+        tessellate_to(
+            &scene,
+            &csv2,
+            &["--backend", backend, "--columns", "s,x,curve"],
+        );
+        tessellate_to(
+            &scene,
+            &npy2,
+            &["--backend", backend, "--columns", "s,x,curve"],
+        );
+        let text2 = std::fs::read_to_string(&csv2).unwrap();
+        let mut lines2 = text2.lines();
+        assert_eq!(lines2.next(), Some("s,x,curve"));
+        for (full, picked) in rows.iter().zip(lines2) {
+            assert_eq!(picked, format!("{},{},{}", full[12], full[3], full[0]));
+        }
+        let npy2 = read_npy(&npy2);
+        assert!(npy2
+            .dict
+            .starts_with("{'descr': [('s', '<f4'), ('x', '<f4'), ('curve', '<u4')],"));
+        for (a, b) in npy.data.chunks_exact(52).zip(npy2.data.chunks_exact(12)) {
+            assert_eq!(&b[..4], &a[48..52]);
+            assert_eq!(&b[4..8], &a[12..16]);
+            assert_eq!(&b[8..12], &a[..4]);
+        }
+    }
+    let o = bin()
+        .args(["tessellate", "--backend", "cpu", "--columns", "x,x"])
+        .arg(&scene)
+        .arg("-o")
+        .arg(tmp("never.csv"))
+        .output()
+        .unwrap();
+    assert_error(&o, 2, "--columns: `x` given twice");
+}
+
+#[test]
+fn an_empty_scene_has_the_full_header() {
+    let scene = tmp("empty.json");
+    std::fs::write(&scene, r#"{"curves": []}"#).unwrap();
+    let mut backends = vec!["cpu"];
+    if common::gpu().is_some() {
+        backends.push("gpu");
+    }
+    for backend in backends {
+        let out = tmp("empty.csv");
+        tessellate_to(&scene, &out, &["--backend", backend]);
+        assert_eq!(
+            std::fs::read_to_string(&out).unwrap(),
+            "curve,vertex,t,x,y,z,dx,dy,dz,ddx,ddy,ddz,s\n",
+            "{backend}"
+        );
+        let npy = tmp("empty.npy");
+        tessellate_to(&scene, &npy, &["--backend", backend]);
+        let npy = read_npy(&npy);
+        assert!(npy.dict.contains("'shape': (0,)"));
+        assert!(npy.data.is_empty());
+    }
+}
+
+#[test]
+fn a_successful_run_prints_nothing_on_stderr() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let o = bin()
+        .env_remove("XDG_RUNTIME_DIR")
+        .args(["render", "-o"])
+        .arg(tmp("quiet.png"))
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert_eq!(stderr(&o), "");
+    let o = bin()
+        .env_remove("XDG_RUNTIME_DIR")
+        .arg("tessellate")
+        .arg(golden("cardinal_tension.json"))
+        .arg("-o")
+        .arg(tmp("quiet.csv"))
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert_eq!(stderr(&o), "");
+}
+
+#[test]
+fn verbose_prints_every_stage() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let o = bin()
+        .args(["--verbose", "tessellate"])
+        .arg(golden("cardinal_tension.json"))
+        .arg("-o")
+        .arg(tmp("verbose.csv"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    for stage in [
+        "parse",
+        "validate",
+        "adapter",
+        "pack+upload",
+        "compute",
+        "readback",
+        "write",
+    ] {
+        let line = e
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{stage}:")))
+            .unwrap_or_else(|| panic!("no {stage} line in {e}"));
+        assert!(line.trim_end().ends_with(" ms"), "{line}");
+    }
+    // Not on a terminal: no progress bar.
+    assert!(!e.contains('\r') && !e.contains('\x1b'), "{e:?}");
+    assert!(o.stdout.is_empty());
+}
