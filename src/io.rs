@@ -202,13 +202,13 @@ pub fn csv(t: &Tessellation) -> String {
 }
 
 /// Writes `columns` of `t` as CSV: a header line of the column names, then one line per vertex.
-/// Values are the shortest decimal text that reads back to the same f32 (ryu).
+/// Values are the shortest decimal text that reads back to the same f32 (zmij).
 pub fn write_csv(w: &mut dyn Write, t: &Tessellation, columns: &[Column]) -> std::io::Result<()> {
     let header = columns.iter().map(|c| c.name()).collect::<Vec<_>>();
     writeln!(w, "{}", header.join(","))?;
     write_chunked(w, t, columns, |row, out| {
         let mut ints = itoa::Buffer::new();
-        let mut floats = ryu::Buffer::new();
+        let mut floats = zmij::Buffer::new();
         for (k, c) in columns.iter().enumerate() {
             if k > 0 {
                 out.push(b',');
