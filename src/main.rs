@@ -1,9 +1,9 @@
 //! The `splinetess` command-line tool.
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{error::ErrorKind, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use splinetess::io::Column;
-use splinetess::kind::{KindName, Tcb};
+use splinetess::kind::{Ends, KindName, Tcb};
 use splinetess::output::{self, Destination, Format};
 use splinetess::{batch::Options, bench, cpu, io, Error, Gpu, Scene, Tessellation};
 use std::io::IsTerminal;
@@ -48,6 +48,15 @@ enum Command {
         /// Output format (only png), for names without the extension.
         #[arg(long)]
         format: Option<Format>,
+        /// Image width in pixels, instead of the scene's.
+        #[arg(long)]
+        width: Option<u32>,
+        /// Image height in pixels, instead of the scene's.
+        #[arg(long)]
+        height: Option<u32>,
+        /// Background colour (`#rrggbb` or `#rrggbbaa`), instead of the scene's.
+        #[arg(long)]
+        background: Option<String>,
     },
     /// Tessellate a scene's curves into a CSV of vertices
     /// (curve,vertex,t,x,y,z,dx,dy,dz,ddx,ddy,ddz,s).
@@ -78,19 +87,21 @@ enum Command {
         /// Output format (only png), for names without the extension.
         #[arg(long)]
         format: Option<Format>,
-        /// Tension (cardinal, kochanek-bartels).
-        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-        tension: f64,
-        /// Bias (cardinal, kochanek-bartels).
-        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-        bias: f64,
-        /// Continuity (kochanek-bartels).
-        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-        continuity: f64,
-        /// Nodes of the Lagrange and natural cardinal functions.
-        #[arg(long, default_value_t = 4)]
-        points: usize,
+        /// Tension (cardinal, kochanek-bartels; default 0).
+        #[arg(long, allow_negative_numbers = true)]
+        tension: Option<f64>,
+        /// Bias (cardinal, kochanek-bartels; default 0).
+        #[arg(long, allow_negative_numbers = true)]
+        bias: Option<f64>,
+        /// Continuity (kochanek-bartels; default 0).
+        #[arg(long, allow_negative_numbers = true)]
+        continuity: Option<f64>,
+        /// Nodes of the Lagrange and natural cardinal functions, 2 to 24 (default 4).
+        #[arg(long)]
+        points: Option<usize>,
     },
+    /// List the curve kinds with their end conditions and the points each needs.
+    Kinds,
     /// Measure batched tessellation throughput on the GPU and CPU paths.
     Bench(bench::BenchArgs),
     /// Write a scene of random curves of mixed kinds (for tests and benchmarks).
@@ -101,10 +112,10 @@ enum Command {
         /// Seed of the generator.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Largest half-width of a curve, in units of the 100 × 100 field.
-        #[arg(long, default_value_t = 4.0)]
+        /// Largest half-width of a curve, in units of the 100 × 100 field (> 0).
+        #[arg(long, default_value_t = 4.0, allow_negative_numbers = true)]
         spread: f64,
-        /// Image width and height in pixels.
+        /// Image width and height in pixels, 1 to 16384.
         #[arg(long, default_value_t = 512)]
         size: u32,
         /// Output JSON (`-`: standard output).
@@ -230,13 +241,22 @@ fn run(cli: Cli) -> Result<(), Error> {
             scene,
             output,
             format,
+            width,
+            height,
+            background,
         } => {
             let dest = Destination::new(&output);
             Format::choose(&dest, format, &[Format::Png])?;
             let stages = Stages {
                 verbose: cli.verbose,
             };
-            let scene = stages.scene(scene.as_deref())?;
+            let mut spec = stages.run("parse", |_| load_scene(scene.as_deref()))?;
+            spec.width = width.or(spec.width);
+            spec.height = height.or(spec.height);
+            if let Some(b) = background {
+                spec.background = Some(splinetess::scene::ColorSpec::Hex(b));
+            }
+            let scene = stages.run("validate", |_| spec.validate())?;
             let gpu = stages.gpu()?;
             stages.run("render+write", |_| write_render(&gpu, &scene, &dest))?;
             if cli.verbose {
@@ -307,14 +327,12 @@ fn run(cli: Cli) -> Result<(), Error> {
         } => {
             let dest = Destination::new(&output);
             Format::choose(&dest, format, &[Format::Png])?;
-            let tcb = Tcb {
-                tension,
-                bias,
-                continuity,
-            };
-            let scene = splinetess::plot::basis_scene(kind, tcb, points.clamp(2, 24), 640, 400);
+            let tcb = basis_options(kind, tension, bias, continuity, points)?;
+            let points = points.unwrap_or(4);
+            let scene = splinetess::plot::basis_scene(kind, tcb, points, 640, 400);
             write_render(&open_gpu(cli.verbose)?, &scene.validate()?, &dest)?;
         }
+        Command::Kinds => print!("{}", kinds_table()),
         Command::Bench(args) => {
             args.config()?;
             let gpu = open_gpu(cli.verbose)?;
@@ -334,6 +352,17 @@ fn run(cli: Cli) -> Result<(), Error> {
         } => {
             let dest = Destination::new(&output);
             Format::choose(&dest, format, &[Format::Json])?;
+            let max = splinetess::scene::MAX_IMAGE_SIDE;
+            if size == 0 || size > max {
+                return Err(Error::Usage(format!(
+                    "--size must be in 1..={max} (the largest image side), got {size}"
+                )));
+            }
+            if !(spread.is_finite() && spread > 0.0) {
+                return Err(Error::Usage(format!(
+                    "--spread must be a positive number, got {spread}"
+                )));
+            }
             let scene = splinetess::scene::random_scene(curves, seed, spread, size);
             output::write(&dest, |w| {
                 serde_json::to_writer(&mut *w, &scene)
@@ -344,12 +373,155 @@ fn run(cli: Cli) -> Result<(), Error> {
     Ok(())
 }
 
+/// Checks `plot-basis`'s options against the kind: each applies to some kinds only, and an
+/// option that would be ignored is an error rather than silence.
+fn basis_options(
+    kind: KindName,
+    tension: Option<f64>,
+    bias: Option<f64>,
+    continuity: Option<f64>,
+    points: Option<usize>,
+) -> Result<Tcb, Error> {
+    use KindName::*;
+    let cardinal = matches!(kind, Cardinal | KochanekBartels);
+    for (name, value, applies, kinds) in [
+        (
+            "tension",
+            tension,
+            cardinal,
+            "cardinal and kochanek-bartels",
+        ),
+        ("bias", bias, cardinal, "cardinal and kochanek-bartels"),
+        (
+            "continuity",
+            continuity,
+            kind == KochanekBartels,
+            "kochanek-bartels",
+        ),
+    ] {
+        match value {
+            Some(_) if !applies => {
+                return Err(Error::Usage(format!(
+                    "--{name} does not apply to {kind} (only to {kinds})"
+                )))
+            }
+            Some(v) if !v.is_finite() => {
+                return Err(Error::Usage(format!(
+                    "--{name} must be a finite number, got {v}"
+                )))
+            }
+            _ => {}
+        }
+    }
+    let max = splinetess::scene::MAX_LAGRANGE_POINTS;
+    match points {
+        Some(_) if !matches!(kind, Lagrange | Natural) => Err(Error::Usage(format!(
+            "--points does not apply to {kind} (only to lagrange and natural, whose cardinal \
+             functions depend on the number of nodes)"
+        ))),
+        Some(n) if !(2..=max).contains(&n) => Err(Error::Usage(format!(
+            "--points must be in 2..={max}, got {n}"
+        ))),
+        _ => Ok(Tcb {
+            tension: tension.unwrap_or(0.0),
+            bias: bias.unwrap_or(0.0),
+            continuity: continuity.unwrap_or(0.0),
+        }),
+    }
+}
+
+/// The point-count rule of a kind with an end condition, in the scene validator's terms.
+fn point_rule(kind: KindName, ends: Ends) -> String {
+    let need = kind.min_points(ends);
+    let closed = ends == Ends::Closed;
+    match kind {
+        KindName::Bezier if closed => format!("3k, at least {need}"),
+        KindName::Bezier => format!("3k+1, at least {need}"),
+        KindName::Quadratic if closed => format!("2k, at least {need}"),
+        KindName::Quadratic => format!("2k+1, at least {need}"),
+        KindName::QuadraticDerivatives => format!("3k, at least {need}"),
+        KindName::Lagrange => format!("{need} to {}", splinetess::scene::MAX_LAGRANGE_POINTS),
+        _ => format!("at least {need}"),
+    }
+}
+
+/// `splinetess kinds`: one line per kind and end condition (the kind's default first).
+fn kinds_table() -> String {
+    let mut out = format!("{:<22} {:<8} {}\n", "kind", "ends", "points");
+    for kind in KindName::ALL {
+        for (i, &ends) in kind.ends().iter().enumerate() {
+            let name = if i == 0 { kind.as_str() } else { "" };
+            let default = if i == 0 { " (default)" } else { "" };
+            out.push_str(&format!(
+                "{name:<22} {:<8} {}{default}\n",
+                ends.as_str(),
+                point_rule(kind, ends)
+            ));
+        }
+    }
+    out
+}
+
+/// What to do without a GPU adapter, for the command that needed one.
+fn no_adapter_hint(command: &Command) -> &'static str {
+    match command {
+        Command::Tessellate { .. } => "; or tessellate without a GPU: `--backend cpu`",
+        Command::Bench(_) => "; bench measures the GPU path and needs one",
+        _ => "; rendering needs one (there is no CPU renderer)",
+    }
+}
+
+/// Clap's error as the one line every error is: the message and clap's tips (a similar
+/// argument, how to pass a value that starts with `-`), without the usage block.
+fn argument_error(e: &clap::Error) -> String {
+    let text = e.render().to_string();
+    let mut lines = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .take_while(|l| !l.starts_with("Usage:"));
+    let first = lines.next().unwrap_or("bad arguments");
+    let mut msg = first.strip_prefix("error: ").unwrap_or(first).to_string();
+    let (mut listed, mut tips) = (Vec::new(), Vec::new());
+    for l in lines {
+        match l.strip_prefix("tip: ") {
+            Some(tip) => tips.push(tip),
+            None => listed.push(l),
+        }
+    }
+    if !listed.is_empty() {
+        msg = format!("{msg} {}", listed.join(", "));
+    }
+    for tip in tips {
+        msg = format!("{msg}; {tip}");
+    }
+    msg + " (see --help)"
+}
+
 fn main() -> ExitCode {
     // Before any thread exists: the environment is only safe to change then.
     quiet_mesa();
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e)
+            if !e.use_stderr()
+                || e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand =>
+        {
+            // --help, --version, and a bare command: clap's own text.
+            e.exit()
+        }
+        Err(e) => {
+            eprintln!("splinetess: error: {}", argument_error(&e));
+            return ExitCode::from(2);
+        }
+    };
+    let hint = no_adapter_hint(&cli.command);
     match output::remove_temporaries_on_signals().and_then(|()| run(cli)) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e @ Error::NoAdapter { .. }) => {
+            eprintln!("splinetess: error: {e}{hint}");
+            ExitCode::from(3)
+        }
         Err(e) => {
             eprintln!("splinetess: error: {e}");
             // 2: the input is wrong (like clap's usage errors); 3: the machine failed.

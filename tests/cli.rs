@@ -175,15 +175,36 @@ fn bad_input_exits_2_with_one_line_and_keeps_existing_output() {
 }
 
 #[test]
-fn runtime_errors_exit_3() {
+fn an_unknown_backend_is_bad_input_and_an_unwritable_output_a_runtime_error() {
     let o = bin()
         .env("SPLINETESS_BACKEND", "metal")
         .args(["render", "-o"])
         .arg(tmp("never.png"))
         .output()
         .unwrap();
-    assert_error(&o, 3, "SPLINETESS_BACKEND");
+    assert_error(
+        &o,
+        2,
+        "SPLINETESS_BACKEND=\"metal\": expected vulkan, gl or auto",
+    );
     assert!(!tmp("never.png").exists());
+    let o = bin()
+        .args(["tessellate", "--backend", "cpu"])
+        .arg(golden("cardinal_tension.json"))
+        .arg("-o")
+        .arg(tmp("no-such-directory/v.csv"))
+        .output()
+        .unwrap();
+    assert_error(&o, 3, "no-such-directory/v.csv: No such file or directory");
+    if common::gpu().is_some() {
+        let o = bin()
+            .env("SPLINETESS_BACKEND", "auto")
+            .args(["render", "-o"])
+            .arg(tmp("auto.png"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
 }
 
 /// A `.npy` file read back by hand: the header's dictionary text and the raw records.
@@ -396,4 +417,212 @@ fn verbose_prints_every_stage() {
     // Not on a terminal: no progress bar.
     assert!(!e.contains('\r') && !e.contains('\x1b'), "{e:?}");
     assert!(o.stdout.is_empty());
+}
+
+/// Runs the binary with `args` (no GPU is opened before these errors).
+fn run_args(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+#[test]
+fn plot_basis_refuses_options_that_mean_nothing() {
+    let out = tmp("never-basis.png");
+    let o = out.to_str().unwrap();
+    for (args, needle) in [
+        (
+            vec!["plot-basis", "bezier", "--tension", "0.5"],
+            "--tension does not apply to bezier",
+        ),
+        (
+            vec!["plot-basis", "hermite", "--points", "9"],
+            "--points does not apply to hermite",
+        ),
+        (
+            vec!["plot-basis", "lagrange", "--points", "40"],
+            "--points must be in 2..=24, got 40",
+        ),
+        (
+            vec!["plot-basis", "natural", "--points", "1"],
+            "--points must be in 2..=24, got 1",
+        ),
+        (
+            vec!["plot-basis", "cardinal", "--tension", "nan"],
+            "--tension must be a finite number, got NaN",
+        ),
+        (
+            vec!["plot-basis", "cardinal", "--continuity", "1"],
+            "--continuity does not apply to cardinal",
+        ),
+    ] {
+        let mut args = args;
+        args.extend(["-o", o]);
+        assert_error(&run_args(&args), 2, needle);
+    }
+    assert!(!out.exists());
+}
+
+#[test]
+fn argument_errors_are_one_line() {
+    let o = run_args(&["render", "--no-such-flag"]);
+    assert_error(&o, 2, "unexpected argument '--no-such-flag' found");
+    let o = run_args(&["render", "--outptu", "x.png"]);
+    assert_error(&o, 2, "a similar argument exists: '--output'");
+    let o = run_args(&["tessellate"]);
+    assert_error(&o, 2, "required arguments were not provided");
+    let o = run_args(&["render", "--width", "wide"]);
+    assert_error(&o, 2, "invalid value 'wide' for '--width <WIDTH>'");
+    // Help is not an error.
+    let o = run_args(&["render", "--help"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("--output"));
+    // A misspelt scene field gets a suggestion through the CLI too.
+    let bad = tmp("typo.json");
+    std::fs::write(
+        &bad,
+        r##"{"curves": [{"kind": "linear", "points": [[0,0],[1,1]], "colr": "#fff"}]}"##,
+    )
+    .unwrap();
+    let o = bin().arg("render").arg(&bad).output().unwrap();
+    assert_error(&o, 2, "did you mean `color`?");
+}
+
+#[test]
+fn no_adapter_says_what_works_for_each_command() {
+    let no_vulkan = |args: &[&str]| {
+        bin()
+            .env("SPLINETESS_BACKEND", "vulkan")
+            .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+            .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let png = tmp("never-adapter.png");
+    let o = no_vulkan(&["render", "-o", png.to_str().unwrap()]);
+    assert_error(&o, 3, "rendering needs one (there is no CPU renderer)");
+    assert!(!stderr(&o).contains("--backend"), "{}", stderr(&o));
+    let scene = golden("cardinal_tension.json");
+    let csv = tmp("never-adapter.csv");
+    let o = no_vulkan(&[
+        "tessellate",
+        scene.to_str().unwrap(),
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
+    assert_error(&o, 3, "or tessellate without a GPU: `--backend cpu`");
+    assert!(!png.exists() && !csv.exists());
+}
+
+#[test]
+fn random_scene_refuses_what_render_would_reject() {
+    let out = tmp("never-random.json");
+    let o = out.to_str().unwrap();
+    assert_error(
+        &run_args(&["random-scene", "--size", "0", "-o", o]),
+        2,
+        "--size must be in 1..=16384",
+    );
+    assert_error(
+        &run_args(&["random-scene", "--size", "100000", "-o", o]),
+        2,
+        "got 100000",
+    );
+    assert_error(
+        &run_args(&["random-scene", "--spread", "-1", "-o", o]),
+        2,
+        "--spread must be a positive number, got -1",
+    );
+    assert!(!out.exists());
+    let o2 = run_args(&[
+        "random-scene",
+        "--curves",
+        "5",
+        "--spread",
+        "0.5",
+        "--size",
+        "16384",
+        "-o",
+        o,
+    ]);
+    assert!(o2.status.success(), "{}", stderr(&o2));
+    let scene = splinetess::Scene::from_json(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert!(scene.validate().is_ok());
+}
+
+#[test]
+fn render_overrides_size_and_background() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let out = tmp("override.png");
+    let o = bin()
+        .arg("render")
+        .arg(golden("cardinal_tension.json"))
+        .args([
+            "--width",
+            "100",
+            "--height",
+            "60",
+            "--background",
+            "#ff0000",
+        ])
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&out).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (100, 60));
+    assert_eq!(img.get_pixel(0, 0).0, [255, 0, 0, 255]);
+    let o = bin()
+        .args(["render", "--background", "red", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_error(&o, 2, "bad colour");
+}
+
+#[test]
+fn kinds_lists_ends_and_point_rules() {
+    let o = run_args(&["kinds"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let rows: Vec<Vec<String>> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            vec![
+                l[..22].trim().to_string(),
+                l[23..31].trim().to_string(),
+                l[32..].to_string(),
+            ]
+        })
+        .collect();
+    let find = |kind: &str, ends: &str| {
+        let mut current = String::new();
+        for r in &rows {
+            if !r[0].is_empty() {
+                current = r[0].clone();
+            }
+            if current == kind && r[1] == ends {
+                return r[2].clone();
+            }
+        }
+        panic!("no row {kind} {ends} in\n{text}")
+    };
+    assert_eq!(find("bezier", "open"), "3k+1, at least 4 (default)");
+    assert_eq!(find("bezier", "closed"), "3k, at least 3");
+    assert_eq!(find("catmull-rom", "open"), "at least 4 (default)");
+    assert_eq!(find("catmull-rom", "extend"), "at least 2");
+    assert_eq!(find("natural", "natural"), "at least 2 (default)");
+    assert_eq!(find("natural", "clamped"), "at least 2");
+    assert_eq!(find("lagrange", "open"), "2 to 24 (default)");
+    assert_eq!(find("quadratic", "open"), "2k+1, at least 3 (default)");
+    assert_eq!(find("linear", "closed"), "at least 3");
+    // Every kind, each of its end conditions once.
+    for kind in splinetess::KindName::ALL {
+        for ends in kind.ends() {
+            find(kind.as_str(), ends.as_str());
+        }
+    }
 }

@@ -20,7 +20,7 @@ fn requested_backends() -> Result<Vec<wgpu::Backends>, Error> {
         None | Some("") | Some("auto") => Ok(vec![wgpu::Backends::VULKAN, wgpu::Backends::GL]),
         Some("vulkan") => Ok(vec![wgpu::Backends::VULKAN]),
         Some("gl") => Ok(vec![wgpu::Backends::GL]),
-        Some(other) => Err(Error::Gpu(format!(
+        Some(other) => Err(Error::Usage(format!(
             "SPLINETESS_BACKEND={other:?}: expected vulkan, gl or auto"
         ))),
     }
