@@ -427,6 +427,7 @@ fn run_args(args: &[&str]) -> Output {
 #[test]
 fn plot_basis_refuses_options_that_mean_nothing() {
     let out = tmp("never-basis.png");
+    let _ = std::fs::remove_file(&out);
     let o = out.to_str().unwrap();
     for (args, needle) in [
         (
@@ -498,6 +499,7 @@ fn no_adapter_says_what_works_for_each_command() {
             .unwrap()
     };
     let png = tmp("never-adapter.png");
+    let _ = std::fs::remove_file(&png);
     let o = no_vulkan(&["render", "-o", png.to_str().unwrap()]);
     assert_error(&o, 3, "rendering needs one (there is no CPU renderer)");
     assert!(!stderr(&o).contains("--backend"), "{}", stderr(&o));
@@ -516,6 +518,7 @@ fn no_adapter_says_what_works_for_each_command() {
 #[test]
 fn random_scene_refuses_what_render_would_reject() {
     let out = tmp("never-random.json");
+    let _ = std::fs::remove_file(&out);
     let o = out.to_str().unwrap();
     assert_error(
         &run_args(&["random-scene", "--size", "0", "-o", o]),
