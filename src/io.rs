@@ -158,7 +158,8 @@ fn for_rows(t: &Tessellation, rows: std::ops::Range<usize>, mut f: impl FnMut(&R
 const CHUNK_ROWS: usize = 1 << 15;
 
 /// Encodes `t`'s vertices chunk by chunk on all threads with `encode` and writes the chunks to
-/// `w` in order (at most one chunk per thread is held at a time).
+/// `w` in order; each group of chunks is written while the next one is encoded (two groups of
+/// at most `CHUNK_ROWS` rows per thread are held at a time).
 fn write_chunked(
     w: &mut dyn Write,
     t: &Tessellation,
@@ -172,22 +173,21 @@ fn write_chunked(
     }
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(16));
     let n = t.vertices.len();
-    let mut bufs = vec![Vec::new(); threads];
+    let (mut encoded, mut next) = (vec![Vec::new(); threads], vec![Vec::new(); threads]);
     for group in (0..n).step_by(CHUNK_ROWS * threads) {
         std::thread::scope(|s| {
-            for (k, buf) in bufs.iter_mut().enumerate() {
+            for (k, buf) in next.iter_mut().enumerate() {
                 let start = (group + k * CHUNK_ROWS).min(n);
                 let end = (start + CHUNK_ROWS).min(n);
                 let encode = &encode;
                 buf.clear();
                 s.spawn(move || for_rows(t, start..end, |row| encode(row, buf)));
             }
-        });
-        for buf in &bufs {
-            w.write_all(buf)?;
-        }
+            encoded.iter().try_for_each(|buf| w.write_all(buf))
+        })?;
+        std::mem::swap(&mut encoded, &mut next);
     }
-    Ok(())
+    encoded.iter().try_for_each(|buf| w.write_all(buf))
 }
 
 /// CSV with the header line `curve,vertex,t,x,y,z` and, when the tessellation has derivatives,

@@ -629,3 +629,64 @@ fn kinds_lists_ends_and_point_rules() {
         }
     }
 }
+
+#[test]
+fn a_large_csv_keeps_every_row_in_order() {
+    // 10 000 curves: about 300 000 rows, several groups of 32 768-row chunks per thread.
+    let scene = tmp("large-order.json");
+    let o = run_args(&[
+        "random-scene",
+        "--curves",
+        "10000",
+        "--seed",
+        "9",
+        "-o",
+        scene.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = tmp("large-order.csv");
+    tessellate_to(&scene, &csv, &["--backend", "cpu"]);
+    let valid = splinetess::Scene::from_json(&std::fs::read_to_string(&scene).unwrap())
+        .unwrap()
+        .validate()
+        .unwrap();
+    let t = splinetess::cpu::try_tessellate_with(
+        &valid.curves,
+        splinetess::batch::Options { extras: true },
+    )
+    .unwrap();
+    assert!(t.vertices.len() > 200_000, "{}", t.vertices.len());
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines().skip(1);
+    for c in 0..t.ranges.len() {
+        for (i, (v, e)) in t.curve(c).iter().zip(t.curve_extras(c)).enumerate() {
+            let line = lines.next().expect("a row per vertex");
+            let f: Vec<&str> = line.split(',').collect();
+            assert_eq!(
+                (f[0], f[1]),
+                (c.to_string().as_str(), i.to_string().as_str())
+            );
+            let expected = [
+                v.param,
+                v.position[0],
+                v.position[1],
+                v.position[2],
+                e.velocity[0],
+                e.velocity[1],
+                e.velocity[2],
+                e.acceleration[0],
+                e.acceleration[1],
+                e.acceleration[2],
+                e.s,
+            ];
+            for (text, value) in f[2..].iter().zip(expected) {
+                assert_eq!(
+                    text.parse::<f32>().unwrap().to_bits(),
+                    value.to_bits(),
+                    "{line}"
+                );
+            }
+        }
+    }
+    assert_eq!(lines.next(), None);
+}
