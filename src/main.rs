@@ -167,7 +167,7 @@ fn spinner(name: &str) -> (ProgressBar, Option<std::sync::mpsc::Sender<()>>) {
         return (ProgressBar::hidden(), None);
     }
     let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
-    if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} {elapsed} {bytes}") {
+    if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} {elapsed}") {
         bar.set_style(style);
     }
     bar.set_message(name.to_string());
@@ -303,6 +303,10 @@ fn run(cli: Cli) -> Result<(), Error> {
                 }
             };
             stages.run("write", |bar| {
+                if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} {elapsed} {bytes}")
+                {
+                    bar.set_style(style);
+                }
                 output::write(&dest, |w| {
                     let mut w = bar.wrap_write(w);
                     match format {
