@@ -318,7 +318,7 @@ pub enum Error {
     #[error(transparent)]
     Scene(#[from] SceneError),
     /// No adapter could be created.
-    #[error("no GPU adapter found (tried: {tried}); on Debian/Ubuntu install lavapipe with `apt-get install mesa-vulkan-drivers`")]
+    #[error("no GPU adapter found (tried: {tried}); on Debian/Ubuntu install lavapipe with `apt-get install mesa-vulkan-drivers`, or use --backend cpu")]
     NoAdapter {
         /// What was tried.
         tried: String,
