@@ -116,6 +116,15 @@ fn read_fifo(path: &Path) -> std::thread::JoinHandle<Vec<u8>> {
     })
 }
 
+/// Fails the test when the run failed, first opening the FIFO for writing so its reader ends
+/// instead of waiting forever.
+fn unblock_on_failure(o: &Output, fifo: &Path) {
+    if !o.status.success() {
+        drop(std::fs::OpenOptions::new().write(true).open(fifo));
+        panic!("{}", stderr(o));
+    }
+}
+
 #[test]
 fn a_fifo_with_a_reader_receives_the_exact_bytes() {
     let d = dir("fifo");
@@ -124,7 +133,7 @@ fn a_fifo_with_a_reader_receives_the_exact_bytes() {
     run("mkfifo", &[fifo.to_str().unwrap()]);
     let reader = read_fifo(&fifo);
     let o = tessellate(&fifo);
-    assert!(o.status.success(), "{}", stderr(&o));
+    unblock_on_failure(&o, &fifo);
     assert_eq!(reader.join().unwrap(), expected);
     assert!(std::fs::symlink_metadata(&fifo)
         .unwrap()
@@ -135,7 +144,7 @@ fn a_fifo_with_a_reader_receives_the_exact_bytes() {
     run("mkfifo", &[fifo2.to_str().unwrap()]);
     let reader = read_fifo(&fifo2);
     let o = tessellate(&fifo2);
-    assert!(o.status.success(), "{}", stderr(&o));
+    unblock_on_failure(&o, &fifo2);
     assert_eq!(reader.join().unwrap(), expected);
 }
 
