@@ -16,7 +16,7 @@ struct Frame {
     viewport: vec2<f32>,
     antialias: u32,
     _pad: u32,
-    // Colour maps: 4 maps × 9 stops (rgb, a unused).
+    // Colour maps: 4 maps × 9 stops (rgb in linear light, a unused).
     maps: array<vec4<f32>, 36>,
 }
 
@@ -57,6 +57,8 @@ const WINDOW: u32 = 255u;
 const ARC: f32 = 8.0;
 // The vertex of a triangle whose flat outputs the rasterizer uses: 0 (first) or 2 (last, GL).
 override FLAT_VERTEX: u32 = 0u;
+// Whether the colour target stores linear light (see `output`).
+override LINEAR_TARGET: bool = false;
 // Lengths below this (pixels) have no direction.
 const TINY: f32 = 1e-6;
 const FAR: f32 = 1e9;
@@ -90,7 +92,30 @@ fn colormap(map: u32, x: f32) -> vec3<f32> {
     return mix(frame.maps[map * 9u + i].rgb, frame.maps[map * 9u + i + 1u].rgb, t);
 }
 
-// Straight RGBA of the curve at vertex `v`.
+// sRGB-encoded values to linear light and back (the sRGB transfer function).
+fn to_linear(c: vec3<f32>) -> vec3<f32> {
+    return select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));
+}
+
+fn to_srgb(c: vec3<f32>) -> vec3<f32> {
+    let l = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
+    return select(1.055 * pow(l, vec3<f32>(1.0 / 2.4)) - 0.055, l * 12.92, l <= vec3<f32>(0.0031308));
+}
+
+fn linear(c: vec4<f32>) -> vec4<f32> {
+    return vec4<f32>(to_linear(c.rgb), c.a);
+}
+
+// Premultiplied output of a colour in linear light, for the target: linear where it stores
+// linear light (an *Srgb format encodes on write, a float format is linear), sRGB-encoded for
+// a unorm target (which then blends the encoded values, as image editors do).
+fn output(rgb: vec3<f32>, alpha: f32) -> vec4<f32> {
+    let c = select(to_srgb(rgb), rgb, LINEAR_TARGET);
+    return vec4<f32>(c * alpha, alpha);
+}
+
+// Straight RGBA of the curve at vertex `v`, in linear light: style colours are sRGB (CSS's
+// hex colours); gradients and colour maps interpolate in linear light.
 fn paint(st: Style, v: u32) -> vec4<f32> {
     let mode = (st.flags >> 4u) & 3u;
     if mode == PAINT_GRADIENT {
@@ -100,14 +125,14 @@ fn paint(st: Style, v: u32) -> vec4<f32> {
         if p1 != p0 {
             f = (vertices[v].w - p0) / (p1 - p0);
         }
-        return mix(st.color0, st.color1, clamp(f, 0.0, 1.0));
+        return mix(linear(st.color0), linear(st.color1), clamp(f, 0.0, 1.0));
     }
     if mode == PAINT_SPEED {
         let speed = length(extras[2u * v].xyz);
         let f = (speed - st.speed_lo) / max(st.speed_hi - st.speed_lo, 1e-30);
         return vec4<f32>(colormap((st.flags >> 6u) & 3u, f), st.color0.a);
     }
-    return st.color0;
+    return linear(st.color0);
 }
 
 struct StrokeOut {
@@ -517,8 +542,7 @@ fn shade_stroke(in: StrokeOut) -> vec4<f32> {
     }
     let t = clamp(dot(x - a, t_own) / max(len, TINY), 0.0, 1.0);
     let color = mix(in.color_a, in.color_b, t);
-    let alpha = color.a * cov * in.shape.z;
-    return vec4<f32>(color.rgb * alpha, alpha);
+    return output(color.rgb, color.a * cov * in.shape.z);
 }
 
 struct MarkerOut {
@@ -574,6 +598,5 @@ fn shade_marker(in: MarkerOut) -> vec4<f32> {
     if cov <= 0.0 {
         discard;
     }
-    let alpha = in.color.a * cov;
-    return vec4<f32>(in.color.rgb * alpha, alpha);
+    return output(to_linear(in.color.rgb), in.color.a * cov);
 }

@@ -134,15 +134,21 @@ impl Colormap {
         self as u32
     }
 
-    /// The colour at `x ∈ [0, 1]` (clamped): linear interpolation between neighbouring stops,
-    /// as the shader does it.
+    /// The colour at `x ∈ [0, 1]` (clamped), sRGB-encoded: interpolated between neighbouring
+    /// stops in linear light, as the shader does it.
     pub fn sample(self, x: f64) -> [f32; 3] {
         let stops = self.stops();
         let f = x.clamp(0.0, 1.0) * 8.0;
         let i = (f.floor() as usize).min(7);
         let t = (f - i as f64) as f32;
         let (a, b) = (stops[i], stops[i + 1]);
-        std::array::from_fn(|c| (a[c] as f32 + (b[c] as f32 - a[c] as f32) * t) / 255.0)
+        std::array::from_fn(|c| {
+            let (a, b) = (
+                srgb_to_linear(a[c] as f32 / 255.0),
+                srgb_to_linear(b[c] as f32 / 255.0),
+            );
+            linear_to_srgb(a + (b - a) * t)
+        })
     }
 }
 
@@ -406,16 +412,28 @@ pub fn speed_extent(extras: &[crate::batch::Extra]) -> Option<[f64; 2]> {
     Some([0.0, hi])
 }
 
+/// An sRGB-encoded value in `[0, 1]` to linear light (the sRGB transfer function).
+pub fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.040_45 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Linear light in `[0, 1]` to its sRGB encoding.
+pub fn linear_to_srgb(l: f32) -> f32 {
+    let l = l.clamp(0.0, 1.0);
+    if l <= 0.003_130_8 {
+        l * 12.92
+    } else {
+        1.055 * l.powf(1.0 / 2.4) - 0.055
+    }
+}
+
 /// WCAG relative luminance of an sRGB colour.
 pub fn luminance(rgb: [f32; 3]) -> f64 {
-    let lin = |c: f32| {
-        let c = c as f64;
-        if c <= 0.040_45 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    };
+    let lin = |c: f32| srgb_to_linear(c) as f64;
     0.2126 * lin(rgb[0]) + 0.7152 * lin(rgb[1]) + 0.0722 * lin(rgb[2])
 }
 

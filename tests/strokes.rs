@@ -192,7 +192,9 @@ fn a_gradient_runs_from_the_first_vertex_to_the_last() {
     };
     for (x, t) in [(2u32, 2.5 / 64.0), (32, 32.5 / 64.0), (61, 61.5 / 64.0)] {
         let p = img.get_pixel(x, 31).0;
-        let (r, b) = ((1.0 - t) * 255.0, t * 255.0);
+        // Interpolated in linear light, shown sRGB-encoded.
+        let srgb = |l: f64| splinetess::style::linear_to_srgb(l as f32) as f64 * 255.0;
+        let (r, b) = (srgb(1.0 - t), srgb(t));
         assert!(
             (p[0] as f64 - r).abs() < 3.0 && (p[2] as f64 - b).abs() < 3.0 && p[1] == 0,
             "x {x}: {p:?}"
@@ -591,4 +593,207 @@ fn control_polygons_are_drawn_beneath_the_curve() {
         .unwrap();
     let gpu = common::gpu().unwrap();
     assert_eq!(gpu.tessellate(&valid.curves).unwrap().ranges.len(), 1);
+}
+
+/// Half-precision bits to f32.
+fn f16(bits: u16) -> f32 {
+    let sign = if bits >> 15 == 1 { -1.0 } else { 1.0 };
+    let exp = ((bits >> 10) & 0x1f) as i32;
+    let man = (bits & 0x3ff) as f32;
+    sign * match exp {
+        0 => man / 1024.0 * 2f32.powi(-14),
+        31 => f32::INFINITY,
+        _ => (1.0 + man / 1024.0) * 2f32.powi(exp - 15),
+    }
+}
+
+/// Draws `curves` with the engine path into a 32 × 16 target of `format` cleared to `clear`
+/// (sRGB) and returns every pixel as sRGB-encoded RGBA in [0, 1] (float targets: the stored
+/// linear values, encoded here).
+fn draw_on(
+    gpu: &splinetess::Gpu,
+    format: wgpu::TextureFormat,
+    curves: &[splinetess::Curve],
+    clear: [f32; 3],
+) -> Vec<[f32; 4]> {
+    use splinetess::gpu::{speed_ranges, style_records};
+    use splinetess::gpu::{FrameUniform, StrokeRenderer, Tessellator};
+    use splinetess::style::{linear_to_srgb, srgb_to_linear};
+    let (device, queue) = (&gpu.device, &gpu.queue);
+    let (w, h) = (32u32, 16u32);
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: None,
+        size: wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&Default::default());
+    let tessellator = Tessellator::new(device);
+    let renderer = StrokeRenderer::new(device, format, 1, None).unwrap();
+    let frame = renderer
+        .frame(
+            device,
+            &FrameUniform::orthographic([0.0; 2], [32.0, 16.0], [w, h], true),
+        )
+        .unwrap();
+    let batch = tessellator
+        .upload(
+            device,
+            &splinetess::Batch::new(curves, Default::default()).unwrap(),
+        )
+        .unwrap();
+    let strokes = renderer
+        .strokes(
+            device,
+            &batch,
+            &style_records(curves, &speed_ranges(curves), &batch),
+        )
+        .unwrap();
+    // Clear colours are in the target's space: linear light where it stores linear light.
+    let c = clear.map(|v| if StrokeRenderer::linear_target(format) { srgb_to_linear(v) } else { v } as f64);
+    let bytes = format.block_copy_size(None).unwrap();
+    let padded = (w * bytes).div_ceil(256) * 256;
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: (padded * h) as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    tessellator.encode(&mut encoder, &batch);
+    {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: None,
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: c[0],
+                        g: c[1],
+                        b: c[2],
+                        a: 1.0,
+                    }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        renderer.draw(&mut pass, &frame, &strokes);
+    }
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &staging,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(h),
+            },
+        },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+    );
+    queue.submit([encoder.finish()]);
+    staging
+        .slice(..)
+        .map_async(wgpu::MapMode::Read, |r| r.unwrap());
+    device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+    let data = staging.slice(..).get_mapped_range().unwrap().to_vec();
+    let mut out = Vec::new();
+    for y in 0..h as usize {
+        for x in 0..w as usize {
+            let at = y * padded as usize + x * bytes as usize;
+            let p = &data[at..at + bytes as usize];
+            out.push(match format {
+                wgpu::TextureFormat::Rgba16Float => {
+                    let v: [f32; 4] =
+                        std::array::from_fn(|k| f16(u16::from_le_bytes([p[2 * k], p[2 * k + 1]])));
+                    [
+                        linear_to_srgb(v[0]),
+                        linear_to_srgb(v[1]),
+                        linear_to_srgb(v[2]),
+                        v[3],
+                    ]
+                }
+                wgpu::TextureFormat::Bgra8UnormSrgb => {
+                    [p[2], p[1], p[0], p[3]].map(|b| b as f32 / 255.0)
+                }
+                _ => [p[0], p[1], p[2], p[3]].map(|b| b as f32 / 255.0),
+            });
+        }
+    }
+    out
+}
+
+#[test]
+fn colours_are_srgb_on_every_target_format() {
+    // An opaque #ff8800 stroke (rows 2–5) and a 50 % one (rows 10–13) over #204060. Opaque
+    // colours come out as their hex value on every format (a float target stores their linear
+    // value); 50 % blends in linear light on the formats that store linear light, on the
+    // encoded values on Rgba8Unorm.
+    use splinetess::style::{linear_to_srgb, srgb_to_linear};
+    let Some(gpu) = common::gpu() else { return };
+    let scene = Scene::from_json(
+        r##"{"curves": [
+            {"kind": "linear", "points": [[-4, 12], [36, 12]], "width": 6, "color": "#ff8800", "samples_per_segment": 1},
+            {"kind": "linear", "points": [[-4, 4], [36, 4]], "width": 6, "color": "#ff880080", "samples_per_segment": 1}]}"##,
+    )
+    .unwrap()
+    .validate()
+    .unwrap();
+    let orange = [1.0, 0x88 as f32 / 255.0, 0.0];
+    let bg = [
+        0x20 as f32 / 255.0,
+        0x40 as f32 / 255.0,
+        0x60 as f32 / 255.0,
+    ];
+    for format in [
+        wgpu::TextureFormat::Rgba8Unorm,
+        wgpu::TextureFormat::Rgba8UnormSrgb,
+        wgpu::TextureFormat::Bgra8UnormSrgb,
+        wgpu::TextureFormat::Rgba16Float,
+    ] {
+        let px = draw_on(gpu, format, &scene.curves, bg);
+        let linear = splinetess::gpu::StrokeRenderer::linear_target(format);
+        let half: [f32; 3] = std::array::from_fn(|k| {
+            let a = 128.0 / 255.0;
+            if linear {
+                linear_to_srgb(a * srgb_to_linear(orange[k]) + (1.0 - a) * srgb_to_linear(bg[k]))
+            } else {
+                a * orange[k] + (1.0 - a) * bg[k]
+            }
+        });
+        for (row, expected) in [(3, orange), (12, half)] {
+            let got = px[row * 32 + 16];
+            for k in 0..3 {
+                assert!(
+                    (got[k] - expected[k]).abs() <= 1.0 / 255.0 + 1e-4,
+                    "{format:?} row {row}: {got:?} vs {expected:?}"
+                );
+            }
+        }
+        // The two blending spaces differ visibly: the test tells them apart.
+        assert!(
+            (linear_to_srgb(0.5 * srgb_to_linear(1.0) + 0.5 * srgb_to_linear(bg[0]))
+                - (0.5 + 0.5 * bg[0]))
+                .abs()
+                > 0.05
+        );
+    }
 }

@@ -38,7 +38,7 @@ impl FrameUniform {
         for map in Colormap::ALL {
             let m = map.index() as usize;
             for (s, stop) in map.stops().iter().enumerate() {
-                let [r, g, b] = stop.map(|c| c as f32 / 255.0);
+                let [r, g, b] = stop.map(|c| crate::style::srgb_to_linear(c as f32 / 255.0));
                 maps[m * 9 + s] = [r, g, b, 1.0];
             }
         }
@@ -178,6 +178,18 @@ fn draw_args(styles: &[StyleRecord]) -> Vec<[u32; 4]> {
 }
 
 impl StrokeRenderer {
+    /// Whether a colour target stores linear light: the `*Srgb` formats (they encode on write
+    /// and blend in linear light) and the float formats. Strokes are written in linear light
+    /// there and sRGB-encoded on the other (unorm) formats.
+    pub fn linear_target(format: wgpu::TextureFormat) -> bool {
+        use wgpu::TextureFormat as F;
+        format.is_srgb()
+            || matches!(
+                format,
+                F::Rgba16Float | F::Rgba32Float | F::Rg11b10Ufloat | F::Rgb9e5Ufloat
+            )
+    }
+
     /// Creates the pipelines for the caller's colour `format`, `sample_count` and depth format
     /// (then strokes test and write depth with `LessEqual`; markers are annotations, drawn over
     /// everything without a depth test). Blending is
@@ -254,6 +266,10 @@ impl StrokeRenderer {
             _ => 0.0,
         };
         let vertex_constants = [("FLAT_VERTEX", flat)];
+        let fragment_constants = [(
+            "LINEAR_TARGET",
+            StrokeRenderer::linear_target(format) as u8 as f64,
+        )];
         let pipeline = |label: &str,
                         layout: &wgpu::PipelineLayout,
                         vs: &str,
@@ -291,7 +307,10 @@ impl StrokeRenderer {
                 fragment: Some(wgpu::FragmentState {
                     module: &module,
                     entry_point: Some(fs),
-                    compilation_options: Default::default(),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &fragment_constants,
+                        ..Default::default()
+                    },
                     targets: &targets,
                 }),
                 multiview_mask: None,
