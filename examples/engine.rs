@@ -1,15 +1,19 @@
-//! An engine that owns its device: it draws its own triangle and splinetess's curves (wide,
-//! anti-aliased strokes) in one render pass, animating the curves' control points for a few
-//! frames with in-place updates, and saves the last frame as `engine.png`. `tests/engine.rs`
-//! runs the same code.
+//! An engine that owns its device: on a `Bgra8UnormSrgb` target (the usual swapchain format)
+//! with MSAA 4 and a `Depth24Plus` buffer, it draws its own triangle and splinetess's curves
+//! (wide, anti-aliased strokes) in one render pass, animating the curves' control points for a
+//! few frames with in-place updates, and saves the last frame as `engine.png`. `tests/engine.rs`
+//! runs the same code. It names no wgpu version of its own: `splinetess::wgpu`.
 
 use splinetess::gpu::{speed_ranges, style_records, FrameUniform, StrokeRenderer, Tessellator};
 use splinetess::style::Paint;
+use splinetess::wgpu;
 use splinetess::{Batch, Curve, Ends, KindName};
 
 const WIDTH: u32 = 320;
 const HEIGHT: u32 = 200;
-const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Bgra8UnormSrgb;
+const SAMPLES: u32 = 4;
+const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
 
 /// The animated curves at `frame`: the same curves, with moving control points.
 pub fn curves(frame: u32) -> Vec<Curve> {
@@ -80,8 +84,17 @@ pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, frames: u32) -> Frames {
             buffers: &[],
         },
         primitive: Default::default(),
-        depth_stencil: None,
-        multisample: Default::default(),
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: wgpu::MultisampleState {
+            count: SAMPLES,
+            ..Default::default()
+        },
         fragment: Some(wgpu::FragmentState {
             module: &shader,
             entry_point: Some("fs"),
@@ -106,10 +119,27 @@ pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, frames: u32) -> Frames {
         view_formats: &[],
     });
     let view = target.create_view(&Default::default());
+    let attachment = |label, format| {
+        device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: target.size(),
+                mip_level_count: 1,
+                sample_count: SAMPLES,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            })
+            .create_view(&Default::default())
+    };
+    let multisampled = attachment("engine target, 4 samples", FORMAT);
+    let depth = attachment("engine depth", DEPTH);
 
     // splinetess on the engine's device: pipelines once, buffers once.
     let tessellator = Tessellator::new(device);
-    let renderer = StrokeRenderer::new(device, FORMAT, 1, None).expect("stroke pipelines");
+    let renderer =
+        StrokeRenderer::new(device, FORMAT, SAMPLES, Some(DEPTH)).expect("stroke pipelines");
     let camera = renderer
         .frame(
             device,
@@ -150,9 +180,9 @@ pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, frames: u32) -> Frames {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("frame"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
+                    view: &multisampled,
                     depth_slice: None,
-                    resolve_target: None,
+                    resolve_target: Some(&view),
                     ops: wgpu::Operations {
                         load: wgpu::LoadOp::Clear(wgpu::Color {
                             r: 0.06,
@@ -163,7 +193,14 @@ pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, frames: u32) -> Frames {
                         store: wgpu::StoreOp::Store,
                     },
                 })],
-                depth_stencil_attachment: None,
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
                 timestamp_writes: None,
                 occlusion_query_set: None,
                 multiview_mask: None,
@@ -218,8 +255,11 @@ pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, frames: u32) -> Frames {
         .expect("poll");
     let data = pixels.get_mapped_range(..).expect("mapped");
     let mut rgba = Vec::with_capacity((WIDTH * HEIGHT * 4) as usize);
+    // BGRA to RGBA; the bytes are sRGB-encoded, as a PNG's.
     for row in data.chunks(padded as usize) {
-        rgba.extend_from_slice(&row[..(WIDTH * 4) as usize]);
+        for p in row[..(WIDTH * 4) as usize].chunks(4) {
+            rgba.extend_from_slice(&[p[2], p[1], p[0], p[3]]);
+        }
     }
     let vertices = bytemuck::pod_collect_to_vec(&verts.get_mapped_range(..).expect("mapped"));
     Frames {

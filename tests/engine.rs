@@ -37,7 +37,9 @@ fn the_engine_example_draws_its_geometry_and_the_curves() {
             .filter(|p| p.0[..3].iter().zip(c).all(|(a, b)| a.abs_diff(b) <= 1))
             .count()
     };
-    assert!(count([38, 38, 76]) > 10_000, "triangle missing");
+    // The triangle writes linear (0.15, 0.15, 0.3), stored sRGB-encoded; the curve's sRGB
+    // colour (1, 0.53, 0) comes out as its own bytes on the sRGB target.
+    assert!(count([108, 108, 149]) > 10_000, "triangle missing");
     assert!(count([255, 135, 0]) > 100, "orange curve missing");
 
     // Without INDIRECT_FIRST_INSTANCE the strokes are drawn one draw per curve: same picture.
