@@ -428,6 +428,18 @@ fn check_totals(vertices: u64, segments: u64, options: Options) -> Result<(), Sc
     Ok(())
 }
 
+/// What [`Batch::update_curves`] rewrote: ranges of curves, control values and sampling
+/// records.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Changed {
+    /// Curves (headers, colours).
+    pub curves: Range<usize>,
+    /// Control values.
+    pub control: Range<usize>,
+    /// Sampling records.
+    pub sampling: Range<usize>,
+}
+
 /// One curve's packing input.
 #[derive(Clone, Copy)]
 enum Source<'a> {
@@ -800,6 +812,155 @@ impl Batch {
         b.scan = scan;
         b.needs_lengths = needs_lengths;
         Ok(b)
+    }
+
+    /// Rewrites in place the curves packed at `first..first + curves.len()` with `curves`: the
+    /// same curves moved, as an animation sends them each frame. Each must pack to the header
+    /// it replaces (same kind, ends, point count, sampling, times or not…); its control values,
+    /// sampling records and colour are rewritten, nothing else. Matrix kinds are written
+    /// straight from their points; lowered curves (natural's solve, per-point tcb, times,
+    /// Lagrange, adaptive or frame sampling, arc length) are re-planned, which allocates. A
+    /// curve of another shape is an error and leaves the batch unchanged. The result names
+    /// what changed, for [`crate::gpu::Tessellator::write_changed`].
+    pub fn update_curves(&mut self, first: usize, curves: &[Curve]) -> Result<Changed, SceneError> {
+        let end = first + curves.len();
+        let shape = |m: String| SceneError::Shape(m);
+        if end > self.headers.len() {
+            return Err(shape(format!(
+                "curves {first}..{end} of a batch of {}",
+                self.headers.len()
+            )));
+        }
+        if curves.is_empty() {
+            return Ok(Changed::default());
+        }
+        let h0 = self.headers[first];
+        let control = h0.control_base as usize
+            ..self
+                .headers
+                .get(end)
+                .map_or(self.control.len() - 3, |h| h.control_base as usize);
+        let sampling = h0.sampling_base as usize
+            ..self
+                .headers
+                .get(end)
+                .map_or(self.sampling.len(), |h| h.sampling_base as usize);
+        // Runs of curves packed in parallel into scratch space, checked against the headers they
+        // replace, and only then copied in: a refused update changes nothing.
+        struct Run {
+            first: usize,
+            control: Vec<[f32; 4]>,
+            sampling: Vec<SegmentSampling>,
+            colors: Vec<[f32; 4]>,
+        }
+        let this = &*self;
+        let pack_run = |r: Range<usize>| -> Result<Run, SceneError> {
+            let lowered: Vec<Lowered> = curves[r.clone()].iter().map(Lowered::new).collect();
+            let sizes = lowered.iter().fold([0usize; 4], |a, l| {
+                let s = Source::of(l).sizes();
+                [a[0] + s[0], a[1] + s[1], a[2] + s[2], a[3] + s[3]]
+            });
+            let (g0, g1) = (first + r.start, first + r.end);
+            let (h0, h1) = (this.headers[g0], this.headers[g1 - 1]);
+            let next = |f: fn(&CurveHeader) -> u32, total: usize| {
+                this.headers.get(g1).map_or(total, |h| f(h) as usize)
+            };
+            let packed = [
+                next(|h| h.control_base, this.control.len() - 3) - h0.control_base as usize,
+                next(|h| h.sampling_base, this.sampling.len()) - h0.sampling_base as usize,
+                (h1.segment_base + h1.segments - h0.segment_base) as usize,
+                (h1.vertex_base + h1.vertex_count - h0.vertex_base) as usize,
+            ];
+            if sizes != packed {
+                return Err(shape(format!(
+                    "curves {g0}..{g1}: (control values, sampling records, segments, vertices) {sizes:?}, packed as {packed:?}"
+                )));
+            }
+            let n = r.len();
+            let mut run = Run {
+                first: g0,
+                control: vec![[0.0f32; 4]; sizes[0]],
+                sampling: vec![<SegmentSampling as Zeroable>::zeroed(); sizes[1]],
+                colors: vec![[0.0f32; 4]; n],
+            };
+            let mut headers = vec![<CurveHeader as Zeroable>::zeroed(); n];
+            let mut ranges = vec![0..0; n];
+            let mut sink = Sink {
+                headers: &mut headers,
+                control: &mut run.control,
+                sampling: &mut run.sampling,
+                colors: &mut run.colors,
+                ranges: &mut ranges,
+                base: [
+                    h0.control_base,
+                    h0.vertex_base,
+                    h0.segment_base,
+                    h0.sampling_base,
+                ],
+                at: [0; 5],
+                bases: Vec::new(),
+                scan: false,
+                needs_lengths: false,
+            };
+            let mut packer = Packer::default();
+            for (c, l) in curves[r].iter().zip(&lowered) {
+                packer.push(&mut sink, c, Source::of(l));
+            }
+            let bases = std::mem::take(&mut sink.bases);
+            for (i, (new, old)) in headers.iter().zip(&this.headers[g0..g1]).enumerate() {
+                let same_matrix =
+                    this.bases.get(old.basis as usize) == bases.get(new.basis as usize);
+                if !same_matrix
+                    || *new
+                        != (CurveHeader {
+                            basis: new.basis,
+                            ..*old
+                        })
+                {
+                    return Err(shape(format!(
+                        "curve {}: packs as {new:?}, not as {old:?}",
+                        g0 + i
+                    )));
+                }
+            }
+            Ok(run)
+        };
+        let n = curves.len();
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |t| t.get())
+            .clamp(1, n.div_ceil(2048).max(1));
+        let per = n.div_ceil(threads);
+        let runs: Vec<Range<usize>> = (0..n).step_by(per).map(|s| s..(s + per).min(n)).collect();
+        let packed: Vec<Result<Run, SceneError>> = if runs.len() == 1 {
+            runs.into_iter().map(pack_run).collect()
+        } else {
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = runs
+                    .into_iter()
+                    .map(|r| scope.spawn(move || pack_run(r)))
+                    .collect();
+                handles
+                    .into_iter()
+                    .map(|h| {
+                        h.join()
+                            .unwrap_or_else(|_| Err(shape("a packing thread failed".into())))
+                    })
+                    .collect()
+            })
+        };
+        let packed: Vec<Run> = packed.into_iter().collect::<Result<_, _>>()?;
+        for run in packed {
+            let h = self.headers[run.first];
+            let (c, s) = (h.control_base as usize, h.sampling_base as usize);
+            self.control[c..c + run.control.len()].copy_from_slice(&run.control);
+            self.sampling[s..s + run.sampling.len()].copy_from_slice(&run.sampling);
+            self.colors[run.first..run.first + run.colors.len()].copy_from_slice(&run.colors);
+        }
+        Ok(Changed {
+            curves: first..end,
+            control,
+            sampling,
+        })
     }
 
     /// The dispatch parameters.

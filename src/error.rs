@@ -288,6 +288,9 @@ pub enum SceneError {
     /// An MSAA sample count other than 1 or 4.
     #[error("msaa must be 1 or 4, got {0}")]
     Msaa(u32),
+    /// An in-place update with curves of another shape ([`crate::Batch::update_curves`]).
+    #[error("update in place: {0}")]
+    Shape(String),
     /// One curve needs more memory than one GPU buffer binding holds.
     #[error("curve {curve} alone needs {bytes} bytes of GPU buffer, more than one binding holds ({max})")]
     CurveTooLarge {

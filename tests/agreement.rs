@@ -509,3 +509,77 @@ fn cpu_backend_with_length_tables_matches_the_reference() {
     eprintln!("worst arc-length difference: {worst:e} of the curve's length");
     assert!(worst <= 1e-4, "worst {worst:e}");
 }
+
+/// Moving some curves of an uploaded batch in place (`Batch::update_curves` +
+/// `Tessellator::write_changed`) tessellates exactly as packing the moved scene afresh, for
+/// every kind and mode of a mixed scene; a curve of another shape is refused and changes nothing.
+#[test]
+fn curves_moved_in_place_tessellate_as_a_fresh_batch() {
+    let Some(gpu) = common::gpu() else { return };
+    let scene = splinetess::scene::random_scene(600, 28, 4.0, 512)
+        .validate()
+        .unwrap();
+    let original = scene.curves;
+    let mut rng = Rng::new(29);
+    let moved: Vec<Curve> = original
+        .iter()
+        .map(|c| {
+            let mut c = c.clone();
+            let d = glam::DVec3::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0), 0.0);
+            c.points.iter_mut().for_each(|p| *p += d);
+            c
+        })
+        .collect();
+    let mut batch = splinetess::Batch::new(&original, Default::default()).unwrap();
+    let mut uploaded = gpu.tessellator.upload(&gpu.device, &batch).unwrap();
+    let changed = batch.update_curves(150, &moved[150..420]).unwrap();
+    assert_eq!(changed.curves, 150..420);
+    gpu.tessellator
+        .write_changed(&gpu.queue, &uploaded, &batch, &changed)
+        .unwrap();
+    gpu.submit_checked(|enc| gpu.tessellator.encode(enc, &uploaded))
+        .unwrap();
+    let got = gpu.read_back(std::slice::from_mut(&mut uploaded)).unwrap();
+    let expected: Vec<Curve> = original[..150]
+        .iter()
+        .chain(&moved[150..420])
+        .chain(&original[420..])
+        .cloned()
+        .collect();
+    let fresh = splinetess::Batch::new(&expected, Default::default()).unwrap();
+    assert_eq!(batch.control, fresh.control);
+    assert_eq!(batch.headers, fresh.headers);
+    let reference = cpu::tessellate(&expected);
+    // Adaptive curves' GPU counts may differ from the f64 ones: compare curve by curve where
+    // the counts agree, and require most of them to.
+    let mut compared = 0;
+    for i in 0..expected.len() {
+        let (g, c) = (got.curve(i), reference.curve(i));
+        if g.len() != c.len() {
+            continue;
+        }
+        compared += 1;
+        for (a, b) in g.iter().zip(c) {
+            let d = (glam::Vec3::from(a.position) - glam::Vec3::from(b.position)).length();
+            assert!(d <= 1e-3, "curve {i}: {a:?} vs {b:?}");
+        }
+    }
+    assert!(
+        compared * 10 >= expected.len() * 9,
+        "{compared} of {}",
+        expected.len()
+    );
+    // Another shape: one point fewer. Refused, nothing written.
+    let before = batch.control.clone();
+    let i = (0..moved.len())
+        .find(|&i| {
+            let c = &moved[i];
+            c.kind == splinetess::KindName::Bspline && c.points.len() > 5 && c.times.is_none()
+        })
+        .expect("a B-spline in the scene");
+    let mut shorter = moved[i].clone();
+    shorter.points.pop();
+    let e = batch.update_curves(i, &[shorter]).unwrap_err();
+    assert!(e.to_string().contains("update in place"), "{e}");
+    assert_eq!(batch.control, before);
+}

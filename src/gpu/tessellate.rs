@@ -442,6 +442,55 @@ impl Tessellator {
         Ok(())
     }
 
+    /// Writes what [`Batch::update_curves`] changed in `batch` into `gpu` (uploaded from a batch of
+    /// the same shape): only those curves' control values, sampling records and colours, by
+    /// `write_buffer`. Control values are written as bytes of `[f32; 4]`, so an engine moving a
+    /// few curves of a large batch writes a few hundred bytes a frame.
+    pub fn write_changed(
+        &self,
+        queue: &wgpu::Queue,
+        gpu: &GpuBatch,
+        batch: &Batch,
+        changed: &crate::batch::Changed,
+    ) -> Result<(), Error> {
+        let [_, _, control, _, sampling] = &gpu.inputs;
+        if [
+            batch.headers.len(),
+            batch.control.len(),
+            batch.bases.len(),
+            batch.sampling.len(),
+        ] != gpu.layout
+        {
+            return Err(Error::BatchShape(
+                "write_changed needs the batch this GpuBatch was uploaded from".into(),
+            ));
+        }
+        let write = |buffer: &wgpu::Buffer, at: usize, bytes: &[u8]| {
+            if !bytes.is_empty() {
+                queue.write_buffer(buffer, at as u64, bytes);
+            }
+        };
+        let r = &changed.control;
+        write(
+            control,
+            r.start * 16,
+            bytemuck::cast_slice(&batch.control[r.clone()]),
+        );
+        let r = &changed.sampling;
+        write(
+            sampling,
+            r.start * 16,
+            bytemuck::cast_slice(&batch.sampling[r.clone()]),
+        );
+        let r = &changed.curves;
+        write(
+            &gpu.colors,
+            r.start * 16,
+            bytemuck::cast_slice(&batch.colors[r.clone()]),
+        );
+        Ok(())
+    }
+
     /// Workgroup grid covering `items` invocations (2D beyond one dimension's limit).
     pub(crate) fn grid(&self, items: u32) -> (u32, u32) {
         let groups = items.div_ceil(WORKGROUP_SIZE);
