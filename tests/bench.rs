@@ -121,3 +121,31 @@ fn options_that_cannot_be_honoured_are_refused() {
         );
     }
 }
+
+#[test]
+fn frames_mode_reports_host_and_frame_times() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let o = bench(&["--frames", "--curves", "40", "--runs", "2", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let paths: Vec<&str> = rows.iter().map(|r| r["path"].as_str().unwrap()).collect();
+    assert_eq!(
+        paths,
+        [
+            "frame-host-update",
+            "frame-host-repack",
+            "frame-lines",
+            "frame-strokes",
+            "frame-strokes-msaa4"
+        ]
+    );
+    for r in &rows {
+        assert!(r["ms"].as_f64().is_some_and(|ms| ms > 0.0), "{r}");
+        assert_eq!(r["curves"].as_u64(), Some(40));
+    }
+}
