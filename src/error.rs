@@ -321,7 +321,7 @@ pub enum Error {
     #[error(transparent)]
     Scene(#[from] SceneError),
     /// No adapter could be created.
-    #[error("no GPU adapter found (tried: {tried}); on Debian/Ubuntu install lavapipe with `apt-get install mesa-vulkan-drivers`, or use --backend cpu")]
+    #[error("no GPU adapter found (tried: {tried}); on Debian/Ubuntu install lavapipe with `apt-get install mesa-vulkan-drivers`")]
     NoAdapter {
         /// What was tried.
         tried: String,

@@ -522,12 +522,8 @@ fn main() -> ExitCode {
     let hint = no_adapter_hint(&cli.command);
     match output::remove_temporaries_on_signals().and_then(|()| run(cli)) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(Error::NoAdapter { tried }) => {
-            // The library's message ends in a hint for `tessellate` only: each command's own.
-            eprintln!(
-                "splinetess: error: no GPU adapter found (tried: {tried}); on Debian/Ubuntu \
-                 install lavapipe with `apt-get install mesa-vulkan-drivers`{hint}"
-            );
+        Err(e @ Error::NoAdapter { .. }) => {
+            eprintln!("splinetess: error: {e}{hint}");
             ExitCode::from(3)
         }
         Err(e) => {
