@@ -329,6 +329,14 @@ pub enum Error {
     /// The device request, a submission or a readback failed.
     #[error("GPU error: {0}")]
     Gpu(String),
+    /// The caller's device lacks a feature, limit or capability a pipeline needs.
+    #[error("the device lacks {missing}, which {needed_by} needs (ask for `StrokeRenderer::required_limits(&adapter)` and the other `required_*` in `request_device`)")]
+    DeviceLacks {
+        /// What is missing, with the value needed and the device's.
+        missing: String,
+        /// The pipeline that needs it.
+        needed_by: &'static str,
+    },
     /// Reading an input file (exit code 2: the user named it).
     #[error("reading {path}: {source}")]
     Read {

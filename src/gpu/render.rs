@@ -416,7 +416,7 @@ impl Gpu {
             }));
         }
         let caps = self.adapter.get_downlevel_capabilities();
-        let storage = wgpu::DownlevelFlags::VERTEX_STORAGE | wgpu::DownlevelFlags::FRAGMENT_STORAGE;
+        let storage = StrokeRenderer::required_downlevel_flags(1);
         if !caps.flags.contains(storage) {
             return Err(Error::Gpu(format!(
                 "adapter {:?} cannot read storage buffers in vertex and fragment shaders, which strokes need",

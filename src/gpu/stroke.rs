@@ -178,6 +178,64 @@ fn draw_args(styles: &[StyleRecord]) -> Vec<[u32; 4]> {
 }
 
 impl StrokeRenderer {
+    /// Features to ask for in `request_device`: none are required; `INDIRECT_FIRST_INSTANCE`
+    /// where the adapter has it (one `multi_draw_indirect` per batch instead of a draw per
+    /// curve).
+    pub fn required_features(adapter: &wgpu::Adapter) -> wgpu::Features {
+        adapter.features() & wgpu::Features::INDIRECT_FIRST_INSTANCE
+    }
+
+    /// Limits to ask for in `request_device`: WebGPU's defaults (which every Vulkan, Metal and
+    /// DX12 adapter meets) with the adapter's own storage-buffer and buffer sizes, so that large
+    /// batches fit in one binding. The strokes need 3 storage buffers in the vertex stage, 1 in
+    /// the fragment stage and 7 inter-stage locations.
+    pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
+        let have = adapter.limits();
+        wgpu::Limits {
+            max_storage_buffer_binding_size: have.max_storage_buffer_binding_size,
+            max_buffer_size: have.max_buffer_size,
+            ..wgpu::Limits::default()
+        }
+    }
+
+    /// Downlevel capabilities the adapter must have (`adapter.get_downlevel_capabilities()`):
+    /// storage buffers in the vertex and fragment stages, and per-sample shading for
+    /// `sample_count > 1`.
+    pub fn required_downlevel_flags(sample_count: u32) -> wgpu::DownlevelFlags {
+        let mut flags =
+            wgpu::DownlevelFlags::VERTEX_STORAGE | wgpu::DownlevelFlags::FRAGMENT_STORAGE;
+        if sample_count > 1 {
+            flags |= wgpu::DownlevelFlags::MULTISAMPLED_SHADING;
+        }
+        flags
+    }
+
+    /// The limits of `device` below what the stroke pipelines need, as a typed error.
+    fn check_device(device: &wgpu::Device) -> Result<(), Error> {
+        let have = device.limits();
+        for (name, need, got) in [
+            (
+                "max_storage_buffers_per_shader_stage",
+                3,
+                have.max_storage_buffers_per_shader_stage,
+            ),
+            (
+                "max_inter_stage_shader_variables",
+                7,
+                have.max_inter_stage_shader_variables,
+            ),
+            ("max_vertex_buffers", 1, have.max_vertex_buffers),
+        ] {
+            if got < need {
+                return Err(Error::DeviceLacks {
+                    missing: format!("the limit {name} ≥ {need} (it has {got})"),
+                    needed_by: "StrokeRenderer",
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Whether a colour target stores linear light: the `*Srgb` formats (they encode on write
     /// and blend in linear light) and the float formats. Strokes are written in linear light
     /// there and sRGB-encoded on the other (unorm) formats.
@@ -205,6 +263,7 @@ impl StrokeRenderer {
         sample_count: u32,
         depth_format: Option<wgpu::TextureFormat>,
     ) -> Result<StrokeRenderer, Error> {
+        StrokeRenderer::check_device(device)?;
         super::checked(device, || {
             StrokeRenderer::build(device, format, sample_count, depth_format)
         })
