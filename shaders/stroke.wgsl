@@ -55,9 +55,8 @@ const WINDOW: u32 = 255u;
 // ... and within this many reaches of polyline: a U-turn tighter than the width overlaps
 // itself over about π reaches.
 const ARC: f32 = 8.0;
-// The vertex of a triangle whose flat outputs the rasterizer uses: 0 (first) or 2 (last, GL).
-override FLAT_VERTEX: u32 = 0u;
-// Whether the colour target stores linear light (see `output`).
+// Whether the colour target stores linear light (see `output`). Set only when true: with an
+// override constant given, wgpu's GL backend draws nothing.
 override LINEAR_TARGET: bool = false;
 // Lengths below this (pixels) have no direction.
 const TINY: f32 = 1e-6;
@@ -205,9 +204,9 @@ fn vs_stroke(@builtin(vertex_index) index: u32, @builtin(instance_index) curve: 
     }
     let reach = ext * (hw + 0.5);
     // Flat values come from one vertex of each triangle, the first (Vulkan, Metal, DX12) or
-    // the last (GL): only that one walks.
+    // the last (GL): the middle one skips the walk.
     var n = vec2<u32>(0u);
-    if index % 3u == FLAT_VERTEX {
+    if index % 3u != 1u {
         n = competitors(st.first, k, m, closed, a.xy, b.xy, reach, hw + 0.5);
     }
     out.curve = vec4<u32>(st.first, k, m, select(0u, 1u, closed) | n.x << 8u | n.y << 16u);

@@ -318,17 +318,13 @@ impl StrokeRenderer {
             step_mode: wgpu::VertexStepMode::Instance,
             attributes: &wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4],
         })];
-        // The vertex whose flat outputs a triangle uses (`FLAT_VERTEX` in WGSL): GL takes the
-        // last, the other backends the first.
-        let flat = match device.adapter_info().backend {
-            wgpu::Backend::Gl => 2.0,
-            _ => 0.0,
+        // Override constants only where they differ from the defaults: given any, wgpu's GL
+        // backend draws nothing.
+        let linear = [("LINEAR_TARGET", 1.0)];
+        let fragment_constants: &[(&str, f64)] = match StrokeRenderer::linear_target(format) {
+            true => &linear,
+            false => &[],
         };
-        let vertex_constants = [("FLAT_VERTEX", flat)];
-        let fragment_constants = [(
-            "LINEAR_TARGET",
-            StrokeRenderer::linear_target(format) as u8 as f64,
-        )];
         let pipeline = |label: &str,
                         layout: &wgpu::PipelineLayout,
                         vs: &str,
@@ -341,14 +337,7 @@ impl StrokeRenderer {
                 vertex: wgpu::VertexState {
                     module: &module,
                     entry_point: Some(vs),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: if vs == "vs_stroke" {
-                            &vertex_constants
-                        } else {
-                            &[]
-                        },
-                        ..Default::default()
-                    },
+                    compilation_options: Default::default(),
                     buffers,
                 },
                 primitive: wgpu::PrimitiveState::default(),
@@ -367,7 +356,7 @@ impl StrokeRenderer {
                     module: &module,
                     entry_point: Some(fs),
                     compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &fragment_constants,
+                        constants: fragment_constants,
                         ..Default::default()
                     },
                     targets: &targets,

@@ -1,0 +1,43 @@
+//! Device requirements: what `StrokeRenderer::required_*` ask for is enough, and a device
+//! without it gets a typed error. Its own binary: on the GL backend, devices created beside
+//! other tests' rendering disturb them.
+
+mod common;
+
+#[test]
+fn device_requirements_are_stated_and_checked() {
+    use splinetess::gpu::StrokeRenderer;
+    let Some(gpu) = common::gpu() else { return };
+    let adapter = &gpu.adapter;
+    let request = |limits: wgpu::Limits| {
+        pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            required_features: StrokeRenderer::required_features(adapter),
+            required_limits: limits,
+            ..Default::default()
+        }))
+        .unwrap()
+    };
+    // What the functions ask for is enough, with and without multisampling.
+    let flags = adapter.get_downlevel_capabilities().flags;
+    assert!(flags.contains(StrokeRenderer::required_downlevel_flags(4)));
+    assert!(StrokeRenderer::required_downlevel_flags(4)
+        .contains(wgpu::DownlevelFlags::MULTISAMPLED_SHADING));
+    let (device, _queue) = request(StrokeRenderer::required_limits(adapter));
+    let format = wgpu::TextureFormat::Rgba8Unorm;
+    StrokeRenderer::new(&device, format, 1, None).unwrap();
+    StrokeRenderer::new(&device, format, 4, None).unwrap();
+    // A device with too few storage buffers per stage: a typed error that names the limit.
+    let (small, _queue) = request(wgpu::Limits {
+        max_storage_buffers_per_shader_stage: 2,
+        ..StrokeRenderer::required_limits(adapter)
+    });
+    match StrokeRenderer::new(&small, format, 1, None) {
+        Err(splinetess::Error::DeviceLacks { missing, .. }) => {
+            assert!(
+                missing.contains("max_storage_buffers_per_shader_stage ≥ 3"),
+                "{missing}"
+            )
+        }
+        other => panic!("{:?}", other.err()),
+    }
+}
