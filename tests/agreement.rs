@@ -583,3 +583,31 @@ fn curves_moved_in_place_tessellate_as_a_fresh_batch() {
     assert!(e.to_string().contains("update in place"), "{e}");
     assert_eq!(batch.control, before);
 }
+
+/// A degenerate adaptive curve (every point the same; found by tests/hostile.rs) whose GPU
+/// sample counts exceed the vertices reserved for it gives an error, never a panic or a read
+/// past the buffer's end — on the mapped and on the staging readback path alike.
+#[test]
+fn gpu_counts_beyond_the_reserve_are_an_error() {
+    let Some(gpu) = common::gpu() else { return };
+    let json = r#"{"width": 64, "height": 64, "curves": [{"kind": "cardinal", "ends": "open",
+        "points": [[-9.4, -9.4], [-9.4, -9.4], [-9.4, -9.4], [-9.4, -9.4], [-9.4, -9.4], [-9.4, -9.4]],
+        "tension": -0.4, "bias": 0.3, "tolerance": 1.625}]}"#;
+    let scene = splinetess::Scene::from_json(json)
+        .unwrap()
+        .validate()
+        .unwrap();
+    match gpu.tessellate(&scene.curves) {
+        Ok(t) => {
+            let c = cpu::tessellate(&scene.curves);
+            let segments = 3;
+            assert!(t.vertices.len() <= c.vertices.len() + segments);
+        }
+        Err(e) => {
+            eprintln!("degenerate curve: {e}");
+            assert!(matches!(e, splinetess::Error::Gpu(_)), "{e}")
+        }
+    }
+    let mut t = Tessellation::default();
+    let _ = gpu.tessellate_into(&scene.curves, Default::default(), &mut t);
+}

@@ -323,6 +323,12 @@ impl Gpu {
         if size == 0 {
             return Ok(f(&[]));
         }
+        if size > buffer.size() {
+            return Err(Error::Gpu(format!(
+                "reading {size} bytes of a buffer of {}",
+                buffer.size()
+            )));
+        }
         if buffer.usage().contains(wgpu::BufferUsages::MAP_READ) {
             return self.mapped(buffer, size, f);
         }

@@ -618,6 +618,15 @@ impl Gpu {
                 .windows(2)
                 .map(|w| offsets[w[0] as usize]..offsets[w[1] as usize])
                 .collect();
+            // The reserve allows one vertex per segment more than the f64 counts; a GPU count
+            // beyond it (degenerate tolerances) would have been written past the buffer's end.
+            let capacity = b.vertices.size() / 16;
+            if offsets[n] as u64 > capacity {
+                return Err(Error::Gpu(format!(
+                    "the GPU placed {} vertices, more than the {capacity} reserved for the batch",
+                    offsets[n]
+                )));
+            }
             b.vertex_count = offsets[n];
             b.offsets = None;
         }
