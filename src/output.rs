@@ -160,7 +160,7 @@ impl std::str::FromStr for Format {
     }
 }
 
-/// The writer handed to [`write`]'s closure. It remembers the first I/O error of the destination,
+/// The writer handed to [`write()`]'s closure. It remembers the first I/O error of the destination,
 /// so that error is what gets reported however the closure wrapped it.
 pub struct Sink<'a> {
     inner: &'a mut dyn Write,
@@ -189,7 +189,7 @@ impl Write for Sink<'_> {
     }
 }
 
-/// An I/O error inside a [`write`] closure (the destination's name is filled in by [`write`]).
+/// An I/O error inside a [`write()`] closure (the destination's name is filled in by [`write()`]).
 pub fn failed(source: io::Error) -> Error {
     Error::Write {
         path: String::new(),
@@ -207,7 +207,7 @@ fn pending() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
 }
 
 /// Starts a thread that, on SIGINT, SIGTERM or SIGHUP, removes the temporary files being written
-/// and then ends the process as the signal would have (for programs that write with [`write`];
+/// and then ends the process as the signal would have (for programs that write with [`write()`];
 /// a library embedding this crate decides its own signal handling).
 pub fn remove_temporaries_on_signals() -> Result<(), Error> {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};

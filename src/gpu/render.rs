@@ -400,7 +400,7 @@ impl Gpu {
 
     /// Renders like [`Gpu::render`], handing the image to `sink` top to bottom in bands of whole
     /// rows (straight-alpha RGBA8, `4 · width` bytes a row): beside the GPU's own target, only one
-    /// band of at most [`READBACK_BAND_BYTES`] is held, so big images fit in bounded memory.
+    /// band of at most `READBACK_BAND_BYTES` (32 MiB) is held, so big images fit in bounded memory.
     pub fn render_rows(
         &self,
         scene: &ValidScene,
