@@ -55,8 +55,7 @@ const WINDOW: u32 = 255u;
 // ... and within this many reaches of polyline: a U-turn tighter than the width overlaps
 // itself over about π reaches.
 const ARC: f32 = 8.0;
-// Whether the colour target stores linear light (see `output`). Set only when true: with an
-// override constant given, wgpu's GL backend draws nothing.
+// Whether the colour target stores linear light (see `output`); set by the renderer.
 override LINEAR_TARGET: bool = false;
 // Lengths below this (pixels) have no direction.
 const TINY: f32 = 1e-6;

@@ -318,8 +318,7 @@ impl StrokeRenderer {
             step_mode: wgpu::VertexStepMode::Instance,
             attributes: &wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4, 2 => Float32x4],
         })];
-        // Override constants only where they differ from the defaults: given any, wgpu's GL
-        // backend draws nothing.
+        // `LINEAR_TARGET` in WGSL, given only where it differs from the default.
         let linear = [("LINEAR_TARGET", 1.0)];
         let fragment_constants: &[(&str, f64)] = match StrokeRenderer::linear_target(format) {
             true => &linear,
