@@ -306,6 +306,29 @@ pub fn bench_cpu(
     rows
 }
 
+/// `cpu-tables-N`: the CLI's CPU backend ([`cpu::tessellate_tables`]) with derivatives and arc
+/// length, on `threads` threads, median of `cfg.runs` after one unmeasured run.
+pub fn bench_cpu_tables(curves: &[Curve], threads: usize, cfg: &BenchConfig) -> Measurement {
+    let mut times = Vec::with_capacity(cfg.runs);
+    let mut vertices = 0;
+    for run in 0..1 + cfg.runs {
+        let t = Instant::now();
+        let out = cpu::tessellate_tables(curves, cfg.options(), threads);
+        vertices = out.vertices.len();
+        if run > 0 {
+            times.push(ms(t.elapsed()));
+        }
+    }
+    let mut m = finish(
+        format!("cpu-tables-{threads}"),
+        cfg,
+        vertices,
+        median(times),
+    );
+    m.device = format!("{threads} thread(s), f64, arc length by 16-piece tables");
+    m
+}
+
 /// The CPU write floor: filling an output of `vertices` 16-byte vertices, reused between runs,
 /// on `threads` threads (`cpu-fill-N`).
 pub fn bench_fill(vertices: usize, threads: usize, cfg: &BenchConfig) -> Measurement {
@@ -704,9 +727,17 @@ pub fn measure_all(
         for &t in &counts {
             rows.push(bench_fill(rows[0].vertices, t, &cpu_cfg));
         }
-        for fast in [false, true] {
+        if cfg.extras {
+            // The fast path computes positions only; with derivatives the CPU rows are the
+            // f64 evaluator with the GPU's arc-length tables (the CLI's CPU backend).
             for &t in &counts {
-                rows.extend(bench_cpu(&set, t, fast, &cpu_cfg));
+                rows.push(bench_cpu_tables(&set, t, &cpu_cfg));
+            }
+        } else {
+            for fast in [false, true] {
+                for &t in &counts {
+                    rows.extend(bench_cpu(&set, t, fast, &cpu_cfg));
+                }
             }
         }
     }

@@ -403,6 +403,12 @@ pub fn tessellate_parallel(curves: &[Curve], options: Options, threads: usize) -
     parallel_by(curves, options, threads, ArcRule::Reference)
 }
 
+/// The CLI's CPU backend ([`try_tessellate_with`]) on `threads` threads, without the budget
+/// check: the f64 evaluator with arc length by the GPU's 16-piece tables.
+pub fn tessellate_tables(curves: &[Curve], options: Options, threads: usize) -> Tessellation {
+    parallel_by(curves, options, threads, ArcRule::Tables)
+}
+
 fn parallel_by(curves: &[Curve], options: Options, threads: usize, rule: ArcRule) -> Tessellation {
     let threads = threads.max(1).min(curves.len().max(1));
     let run = |part: &[Curve]| {

@@ -53,17 +53,14 @@ fn json_rows_cover_floors_kernels_and_cpu_paths_with_floor_fractions() {
             .map(|l| serde_json::from_str(l).unwrap())
             .collect();
         let paths: Vec<&str> = rows.iter().map(|r| r["path"].as_str().unwrap()).collect();
-        for want in [
-            "gpu-floor",
-            "gpu",
-            "gpu-general",
-            "gpu-e2e",
-            "cpu-fill-1",
-            "cpu-ref-1",
-            "cpu-fast-1",
-            "cpu-fast-1-cold",
-        ] {
-            assert!(paths.contains(&want), "{extra:?}: no {want} in {paths:?}");
+        let cpu: &[&str] = if extra.contains(&"--derivatives") {
+            &["cpu-tables-1"]
+        } else {
+            &["cpu-ref-1", "cpu-fast-1", "cpu-fast-1-cold"]
+        };
+        let always = ["gpu-floor", "gpu", "gpu-general", "gpu-e2e", "cpu-fill-1"];
+        for want in always.iter().chain(cpu) {
+            assert!(paths.contains(want), "{extra:?}: no {want} in {paths:?}");
         }
         // Every path produced the same number of vertices, and every row but the reference
         // has its fraction of the floor measured in the same run.
