@@ -366,7 +366,8 @@ pub fn bench_fill(vertices: usize, threads: usize, cfg: &BenchConfig) -> Measure
 
 /// The GPU write floors: `gpu-floor` (one invocation per vertex, consecutive lanes on
 /// consecutive vertices) and `gpu-floor-segment` (one invocation per segment, the tessellator's
-/// store pattern), storing as many bytes as the batch's tessellation into a buffer of its size,
+/// store pattern; only when the output fits one binding), storing as many bytes as the
+/// batch's tessellation into buffers of its size,
 /// timed like [`bench_gpu`]. Curves are assumed alike (`cfg`'s shape).
 pub fn bench_gpu_floor(
     gpu: &Gpu,
@@ -415,8 +416,8 @@ pub fn bench_gpu_floor(
         parts.push((n, uniform, output));
     }
     let mut rows = Vec::new();
-    // The per-segment pattern writes 16-byte vertices only.
-    let patterns: &[(&str, &str)] = if cfg.extras {
+    // The per-segment pattern writes 16-byte vertices only, into one buffer.
+    let patterns: &[(&str, &str)] = if cfg.extras || parts.len() > 1 {
         &[("per_vertex", "gpu-floor")]
     } else {
         &[
