@@ -310,14 +310,27 @@ impl Lowered {
 pub fn lower(curves: &[Curve], threads: usize) -> Vec<Lowered> {
     let threads = threads.clamp(1, curves.len().max(1));
     let per = curves.len().div_ceil(threads).max(1);
+    let parts = run_jobs(curves.chunks(per).collect(), |part: &[Curve]| {
+        part.iter().map(Lowered::new).collect::<Vec<_>>()
+    });
+    parts.into_iter().flatten().collect()
+}
+
+/// Runs `f` on every job, each on its own thread when there are several; results in job
+/// order. A panic in a job is resumed here, never turned into a missing result.
+pub(crate) fn run_jobs<T: Send, R: Send>(jobs: Vec<T>, f: impl Fn(T) -> R + Sync) -> Vec<R> {
+    if jobs.len() <= 1 {
+        return jobs.into_iter().map(f).collect();
+    }
+    let f = &f;
     std::thread::scope(|scope| {
-        let handles: Vec<_> = curves
-            .chunks(per)
-            .map(|part| scope.spawn(move || part.iter().map(Lowered::new).collect::<Vec<_>>()))
+        let handles: Vec<_> = jobs
+            .into_iter()
+            .map(|job| scope.spawn(move || f(job)))
             .collect();
         handles
             .into_iter()
-            .flat_map(|h| h.join().unwrap_or_default())
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
             .collect()
     })
 }
@@ -777,18 +790,7 @@ impl Batch {
             }
             sink
         }
-        let fill = |job| fill(curves, sources, job);
-        let done: Vec<Sink<'_>> = if sinks.len() <= 1 {
-            sinks.into_iter().map(fill).collect()
-        } else {
-            std::thread::scope(|scope| {
-                let handles: Vec<_> = sinks
-                    .into_iter()
-                    .map(|job| scope.spawn(move || fill(job)))
-                    .collect();
-                handles.into_iter().filter_map(|h| h.join().ok()).collect()
-            })
-        };
+        let done: Vec<Sink<'_>> = run_jobs(sinks, |job| fill(curves, sources, job));
         let mut bases = Vec::new();
         let (mut scan, mut needs_lengths) = (false, options.extras);
         for sink in done {
@@ -931,23 +933,7 @@ impl Batch {
             .clamp(1, n.div_ceil(2048).max(1));
         let per = n.div_ceil(threads);
         let runs: Vec<Range<usize>> = (0..n).step_by(per).map(|s| s..(s + per).min(n)).collect();
-        let packed: Vec<Result<Run, SceneError>> = if runs.len() == 1 {
-            runs.into_iter().map(pack_run).collect()
-        } else {
-            std::thread::scope(|scope| {
-                let handles: Vec<_> = runs
-                    .into_iter()
-                    .map(|r| scope.spawn(move || pack_run(r)))
-                    .collect();
-                handles
-                    .into_iter()
-                    .map(|h| {
-                        h.join()
-                            .unwrap_or_else(|_| Err(shape("a packing thread failed".into())))
-                    })
-                    .collect()
-            })
-        };
+        let packed: Vec<Result<Run, SceneError>> = run_jobs(runs, pack_run);
         let packed: Vec<Run> = packed.into_iter().collect::<Result<_, _>>()?;
         for run in packed {
             let h = self.headers[run.first];
