@@ -1,7 +1,7 @@
 // Draws the tessellated vertices as 1-px line strips, straight from the compute output.
 
 struct View {
-    // clip.xy = position.xy * scale + offset
+    // clip.xy = position.xy * scale + offset, for positions relative to the camera origin
     scale: vec2<f32>,
     offset: vec2<f32>,
 }
@@ -14,9 +14,12 @@ struct VertexOut {
 }
 
 @vertex
-fn vs_main(@location(0) vertex: vec4<f32>, @location(1) color: vec4<f32>) -> VertexOut {
+fn vs_main(@location(0) vertex: vec4<f32>, @location(1) color: vec4<f32>,
+           @location(2) placement: vec4<f32>) -> VertexOut {
     var out: VertexOut;
-    out.clip = vec4<f32>(vertex.xy * view.scale + view.offset, 0.0, 1.0);
+    // The vertex is relative to its curve's origin, `placement` is that origin relative to the
+    // camera origin.
+    out.clip = vec4<f32>((vertex.xy + placement.xy) * view.scale + view.offset, 0.0, 1.0);
     out.color = color;
     return out;
 }

@@ -38,6 +38,12 @@ struct Style {
 // Two vec4 per vertex: velocity.xyz and s, acceleration.xyz and padding.
 @group(1) @binding(1) var<storage, read> extras: array<vec4<f32>>;
 @group(1) @binding(2) var<storage, read> styles: array<Style>;
+// Per curve: its origin minus the camera origin (vertices are relative to the curve's origin,
+// `view_proj` maps positions relative to the camera origin; both stay small near the camera).
+@group(1) @binding(3) var<storage, read> placements: array<vec4<f32>>;
+
+// The placement of the curve being drawn (zero for markers, which are placed on the CPU).
+var<private> placement: vec3<f32>;
 
 const JOIN_MITER: u32 = 0u;
 const JOIN_BEVEL: u32 = 1u;
@@ -61,9 +67,9 @@ override LINEAR_TARGET: bool = false;
 const TINY: f32 = 1e-6;
 const FAR: f32 = 1e9;
 
-// Clip position of a scene point.
+// Clip position of a vertex of the current curve.
 fn project(p: vec3<f32>) -> vec4<f32> {
-    return frame.view_proj * vec4<f32>(p, 1.0);
+    return frame.view_proj * vec4<f32>(p + placement, 1.0);
 }
 
 // Framebuffer pixels (y down, as @builtin(position) in the fragment stage) and depth.
@@ -147,13 +153,17 @@ struct StrokeOut {
     // The curve's first vertex, this segment's index, the segment count, and closed (bit 0),
     // the competitors ahead (bits 8–15) and behind (16–23).
     @location(6) @interpolate(flat) curve: vec4<u32>,
+    // The curve's placement (xyz).
+    @location(7) @interpolate(flat) placement: vec4<f32>,
 }
 
 @vertex
 fn vs_stroke(@builtin(vertex_index) index: u32, @builtin(instance_index) curve: u32) -> StrokeOut {
     let st = styles[curve];
     let k = index / 6u;
+    placement = placements[curve].xyz;
     var out: StrokeOut;
+    out.placement = vec4<f32>(placement, 0.0);
     // Outside the clip volume: the triangle is dropped.
     out.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0);
     let i = st.first + k;
@@ -464,6 +474,7 @@ fn fs_stroke_samples(in: StrokeOut, @builtin(sample_index) sample: u32) -> @loca
 }
 
 fn shade_stroke(in: StrokeOut) -> vec4<f32> {
+    placement = in.placement.xyz;
     let x = in.clip.xy;
     let a = in.seg.xy;
     let b = in.seg.zw;

@@ -318,23 +318,129 @@ fn measure(@builtin(global_invocation_id) gid: vec3<u32>,
         s += integrate(h, seg, c, f32(q) / f32(PIECES), f32(q + 1u) / f32(PIECES));
         lengths[g * PIECES + q] = s;
     }
+    // Flags the curves' first segments for `accumulate` (which overwrites the slot).
+    lengths[params.segment_count * PIECES + g] = select(0.0, 1.0, seg == 0u);
 }
 
-@compute @workgroup_size(64)
-fn accumulate(@builtin(global_invocation_id) gid: vec3<u32>,
+// --- Arc length at each segment's start: a segmented exclusive scan of the segments' lengths,
+// restarting at every curve's first segment (flagged by `measure`). Reduce-then-scan like the
+// vertex offsets: blocks of SCAN_BLOCK segments scan themselves, one workgroup then scans the
+// blocks' carries; no invocation walks a curve's segments, so a curve may have any number of
+// segments. Slot layout after the tables: per segment the length from its curve's start, or
+// (for segments whose curve began in an earlier block) from the block's start; then per block
+// the carry into it (`length_before` adds it).
+
+var<workgroup> seg_flags: array<u32, 256>;
+var<workgroup> seg_sums: array<f32, 256>;
+
+struct Run {
+    // Whether a curve starts within the run, and the length since the last start (or since the
+    // run's start when none does).
+    restarts: u32,
+    sum: f32,
+}
+
+// The run `a` followed by the run `b`.
+fn join(a: Run, b: Run) -> Run {
+    return Run(a.restarts | b.restarts, select(a.sum + b.sum, b.sum, b.restarts != 0u));
+}
+
+// Exclusive segmented scan of the lanes' runs (Hillis-Steele in workgroup memory); returns the
+// run of the lanes before this one and the workgroup's whole run. Uniform control flow only.
+fn workgroup_runs(lid: u32, run: Run) -> array<Run, 2> {
+    seg_flags[lid] = run.restarts;
+    seg_sums[lid] = run.sum;
+    workgroupBarrier();
+    for (var d = 1u; d < SCAN_LANES; d = d * 2u) {
+        var before = Run(0u, 0.0);
+        if lid >= d {
+            before = Run(seg_flags[lid - d], seg_sums[lid - d]);
+        }
+        workgroupBarrier();
+        let joined = join(before, Run(seg_flags[lid], seg_sums[lid]));
+        seg_flags[lid] = joined.restarts;
+        seg_sums[lid] = joined.sum;
+        workgroupBarrier();
+    }
+    var before = Run(0u, 0.0);
+    if lid > 0u {
+        before = Run(seg_flags[lid - 1u], seg_sums[lid - 1u]);
+    }
+    let total = Run(seg_flags[SCAN_LANES - 1u], seg_sums[SCAN_LANES - 1u]);
+    workgroupBarrier();
+    return array<Run, 2>(before, total);
+}
+
+@compute @workgroup_size(256)
+fn accumulate(@builtin(workgroup_id) wid: vec3<u32>,
+              @builtin(local_invocation_index) lid: u32,
               @builtin(num_workgroups) groups: vec3<u32>) {
-    let c = global_index(gid, groups);
-    if c >= params.curve_count {
+    let block = wid.x + wid.y * groups.x;
+    let n = params.segment_count;
+    let starts_at = n * PIECES;
+    var lens: array<f32, 4>;
+    var starts: array<bool, 4>;
+    var run = Run(0u, 0.0);
+    for (var i = 0u; i < SCAN_ITEMS; i++) {
+        let g = block * SCAN_BLOCK + lid * SCAN_ITEMS + i;
+        lens[i] = 0.0;
+        starts[i] = false;
+        if g < n {
+            lens[i] = lengths[g * PIECES + PIECES - 1u];
+            starts[i] = lengths[starts_at + g] > 0.5;
+        }
+        run = join(run, Run(select(0u, 1u, starts[i]), lens[i]));
+    }
+    let r = workgroup_runs(lid, run);
+    if block >= block_count() {
         return;
     }
-    let h = header(c);
-    let starts_at = params.segment_count * PIECES;
-    var s = 0.0;
-    for (var i = 0u; i < h.segments; i++) {
-        let g = h.segment_base + i;
-        lengths[starts_at + g] = s;
-        s += lengths[g * PIECES + PIECES - 1u];
+    var s = r[0].sum;
+    for (var i = 0u; i < SCAN_ITEMS; i++) {
+        let g = block * SCAN_BLOCK + lid * SCAN_ITEMS + i;
+        if starts[i] {
+            s = 0.0;
+        }
+        if g < n {
+            lengths[starts_at + g] = s;
+        }
+        s += lens[i];
     }
+    if lid == 0u {
+        lengths[starts_at + n + 2u * block] = r[1].sum;
+        lengths[starts_at + n + 2u * block + 1u] = f32(r[1].restarts);
+    }
+}
+
+@compute @workgroup_size(256)
+fn accumulate_blocks(@builtin(local_invocation_index) lid: u32) {
+    let blocks = block_count();
+    let at = params.segment_count * (PIECES + 1u);
+    var carry = Run(0u, 0.0);
+    for (var start = 0u; start < blocks; start += SCAN_LANES) {
+        let i = start + lid;
+        var run = Run(0u, 0.0);
+        if i < blocks {
+            run = Run(select(0u, 1u, lengths[at + 2u * i + 1u] > 0.5), lengths[at + 2u * i]);
+        }
+        let r = workgroup_runs(lid, run);
+        if i < blocks {
+            // What flows into block i from the blocks before it.
+            lengths[at + 2u * i] = join(carry, r[0]).sum;
+        }
+        carry = join(carry, r[1]);
+    }
+}
+
+// Arc length of curve h from its start to the start of its segment g (global index).
+fn length_before(h: CurveHeader, g: u32) -> f32 {
+    let block = g / SCAN_BLOCK;
+    let at = params.segment_count * PIECES;
+    var s = lengths[at + g];
+    if h.segment_base < block * SCAN_BLOCK {
+        s += lengths[at + params.segment_count + 2u * block];
+    }
+    return s;
 }
 
 // Writes vertex `index` (absolute) of curve `h` from the evaluation of segment `seg` at u.
@@ -360,12 +466,11 @@ fn emit(h: CurveHeader, seg: u32, u: f32, index: u32, e: Eval, s: f32) {
 
 // The segment of curve h holding arc length `wanted`, and u there (Newton on the table piece).
 fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
-    let starts_at = params.segment_count * PIECES;
     var lo = 0u;
     var hi = h.segments;
     while hi - lo > 1u {
         let mid = (lo + hi) / 2u;
-        if lengths[starts_at + h.segment_base + mid] <= wanted {
+        if length_before(h, h.segment_base + mid) <= wanted {
             lo = mid;
         } else {
             hi = mid;
@@ -374,7 +479,7 @@ fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
     let seg = lo;
     let g = h.segment_base + seg;
     let c = coeffs(h, seg);
-    let r = wanted - lengths[starts_at + g];
+    let r = wanted - length_before(h, g);
     // The first table piece whose end reaches r (binary search: 4 steps).
     var q = 0u;
     var q_hi = PIECES - 1u;
@@ -590,9 +695,8 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
     if has(h, ARC_LENGTH) {
         // This invocation writes the vertex slots of segment `seg` in the uniform layout, each at
         // its share of the curve's (eased) length.
-        let starts_at = params.segment_count * PIECES;
         let end = h.segment_base + h.segments - 1u;
-        let total = lengths[starts_at + end] + lengths[end * PIECES + PIECES - 1u];
+        let total = length_before(h, end) + lengths[end * PIECES + PIECES - 1u];
         let count = h.samples + select(0u, 1u, last);
         let n = f32(h.vertex_count - 1u);
         let start = curve_start(h);
@@ -628,7 +732,7 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     var s0 = 0.0;
     if want_s {
-        s0 = lengths[params.segment_count * PIECES + g];
+        s0 = length_before(h, g);
     }
     // Lagrange curves read these (unused) coefficients from values within the buffer's padding.
     let c = coeffs(h, seg);

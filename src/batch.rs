@@ -399,6 +399,9 @@ pub struct Batch {
     pub sampling: Vec<SegmentSampling>,
     /// Per-curve colours (straight RGBA).
     pub colors: Vec<[f32; 4]>,
+    /// Per-curve origins ([`crate::origin::origin_of`]): control values, and the positions the
+    /// GPU writes, are relative to them.
+    pub origins: Vec<glam::DVec3>,
     /// Vertex range of each curve in the output.
     pub ranges: Vec<Range<u32>>,
     /// Total segments.
@@ -503,6 +506,7 @@ struct Sink<'a> {
     control: &'a mut [[f32; 4]],
     sampling: &'a mut [SegmentSampling],
     colors: &'a mut [[f32; 4]],
+    origins: &'a mut [glam::DVec3],
     ranges: &'a mut [Range<u32>],
     base: [u32; 4],
     /// Written so far: curves, control values, sampling records, segments, vertices.
@@ -517,6 +521,8 @@ struct Sink<'a> {
 #[derive(Default)]
 struct Packer {
     control: Vec<glam::DVec3>,
+    /// The points of a curve relative to its origin.
+    moved: Vec<glam::DVec3>,
     /// The last basis matrix seen and its index: consecutive curves mostly share one.
     last_basis: Option<([[f32; 4]; 4], u32)>,
     /// The last direct kind and its matrix's index (the cardinal family's matrix is computed).
@@ -562,12 +568,21 @@ impl Packer {
         let local = &mut sink.control[at_control..at_control + n_control];
         let mut flags = 0;
         let mut tolerance = 0.0f32;
+        let origin;
         let (stride, samples, segments, count, basis) = match src {
             Source::Direct(kind, samples, segments, _) => {
+                origin = crate::origin::curve_origin(c);
+                let points = if origin == glam::DVec3::ZERO {
+                    &c.points
+                } else {
+                    // As a plan does: the window is built from the moved points.
+                    crate::origin::relative_into(c, origin, &mut self.moved);
+                    &self.moved
+                };
                 crate::kind::control_array_into(
                     kind,
                     c.ends,
-                    &c.points,
+                    points,
                     &c.tangents,
                     &mut self.control,
                 );
@@ -586,6 +601,7 @@ impl Packer {
                 (kind.stride(), samples, segments, count, basis)
             }
             Source::Plan(plan) => {
+                origin = plan.origin;
                 let (basis, stride) = match &plan.form {
                     Form::Cubic { basis, stride } => (basis.map(|r| r.map(|v| v as f32)), *stride),
                     Form::Lagrange { .. } => ([[0.0; 4]; 4], 1),
@@ -659,6 +675,7 @@ impl Packer {
         };
         sink.ranges[curve] = vertex_base..vertex_base + count as u32;
         sink.colors[curve] = c.color;
+        sink.origins[curve] = origin;
         sink.at = [
             curve + 1,
             at_control + n_control,
@@ -729,6 +746,7 @@ impl Batch {
             bases: Vec::new(),
             sampling: vec![<SegmentSampling as Zeroable>::zeroed(); total[1]],
             colors: vec![[0.0; 4]; n],
+            origins: vec![glam::DVec3::ZERO; n],
             ranges: vec![0..0; n],
             segment_count: total[2] as u32,
             vertex_count: total[3] as u32,
@@ -742,11 +760,12 @@ impl Batch {
         // Split every buffer at the runs' starts.
         let mut sinks = Vec::with_capacity(threads);
         {
-            let (mut h, mut c, mut s, mut col, mut r) = (
+            let (mut h, mut c, mut s, mut col, mut o, mut r) = (
                 &mut b.headers[..],
                 &mut b.control[..],
                 &mut b.sampling[..],
                 &mut b.colors[..],
+                &mut b.origins[..],
                 &mut b.ranges[..],
             );
             let mut base = [0usize; 4];
@@ -759,13 +778,15 @@ impl Batch {
                 let (c0, c1) = std::mem::take(&mut c).split_at_mut(run[0]);
                 let (s0, s1) = std::mem::take(&mut s).split_at_mut(run[1]);
                 let (col0, col1) = std::mem::take(&mut col).split_at_mut(end - start);
+                let (o0, o1) = std::mem::take(&mut o).split_at_mut(end - start);
                 let (r0, r1) = std::mem::take(&mut r).split_at_mut(end - start);
-                (h, c, s, col, r) = (h1, c1, s1, col1, r1);
+                (h, c, s, col, o, r) = (h1, c1, s1, col1, o1, r1);
                 let sink = Sink {
                     headers: h0,
                     control: c0,
                     sampling: s0,
                     colors: col0,
+                    origins: o0,
                     ranges: r0,
                     base: [base[0], base[3], base[2], base[1]].map(|v| v as u32),
                     at: [0; 5],
@@ -854,6 +875,7 @@ impl Batch {
             control: Vec<[f32; 4]>,
             sampling: Vec<SegmentSampling>,
             colors: Vec<[f32; 4]>,
+            origins: Vec<glam::DVec3>,
         }
         let this = &*self;
         let pack_run = |r: Range<usize>| -> Result<Run, SceneError> {
@@ -884,6 +906,7 @@ impl Batch {
                 control: vec![[0.0f32; 4]; sizes[0]],
                 sampling: vec![<SegmentSampling as Zeroable>::zeroed(); sizes[1]],
                 colors: vec![[0.0f32; 4]; n],
+                origins: vec![glam::DVec3::ZERO; n],
             };
             let mut headers = vec![<CurveHeader as Zeroable>::zeroed(); n];
             let mut ranges = vec![0..0; n];
@@ -892,6 +915,7 @@ impl Batch {
                 control: &mut run.control,
                 sampling: &mut run.sampling,
                 colors: &mut run.colors,
+                origins: &mut run.origins,
                 ranges: &mut ranges,
                 base: [
                     h0.control_base,
@@ -941,6 +965,7 @@ impl Batch {
             self.control[c..c + run.control.len()].copy_from_slice(&run.control);
             self.sampling[s..s + run.sampling.len()].copy_from_slice(&run.sampling);
             self.colors[run.first..run.first + run.colors.len()].copy_from_slice(&run.colors);
+            self.origins[run.first..run.first + run.origins.len()].copy_from_slice(&run.origins);
         }
         Ok(Changed {
             curves: first..end,

@@ -789,7 +789,7 @@ pub fn bench_frames(gpu: &Gpu, cfg: &BenchConfig) -> Result<Vec<Measurement>, Er
             if path == "frame-host-update" {
                 let changed = batch.update_curves(0, &moved)?;
                 gpu.tessellator
-                    .write_changed(&gpu.queue, &uploaded, &batch, &changed)?;
+                    .write_changed(&gpu.queue, &mut uploaded, &batch, &changed)?;
             } else {
                 let fresh = crate::Batch::new(&moved, Options::default())?;
                 gpu.tessellator.update(&gpu.queue, &mut uploaded, &fresh)?;
@@ -850,7 +850,7 @@ pub fn bench_frames(gpu: &Gpu, cfg: &BenchConfig) -> Result<Vec<Measurement>, Er
             let t = Instant::now();
             let changed = batch.update_curves(0, &moved)?;
             gpu.tessellator
-                .write_changed(&gpu.queue, &uploaded, &batch, &changed)?;
+                .write_changed(&gpu.queue, &mut uploaded, &batch, &changed)?;
             gpu.submit_checked(|enc| {
                 gpu.tessellator.encode(enc, &uploaded);
                 let (view_target, resolve) = match samples {

@@ -15,6 +15,10 @@ pub use fast::tessellate_fast_into;
 
 /// Vertices of a batch of curves and the range of each curve.
 ///
+/// Positions are relative to each curve's origin (`origins[i]`, see [`crate::origin`]): zero
+/// for curves near the scene origin for their size, so their vertices are scene coordinates;
+/// [`Tessellation::position`] gives any vertex in scene coordinates in f64.
+///
 /// ```
 /// use splinetess::{Curve, Ends, KindName};
 /// let line = Curve::new(KindName::Linear, Ends::Open,
@@ -31,6 +35,8 @@ pub struct Tessellation {
     pub extras: Vec<Extra>,
     /// `vertices[ranges[i]]` belongs to curve `i`.
     pub ranges: Vec<Range<u32>>,
+    /// The origin of each curve: its positions are relative to it.
+    pub origins: Vec<DVec3>,
 }
 
 impl Tessellation {
@@ -38,6 +44,18 @@ impl Tessellation {
     pub fn curve(&self, i: usize) -> &[Vertex] {
         let r = &self.ranges[i];
         &self.vertices[r.start as usize..r.end as usize]
+    }
+
+    /// Vertex `v` of curve `i` in scene coordinates: the curve's origin plus the f32 position
+    /// relative to it, added in f64.
+    pub fn position(&self, i: usize, v: usize) -> DVec3 {
+        let p = self.curve(i)[v].position.map(f64::from);
+        self.origin(i) + DVec3::from(p)
+    }
+
+    /// The origin of curve `i` (zero when not recorded).
+    pub fn origin(&self, i: usize) -> DVec3 {
+        self.origins.get(i).copied().unwrap_or(DVec3::ZERO)
     }
 
     /// The derivatives of curve `i` (empty when not requested).
@@ -171,10 +189,23 @@ impl<'a> Evaluator<'a> {
     /// `u` on segment `seg` where the arc length from the segment's start is `r`
     /// (bisection safeguarding Newton, to 1e-13 in `u`).
     fn solve_u(&self, seg: usize, r: f64) -> f64 {
-        let (mut lo, mut hi) = (0.0, 1.0);
-        let mut u = 0.5;
+        self.solve_between(seg, r, (0.0, 0.0), 1.0, |u| self.length_to(seg, u))
+    }
+
+    /// As [`Evaluator::solve_u`] within `[u0, u1]`, where the length from the segment's start is
+    /// `s0` at `u0` and `length(u)` at `u`.
+    fn solve_between(
+        &self,
+        seg: usize,
+        r: f64,
+        (u0, s0): (f64, f64),
+        u1: f64,
+        length: impl Fn(f64) -> f64,
+    ) -> f64 {
+        let (mut lo, mut hi) = (u0, u1);
+        let mut u = 0.5 * (u0 + u1);
         for _ in 0..100 {
-            let f = self.length_to(seg, u) - r;
+            let f = s0 + length(u) - r;
             // Relative: coordinates may be as small as 1e-30.
             if f.abs() <= 1e-14 * r {
                 break;
@@ -322,7 +353,20 @@ fn tessellate_plan_by(plan: &Plan, out: &mut Tessellation, opt: Options, rule: A
                 } else {
                     // The segment holding `target`: the last whose start is at or below it.
                     let seg = starts[1..plan.segments].partition_point(|x| *x <= target);
-                    (seg, e.solve_u(seg, target - starts[seg]))
+                    let r = target - starts[seg];
+                    let u = match tables.get(seg) {
+                        // The table piece holding r, then Newton on that piece alone.
+                        Some(t) => {
+                            let q = t.partition_point(|x| *x < r).min(TABLE_PIECES - 1);
+                            let n = TABLE_PIECES as f64;
+                            let (u0, s0) = (q as f64 / n, if q > 0 { t[q - 1] } else { 0.0 });
+                            e.solve_between(seg, r, (u0, s0), (q + 1) as f64 / n, |u| {
+                                halves(seg, u0, u)
+                            })
+                        }
+                        None => e.solve_u(seg, r),
+                    };
+                    (seg, u)
                 };
                 push(plan, &e, seg, u, target, out, opt);
             }
@@ -387,6 +431,7 @@ fn tessellate_plans(plans: &[Plan], options: Options, rule: ArcRule) -> Tessella
         let start = t.vertices.len() as u32;
         tessellate_plan_by(plan, &mut t, options, rule);
         t.ranges.push(start..t.vertices.len() as u32);
+        t.origins.push(plan.origin);
     }
     t
 }
@@ -457,6 +502,7 @@ fn parallel_by(curves: &[Curve], options: Options, threads: usize, rule: ArcRule
         out.extras.extend_from_slice(&p.extras);
         out.ranges
             .extend(p.ranges.iter().map(|r| r.start + base..r.end + base));
+        out.origins.extend_from_slice(&p.origins);
     }
     out
 }

@@ -234,15 +234,15 @@ pub enum SceneError {
         /// The mode that limits it.
         mode: &'static str,
     },
-    /// A curve with more segments than one invocation of the per-curve pass can walk.
-    #[error("curve {curve}: {segments} segments, more than the {max} allowed per curve (split it into several curves)")]
-    TooManySegments {
+    /// A curve whose points lie farther from its own origin than f32 evaluation allows.
+    #[error("curve {curve}: its points span {extent:e} around their centre, more than the {max:e} that f32 evaluation holds (coordinates may be anywhere; the curve's own size is what is bounded)")]
+    TooWide {
         /// Curve index.
         curve: usize,
-        /// Segments it would have.
-        segments: usize,
-        /// Most allowed.
-        max: usize,
+        /// Largest offset of a point coordinate from the curve's origin.
+        extent: f64,
+        /// Most allowed ([`crate::scene::MAX_COORDINATE`]).
+        max: f64,
     },
     /// A colour that does not parse.
     #[error("{place}: bad colour: {why}")]

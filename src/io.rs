@@ -99,16 +99,22 @@ impl Column {
         }
     }
 
-    /// The column of one vertex: an index, or the bits of an f32 value.
+    /// Whether the column is a coordinate of the position (f64 in `.npy`: origin + relative).
+    pub fn is_position(self) -> bool {
+        matches!(self, Column::X | Column::Y | Column::Z)
+    }
+
+    /// The column of one vertex: an index, a coordinate, or an f32 value.
     fn get(self, row: &Row<'_>) -> Cell {
         let e = row.extra;
         Cell::Value(match self {
             Column::Curve => return Cell::Index(row.curve),
             Column::Vertex => return Cell::Index(row.vertex),
             Column::T => row.v.param,
-            Column::X => row.v.position[0],
-            Column::Y => row.v.position[1],
-            Column::Z => row.v.position[2],
+            Column::X | Column::Y | Column::Z => {
+                let k = self as usize - Column::X as usize;
+                return Cell::Position(row.v.position[k], row.origin[k]);
+            }
             Column::Dx => e.velocity[0],
             Column::Dy => e.velocity[1],
             Column::Dz => e.velocity[2],
@@ -123,12 +129,22 @@ impl Column {
 enum Cell {
     Index(u32),
     Value(f32),
+    /// A coordinate relative to the curve's origin, and the origin's coordinate.
+    Position(f32, f64),
+}
+
+impl Cell {
+    /// A coordinate in scene units: `origin + relative`, added in f64.
+    fn coordinate(relative: f32, origin: f64) -> f64 {
+        origin + f64::from(relative)
+    }
 }
 
 /// One vertex with its place.
 struct Row<'a> {
     curve: u32,
     vertex: u32,
+    origin: [f64; 3],
     v: &'a Vertex,
     extra: &'a Extra,
 }
@@ -145,6 +161,7 @@ fn for_rows(t: &Tessellation, rows: std::ops::Range<usize>, mut f: impl FnMut(&R
             f(&Row {
                 curve: c as u32,
                 vertex: (row - r.start as usize) as u32,
+                origin: t.origin(c).to_array(),
                 v: &t.vertices[row],
                 extra: t.extras.get(row).unwrap_or(&zero),
             });
@@ -202,7 +219,9 @@ pub fn csv(t: &Tessellation) -> String {
 }
 
 /// Writes `columns` of `t` as CSV: a header line of the column names, then one line per vertex.
-/// Values are the shortest decimal text that reads back to the same f32 (zmij).
+/// Values are the shortest decimal text that reads back to the same f32 (zmij); coordinates of
+/// curves with an origin ([`crate::origin`]) are `origin + relative` in f64, written as the
+/// shortest text that reads back to the same f64.
 pub fn write_csv(w: &mut dyn Write, t: &Tessellation, columns: &[Column]) -> std::io::Result<()> {
     let header = columns.iter().map(|c| c.name()).collect::<Vec<_>>();
     writeln!(w, "{}", header.join(","))?;
@@ -217,6 +236,15 @@ pub fn write_csv(w: &mut dyn Write, t: &Tessellation, columns: &[Column]) -> std
                 Cell::Index(i) => ints.format(i),
                 Cell::Value(v) if v.is_finite() => trim_zero(floats.format_finite(v)),
                 Cell::Value(v) => floats.format(v),
+                Cell::Position(v, 0.0) if v.is_finite() => trim_zero(floats.format_finite(v)),
+                Cell::Position(v, o) => {
+                    let x = Cell::coordinate(v, o);
+                    if x.is_finite() {
+                        trim_zero(floats.format_finite(x))
+                    } else {
+                        floats.format(x)
+                    }
+                }
             };
             out.extend_from_slice(text.as_bytes());
         }
@@ -230,17 +258,20 @@ fn trim_zero(s: &str) -> &str {
 }
 
 /// Writes `columns` of `t` as a NumPy `.npy` file (format version 1.0, little-endian): a
-/// one-dimensional structured array of one record per vertex, `curve` and `vertex` as `<u4`, every
-/// other column as `<f4`, so `np.load(path)["x"]` is the x column.
+/// one-dimensional structured array of one record per vertex, `curve` and `vertex` as `<u4`, the
+/// coordinates `x`, `y`, `z` as `<f8` (origin + relative, so world coordinates keep their
+/// precision), every other column as `<f4`, so `np.load(path)["x"]` is the x column.
 pub fn write_npy(w: &mut dyn Write, t: &Tessellation, columns: &[Column]) -> std::io::Result<()> {
     w.write_all(&npy_header(columns, t.vertices.len()))?;
     write_chunked(w, t, columns, |row, out| {
         for c in columns {
-            let bytes = match c.get(row) {
-                Cell::Index(i) => i.to_le_bytes(),
-                Cell::Value(v) => v.to_le_bytes(),
-            };
-            out.extend_from_slice(&bytes);
+            match c.get(row) {
+                Cell::Index(i) => out.extend_from_slice(&i.to_le_bytes()),
+                Cell::Value(v) => out.extend_from_slice(&v.to_le_bytes()),
+                Cell::Position(v, o) => {
+                    out.extend_from_slice(&Cell::coordinate(v, o).to_le_bytes())
+                }
+            }
         }
     })
 }
@@ -253,6 +284,7 @@ pub fn npy_header(columns: &[Column], rows: usize) -> Vec<u8> {
         .map(|c| {
             let ty = match c {
                 Column::Curve | Column::Vertex => "<u4",
+                Column::X | Column::Y | Column::Z => "<f8",
                 _ => "<f4",
             };
             format!("('{}', '{ty}')", c.name())

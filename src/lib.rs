@@ -14,6 +14,7 @@ pub mod error;
 pub mod gpu;
 pub mod io;
 pub mod kind;
+pub mod origin;
 pub mod output;
 pub mod plan;
 pub mod plot;

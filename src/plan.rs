@@ -105,6 +105,9 @@ pub struct Plan {
     pub spacing: Spacing,
     /// Vertices the curve produces.
     pub vertex_count: usize,
+    /// The curve's origin ([`crate::origin::origin_of`]): control values are relative to it, and
+    /// so is every evaluated position.
+    pub origin: DVec3,
 }
 
 impl Plan {
@@ -294,8 +297,20 @@ fn frames(timing: &[[f64; 2]], step: f64) -> (Vec<SegmentSamples>, usize) {
 }
 
 impl Plan {
-    /// Lowers a validated curve.
+    /// Lowers a validated curve, relative to its origin.
     pub fn new(c: &Curve) -> Plan {
+        let origin = crate::origin::curve_origin(c);
+        if origin == DVec3::ZERO {
+            return Plan::relative(c, origin);
+        }
+        // Every kind is translation-invariant: plan the curve moved to its origin.
+        let mut moved = c.clone();
+        crate::origin::relative_into(c, origin, &mut moved.points);
+        Plan::relative(&moved, origin)
+    }
+
+    /// Lowers a curve whose points are already relative to `origin`.
+    fn relative(c: &Curve, origin: DVec3) -> Plan {
         let n = c.points.len();
         let times = c.times.as_deref();
         let (form, control, segments, timing) = match c.kind {
@@ -432,6 +447,7 @@ impl Plan {
             samples,
             spacing: c.spacing,
             vertex_count,
+            origin,
         }
     }
 }

@@ -31,8 +31,6 @@ pub const MAX_SAMPLES: u32 = 4096;
 pub const LOOP_BUDGET: u64 = 60_000;
 /// Largest `samples_per_segment` with arc-length spacing (each vertex inverts the length table).
 pub const MAX_ARC_SAMPLES: u32 = 256;
-/// Most segments of one curve (a per-curve pass walks them in one invocation).
-pub const MAX_SEGMENTS: usize = 32_768;
 
 /// Largest `samples_per_segment` of a Lagrange curve of `n` points: each evaluation loops three
 /// times over all points, a dozen evaluations per vertex when arc length is computed, seventy
@@ -49,10 +47,15 @@ pub const MAX_FRAMES: f64 = (1u64 << 24) as f64;
 /// Smallest accepted `tolerance`, in pixels: below it no image would show a difference, and the
 /// sample counts would only hit their clamp.
 pub const MIN_TOLERANCE_PX: f64 = 0.001;
-/// Largest accepted magnitude of a coordinate, tangent or parameter: the GPU computes in f32,
-/// whose range ends near 3.4e38, and squared lengths (speeds, arc lengths) of values up to a few
-/// times this bound must stay inside it: (6·10¹⁸)²·3 ≈ 1.1e38.
+/// Largest accepted magnitude of a tangent, parameter or time, and of a point's offset from its
+/// curve's origin ([`crate::origin`]): the GPU computes in f32, whose range ends near 3.4e38,
+/// and squared lengths (speeds, arc lengths) of values up to a few times this bound must stay
+/// inside it: (6·10¹⁸)²·3 ≈ 1.1e38.
 pub const MAX_COORDINATE: f64 = 1e18;
+/// Largest accepted magnitude of a point's coordinate: anywhere in f64's range with room for
+/// the differences and box centres taken in f64. Curves are evaluated relative to their own
+/// origin, so only their extent meets [`MAX_COORDINATE`].
+pub const MAX_WORLD_COORDINATE: f64 = 1e300;
 /// Largest accepted image side in pixels (the device may allow less; the renderer checks that too).
 pub const MAX_IMAGE_SIDE: u32 = 16384;
 /// Margin around the points' bounding box of the default view, as a fraction of its size.
@@ -575,20 +578,35 @@ fn vec3(curve: usize, what: &'static str, index: usize, v: &[f64]) -> Result<DVe
         }
     };
     for x in p.to_array() {
-        finite(curve, what, index, x)?;
+        if what == "point" {
+            // World coordinates: only the curve's extent is bounded (see `MAX_COORDINATE`).
+            within(curve, what, index, x, MAX_WORLD_COORDINATE)?;
+        } else {
+            finite(curve, what, index, x)?;
+        }
     }
     Ok(p)
 }
 
 fn finite(curve: usize, what: &'static str, index: usize, x: f64) -> Result<f64, SceneError> {
+    within(curve, what, index, x, MAX_COORDINATE)
+}
+
+fn within(
+    curve: usize,
+    what: &'static str,
+    index: usize,
+    x: f64,
+    max: f64,
+) -> Result<f64, SceneError> {
     if !x.is_finite() {
         Err(SceneError::NotFinite { curve, what, index })
-    } else if x.abs() > MAX_COORDINATE {
+    } else if x.abs() > max {
         Err(SceneError::OutOfRange {
             curve,
             what,
             index,
-            max: MAX_COORDINATE,
+            max,
         })
     } else {
         Ok(x)
@@ -618,6 +636,19 @@ impl CurveSpec {
             .enumerate()
             .map(|(i, p)| vec3(curve, "point", i, p))
             .collect::<Result<Vec<_>, _>>()?;
+        let step = crate::origin::position_step(kind);
+        let positions = || points.iter().step_by(step);
+        let origin = crate::origin::origin_of_every(&points, step);
+        let extent = positions()
+            .map(|p| (*p - origin).abs().max_element())
+            .fold(0.0, f64::max);
+        if extent > MAX_COORDINATE {
+            return Err(SceneError::TooWide {
+                curve,
+                extent,
+                max: MAX_COORDINATE,
+            });
+        }
         let n = points.len();
         let ends = self.ends.unwrap_or(kind.ends()[0]);
         if !kind.ends().contains(&ends) {
@@ -872,14 +903,6 @@ impl CurveSpec {
             (SpacingName::ArcLength, e) => Spacing::ArcLength(e.unwrap_or_default()),
         };
         // Limits that keep one GPU invocation inside lavapipe's loop budget (LOOP_BUDGET).
-        let segments = crate::plan::segment_count(kind, ends, n);
-        if segments > MAX_SEGMENTS {
-            return Err(SceneError::TooManySegments {
-                curve,
-                segments,
-                max: MAX_SEGMENTS,
-            });
-        }
         let arc = matches!(spacing, Spacing::ArcLength(_));
         if let Sampling::PerSegment(samples) = sampling {
             let max = match (kind, arc) {

@@ -10,20 +10,8 @@ use splinetess::cpu::{self, Evaluator, Tessellation};
 use splinetess::kind::KindName;
 use splinetess::plan::Plan;
 use splinetess::scene::{Curve, Rng, Sampling};
-use splinetess::Gpu;
 
-/// Vulkan (the shared test GPU) and, when present, the GL backend too.
-fn gpus() -> Vec<(&'static str, &'static Gpu)> {
-    static GL: std::sync::OnceLock<Option<Gpu>> = std::sync::OnceLock::new();
-    let mut v = Vec::new();
-    if let Some(g) = common::gpu() {
-        v.push(("gpu", g));
-    }
-    if let Some(g) = GL.get_or_init(|| Gpu::with_backends(&[wgpu::Backends::GL]).ok()) {
-        v.push(("gl", g));
-    }
-    v
-}
+use common::gpus;
 
 /// Samples the formula asks for, from the curve's own derivatives: `a₂ = f″(0)/2`,
 /// `a₃ = (f″(1) − f″(0))/6`, `M = max(|a₂|/3, |a₂/3 + a₃|)`, `n = ⌈√(0.75·M/tol)⌉`.

@@ -535,7 +535,7 @@ fn curves_moved_in_place_tessellate_as_a_fresh_batch() {
     let changed = batch.update_curves(150, &moved[150..420]).unwrap();
     assert_eq!(changed.curves, 150..420);
     gpu.tessellator
-        .write_changed(&gpu.queue, &uploaded, &batch, &changed)
+        .write_changed(&gpu.queue, &mut uploaded, &batch, &changed)
         .unwrap();
     gpu.submit_checked(|enc| gpu.tessellator.encode(enc, &uploaded))
         .unwrap();

@@ -266,10 +266,10 @@ fn npy_holds_the_csv_values_with_named_fields() {
         let descr = names
             .iter()
             .map(|n| {
-                let ty = if *n == "curve" || *n == "vertex" {
-                    "<u4"
-                } else {
-                    "<f4"
+                let ty = match *n {
+                    "curve" | "vertex" => "<u4",
+                    "x" | "y" | "z" => "<f8",
+                    _ => "<f4",
                 };
                 format!("('{n}', '{ty}')")
             })
@@ -284,14 +284,34 @@ fn npy_holds_the_csv_values_with_named_fields() {
             npy.dict
         );
         assert_eq!(names.len(), 13);
-        assert_eq!(npy.data.len(), rows.len() * 13 * 4);
-        // Every CSV value reads back to the very f32 the .npy holds.
-        for (r, rec) in rows.iter().zip(npy.data.chunks_exact(13 * 4)) {
+        // Records: curve, vertex (u4), t (f4), x, y, z (f8), 7 × f4.
+        let width = 4 * 3 + 8 * 3 + 4 * 7;
+        let at = |k: usize| {
+            if k <= 3 {
+                4 * k
+            } else if k <= 6 {
+                12 + 8 * (k - 3)
+            } else {
+                36 + 4 * (k - 6)
+            }
+        };
+        assert_eq!(npy.data.len(), rows.len() * width);
+        // Every CSV value reads back to the very value the .npy holds: f32 values as f32, and
+        // coordinates (f64: origin + relative) as f64, or as the f32 they are when the curve
+        // has no origin.
+        for (r, rec) in rows.iter().zip(npy.data.chunks_exact(width)) {
             for (k, field) in r.iter().enumerate() {
-                let raw: [u8; 4] = rec[k * 4..k * 4 + 4].try_into().unwrap();
                 if k < 2 {
+                    let raw: [u8; 4] = rec[at(k)..at(k) + 4].try_into().unwrap();
                     assert_eq!(field.parse::<u32>().unwrap(), u32::from_le_bytes(raw));
+                } else if (3..6).contains(&k) {
+                    let raw: [u8; 8] = rec[at(k)..at(k) + 8].try_into().unwrap();
+                    let v = f64::from_le_bytes(raw);
+                    let as64: f64 = field.parse().unwrap();
+                    let as32: f32 = field.parse().unwrap();
+                    assert!(as64 == v || f64::from(as32) == v, "{field} vs {v}: {r:?}");
                 } else {
+                    let raw: [u8; 4] = rec[at(k)..at(k) + 4].try_into().unwrap();
                     let v: f32 = field.parse().unwrap();
                     assert_eq!(v.to_bits(), f32::from_le_bytes(raw).to_bits(), "{r:?}");
                 }
@@ -319,11 +339,11 @@ fn npy_holds_the_csv_values_with_named_fields() {
         let npy2 = read_npy(&npy2);
         assert!(npy2
             .dict
-            .starts_with("{'descr': [('s', '<f4'), ('x', '<f4'), ('curve', '<u4')],"));
-        for (a, b) in npy.data.chunks_exact(52).zip(npy2.data.chunks_exact(12)) {
-            assert_eq!(&b[..4], &a[48..52]);
-            assert_eq!(&b[4..8], &a[12..16]);
-            assert_eq!(&b[8..12], &a[..4]);
+            .starts_with("{'descr': [('s', '<f4'), ('x', '<f8'), ('curve', '<u4')],"));
+        for (a, b) in npy.data.chunks_exact(width).zip(npy2.data.chunks_exact(16)) {
+            assert_eq!(&b[..4], &a[at(12)..at(12) + 4]);
+            assert_eq!(&b[4..12], &a[at(3)..at(3) + 8]);
+            assert_eq!(&b[12..16], &a[..4]);
         }
     }
     let o = bin()
@@ -679,7 +699,14 @@ fn a_large_csv_keeps_every_row_in_order() {
                 e.acceleration[2],
                 e.s,
             ];
-            for (text, value) in f[2..].iter().zip(expected) {
+            for (k, (text, value)) in f[2..].iter().zip(expected).enumerate() {
+                if (1..4).contains(&k) {
+                    // Coordinates: origin + relative in f64 (the f32 itself without an origin).
+                    let x = t.position(c, i)[k - 1];
+                    let (as64, as32) = (text.parse::<f64>().unwrap(), text.parse::<f32>().unwrap());
+                    assert!(as64 == x || f64::from(as32) == x, "{line}: {x}");
+                    continue;
+                }
                 assert_eq!(
                     text.parse::<f32>().unwrap().to_bits(),
                     value.to_bits(),

@@ -34,7 +34,7 @@ fn device_requirements_are_stated_and_checked() {
     match StrokeRenderer::new(&small, format, 1, None) {
         Err(splinetess::Error::DeviceLacks { missing, .. }) => {
             assert!(
-                missing.contains("max_storage_buffers_per_shader_stage ≥ 3"),
+                missing.contains("max_storage_buffers_per_shader_stage ≥ 4"),
                 "{missing}"
             )
         }

@@ -145,15 +145,16 @@ fn local_control_moves_only_the_windows_of_a_point() {
                 let mut moved = c.clone();
                 moved.points[j] += DVec3::new(rng.range(5.0, 10.0), rng.range(5.0, 10.0), 3.0);
                 let t = tess(&[c.clone(), moved], Options::default());
-                let (a, b) = (t.curve(0), t.curve(1));
+                let a = t.curve(0);
                 let tol = 1e-5 * extent(a);
                 let nseg = (a.len() - 1) / 4;
                 for i in 0..nseg {
                     // The segment's own vertices: u ∈ [0, 1), and u = 1 on the last.
                     let own = 4 * i..4 * i + 4 + usize::from(i + 1 == nseg);
+                    // In scene coordinates: moving a point may move the curve's origin.
                     let changed = own
                         .into_iter()
-                        .any(|k| (pos(&a[k]) - pos(&b[k])).length() > tol);
+                        .any(|k| (t.position(0, k) - t.position(1, k)).length() > tol);
                     let expected = window(kind, ends, n, i).contains(&j);
                     assert_eq!(
                         changed,
@@ -445,8 +446,9 @@ fn affine_invariance() {
             let b = tess(&moved, Options::default());
             for i in 0..curves.len() {
                 let tol = 1e-5 * (extent(b.curve(i)) + t.length());
-                for (va, vb) in a.curve(i).iter().zip(b.curve(i)) {
-                    let d = (m * pos(va) + t - pos(vb)).length();
+                // In scene coordinates: the moved curve may have another origin.
+                for k in 0..a.curve(i).len() {
+                    let d = (m * a.position(i, k) + t - b.position(i, k)).length();
                     assert!(d <= tol, "{path} {kind} {ends:?}: off by {d:e}");
                 }
             }
@@ -577,8 +579,11 @@ fn blending_functions_of_point_kinds_sum_to_one() {
             if let Some(t) = &mut c.end_tangents {
                 *t = [DVec3::ZERO; 2];
             }
-            for v in cpu::tessellate(&[c]).vertices {
-                assert!((pos(&v) - q).length() < 1e-6, "{kind} {ends:?}: {v:?}");
+            // (All points at q: q is the curve's origin, and positions are relative to it.)
+            let t = cpu::tessellate(&[c]);
+            for v in 0..t.vertices.len() {
+                let p = t.position(0, v);
+                assert!((p - q).length() < 1e-6, "{kind} {ends:?}: {p}");
             }
         }
     }

@@ -81,9 +81,10 @@ fn coordinates_beyond_f32_arithmetic_are_rejected() {
         .validate()
         .unwrap_err()
         .to_string();
+    // Anywhere is fine; a curve wider than f32's squared lengths allow is not.
     assert_eq!(
         m,
-        "curve 0: point 1 is beyond ±1e18 (the GPU computes in f32)"
+        "curve 0: its points span 1e19 around their centre, more than the 1e18 that f32 evaluation holds (coordinates may be anywhere; the curve's own size is what is bounded)"
     );
     let m = Scene::from_json(r#"{"curves": [{"kind": "cardinal", "tension": -1e40, "points": [[0,0],[1,0],[2,0],[3,0]]}]}"#)
         .unwrap()

@@ -318,7 +318,8 @@ fn quadratic_forms_meet_their_constraints() {
         let e = cpu::Evaluator::new(&plan);
         for j in 0..c.points.len() / 3 {
             let at = e.eval(j, 0.5);
-            assert!(close(at.p, c.points[3 * j], 1e-9));
+            // Positions are relative to the plan's origin.
+            assert!(close(plan.origin + at.p, c.points[3 * j], 1e-9));
             assert!(close(at.d1, c.points[3 * j + 1], 1e-9));
             assert!(close(at.d2, c.points[3 * j + 2], 1e-9));
         }

@@ -61,11 +61,13 @@ fn segment(a: &[Vec4; 4], us: &[f32], out: &mut [Vertex]) {
 /// The last share also takes curves without segments at the very end.
 fn run(
     curves: &[Curve],
+    origins: &[glam::DVec3],
     seg_base: &[usize],
     (g0, g1, last): (usize, usize, bool),
     out: &mut [Vertex],
 ) {
     let mut control = Vec::new();
+    let mut moved = Vec::new();
     let mut g: Vec<Vec4> = Vec::new();
     let mut us: Vec<f32> = Vec::new();
     let mut matrix: Option<(Kind, [[f32; 4]; 4])> = None;
@@ -91,13 +93,13 @@ fn run(
                     us.clear();
                     us.extend((0..s).map(|k| k as f32 * step));
                 }
-                control_array_into(
-                    &kind,
-                    curve.ends,
-                    &curve.points,
-                    &curve.tangents,
-                    &mut control,
-                );
+                let points = if origins[c] == glam::DVec3::ZERO {
+                    &curve.points
+                } else {
+                    crate::origin::relative_into(curve, origins[c], &mut moved);
+                    &moved
+                };
+                control_array_into(&kind, curve.ends, points, &curve.tangents, &mut control);
                 g.clear();
                 g.extend(control.iter().map(|p| p.as_vec3().extend(0.0)));
                 g.extend([Vec4::ZERO; 3]);
@@ -141,11 +143,13 @@ pub fn tessellate_fast_into(curves: &[Curve], threads: usize, out: &mut Tessella
     let mut seg_base = Vec::with_capacity(curves.len() + 1);
     out.ranges.clear();
     out.extras.clear();
+    out.origins.clear();
     let (mut segs, mut verts) = (0usize, 0u32);
     for c in curves {
         seg_base.push(segs);
         let n = plan::vertex_count(c) as u32;
         out.ranges.push(verts..verts + n);
+        out.origins.push(crate::origin::curve_origin(c));
         segs += plan::segment_count(c.kind, c.ends, c.points.len());
         verts += n;
     }
@@ -198,14 +202,15 @@ pub fn tessellate_fast_into(curves: &[Curve], threads: usize, out: &mut Tessella
         rest = tail;
     }
     let seg_base = &seg_base[..];
+    let origins = &out.origins[..];
     std::thread::scope(|scope| {
         let mut jobs = jobs.into_iter();
         let first = jobs.next();
         for (share, part) in jobs {
-            scope.spawn(move || run(curves, seg_base, share, part));
+            scope.spawn(move || run(curves, origins, seg_base, share, part));
         }
         if let Some((share, part)) = first {
-            run(curves, seg_base, share, part);
+            run(curves, origins, seg_base, share, part);
         }
     });
 }

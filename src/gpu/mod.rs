@@ -6,8 +6,8 @@ mod stroke;
 mod tessellate;
 
 pub use render::{
-    far_to_near, markers, scene_frame, speed_ranges, style_records, view_transform, LineRenderer,
-    ViewUniform, COLOR_FORMAT, DEPTH_FORMAT,
+    camera_origin, far_to_near, markers, scene_frame, speed_ranges, style_records, view_transform,
+    LineRenderer, ViewUniform, COLOR_FORMAT, DEPTH_FORMAT,
 };
 pub use stroke::{Frame, FrameUniform, Markers, StrokeRenderer, Strokes};
 pub use tessellate::{GpuBatch, Tessellator, Variant};

@@ -90,6 +90,11 @@ impl LineRenderer {
                 step_mode: wgpu::VertexStepMode::Instance,
                 attributes: &wgpu::vertex_attr_array![1 => Float32x4],
             }),
+            Some(wgpu::VertexBufferLayout {
+                array_stride: 16,
+                step_mode: wgpu::VertexStepMode::Instance,
+                attributes: &wgpu::vertex_attr_array![2 => Float32x4],
+            }),
         ];
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("lines"),
@@ -167,6 +172,7 @@ impl LineRenderer {
         pass.set_bind_group(0, view, &[]);
         pass.set_vertex_buffer(0, batch.vertices.slice(..));
         pass.set_vertex_buffer(1, batch.colors.slice(..));
+        pass.set_vertex_buffer(2, batch.placements.slice(..));
         for (i, r) in batch.ranges.iter().enumerate() {
             // The instance index selects the curve's colour.
             pass.draw(r.clone(), i as u32..i as u32 + 1);
@@ -208,11 +214,12 @@ pub fn style_records(curves: &[Curve], speeds: &[[f64; 2]], batch: &GpuBatch) ->
 }
 
 /// Rings at control points and dots at segment joints, as each curve's `markers` asks: rings in
-/// the curve's colour, dots 60 % of the way to white so they show on the stroke.
-pub fn markers(curves: &[Curve]) -> Vec<Marker> {
+/// the curve's colour, dots 60 % of the way to white so they show on the stroke. Positions are
+/// relative to `camera` (subtracted in f64), as the frame's `view_proj` expects.
+pub fn markers(curves: &[Curve], camera: DVec3) -> Vec<Marker> {
     let mut out = Vec::new();
     let marker = |p: DVec3, radius: f64, color: [f32; 4], ring: f64| Marker {
-        position: p.as_vec3().to_array(),
+        position: (p - camera).as_vec3().to_array(),
         radius: radius as f32,
         color,
         ring: ring as f32,
@@ -236,12 +243,13 @@ pub fn markers(curves: &[Curve]) -> Vec<Marker> {
                 }
             });
             for seg in 0..plan.segments {
-                out.push(marker(eval.eval(seg, 0.0).p, size * 0.3, light, 0.0));
+                let p = plan.origin + eval.eval(seg, 0.0).p;
+                out.push(marker(p, size * 0.3, light, 0.0));
             }
             // A closed curve's last joint is its first.
             if plan.segments > 0 && c.ends != crate::kind::Ends::Closed {
                 out.push(marker(
-                    eval.eval(plan.segments - 1, 1.0).p,
+                    plan.origin + eval.eval(plan.segments - 1, 1.0).p,
                     size * 0.3,
                     light,
                     0.0,
@@ -262,20 +270,40 @@ pub fn markers(curves: &[Curve]) -> Vec<Marker> {
     out
 }
 
-/// The frame uniform of a validated scene: its camera, or the orthographic view.
+/// The camera origin of a scene's rendering: the camera's eye, or the centre of the 2D view.
+/// Everything is drawn relative to it ([`GpuBatch::place`]), so the vertex shaders see numbers
+/// of the view's size, wherever the scene lies.
+pub fn camera_origin(scene: &ValidScene) -> DVec3 {
+    match &scene.camera {
+        Some(cam) => DVec3::from(cam.eye),
+        None => {
+            let ((x0, y0), (x1, y1)) = (
+                (scene.view.0[0], scene.view.0[1]),
+                (scene.view.1[0], scene.view.1[1]),
+            );
+            DVec3::new(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.0)
+        }
+    }
+}
+
+/// The frame uniform of a validated scene: its camera, or the orthographic view, mapping
+/// positions relative to [`camera_origin`] (`P·V·T(origin)`, composed in f64).
 pub fn scene_frame(scene: &ValidScene) -> FrameUniform {
     let size = [scene.width, scene.height];
+    let o = camera_origin(scene);
     match &scene.camera {
         Some(cam) => {
             let (centre, radius) = crate::scene::bounding_sphere(&scene.curves);
             let aspect = scene.width as f64 / scene.height as f64;
-            FrameUniform::new(
-                cam.view_projection(aspect, centre, radius).as_mat4(),
-                size,
-                scene.antialias,
-            )
+            let m = cam.view_projection(aspect, centre, radius);
+            FrameUniform::relative_to(m, o, size, scene.antialias)
         }
-        None => FrameUniform::orthographic(scene.view.0, scene.view.1, size, scene.antialias),
+        None => FrameUniform::orthographic(
+            [scene.view.0[0] - o.x, scene.view.0[1] - o.y],
+            [scene.view.1[0] - o.x, scene.view.1[1] - o.y],
+            size,
+            scene.antialias,
+        ),
     }
 }
 
@@ -477,13 +505,17 @@ impl Gpu {
             self.resolve_ranges(&mut batches)?;
         }
         let speeds = self.measured_speed_ranges(curves, &batches)?;
+        let origin = camera_origin(scene);
+        for b in &mut batches {
+            b.place(&self.queue, origin);
+        }
         let renderer = self.stroke_renderer(COLOR_FORMAT, samples, depth)?;
         let frame = renderer.frame(&self.device, &scene_frame(scene))?;
         let strokes = batches
             .iter()
             .map(|b| renderer.strokes(&self.device, b, &style_records(curves, &speeds, b)))
             .collect::<Result<Vec<_>, _>>()?;
-        let markers = renderer.markers(&self.device, &markers(curves))?;
+        let markers = renderer.markers(&self.device, &markers(curves, origin))?;
         let texture_with = |label, format, samples, usage| {
             self.checked(|| {
                 self.device.create_texture(&wgpu::TextureDescriptor {

@@ -51,6 +51,20 @@ impl FrameUniform {
         }
     }
 
+    /// A frame whose `view_proj` maps positions relative to `camera_origin`: `P·V·T(origin)`
+    /// composed in f64, then rounded, so that its translation holds small numbers wherever the
+    /// scene lies. Pair it with [`crate::gpu::GpuBatch::place`] at the same origin (a floating
+    /// origin: the eye, or the view's centre).
+    pub fn relative_to(
+        view_proj: glam::DMat4,
+        camera_origin: glam::DVec3,
+        size: [u32; 2],
+        antialias: bool,
+    ) -> FrameUniform {
+        let m = view_proj * glam::DMat4::from_translation(camera_origin);
+        FrameUniform::new(m.as_mat4(), size, antialias)
+    }
+
     /// The orthographic 2D view mapping the rectangle `[min, max]` of x and y onto the image
     /// (y up); z is ignored (depth 0).
     pub fn orthographic(
@@ -187,8 +201,8 @@ impl StrokeRenderer {
 
     /// Limits to ask for in `request_device`: WebGPU's defaults (which every Vulkan, Metal and
     /// DX12 adapter meets) with the adapter's own storage-buffer and buffer sizes, so that large
-    /// batches fit in one binding. The strokes need 3 storage buffers in the vertex stage, 1 in
-    /// the fragment stage and 7 inter-stage locations.
+    /// batches fit in one binding. The strokes need 4 storage buffers in the vertex stage, 1 in
+    /// the fragment stage and 8 inter-stage locations.
     pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
         let have = adapter.limits();
         wgpu::Limits {
@@ -216,12 +230,12 @@ impl StrokeRenderer {
         for (name, need, got) in [
             (
                 "max_storage_buffers_per_shader_stage",
-                3,
+                4,
                 have.max_storage_buffers_per_shader_stage,
             ),
             (
                 "max_inter_stage_shader_variables",
-                7,
+                8,
                 have.max_inter_stage_shader_variables,
             ),
             ("max_vertex_buffers", 1, have.max_vertex_buffers),
@@ -288,6 +302,7 @@ impl StrokeRenderer {
                 storage_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
                 storage_entry(1, wgpu::ShaderStages::VERTEX),
                 storage_entry(2, wgpu::ShaderStages::VERTEX),
+                storage_entry(3, wgpu::ShaderStages::VERTEX),
             ],
         });
         let stroke_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -465,6 +480,10 @@ impl StrokeRenderer {
                 wgpu::BindGroupEntry {
                     binding: 2,
                     resource: buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: batch.placements.as_entire_binding(),
                 },
             ],
         });

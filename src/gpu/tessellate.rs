@@ -84,9 +84,35 @@ impl Variant {
 /// The compute pipelines of one [`Variant`]; passes the variant never runs are not compiled.
 struct Pipelines {
     variant: Variant,
-    lengths: Option<[wgpu::ComputePipeline; 2]>,
+    lengths: Option<[wgpu::ComputePipeline; 3]>,
     scan: Option<[wgpu::ComputePipeline; 4]>,
     tessellate: wgpu::ComputePipeline,
+}
+
+/// `origin − camera` per curve, rounded to f32 after the subtraction in f64: small wherever the
+/// curve is near the camera origin, which is where precision shows.
+pub fn placements(origins: &[glam::DVec3], camera: glam::DVec3) -> Vec<[f32; 4]> {
+    origins
+        .iter()
+        .map(|o| (*o - camera).as_vec3().extend(0.0).into())
+        .collect()
+}
+
+impl GpuBatch {
+    /// Places the curves relative to `camera` (a floating origin: the view centre, the eye):
+    /// one `write_buffer` of 16 bytes per curve. The renderers then need a view-projection
+    /// matrix that maps positions relative to `camera` (`P·V·T(camera)`, composed in f64), so
+    /// that the vertex shaders only see small numbers.
+    pub fn place(&mut self, queue: &wgpu::Queue, camera: glam::DVec3) {
+        self.camera_origin = camera;
+        if !self.origins.is_empty() {
+            queue.write_buffer(
+                &self.placements,
+                0,
+                bytemuck::cast_slice(&placements(&self.origins, camera)),
+            );
+        }
+    }
 }
 
 /// A batch uploaded to the GPU, with its output vertex buffer.
@@ -102,11 +128,23 @@ struct Pipelines {
 /// }
 /// # }
 /// ```
+///
+/// Positions are relative to each curve's origin ([`GpuBatch::origins`]); draw them at
+/// [`GpuBatch::placements`] from the camera origin, as [`crate::gpu::StrokeRenderer`] and
+/// [`crate::gpu::LineRenderer`] do.
 pub struct GpuBatch {
     /// Output: [`Vertex`] records (16 bytes: `vec4<f32>`), usage `STORAGE | VERTEX | COPY_SRC`.
     pub vertices: wgpu::Buffer,
     /// Per-curve colours (`vec4<f32>`), usage `VERTEX`, one per curve (instance step).
     pub colors: wgpu::Buffer,
+    /// Per-curve placements (`vec4<f32>`: the curve's origin minus the camera origin, in f32;
+    /// w unused), usage `VERTEX | STORAGE`, one per curve: the renderers draw vertex `p` of curve
+    /// `i` at `placements[i] + p` relative to the camera origin ([`GpuBatch::place`]).
+    pub placements: wgpu::Buffer,
+    /// Per-curve origins in f64 (the batch's [`Batch::origins`]).
+    pub origins: Vec<glam::DVec3>,
+    /// The camera origin the placements are relative to (zero until [`GpuBatch::place`]).
+    pub camera_origin: glam::DVec3,
     /// Vertex range of each curve in `vertices`.
     pub ranges: Vec<Range<u32>>,
     /// Derivatives and arc length ([`Extra`], 32 bytes per vertex, `STORAGE | COPY_SRC`), when
@@ -127,7 +165,6 @@ pub struct GpuBatch {
     /// Sizes of the packed inputs (headers, control values, bases, sampling records).
     layout: [usize; 4],
     segment_count: u32,
-    curve_count: u32,
     needs_lengths: bool,
     /// Outputs placed by the GPU (adaptive curves): not reusable by [`Tessellator::update`].
     scan: bool,
@@ -220,9 +257,13 @@ impl Tessellator {
             let scan = variant.batch_flags & crate::batch::SCAN != 0;
             Ok::<_, std::convert::Infallible>(Pipelines {
                 variant,
-                lengths: variant
-                    .needs_lengths()
-                    .then(|| [pipeline("measure"), pipeline("accumulate")]),
+                lengths: variant.needs_lengths().then(|| {
+                    [
+                        pipeline("measure"),
+                        pipeline("accumulate"),
+                        pipeline("accumulate_blocks"),
+                    ]
+                }),
                 scan: scan.then(|| {
                     [
                         pipeline("count"),
@@ -304,13 +345,14 @@ impl Tessellator {
             0
         };
         let extras = output("extras", extras_size, wgpu::BufferUsages::empty());
+        let blocks = (batch.segment_count as u64).div_ceil(SCAN_BLOCK as u64);
+        // Tables, the length at each segment's start, and each scan block's carry and flag.
         let lengths_size = if batch.needs_lengths {
-            batch.segment_count as u64 * (LENGTH_PIECES as u64 + 1) * 4
+            (batch.segment_count as u64 * (LENGTH_PIECES as u64 + 1) + 2 * blocks) * 4
         } else {
             0
         };
         let lengths = output("lengths", lengths_size, wgpu::BufferUsages::empty());
-        let blocks = (batch.segment_count as u64).div_ceil(SCAN_BLOCK as u64);
         let offsets_size = if batch.scan {
             (batch.segment_count as u64 + 1 + blocks) * 4
         } else {
@@ -321,6 +363,11 @@ impl Tessellator {
             "colors",
             bytemuck::cast_slice(&batch.colors),
             wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        )?;
+        let placements = init(
+            "placements",
+            bytemuck::cast_slice(&placements(&batch.origins, glam::DVec3::ZERO)),
+            wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         )?;
         let vertices = output(
             "vertices",
@@ -382,6 +429,9 @@ impl Tessellator {
             ],
             vertices,
             colors,
+            placements,
+            origins: batch.origins.clone(),
+            camera_origin: glam::DVec3::ZERO,
             extras: batch.options.extras.then_some(extras),
             ranges: batch.ranges.clone(),
             vertex_count: batch.vertex_count,
@@ -389,7 +439,6 @@ impl Tessellator {
             offsets: batch.scan.then_some(offsets),
             segment_bases,
             segment_count: batch.segment_count,
-            curve_count: batch.headers.len() as u32,
             needs_lengths: batch.needs_lengths,
             scan: batch.scan,
             bind_group,
@@ -439,6 +488,9 @@ impl Tessellator {
             }
         }
         gpu.ranges.clone_from(&batch.ranges);
+        gpu.origins.clone_from(&batch.origins);
+        let at = gpu.camera_origin;
+        gpu.place(queue, at);
         Ok(())
     }
 
@@ -449,7 +501,7 @@ impl Tessellator {
     pub fn write_changed(
         &self,
         queue: &wgpu::Queue,
-        gpu: &GpuBatch,
+        gpu: &mut GpuBatch,
         batch: &Batch,
         changed: &crate::batch::Changed,
     ) -> Result<(), Error> {
@@ -487,6 +539,13 @@ impl Tessellator {
             &gpu.colors,
             r.start * 16,
             bytemuck::cast_slice(&batch.colors[r.clone()]),
+        );
+        let origins = &batch.origins[r.clone()];
+        gpu.origins[r.clone()].copy_from_slice(origins);
+        write(
+            &gpu.placements,
+            r.start * 16,
+            bytemuck::cast_slice(&placements(origins, gpu.camera_origin)),
         );
         Ok(())
     }
@@ -527,19 +586,20 @@ impl Tessellator {
         pass.set_bind_group(0, &batch.bind_group, &[]);
         let (sx, sy) = self.grid(batch.segment_count);
         let p = &batch.pipelines;
-        if let (true, Some([measure, accumulate])) = (batch.needs_lengths, &p.lengths) {
+        let blocks = batch.segment_count.div_ceil(SCAN_BLOCK);
+        let bx = blocks.min(self.max_groups).max(1);
+        let by = blocks.div_ceil(bx);
+        if let (true, Some([measure, accumulate, carries])) = (batch.needs_lengths, &p.lengths) {
             pass.set_pipeline(measure);
             pass.dispatch_workgroups(sx, sy, 1);
-            let (cx, cy) = self.grid(batch.curve_count);
             pass.set_pipeline(accumulate);
-            pass.dispatch_workgroups(cx, cy, 1);
+            pass.dispatch_workgroups(bx, by, 1);
+            pass.set_pipeline(carries);
+            pass.dispatch_workgroups(1, 1, 1);
         }
         if let (Some(_), Some([count, reduce, blocks_pass, apply])) = (&batch.offsets, &p.scan) {
             pass.set_pipeline(count);
             pass.dispatch_workgroups(sx, sy, 1);
-            let blocks = batch.segment_count.div_ceil(SCAN_BLOCK);
-            let bx = blocks.min(self.max_groups).max(1);
-            let by = blocks.div_ceil(bx);
             pass.set_pipeline(reduce);
             pass.dispatch_workgroups(bx, by, 1);
             pass.set_pipeline(blocks_pass);
@@ -651,6 +711,7 @@ impl Gpu {
         t.vertices.clear();
         t.extras.clear();
         t.ranges.clear();
+        t.origins.clear();
         for b in batches.iter() {
             let n = b.vertex_count as u64;
             let base = t.vertices.len() as u32;
@@ -664,6 +725,7 @@ impl Gpu {
             }
             t.ranges
                 .extend(b.ranges.iter().map(|r| r.start + base..r.end + base));
+            t.origins.extend_from_slice(&b.origins);
         }
         Ok(())
     }

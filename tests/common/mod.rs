@@ -26,6 +26,19 @@ pub fn gpu() -> Option<&'static Gpu> {
     .as_ref()
 }
 
+/// The test GPU (Vulkan, `name` "gpu") and, when present, the GL backend too ("gl").
+pub fn gpus() -> Vec<(&'static str, &'static Gpu)> {
+    static GL: OnceLock<Option<Gpu>> = OnceLock::new();
+    let mut v = Vec::new();
+    if let Some(g) = gpu() {
+        v.push(("gpu", g));
+    }
+    if let Some(g) = GL.get_or_init(|| Gpu::with_backends(&[wgpu::Backends::GL]).ok()) {
+        v.push(("gl", g));
+    }
+    v
+}
+
 /// A random valid curve of `kind` with `ends` (points in [-50, 50]²).
 pub fn curve_with(rng: &mut Rng, kind: KindName, ends: Ends) -> Curve {
     loop {
