@@ -188,7 +188,7 @@ impl<'a> Evaluator<'a> {
 
     /// `u` on segment `seg` where the arc length from the segment's start is `r`
     /// (bisection safeguarding Newton, to 1e-13 in `u`).
-    fn solve_u(&self, seg: usize, r: f64) -> f64 {
+    pub(crate) fn solve_u(&self, seg: usize, r: f64) -> f64 {
         self.solve_between(seg, r, (0.0, 0.0), 1.0, |u| self.length_to(seg, u))
     }
 

@@ -7,6 +7,7 @@
 
 #![deny(missing_docs)]
 
+pub mod anim;
 pub mod batch;
 pub mod bench;
 pub mod cpu;
