@@ -188,13 +188,13 @@ impl<'a> Evaluator<'a> {
 
     /// `u` on segment `seg` where the arc length from the segment's start is `r`
     /// (bisection safeguarding Newton, to 1e-13 in `u`).
-    pub(crate) fn solve_u(&self, seg: usize, r: f64) -> f64 {
+    fn solve_u(&self, seg: usize, r: f64) -> f64 {
         self.solve_between(seg, r, (0.0, 0.0), 1.0, |u| self.length_to(seg, u))
     }
 
     /// As [`Evaluator::solve_u`] within `[u0, u1]`, where the length from the segment's start is
     /// `s0` at `u0` and `length(u)` at `u`.
-    fn solve_between(
+    pub(crate) fn solve_between(
         &self,
         seg: usize,
         r: f64,

@@ -100,6 +100,26 @@ enum Command {
         #[arg(long)]
         points: Option<usize>,
     },
+    /// Render the movers of a scene's curves as an animated GIF or PNG (APNG), by extension.
+    Animate {
+        /// Scene JSON file (curves with a `mover`).
+        scene: PathBuf,
+        /// Output, `.gif` or `.png` (`-`: standard output).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Output format, gif or png, for names without the extension.
+        #[arg(long)]
+        format: Option<Format>,
+        /// Frames per second, 1 to 240.
+        #[arg(long, default_value_t = 30)]
+        fps: u32,
+        /// Also write every frame as DIR/frame_00000.png, … (for video tools).
+        #[arg(long, value_name = "DIR")]
+        frames_dir: Option<PathBuf>,
+        /// Seconds from the first key (default: to the last key of the curves with movers).
+        #[arg(long, allow_negative_numbers = true)]
+        duration: Option<f64>,
+    },
     /// List the curve kinds with their end conditions and the points each needs.
     Kinds,
     /// Measure batched tessellation throughput on the GPU and CPU paths.
@@ -335,6 +355,40 @@ fn run(cli: Cli) -> Result<(), Error> {
             let points = points.unwrap_or(4);
             let scene = splinetess::plot::basis_scene(kind, tcb, points, 640, 400);
             write_render(&open_gpu(cli.verbose)?, &scene.validate()?, &dest)?;
+        }
+        Command::Animate {
+            scene,
+            output,
+            format,
+            fps,
+            frames_dir,
+            duration,
+        } => {
+            let dest = Destination::new(&output);
+            let container = match Format::choose(&dest, format, &[Format::Gif, Format::Png])? {
+                Format::Gif => splinetess::anim::Container::Gif,
+                _ => splinetess::anim::Container::Apng,
+            };
+            let stages = Stages {
+                verbose: cli.verbose,
+            };
+            let scene = stages.scene(Some(&scene))?;
+            let times = splinetess::anim::frame_times(&scene, fps, duration)?;
+            let gpu = stages.gpu()?;
+            let frames = times.len();
+            let request = splinetess::anim::Request {
+                fps,
+                times,
+                output: dest,
+                container,
+                frames_dir,
+            };
+            stages.run("render+encode", |_| {
+                splinetess::anim::write_animation(&gpu, &scene, &request)
+            })?;
+            if cli.verbose {
+                eprintln!("wrote {frames} frames to {}", request.output.name());
+            }
         }
         Command::Kinds => print!("{}", kinds_table()),
         Command::Bench(args) => {

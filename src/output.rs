@@ -66,15 +66,18 @@ pub enum Format {
     Npy,
     /// JSON scene.
     Json,
+    /// Animated GIF.
+    Gif,
 }
 
 impl Format {
     /// Every format, with its name (which is also its file extension).
-    pub const ALL: [(Format, &'static str); 4] = [
+    pub const ALL: [(Format, &'static str); 5] = [
         (Format::Png, "png"),
         (Format::Csv, "csv"),
         (Format::Npy, "npy"),
         (Format::Json, "json"),
+        (Format::Gif, "gif"),
     ];
 
     /// The format's name and extension.

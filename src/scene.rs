@@ -216,6 +216,101 @@ pub struct CurveSpec {
     /// Draw the control polygon beneath the curve (default false).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub control_polygon: Option<bool>,
+    /// An object moving along the curve in `splinetess animate` (ignored by `render`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mover: Option<MoverSpec>,
+}
+
+/// Mover size in pixels when the scene gives none.
+pub const DEFAULT_MOVER_SIZE: f64 = 12.0;
+/// Mover colour when the scene gives none.
+pub const DEFAULT_MOVER_COLOR: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
+
+/// What a mover looks like.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MoverShape {
+    /// A filled disc `size` pixels across.
+    #[default]
+    Dot,
+    /// A triangle `size` pixels long pointing along the velocity, centred on its centroid.
+    Arrow,
+}
+
+/// A mover as written in a scene file: `{"shape": "arrow", "size": 12, "color": "#ffffff",
+/// "trail": 0.5, "ghosts": true}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MoverSpec {
+    /// `dot` (default) or `arrow`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shape: Option<MoverShape>,
+    /// Size in pixels (default 12): the dot's diameter, the arrow's length.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size: Option<f64>,
+    /// Colour (default white).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub color: Option<ColorSpec>,
+    /// Seconds (time units) of recent path drawn behind the mover, fading out.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trail: Option<f64>,
+    /// Draw the mover, faded, at every key time (default false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ghosts: Option<bool>,
+}
+
+/// A validated mover.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mover {
+    /// Index of its curve in the scene.
+    pub curve: usize,
+    /// Shape.
+    pub shape: MoverShape,
+    /// Size in pixels.
+    pub size: f64,
+    /// Straight RGBA.
+    pub color: [f32; 4],
+    /// Trail length in time units; 0 for none.
+    pub trail: f64,
+    /// Faded copies at the key times.
+    pub ghosts: bool,
+}
+
+impl MoverSpec {
+    /// Validates the mover of curve `curve`.
+    pub fn validate(&self, curve: usize) -> Result<Mover, SceneError> {
+        let range = |field: &'static str, value: f64, range: &str| SceneError::StyleRange {
+            curve,
+            field,
+            range: range.into(),
+            value,
+        };
+        let size = self.size.unwrap_or(DEFAULT_MOVER_SIZE);
+        if !(size > 0.0 && size <= style::MAX_MARKER_SIZE) {
+            let max = style::MAX_MARKER_SIZE;
+            return Err(range("mover.size", size, &format!("in (0, {max}] pixels")));
+        }
+        let trail = self.trail.unwrap_or(0.0);
+        if !(0.0..=MAX_COORDINATE).contains(&trail) {
+            let why = format!("a finite time span in [0, {MAX_COORDINATE:e}]");
+            return Err(range("mover.trail", trail, &why));
+        }
+        let color = match &self.color {
+            Some(c) => parse_color(c).map_err(|why| SceneError::Color {
+                place: format!("curve {curve} mover"),
+                why,
+            })?,
+            None => DEFAULT_MOVER_COLOR,
+        };
+        Ok(Mover {
+            curve,
+            shape: self.shape.unwrap_or_default(),
+            size,
+            color,
+            trail,
+            ghosts: self.ghosts.unwrap_or(false),
+        })
+    }
 }
 
 /// What `color_by` colours a curve by.
@@ -258,6 +353,7 @@ impl CurveSpec {
             markers: None,
             marker_size: None,
             control_polygon: None,
+            mover: None,
         }
     }
 }
@@ -413,6 +509,8 @@ pub struct ValidScene {
     pub msaa: u32,
     /// Analytic anti-aliasing.
     pub antialias: bool,
+    /// The movers of the curves that have one, in curve order (`splinetess animate`).
+    pub movers: Vec<Mover>,
 }
 
 impl Scene {
@@ -467,8 +565,19 @@ impl Scene {
                 }
                 (v.min, v.max)
             }
-            None => default_view(&curves, width, height),
+            None => {
+                // Movers reach half their size beyond the curve.
+                let movers = self.curves.iter().filter_map(|c| c.mover.as_ref());
+                let size = movers.map(|m| m.size.unwrap_or(DEFAULT_MOVER_SIZE) / 2.0);
+                view_around(&curves, size.fold(0.0, f64::max), width, height)
+            }
         };
+        let movers = self
+            .curves
+            .iter()
+            .enumerate()
+            .filter_map(|(i, c)| c.mover.as_ref().map(|m| m.validate(i)))
+            .collect::<Result<Vec<_>, _>>()?;
         // Tolerances are given in pixels: convert with the view's larger scene-units-per-pixel,
         // or, through a camera, with the pixel size at the nearest control point.
         let units_per_pixel = match &self.camera {
@@ -503,6 +612,7 @@ impl Scene {
             camera: self.camera,
             msaa,
             antialias: self.antialias.unwrap_or(true),
+            movers,
         })
     }
 }
@@ -1123,10 +1233,19 @@ pub fn parse_color(c: &ColorSpec) -> Result<[f32; 4], String> {
 /// to the image's aspect ratio. Degenerate boxes (no points, one point, a vertical line) get a
 /// unit extent.
 pub fn default_view(curves: &[Curve], width: u32, height: u32) -> ([f64; 2], [f64; 2]) {
+    view_around(curves, 0.0, width, height)
+}
+
+/// [`default_view`] with at least `min_reach` pixels around the curves (movers).
+fn view_around(curves: &[Curve], min_reach: f64, width: u32, height: u32) -> ([f64; 2], [f64; 2]) {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     // Pixels drawn beyond the box, on every side.
-    let mut reach = 0.0f64;
+    let mut reach = if min_reach > 0.0 {
+        min_reach + 1.0
+    } else {
+        0.0
+    };
     for c in curves {
         let (a, b) = curve_bounds(c);
         lo = lo.min(a);

@@ -204,3 +204,380 @@ fn movers_hold_still_outside_the_span() {
         assert!(m.at(0.5 * (t0 + t1)).velocity.length() > 0.0);
     }
 }
+
+// ---- Movers on the GPU and the `animate` command ----
+
+use image::{AnimationDecoder, RgbaImage};
+use splinetess::{anim, Scene, ValidScene};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_splinetess"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("animate");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn golden(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("golden")
+        .join(name)
+}
+
+fn scene(json: &str) -> ValidScene {
+    Scene::from_json(json).unwrap().validate().unwrap()
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+/// Asserts exit `code` and a single `splinetess: error:` line containing `needle`.
+fn assert_error(o: &Output, code: i32, needle: &str) {
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(code), "stderr: {e}");
+    let lines: Vec<&str> = e
+        .lines()
+        .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
+        .collect();
+    assert_eq!(lines.len(), 1, "expected one line, got: {e}");
+    assert!(
+        lines[0].starts_with("splinetess: error: ") && lines[0].contains(needle),
+        "{e}"
+    );
+}
+
+/// Frames of `scene` at `times` as images.
+fn frames(scene: &ValidScene, times: &[f64]) -> Vec<RgbaImage> {
+    let gpu = common::gpu().expect("checked by the caller");
+    let mut out = Vec::new();
+    anim::render_frames(gpu, scene, times, &mut |rgba| {
+        out.push(RgbaImage::from_raw(scene.width, scene.height, rgba).unwrap());
+        Ok(())
+    })
+    .unwrap();
+    out
+}
+
+/// Three movers in pure red, green and blue over black, their paths transparent: a keyed
+/// Catmull-Rom dot sampled one vertex per frame (`frame_step`), an eased arc-length B-spline
+/// arrow whose 31 vertices are the 31 frames' positions at 10 fps, and a keyed Hermite dot.
+const CENTRES: &str = r##"{
+  "width": 400, "height": 300, "background": "#000000", "view": {"min": [-1, -3], "max": [15, 11]},
+  "curves": [
+    {"kind": "catmull-rom", "points": [[0, 8], [3, 10], [7, 7], [11, 10], [13, 8]], "ends": "extend",
+     "times": [0, 0.4, 1.7, 2.2, 3], "frame_step": 0.1, "color": "#00000000",
+     "mover": {"color": "#ff0000", "size": 10}},
+    {"kind": "bspline", "points": [[0, 4], [4, 7], [8, 2], [13, 5]], "ends": "extend",
+     "samples_per_segment": 10, "spacing": "arc-length", "ease": "in-out",
+     "color": "#00000000", "mover": {"color": "#00ff00", "size": 18, "shape": "arrow"}},
+    {"kind": "hermite", "points": [[0, 0], [6, 1], [13, 0]], "tangents": [[9, 6], [4, -6], [9, 6]],
+     "times": [0, 2, 3], "frame_step": 0.1, "color": "#00000000",
+     "mover": {"color": "#0000ff", "size": 10}}
+  ]
+}"##;
+
+/// The coverage-weighted centre of channel `c` (pixel centres at `i + ½`) and the farthest
+/// pixel lit more than half from it.
+fn centroid(img: &RgbaImage, c: usize) -> (glam::DVec2, glam::DVec2) {
+    let (mut sum, mut weight) = (glam::DVec2::ZERO, 0.0);
+    for (x, y, p) in img.enumerate_pixels() {
+        let w = p.0[c] as f64;
+        sum += w * glam::DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+        weight += w;
+    }
+    assert!(weight > 0.0, "channel {c}: no mover in the frame");
+    let centre = sum / weight;
+    let far = img
+        .enumerate_pixels()
+        .filter(|(_, _, p)| p.0[c] > 128)
+        .map(|(x, y, _)| glam::DVec2::new(x as f64 + 0.5, y as f64 + 0.5))
+        .max_by(|a, b| (*a - centre).length().total_cmp(&(*b - centre).length()))
+        .unwrap();
+    (centre, far)
+}
+
+#[test]
+fn each_mover_centre_is_within_half_a_pixel_of_the_tessellated_position() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let s = scene(CENTRES);
+    let times = anim::frame_times(&s, 10, None).unwrap();
+    assert_eq!(times.len(), 31);
+    let t = cpu::tessellate(&s.curves);
+    let (min, max) = s.view;
+    let pixel = |p: [f32; 3]| {
+        glam::DVec2::new(
+            (p[0] as f64 - min[0]) / (max[0] - min[0]) * s.width as f64,
+            (max[1] - p[1] as f64) / (max[1] - min[1]) * s.height as f64,
+        )
+    };
+    for c in 0..3 {
+        assert_eq!(t.curve(c).len(), 31, "curve {c}: one vertex per frame");
+    }
+    let mut worst: f64 = 0.0;
+    for (k, img) in frames(&s, &times).iter().enumerate() {
+        for c in 0..3 {
+            let (centre, far) = centroid(img, c);
+            let want = pixel(t.curve(c)[k].position);
+            let off = (centre - want).length();
+            worst = worst.max(off);
+            assert!(
+                off <= 0.5,
+                "frame {k}, mover {c}: centre {centre} vs {want}, {off} px"
+            );
+            if c == 1 {
+                // The arrow's tip leads, along the tessellated path's direction of travel.
+                let next = t.curve(1)[(k + 1).min(30)].position;
+                let prev = t.curve(1)[k.saturating_sub(1)].position;
+                let travel = (pixel(next) - pixel(prev)).normalize();
+                let tip = (far - centre).normalize();
+                assert!(
+                    tip.dot(travel) > 0.9,
+                    "frame {k}: arrow points {tip}, path {travel}"
+                );
+            }
+        }
+    }
+    eprintln!("worst mover centre offset: {worst:.3} px");
+}
+
+/// Decodes the GIF and APNG of `animate` and checks each against the frames folder.
+#[test]
+fn gif_and_apng_have_every_frame_with_its_delay_and_loop() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let scene_path = golden("anim.json");
+    let s = scene(&std::fs::read_to_string(&scene_path).unwrap());
+    let n = anim::frame_times(&s, 30, None).unwrap().len();
+    assert_eq!(n, 91, "3 s at 30 fps, both ends");
+    let dir = tmp("frames");
+    let _ = std::fs::remove_dir_all(&dir);
+    let (gif, png) = (tmp("anim.gif"), tmp("anim.png"));
+    for out in [&gif, &png] {
+        let o = run(&[
+            "animate",
+            scene_path.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--frames-dir",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let files: Vec<RgbaImage> = (0..n)
+        .map(|k| {
+            image::open(dir.join(format!("frame_{k:05}.png")))
+                .unwrap()
+                .to_rgba8()
+        })
+        .collect();
+    assert!(!dir.join(format!("frame_{n:05}.png")).exists());
+    // APNG: full colour, every frame equal to its file, 1/30 s each, looping forever.
+    let bytes = std::fs::read(&png).unwrap();
+    let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(&bytes)).unwrap();
+    let apng: Vec<image::Frame> = decoder
+        .apng()
+        .unwrap()
+        .into_frames()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    assert_eq!(apng.len(), n);
+    for (k, f) in apng.iter().enumerate() {
+        let (num, den) = f.delay().numer_denom_ms();
+        assert_eq!(num * 30, den * 1000, "frame {k}: {num}/{den} ms");
+        assert!(
+            f.buffer() == &files[k],
+            "APNG frame {k} differs from frame_{k:05}.png"
+        );
+    }
+    let actl = bytes.windows(4).position(|w| w == b"acTL").unwrap();
+    assert_eq!(
+        &bytes[actl + 4..actl + 12],
+        &[0, 0, 0, n as u8, 0, 0, 0, 0],
+        "acTL: n frames, loop"
+    );
+    // GIF: the same frames through a 256-colour palette, delays adding up to n/30 s.
+    let bytes = std::fs::read(&gif).unwrap();
+    let decoder = image::codecs::gif::GifDecoder::new(std::io::Cursor::new(&bytes)).unwrap();
+    let frames: Vec<image::Frame> = decoder.into_frames().collect::<Result<_, _>>().unwrap();
+    assert_eq!(frames.len(), n);
+    let (mut total, mut worst_mean) = (0, 0.0f64);
+    for (k, f) in frames.iter().enumerate() {
+        let (num, den) = f.delay().numer_denom_ms();
+        let ms = num / den;
+        assert!(ms == 30 || ms == 40, "frame {k}: {ms} ms");
+        total += ms;
+        // The palette keeps every pixel near its colour.
+        let (a, b) = (f.buffer(), &files[k]);
+        let err: u64 = a
+            .pixels()
+            .zip(b.pixels())
+            .map(|(p, q)| {
+                (0..3)
+                    .map(|i| p.0[i].abs_diff(q.0[i]) as u64)
+                    .max()
+                    .unwrap()
+            })
+            .sum();
+        let mean = err as f64 / (a.width() * a.height()) as f64;
+        assert!(mean < 1.0, "GIF frame {k}: mean error {mean}/255");
+        let worst = a
+            .pixels()
+            .zip(b.pixels())
+            .map(|(p, q)| (0..3).map(|i| p.0[i].abs_diff(q.0[i])).max().unwrap())
+            .max()
+            .unwrap();
+        assert!(worst <= 64, "GIF frame {k}: a pixel {worst}/255 off");
+        worst_mean = worst_mean.max(mean);
+    }
+    assert_eq!(
+        total,
+        (n as f64 * 100.0 / 30.0).round() as u32 * 10,
+        "delays add up"
+    );
+    eprintln!("GIF: worst mean error of a frame {worst_mean:.3}/255");
+    let netscape = bytes.windows(11).position(|w| w == b"NETSCAPE2.0").unwrap();
+    assert_eq!(
+        &bytes[netscape + 11..netscape + 15],
+        &[3, 1, 0, 0],
+        "loops forever"
+    );
+}
+
+#[test]
+fn reruns_write_the_same_bytes() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let scene_path = golden("anim.json");
+    for ext in ["gif", "png"] {
+        let outs: Vec<Vec<u8>> = (0..2)
+            .map(|i| {
+                let out = tmp(&format!("rerun{i}.{ext}"));
+                let o = run(&[
+                    "animate",
+                    scene_path.to_str().unwrap(),
+                    "-o",
+                    out.to_str().unwrap(),
+                    "--fps",
+                    "12",
+                ]);
+                assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+                std::fs::read(out).unwrap()
+            })
+            .collect();
+        assert!(outs[0] == outs[1], "{ext}: two runs differ");
+        assert!(outs[0].len() > 1000);
+    }
+}
+
+#[test]
+fn animate_refuses_bad_input_with_one_line() {
+    let no_movers = tmp("no_movers.json");
+    std::fs::write(
+        &no_movers,
+        r#"{"curves": [{"kind": "linear", "points": [[0, 0], [1, 1]]}]}"#,
+    )
+    .unwrap();
+    let scene = golden("anim.json");
+    let scene = scene.to_str().unwrap();
+    let out = tmp("refused.gif");
+    let out = out.to_str().unwrap();
+    std::fs::write(out, b"keep me").unwrap();
+    assert_error(
+        &run(&["animate", no_movers.to_str().unwrap(), "-o", out]),
+        2,
+        "no curve of the scene has a `mover`",
+    );
+    assert_error(
+        &run(&["animate", scene, "-o", out, "--fps", "0"]),
+        2,
+        "--fps must be in 1..=240",
+    );
+    assert_error(
+        &run(&["animate", scene, "-o", out, "--duration", "-1"]),
+        2,
+        "--duration must be a positive",
+    );
+    assert_error(
+        &run(&[
+            "animate",
+            scene,
+            "-o",
+            out,
+            "--duration",
+            "10000",
+            "--fps",
+            "240",
+        ]),
+        2,
+        "at most 100000",
+    );
+    assert_error(
+        &run(&["animate", scene, "-o", "out.mp4"]),
+        2,
+        "unknown output extension `.mp4`",
+    );
+    for (mover, needle) in [
+        (r#"{"size": 0}"#, "mover.size"),
+        (r#"{"trail": -1}"#, "mover.trail"),
+        (r#"{"color": "red"}"#, "curve 0 mover"),
+        (r#"{"shape": "square"}"#, "unknown variant `square`"),
+        (r#"{"ghost": true}"#, "did you mean `ghosts`?"),
+    ] {
+        let bad = tmp("bad_mover.json");
+        let text = format!(
+            r#"{{"curves": [{{"kind": "linear", "points": [[0, 0], [1, 1]], "mover": {mover}}}]}}"#
+        );
+        std::fs::write(&bad, text).unwrap();
+        assert_error(
+            &run(&["animate", bad.to_str().unwrap(), "-o", out]),
+            2,
+            needle,
+        );
+    }
+    assert_eq!(
+        std::fs::read(out).unwrap(),
+        b"keep me",
+        "a refused run changes nothing"
+    );
+}
+
+#[test]
+fn a_failed_write_is_a_runtime_error_and_leaves_nothing() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let scene = golden("anim.json");
+    let scene = scene.to_str().unwrap();
+    for ext in ["gif", "png"] {
+        let o = run(&["animate", scene, "-o", "/dev/full", "--format", ext]);
+        assert_error(&o, 3, "No space left on device");
+    }
+    // A frames folder that cannot be made.
+    let blocker = tmp("blocker");
+    std::fs::write(&blocker, b"a file").unwrap();
+    let out = tmp("blocked.gif");
+    let _ = std::fs::remove_file(&out);
+    let dir = blocker.join("frames");
+    let o = run(&[
+        "animate",
+        scene,
+        "-o",
+        out.to_str().unwrap(),
+        "--frames-dir",
+        dir.to_str().unwrap(),
+    ]);
+    assert_error(&o, 3, "blocker");
+    assert!(
+        !out.exists(),
+        "no animation written when its frames cannot be"
+    );
+}

@@ -13,6 +13,16 @@
 //! - outside `[t_0, t_1]` the mover holds still at the end it passed: velocity and
 //!   acceleration zero, the heading that of the end.
 
+mod encode;
+mod frames;
+
+pub use encode::{
+    frame_times, gif_delay, write_animation, Container, Palette, Request, MAX_FPS, MAX_FRAMES,
+};
+pub use frames::{
+    render_frames, render_over, Item, Movers, GHOST_ALPHA, TRAIL_ALPHA, TRAIL_PIECES,
+};
+
 use crate::cpu::Evaluator;
 use crate::plan::Plan;
 use crate::scene::{Curve, Ease, Spacing};
@@ -52,7 +62,13 @@ pub struct Motion {
     times: Vec<f64>,
     /// Arc length at the start of each segment and the total (arc-length spacing only).
     lengths: Vec<f64>,
+    /// Per segment, the arc length from its start at `u = q/PIECES`, `q = 0 … PIECES`.
+    pieces: Vec<[f64; PIECES + 1]>,
 }
+
+/// Pieces of a segment's arc-length table: inverting `s(u)` then integrates at most 1/64 of a
+/// segment per Newton step (the reference's quadrature, pieces of ≤ 1/256 of a segment).
+const PIECES: usize = 64;
 
 impl Motion {
     /// Lowers `curve` and, for arc-length spacing, measures its segments (the f64 reference's
@@ -69,20 +85,27 @@ impl Motion {
                 start + duration
             }
         });
-        let mut lengths = Vec::new();
+        let (mut lengths, mut pieces) = (Vec::new(), Vec::new());
         if matches!(plan.spacing, Spacing::ArcLength(_)) {
             let e = Evaluator::new(&plan);
             let mut s = 0.0;
             lengths.push(0.0);
             for seg in 0..plan.segments {
-                s += e.length_to(seg, 1.0);
+                let mut table = [0.0; PIECES + 1];
+                for q in 0..PIECES {
+                    let (a, b) = (q as f64 / PIECES as f64, (q + 1) as f64 / PIECES as f64);
+                    table[q + 1] = table[q] + e.length_between(seg, a, b);
+                }
+                s += table[PIECES];
                 lengths.push(s);
+                pieces.push(table);
             }
         }
         Motion {
             plan,
             times,
             lengths,
+            pieces,
         }
     }
 
@@ -149,7 +172,7 @@ impl Motion {
                     (n - 1, 1.0)
                 } else {
                     let seg = self.lengths[1..n].partition_point(|s| *s <= target);
-                    (seg, e.solve_u(seg, target - self.lengths[seg]))
+                    (seg, self.solve_u(&e, seg, target - self.lengths[seg]))
                 };
                 let pt = e.eval(seg, u);
                 let speed2 = pt.d1.length_squared();
@@ -174,6 +197,17 @@ impl Motion {
         } else {
             still(state.position, state.heading)
         }
+    }
+}
+
+impl Motion {
+    /// `u` on segment `seg` where the arc length from the segment's start is `r`: the table's
+    /// piece holding `r`, then the reference's safeguarded Newton within the piece.
+    fn solve_u(&self, e: &Evaluator, seg: usize, r: f64) -> f64 {
+        let table = &self.pieces[seg];
+        let q = table[1..PIECES].partition_point(|s| *s <= r);
+        let [u0, u1] = [q as f64, (q + 1) as f64].map(|x| x / PIECES as f64);
+        e.solve_between(seg, r, (u0, table[q]), u1, |u| e.length_between(seg, u0, u))
     }
 }
 

@@ -5,6 +5,7 @@ mod render;
 mod stroke;
 mod tessellate;
 
+pub(crate) use render::unpremultiply;
 pub use render::{
     camera_origin, far_to_near, markers, scene_frame, speed_ranges, style_records, view_transform,
     LineRenderer, ViewUniform, COLOR_FORMAT, DEPTH_FORMAT,

@@ -434,6 +434,14 @@ impl Gpu {
         scene: &ValidScene,
         sink: &mut dyn FnMut(&[u8]) -> Result<(), Error>,
     ) -> Result<(), Error> {
+        let texture = self.render_target(scene)?;
+        self.read_rows(&texture, sink)
+    }
+
+    /// Tessellates and renders a scene into a new single-sampled [`COLOR_FORMAT`] texture
+    /// (`RENDER_ATTACHMENT | COPY_SRC`, premultiplied alpha), left on the GPU: what animations
+    /// copy under each frame's movers.
+    pub fn render_target(&self, scene: &ValidScene) -> Result<wgpu::Texture, Error> {
         let (width, height) = (scene.width, scene.height);
         let max = self.device.limits().max_texture_dimension_2d;
         if width > max || height > max {
@@ -647,11 +655,11 @@ impl Gpu {
                 }
             }
         })?;
-        self.read_rows(&texture, sink)
+        Ok(texture)
     }
 
     /// Copies `texture` (a single-sampled [`COLOR_FORMAT`] target) back in bands of rows.
-    fn read_rows(
+    pub(crate) fn read_rows(
         &self,
         texture: &wgpu::Texture,
         sink: &mut dyn FnMut(&[u8]) -> Result<(), Error>,
@@ -727,7 +735,7 @@ impl Gpu {
 pub const READBACK_BAND_BYTES: u64 = 32 << 20;
 
 /// Premultiplied to straight alpha, as PNG stores it (opaque pixels are unchanged).
-fn unpremultiply(pixels: &mut [u8]) {
+pub(crate) fn unpremultiply(pixels: &mut [u8]) {
     for p in pixels.chunks_exact_mut(4) {
         let a = p[3] as u32;
         if a != 0 && a != 255 {
