@@ -581,3 +581,90 @@ fn a_failed_write_is_a_runtime_error_and_leaves_nothing() {
         "no animation written when its frames cannot be"
     );
 }
+
+/// Pixels of `actual` with a channel more than 16/255 from `expected`'s, against 0.2 % of the
+/// pixels that differ from the background: the golden tests' rule.
+fn unmatched(actual: &RgbaImage, expected: &RgbaImage, background: [u8; 4]) -> (usize, usize) {
+    assert_eq!(actual.dimensions(), expected.dimensions());
+    let bad = actual
+        .pixels()
+        .zip(expected.pixels())
+        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(a, b)| a.abs_diff(b) > 16))
+        .count();
+    let lit = expected.pixels().filter(|p| p.0 != background).count();
+    (bad, (lit as f64 * 0.002).ceil() as usize)
+}
+
+/// The golden animation's first, middle and last frames match `golden/anim_{first,middle,last}.png`
+/// (`SPLINETESS_BLESS=1` rewrites them), and the README's `golden/anim.gif` is that animation.
+#[test]
+fn golden_animation_frames_match_their_references() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let s = scene(&std::fs::read_to_string(golden("anim.json")).unwrap());
+    let times = anim::frame_times(&s, 30, None).unwrap();
+    let n = times.len();
+    let picked = [0, n / 2, n - 1];
+    let got = frames(&s, &picked.map(|k| times[k]));
+    let bg = s.background.map(|c| (c * 255.0).round() as u8);
+    for (img, name) in got.iter().zip(["first", "middle", "last"]) {
+        let reference = golden(&format!("anim_{name}.png"));
+        if std::env::var_os("SPLINETESS_BLESS").is_some() {
+            img.save(&reference).unwrap();
+            continue;
+        }
+        let expected = image::open(&reference).unwrap().to_rgba8();
+        let (bad, allowed) = unmatched(img, &expected, bg);
+        if bad > allowed {
+            img.save(tmp(&format!("anim_{name}-actual.png"))).unwrap();
+        }
+        assert!(
+            bad <= allowed,
+            "anim_{name}: {bad} pixels unmatched, allowed {allowed}"
+        );
+    }
+    // The README's GIF: every frame, the picked ones within the palette's error.
+    let bytes = std::fs::read(golden("anim.gif")).unwrap();
+    let decoder = image::codecs::gif::GifDecoder::new(std::io::Cursor::new(bytes)).unwrap();
+    let gif: Vec<image::Frame> = decoder.into_frames().collect::<Result<_, _>>().unwrap();
+    assert_eq!(
+        gif.len(),
+        n,
+        "golden/anim.gif is `animate golden/anim.json -o golden/anim.gif`"
+    );
+    for (k, img) in picked.iter().zip(&got) {
+        let err: u64 = gif[*k]
+            .buffer()
+            .pixels()
+            .zip(img.pixels())
+            .map(|(p, q)| {
+                (0..3)
+                    .map(|i| p.0[i].abs_diff(q.0[i]) as u64)
+                    .max()
+                    .unwrap()
+            })
+            .sum();
+        let mean = err as f64 / (img.width() * img.height()) as f64;
+        assert!(
+            mean < 1.0,
+            "golden/anim.gif frame {k}: mean error {mean}/255"
+        );
+    }
+}
+
+/// A mover moved by two pixels fails the frame comparison.
+#[test]
+fn frame_comparison_catches_a_moved_mover() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let s = scene(&std::fs::read_to_string(golden("anim.json")).unwrap());
+    let times = anim::frame_times(&s, 30, None).unwrap();
+    let mid = times[times.len() / 2];
+    // Two pixels of this view, in time: the keyed mover's speed there is about 40 px/s.
+    let got = frames(&s, &[mid, mid + 0.05]);
+    let bg = s.background.map(|c| (c * 255.0).round() as u8);
+    let (bad, allowed) = unmatched(&got[1], &got[0], bg);
+    assert!(bad > allowed, "{bad} unmatched, allowed {allowed}");
+}
