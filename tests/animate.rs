@@ -668,3 +668,116 @@ fn frame_comparison_catches_a_moved_mover() {
     let (bad, allowed) = unmatched(&got[1], &got[0], bg);
     assert!(bad > allowed, "{bad} unmatched, allowed {allowed}");
 }
+
+/// The GPU's batched evaluation against the CPU call: every kind but Lagrange, with and
+/// without times, parameter and (eased) arc-length spacing, at times inside and outside the
+/// span, 40 000 queries in one dispatch.
+#[test]
+fn gpu_batched_evaluation_matches_the_cpu_call() {
+    let Some(gpu) = common::gpu() else {
+        return;
+    };
+    let mut rng = Rng::new(18);
+    let mut curves = Vec::new();
+    for (kind, ends) in common::kind_ends() {
+        if kind == KindName::Lagrange {
+            continue;
+        }
+        for spacing in [
+            Spacing::Parameter,
+            Spacing::ArcLength(Ease::Linear),
+            Spacing::ArcLength(Ease::InOut),
+        ] {
+            let mut c = common::curve_with(&mut rng, kind, ends);
+            c.spacing = spacing;
+            curves.push(c);
+            if let Some(mut c) = timed(&mut rng, kind) {
+                c.spacing = spacing;
+                curves.push(c);
+            }
+        }
+    }
+    let motions: Vec<Motion> = curves.iter().map(Motion::new).collect();
+    let queries: Vec<anim::Query> = (0..40_000)
+        .map(|i| {
+            let curve = i % curves.len();
+            let [t0, t1] = motions[curve].span();
+            let t = rng.range(t0 - 0.1 * (t1 - t0), t1 + 0.1 * (t1 - t0));
+            anim::Query {
+                curve: curve as u32,
+                t: t as f32,
+            }
+        })
+        .collect();
+    let got = anim::GpuMotions::new(gpu, &curves)
+        .unwrap()
+        .evaluate(gpu, &queries)
+        .unwrap();
+    assert_eq!(got.len(), queries.len());
+    let (mut worst_p, mut worst_v) = (0.0f64, 0.0f64);
+    for (q, g) in queries.iter().zip(&got) {
+        let m = &motions[q.curve as usize];
+        let want = m.at(q.t as f64);
+        // Scale: the curve's extent and its largest speed and acceleration at a few times.
+        let samples: Vec<_> = (0..=64)
+            .map(|k| {
+                let [t0, t1] = m.span();
+                m.at(t0 + (t1 - t0) * k as f64 / 64.0)
+            })
+            .collect();
+        let extent = samples
+            .iter()
+            .map(|s| s.position.length())
+            .fold(1.0, f64::max);
+        let vmax = samples
+            .iter()
+            .map(|s| s.velocity.length())
+            .fold(1.0, f64::max);
+        let amax = samples
+            .iter()
+            .map(|s| s.acceleration.length())
+            .fold(1.0, f64::max);
+        let p = (want.position - glam::Vec4::from(g.position).truncate().as_dvec3()).length();
+        // At a joint, f32 time or arc length may land on either side: derivatives of C⁰ and
+        // C¹ kinds jump there, so the nearest of the CPU's values just before and after counts.
+        let [t0, t1] = m.span();
+        let near = [0.0, -1e-4, 1e-4].map(|dt| m.at(q.t as f64 + dt * (t1 - t0)));
+        let off = |f: &dyn Fn(&anim::State) -> DVec3, got: [f32; 4]| {
+            let got = glam::Vec4::from(got).truncate().as_dvec3();
+            near.iter()
+                .map(|s| (f(s) - got).length())
+                .fold(f64::INFINITY, f64::min)
+        };
+        let v = off(&|s| s.velocity, g.velocity);
+        let a = off(&|s| s.acceleration, g.acceleration);
+        let what = format!(
+            "curve {} {:?} {:?} at t = {}",
+            q.curve, curves[q.curve as usize].kind, curves[q.curve as usize].spacing, q.t
+        );
+        // Arc-length spacing: within 1e-4 of the curve's length, the tessellator's accuracy.
+        let scale = extent.max(m.length().unwrap_or(0.0));
+        assert!(
+            p <= 1e-4 * scale,
+            "{what}: position off by {p} of {scale}: cpu {} gpu {:?} span {:?}",
+            want.position,
+            g.position,
+            m.span()
+        );
+        // Near a cusp the curvature term is huge and sensitive: relative to the value too.
+        let (vtol, atol) = (
+            1e-3 * (vmax + want.velocity.length()),
+            1e-2 * (amax + want.acceleration.length()),
+        );
+        assert!(v <= vtol, "{what}: velocity off by {v} of {vmax}");
+        assert!(a <= atol, "{what}: acceleration off by {a} of {amax}");
+        worst_p = worst_p.max(p / scale);
+        worst_v = worst_v.max(v / vmax);
+    }
+    eprintln!("GPU evaluation: worst position {worst_p:e} of the extent, velocity {worst_v:e}");
+    // Lagrange has no cubic segments: a typed error pointing at the CPU call.
+    let lagrange = common::curve_with(&mut rng, KindName::Lagrange, KindName::Lagrange.ends()[0]);
+    let e = anim::GpuMotions::new(gpu, &[lagrange])
+        .err()
+        .expect("refused");
+    assert!(e.to_string().contains("anim::Motion"), "{e}");
+}

@@ -13,9 +13,11 @@
 //! - outside `[t_0, t_1]` the mover holds still at the end it passed: velocity and
 //!   acceleration zero, the heading that of the end.
 
+mod crowd;
 mod encode;
 mod frames;
 
+pub use crowd::{eval_records, EvalHeader, EvalRecords, EvalSegment, Evaluated, GpuMotions, Query};
 pub use encode::{
     frame_times, gif_delay, write_animation, Container, Palette, Request, MAX_FPS, MAX_FRAMES,
 };
