@@ -697,12 +697,25 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
         // its share of the curve's (eased) length.
         let end = h.segment_base + h.segments - 1u;
         let total = length_before(h, end) + lengths[end * PIECES + PIECES - 1u];
-        let count = h.samples + select(0u, 1u, last);
+        var count = h.samples + select(0u, 1u, last);
+        var first = seg * h.samples;
         let n = f32(h.vertex_count - 1u);
         let start = curve_start(h);
+        // With frames: the segment's share of the frames, vertex j at x = j·Δ/T of the span.
+        let frames = has(h, FRAMES);
+        var f = Sampling(0u, 0u, 0.0, 0.0);
+        if frames {
+            f = sampling[h.sampling_base + seg];
+            count = f.count;
+            first = f.first;
+        }
         for (var k = 0u; k < count; k++) {
-            let index = seg * h.samples + k;
+            let index = first + k;
             var x = f32(index) / n;
+            if frames {
+                x = min(f.u0 + f32(k) * f.du, 1.0);
+            }
+            let at_end = select(index == h.vertex_count - 1u, x >= 1.0, frames);
             if has(h, EASE_IN_OUT) {
                 x = x * x * (3.0 - 2.0 * x);
             }
@@ -710,7 +723,7 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
             var at = invert(h, wanted);
             if index == 0u {
                 at = vec2<f32>(0.0, 0.0);
-            } else if index == h.vertex_count - 1u {
+            } else if at_end {
                 at = vec2<f32>(f32(h.segments - 1u), 1.0);
             }
             let s_seg = u32(at.x);

@@ -341,14 +341,22 @@ fn tessellate_plan_by(plan: &Plan, out: &mut Tessellation, opt: Options, rule: A
         starts[seg] + s
     };
     match (&plan.samples, plan.spacing) {
-        (Samples::Uniform(_), Spacing::ArcLength(ease)) => {
+        (Samples::Uniform(_) | Samples::Frames(_), Spacing::ArcLength(ease)) => {
             let total = starts[plan.segments];
             let n = plan.vertex_count;
-            for j in 0..n {
-                let target = total * ease.apply(j as f64 / (n - 1) as f64);
-                let (seg, u) = if j == 0 {
+            // Vertex j's fraction of the (eased) length: j/(n−1), or with frames j·Δ/T.
+            let fractions: Vec<f64> = match &plan.samples {
+                Samples::Frames(f) => f
+                    .iter()
+                    .flat_map(|r| (0..r.count).map(|k| (r.u0 + k as f64 * r.du).min(1.0)))
+                    .collect(),
+                _ => (0..n).map(|j| j as f64 / (n - 1) as f64).collect(),
+            };
+            for x in fractions {
+                let target = total * ease.apply(x);
+                let (seg, u) = if x <= 0.0 {
                     (0, 0.0)
-                } else if j == n - 1 {
+                } else if x >= 1.0 {
                     (plan.segments - 1, 1.0)
                 } else {
                     // The segment holding `target`: the last whose start is at or below it.

@@ -33,7 +33,8 @@ pub enum Form {
     },
 }
 
-/// Sample positions of one segment when they are not `k/S` (frame sampling).
+/// Sample positions of one segment when they are not `k/S` (frame sampling). With arc-length
+/// spacing `u0` and `du` are fractions of the curve's time span instead (see [`arc_frames`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SegmentSamples {
     /// Index of the segment's first vertex within the curve.
@@ -296,6 +297,30 @@ fn frames(timing: &[[f64; 2]], step: f64) -> (Vec<SegmentSamples>, usize) {
     (out, frames_total)
 }
 
+/// Frame sampling with arc-length spacing: the `F = ⌊T/Δ⌋ + 1` frames of the time span `T`,
+/// vertex `j` at the fraction `x_j = j·Δ/T` of the span (so at arc length `L·ease(x_j)`, where
+/// the mover is at frame `j`), shared out evenly among the segments' records (each vertex
+/// finds its own segment): record `i` holds vertices `⌊F·i/n⌋ …` with `u0 = x` of the first and
+/// `du = Δ/T`.
+fn arc_frames(timing: &[[f64; 2]], step: f64) -> (Vec<SegmentSamples>, usize) {
+    let (_, total) = frames(timing, step);
+    let last = timing[timing.len() - 1];
+    let span = last[0] + last[1] - timing[0][0];
+    let n = timing.len();
+    let records = (0..n)
+        .map(|i| {
+            let (first, end) = (total * i / n, total * (i + 1) / n);
+            SegmentSamples {
+                first: first as u32,
+                count: (end - first) as u32,
+                u0: first as f64 * step / span,
+                du: step / span,
+            }
+        })
+        .collect();
+    (records, total)
+}
+
 impl Plan {
     /// Lowers a validated curve, relative to its origin.
     pub fn new(c: &Curve) -> Plan {
@@ -435,7 +460,10 @@ impl Plan {
                     Some(t) => t.clone(),
                     None => (0..segments).map(|i| [i as f64, 1.0]).collect(),
                 };
-                let (f, count) = frames(&timing, step);
+                let (f, count) = match c.spacing {
+                    Spacing::ArcLength(_) => arc_frames(&timing, step),
+                    Spacing::Parameter => frames(&timing, step),
+                };
                 (Samples::Frames(f), count)
             }
         };

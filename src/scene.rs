@@ -999,15 +999,11 @@ impl CurveSpec {
                 })
             }
             (SpacingName::Parameter, None) => Spacing::Parameter,
-            (SpacingName::ArcLength, _) if !matches!(sampling, Sampling::PerSegment(_)) => {
+            (SpacingName::ArcLength, _) if matches!(sampling, Sampling::Tolerance(_)) => {
                 return Err(SceneError::Conflict {
                     curve,
                     a: "spacing \"arc-length\"",
-                    b: if self.tolerance.is_some() {
-                        "tolerance"
-                    } else {
-                        "frame_step"
-                    },
+                    b: "tolerance",
                 })
             }
             (SpacingName::ArcLength, e) => Spacing::ArcLength(e.unwrap_or_default()),
@@ -1046,6 +1042,23 @@ impl CurveSpec {
                     max: MAX_SAMPLES as f64,
                     per: "segment",
                 });
+            }
+            if arc {
+                // The frames are shared out among the segments, each inverting the length.
+                let segments = crate::plan::segment_count(kind, ends, n).max(1);
+                let span = match &times {
+                    Some(t) => t[t.len() - 1] - t[0],
+                    None => segments as f64,
+                };
+                let per_segment = ((span / step).floor() + 1.0) / segments as f64;
+                if per_segment.ceil() > MAX_ARC_SAMPLES as f64 {
+                    return Err(SceneError::TooManyFrames {
+                        curve,
+                        frames: per_segment.ceil(),
+                        max: MAX_ARC_SAMPLES as f64,
+                        per: "segment with arc-length spacing",
+                    });
+                }
             }
         }
         let color = match &self.color {

@@ -781,3 +781,79 @@ fn gpu_batched_evaluation_matches_the_cpu_call() {
         .expect("refused");
     assert!(e.to_string().contains("anim::Motion"), "{e}");
 }
+
+/// `frame_step` with `spacing: arc-length`: vertex j at arc length `L·ease(j·Δ/T)`, exactly
+/// where the mover is at frame j, on the CPU and on the GPU (every kind, with and without
+/// times, spans that are and are not a whole number of frames).
+#[test]
+fn frame_step_with_arc_length_is_the_movers_path_frame_by_frame() {
+    let mut rng = Rng::new(19);
+    let mut curves = Vec::new();
+    for (kind, ends) in common::kind_ends() {
+        for (ease, step) in [(Ease::Linear, 0.05), (Ease::InOut, 0.0731)] {
+            let mut c = match timed(&mut rng, kind) {
+                Some(c) if rng.int(0, 1) == 0 => c,
+                _ => common::curve_with(&mut rng, kind, ends),
+            };
+            c.spacing = Spacing::ArcLength(ease);
+            c.sampling = Sampling::FrameStep(step);
+            curves.push(c);
+        }
+    }
+    let t = cpu::tessellate(&curves);
+    for (i, c) in curves.iter().enumerate() {
+        let m = Motion::new(c);
+        let [t0, t1] = m.span();
+        let Sampling::FrameStep(step) = c.sampling else {
+            unreachable!()
+        };
+        let frames = ((t1 - t0) / step * (1.0 + 1e-12)).floor() as usize + 1;
+        assert_eq!(
+            t.curve(i).len(),
+            frames,
+            "curve {i} {:?}: one vertex per frame",
+            c.kind
+        );
+        for (j, v) in t.curve(i).iter().enumerate() {
+            let what = format!("curve {i} {:?} frame {j}", c.kind);
+            close(m.at(t0 + j as f64 * step).position, v.position, 1e-4, &what);
+        }
+    }
+    // The GPU writes the same vertices (within the arc-length tables' accuracy).
+    let Some(gpu) = common::gpu() else {
+        return;
+    };
+    let g = gpu.tessellate(&curves).unwrap();
+    assert_eq!(g.ranges, t.ranges);
+    for (i, c) in curves.iter().enumerate() {
+        let length = Motion::new(c).length().unwrap();
+        for (j, (a, b)) in g.curve(i).iter().zip(t.curve(i)).enumerate() {
+            let d = (glam::Vec3::from(a.position) - glam::Vec3::from(b.position)).length();
+            assert!(
+                d as f64 <= 2e-4 * length.max(1.0),
+                "curve {i} frame {j}: GPU off by {d} of {length}"
+            );
+        }
+    }
+}
+
+#[test]
+fn frame_step_with_arc_length_keeps_inside_the_loop_budget() {
+    let text = r#"{"curves": [{"kind": "linear", "points": [[0, 0], [1, 1]], "spacing": "arc-length", "frame_step": 0.001}]}"#;
+    let e = Scene::from_json(text)
+        .unwrap()
+        .validate()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("1001 frames per segment with arc-length spacing, more than the 256"),
+        "{e}"
+    );
+    let text = r#"{"curves": [{"kind": "linear", "points": [[0, 0], [1, 1]], "spacing": "arc-length", "tolerance": 1}]}"#;
+    let e = Scene::from_json(text)
+        .unwrap()
+        .validate()
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("cannot be combined with tolerance"), "{e}");
+}
