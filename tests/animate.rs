@@ -18,6 +18,16 @@ fn close(a: DVec3, b: [f32; 3], tol: f64, what: &str) {
     );
 }
 
+/// `a` against vertex `j` of curve `i` in scene coordinates.
+fn close_at(a: DVec3, t: &cpu::Tessellation, i: usize, j: usize, tol: f64, what: &str) {
+    let b = t.position(i, j);
+    let d = (a - b).length();
+    assert!(
+        d <= tol,
+        "{what}: {a} vs {b} (off by {d:e}, tolerance {tol:e})"
+    );
+}
+
 fn largest(v: impl Iterator<Item = [f32; 3]>) -> f64 {
     v.map(|x| DVec3::from(x.map(f64::from)).length())
         .fold(0.0, f64::max)
@@ -46,12 +56,12 @@ fn parameter_time_is_segment_plus_u_for_every_kind() {
         let m = Motion::new(&c);
         let vmax = 1.0 + largest(t.extras.iter().map(|e| e.velocity));
         let amax = 1.0 + largest(t.extras.iter().map(|e| e.acceleration));
-        for (j, (v, x)) in t.vertices.iter().zip(&t.extras).enumerate() {
+        for (j, x) in t.extras.iter().enumerate() {
             // Vertex j is segment j / S at u = (j mod S) / S.
             let time = (j / s) as f64 + (j % s) as f64 / s as f64;
             let st = m.at(time);
             let what = format!("{kind} {ends:?} vertex {j} at t = {time}");
-            close(st.position, v.position, 1e-4, &what);
+            close_at(st.position, &t, 0, j, 1e-4, &what);
             close(st.velocity, x.velocity, 1e-5 * vmax, &what);
             close(st.acceleration, x.acceleration, 1e-5 * amax, &what);
         }
@@ -79,11 +89,11 @@ fn keyframe_time_matches_frame_step_tessellation() {
             assert!(m.span()[1] <= keys[keys.len() - 1] && m.span()[0] >= keys[0]);
             let vmax = 1.0 + largest(t.extras.iter().map(|e| e.velocity));
             let amax = 1.0 + largest(t.extras.iter().map(|e| e.acceleration));
-            for (k, (v, x)) in t.vertices.iter().zip(&t.extras).enumerate() {
+            for (k, x) in t.extras.iter().enumerate() {
                 let time = m.span()[0] + k as f64 * step;
                 let st = m.at(time);
                 let what = format!("{kind} {:?} frame {k} at t = {time}", c.ends);
-                close(st.position, v.position, 1e-4, &what);
+                close_at(st.position, &t, 0, k, 1e-4, &what);
                 close(st.velocity, x.velocity, 1e-5 * vmax, &what);
                 close(st.acceleration, x.acceleration, 1e-5 * amax, &what);
             }
@@ -103,10 +113,10 @@ fn arc_length_movers_are_where_the_arc_length_vertices_are() {
             let m = Motion::new(&c);
             let [t0, t1] = m.span();
             let last = (t.vertices.len() - 1) as f64;
-            for (j, v) in t.vertices.iter().enumerate() {
+            for j in 0..t.vertices.len() {
                 let time = t0 + (t1 - t0) * j as f64 / last;
                 let what = format!("{kind} {ends:?} {ease:?} vertex {j}");
-                close(m.at(time).position, v.position, 1e-4, &what);
+                close_at(m.at(time).position, &t, 0, j, 1e-4, &what);
             }
         }
     }
@@ -119,14 +129,9 @@ fn arc_length_movers_are_where_the_arc_length_vertices_are() {
     let [t0, t1] = m.span();
     assert!(t0 >= keys[0] && t1 <= keys[keys.len() - 1] && t1 > t0);
     let last = (t.vertices.len() - 1) as f64;
-    for (j, v) in t.vertices.iter().enumerate() {
+    for j in 0..t.vertices.len() {
         let time = t0 + (t1 - t0) * j as f64 / last;
-        close(
-            m.at(time).position,
-            v.position,
-            1e-4,
-            &format!("vertex {j}"),
-        );
+        close_at(m.at(time).position, &t, 0, j, 1e-4, &format!("vertex {j}"));
     }
 }
 
@@ -188,12 +193,14 @@ fn movers_hold_still_outside_the_span() {
         let t = cpu::tessellate(std::slice::from_ref(&c));
         let m = Motion::new(&c);
         let [t0, t1] = m.span();
-        let (first, last) = (t.vertices[0], t.vertices[t.vertices.len() - 1]);
-        for (time, end) in [(t0 - 5.0, first), (t1 + 0.5, last), (f64::NAN, first)] {
+        let last = t.vertices.len() - 1;
+        for (time, end) in [(t0 - 5.0, 0), (t1 + 0.5, last), (f64::NAN, 0)] {
             let st = m.at(time);
-            close(
+            close_at(
                 st.position,
-                end.position,
+                &t,
+                0,
+                end,
                 1e-4,
                 &format!("{spacing:?} at {time}"),
             );
@@ -311,10 +318,10 @@ fn each_mover_centre_is_within_half_a_pixel_of_the_tessellated_position() {
     assert_eq!(times.len(), 31);
     let t = cpu::tessellate(&s.curves);
     let (min, max) = s.view;
-    let pixel = |p: [f32; 3]| {
+    let pixel = |p: DVec3| {
         glam::DVec2::new(
-            (p[0] as f64 - min[0]) / (max[0] - min[0]) * s.width as f64,
-            (max[1] - p[1] as f64) / (max[1] - min[1]) * s.height as f64,
+            (p.x - min[0]) / (max[0] - min[0]) * s.width as f64,
+            (max[1] - p.y) / (max[1] - min[1]) * s.height as f64,
         )
     };
     for c in 0..3 {
@@ -324,7 +331,7 @@ fn each_mover_centre_is_within_half_a_pixel_of_the_tessellated_position() {
     for (k, img) in frames(&s, &times).iter().enumerate() {
         for c in 0..3 {
             let (centre, far) = centroid(img, c);
-            let want = pixel(t.curve(c)[k].position);
+            let want = pixel(t.position(c, k));
             let off = (centre - want).length();
             worst = worst.max(off);
             assert!(
@@ -333,8 +340,8 @@ fn each_mover_centre_is_within_half_a_pixel_of_the_tessellated_position() {
             );
             if c == 1 {
                 // The arrow's tip leads, along the tessellated path's direction of travel.
-                let next = t.curve(1)[(k + 1).min(30)].position;
-                let prev = t.curve(1)[k.saturating_sub(1)].position;
+                let next = t.position(1, (k + 1).min(30));
+                let prev = t.position(1, k.saturating_sub(1));
                 let travel = (pixel(next) - pixel(prev)).normalize();
                 let tip = (far - centre).normalize();
                 assert!(
@@ -814,9 +821,9 @@ fn frame_step_with_arc_length_is_the_movers_path_frame_by_frame() {
             "curve {i} {:?}: one vertex per frame",
             c.kind
         );
-        for (j, v) in t.curve(i).iter().enumerate() {
+        for j in 0..t.curve(i).len() {
             let what = format!("curve {i} {:?} frame {j}", c.kind);
-            close(m.at(t0 + j as f64 * step).position, v.position, 1e-4, &what);
+            close_at(m.at(t0 + j as f64 * step).position, &t, i, j, 1e-4, &what);
         }
     }
     // The GPU writes the same vertices (within the arc-length tables' accuracy).
@@ -827,10 +834,10 @@ fn frame_step_with_arc_length_is_the_movers_path_frame_by_frame() {
     assert_eq!(g.ranges, t.ranges);
     for (i, c) in curves.iter().enumerate() {
         let length = Motion::new(c).length().unwrap();
-        for (j, (a, b)) in g.curve(i).iter().zip(t.curve(i)).enumerate() {
-            let d = (glam::Vec3::from(a.position) - glam::Vec3::from(b.position)).length();
+        for j in 0..t.curve(i).len() {
+            let d = (g.position(i, j) - t.position(i, j)).length();
             assert!(
-                d as f64 <= 2e-4 * length.max(1.0),
+                d <= 2e-4 * length.max(1.0),
                 "curve {i} frame {j}: GPU off by {d} of {length}"
             );
         }
@@ -856,4 +863,49 @@ fn frame_step_with_arc_length_keeps_inside_the_loop_budget() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("cannot be combined with tolerance"), "{e}");
+}
+
+/// Far from the scene origin (world coordinates: curves are evaluated relative to their own
+/// origin), the mover is where the tessellation is, in scene coordinates, on the CPU and GPU.
+#[test]
+fn movers_far_from_the_origin_keep_their_precision() {
+    let far = DVec3::new(3.0e7, -2.0e7, 0.0);
+    let points = [[0.0, 0.0], [1.0, 2.0], [3.0, 2.0], [4.0, 0.0], [6.0, 1.0]]
+        .map(|p| far + DVec3::new(p[0], p[1], 0.0))
+        .to_vec();
+    let mut c = Curve::new(
+        KindName::CatmullRom,
+        splinetess::Ends::Extend,
+        points,
+        vec![],
+    );
+    c.times = Some(vec![0.0, 0.5, 1.5, 2.0, 3.0]);
+    c.sampling = Sampling::FrameStep(0.1);
+    let t = cpu::tessellate(std::slice::from_ref(&c));
+    let m = Motion::new(&c);
+    for j in 0..t.vertices.len() {
+        close_at(
+            m.at(j as f64 * 0.1).position,
+            &t,
+            0,
+            j,
+            1e-6,
+            &format!("frame {j}"),
+        );
+    }
+    let Some(gpu) = common::gpu() else {
+        return;
+    };
+    let got = anim::GpuMotions::new(gpu, std::slice::from_ref(&c))
+        .unwrap()
+        .evaluate(gpu, &[anim::Query { curve: 0, t: 1.25 }])
+        .unwrap();
+    let want = m.at(1.25).position;
+    let p = glam::Vec4::from(got[0].position).truncate().as_dvec3();
+    // f32 output: within a few of its steps at 3e7 (2 units), not thousands.
+    assert!((p - want).length() <= 8.0, "GPU {p} vs {want}");
+    assert!(
+        (glam::Vec4::from(got[0].velocity).truncate().as_dvec3() - m.at(1.25).velocity).length()
+            < 1e-3 * m.at(1.25).velocity.length()
+    );
 }

@@ -55,7 +55,8 @@ pub struct Query {
     pub t: f32,
 }
 
-/// One answer (`Out` in WGSL): position, velocity, acceleration (`w` unused).
+/// One answer (`Out` in WGSL): position (in scene coordinates, f32), velocity, acceleration
+/// (`w` unused).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct Evaluated {
@@ -82,7 +83,8 @@ pub struct GpuMotions {
     headers: wgpu::Buffer,
     segments: wgpu::Buffer,
     tables: wgpu::Buffer,
-    curves: usize,
+    /// Each curve's origin: the kernel evaluates relative to it.
+    origins: Vec<glam::DVec3>,
 }
 
 /// What the kernel reads about a batch of curves.
@@ -94,11 +96,14 @@ pub struct EvalRecords {
     pub segments: Vec<EvalSegment>,
     /// Per segment, the arc length from its start to the end of each of its 16 pieces.
     pub tables: Vec<f32>,
+    /// Each curve's origin ([`Plan::origin`]): segments are relative to it.
+    pub origins: Vec<glam::DVec3>,
 }
 
 /// The kernel's records of `curves`: headers, segments and length tables.
 pub fn eval_records(curves: &[Curve]) -> Result<EvalRecords, Error> {
     let (mut headers, mut segments, mut tables) = (Vec::new(), Vec::new(), Vec::new());
+    let mut origins = Vec::with_capacity(curves.len());
     for (i, c) in curves.iter().enumerate() {
         let plan = Plan::new(c);
         let Form::Cubic { basis, stride } = &plan.form else {
@@ -108,6 +113,7 @@ pub fn eval_records(curves: &[Curve]) -> Result<EvalRecords, Error> {
                 kind: c.kind,
             }));
         };
+        origins.push(plan.origin);
         let e = Evaluator::new(&plan);
         let arc = matches!(plan.spacing, Spacing::ArcLength(_));
         let first = segments.len() as u32;
@@ -162,6 +168,7 @@ pub fn eval_records(curves: &[Curve]) -> Result<EvalRecords, Error> {
         headers,
         segments,
         tables,
+        origins,
     })
 }
 
@@ -173,6 +180,7 @@ impl GpuMotions {
             headers,
             segments,
             tables,
+            origins,
         } = eval_records(curves)?;
         let storage = wgpu::BufferUsages::STORAGE;
         let buffer =
@@ -202,14 +210,14 @@ impl GpuMotions {
             headers,
             segments,
             tables,
-            curves: curves.len(),
+            origins,
         })
     }
 
     /// Evaluates every query in one dispatch and reads the answers back, in query order.
     /// A query naming no curve gets zeros.
     pub fn evaluate(&self, gpu: &Gpu, queries: &[Query]) -> Result<Vec<Evaluated>, Error> {
-        if queries.is_empty() || self.curves == 0 {
+        if queries.is_empty() || self.origins.is_empty() {
             return Ok(vec![Evaluated::zeroed(); queries.len()]);
         }
         let device = &gpu.device;
@@ -256,6 +264,14 @@ impl GpuMotions {
             pass.dispatch_workgroups(x, y, 1);
         })?;
         let bytes = gpu.read_buffer(&output, size)?;
-        Ok(bytemuck::pod_collect_to_vec(&bytes))
+        let mut out: Vec<Evaluated> = bytemuck::pod_collect_to_vec(&bytes);
+        // Positions back in scene coordinates: origin + offset, added in f64.
+        for (o, q) in out.iter_mut().zip(queries) {
+            if let Some(origin) = self.origins.get(q.curve as usize) {
+                let p = glam::Vec4::from(o.position).truncate().as_dvec3() + *origin;
+                o.position = p.as_vec3().extend(0.0).into();
+            }
+        }
+        Ok(out)
     }
 }

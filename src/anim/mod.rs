@@ -33,7 +33,7 @@ use glam::DVec3;
 /// Where a mover is, how it moves, and where it points.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct State {
-    /// Position.
+    /// Position in scene coordinates (the curve's origin plus the evaluated offset, in f64).
     pub position: DVec3,
     /// First derivative with respect to the animation's time (see the module's rule).
     pub velocity: DVec3,
@@ -133,7 +133,7 @@ impl Motion {
         let e = Evaluator::new(&self.plan);
         if n == 0 {
             let p = self.plan.control.first().copied().unwrap_or(DVec3::ZERO);
-            return still(p, DVec3::ZERO);
+            return still(self.plan.origin + p, DVec3::ZERO);
         }
         let [t0, t1] = self.span();
         let inside = t >= t0 && t <= t1;
@@ -156,7 +156,7 @@ impl Motion {
                     None => (pt.d1, pt.d2),
                 };
                 State {
-                    position: pt.p,
+                    position: self.plan.origin + pt.p,
                     velocity: v,
                     acceleration: a,
                     heading: v.normalize_or_zero(),
@@ -187,7 +187,7 @@ impl Motion {
                     DVec3::ZERO
                 };
                 State {
-                    position: pt.p,
+                    position: self.plan.origin + pt.p,
                     velocity: tangent * ds,
                     acceleration: tangent * dds + bend * ds * ds,
                     heading: tangent,
