@@ -1374,7 +1374,8 @@ fn curve_bounds(c: &Curve) -> (DVec3, DVec3) {
             }
         }
     }
-    (lo, hi)
+    // The plan is relative to the curve's origin.
+    (lo + plan.origin, hi + plan.origin)
 }
 
 /// SplitMix64: a tiny deterministic generator for random scenes and tests (not cryptographic).

@@ -71,6 +71,22 @@ fn a_circle_at_utm_coordinates_renders_as_at_the_origin() {
             over <= allowed,
             "{name}: {over} pixels differ, {allowed} allowed"
         );
+        // The automatic view (fitted to the curve) frames it alike.
+        // (The view is the scene's first field: cut it out.)
+        let auto = |json: String| {
+            let (a, b) = (
+                json.find(r#""view""#).unwrap(),
+                json.find(r#""curves""#).unwrap(),
+            );
+            format!("{}{}", &json[..a], &json[b..])
+        };
+        let (near_auto, _) = render(gpu, &auto(circle(0.0, 0.0)));
+        let (far_auto, _) = render(gpu, &auto(circle(512_345.0, 4_123_456.0)));
+        let (over, allowed) = golden_rule(&far_auto, &near_auto, bg);
+        assert!(
+            over <= allowed && allowed >= 4,
+            "{name}: automatic view: {over} > {allowed}"
+        );
         // The comparison can fail: the same circle moved by one pixel (24 m / 512 px).
         let (moved, _) = render(gpu, &shifted_circle(0.0, 0.0, 24.0 / 512.0));
         let (over, allowed) = golden_rule(&moved, &near, bg);
