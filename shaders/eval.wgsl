@@ -137,12 +137,15 @@ fn eval_at(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
         var ulo = a;
         var uhi = a + 1.0 / f32(PIECES);
         u = 0.5 * (ulo + uhi);
-        // Newton safeguarded by bisection: 32 steps at most (bisection alone reaches f32's
-        // resolution of u in about 20).
+        // Newton safeguarded by bisection, done when the length is within f32's noise of the
+        // target (checked before the bracket moves, so a converged u stays put).
         for (var k = 0; k < 32; k++) {
             // Two Gauss-Legendre halves, as the tessellator's tables.
             let m = 0.5 * (a + u);
             let g = below + gauss(s, a, m) + gauss(s, m, u) - r;
+            if abs(g) <= 2e-7 * h.length {
+                break;
+            }
             if g > 0.0 {
                 uhi = u;
             } else {
@@ -152,11 +155,14 @@ fn eval_at(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups
             var next = 0.5 * (ulo + uhi);
             if v > 0.0 {
                 let n = u - g / v;
-                if n > ulo && n < uhi {
+                if n >= ulo && n <= uhi {
                     next = n;
                 }
             }
             u = next;
+            if uhi - ulo <= 1e-7 {
+                break;
+            }
         }
         if x <= 0.0 {
             u = 0.0;
