@@ -137,7 +137,7 @@ pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, frames: u32) -> Frames {
     let depth = attachment("engine depth", DEPTH);
 
     // splinetess on the engine's device: pipelines once, buffers once.
-    let tessellator = Tessellator::new(device);
+    let tessellator = Tessellator::new(device).expect("tessellator");
     let renderer =
         StrokeRenderer::new(device, FORMAT, SAMPLES, Some(DEPTH)).expect("stroke pipelines");
     let camera = renderer
@@ -147,12 +147,9 @@ pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, frames: u32) -> Frames {
         )
         .expect("frame uniform");
     let first = curves(0);
-    let mut batch = tessellator
-        .upload(
-            device,
-            &Batch::new(&first, Default::default()).expect("batch"),
-        )
-        .expect("upload");
+    // The packed batch stays on the host: each frame rewrites its curves in place.
+    let mut packed = Batch::new(&first, Default::default()).expect("batch");
+    let mut batch = tessellator.upload(device, &packed).expect("upload");
     let speeds = speed_ranges(&first);
     let mut strokes = renderer
         .strokes(device, &batch, &style_records(&first, &speeds, &batch))
@@ -166,10 +163,12 @@ pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, frames: u32) -> Frames {
         // Each frame: new control points and styles, written in place.
         let before = splinetess::gpu::buffers_created();
         let now = curves(frame);
-        let packed = Batch::new(&now, Default::default()).expect("batch");
+        // Only the moved curves' control values are repacked and written (no allocation for
+        // matrix kinds such as these Catmull-Rom curves).
+        let changed = packed.update_curves(0, &now).expect("same shape");
         tessellator
-            .update(queue, &mut batch, &packed)
-            .expect("same shape");
+            .write_changed(queue, &mut batch, &packed, &changed)
+            .expect("same batch");
         strokes
             .update(queue, &style_records(&now, &speeds, &batch))
             .expect("same curves");
@@ -273,8 +272,21 @@ pub fn run(device: &wgpu::Device, queue: &wgpu::Queue, frames: u32) -> Frames {
 
 #[allow(dead_code)]
 fn main() {
-    let gpu = splinetess::Gpu::new().expect("a GPU adapter (lavapipe will do)");
-    let frames = run(&gpu.device, &gpu.queue, 10);
+    // The engine's own instance, adapter and device, asking for what splinetess needs.
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
+    let adapter = pollster::block_on(instance.request_adapter(&Default::default()))
+        .expect("a GPU adapter (lavapipe will do)");
+    let caps = adapter.get_downlevel_capabilities();
+    let needed = splinetess::gpu::required_downlevel_flags(SAMPLES);
+    assert!(caps.flags.contains(needed), "the adapter lacks {needed:?}");
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some("engine"),
+        required_features: splinetess::gpu::required_features(&adapter),
+        required_limits: splinetess::gpu::required_limits(&adapter),
+        ..Default::default()
+    }))
+    .expect("device");
+    let frames = run(&device, &queue, 10);
     frames.image.save("engine.png").expect("write engine.png");
     println!(
         "wrote engine.png (10 frames, vertex buffer reused: {})",

@@ -24,7 +24,17 @@ fn vs_main(@location(0) vertex: vec4<f32>, @location(1) color: vec4<f32>,
     return out;
 }
 
+// Whether the colour target stores linear light (`*Srgb` and float formats); set by the renderer.
+override LINEAR_TARGET: bool = false;
+
+// Colours are sRGB-encoded (CSS's hex colours): linear light for targets that store it, which
+// encode on write, so a colour displays as its hex value on every target.
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
+    if LINEAR_TARGET {
+        let c = in.color.rgb;
+        let l = select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));
+        return vec4<f32>(l, in.color.a);
+    }
     return in.color;
 }

@@ -41,3 +41,47 @@ fn device_requirements_are_stated_and_checked() {
         other => panic!("{:?}", other.err()),
     }
 }
+
+#[test]
+fn the_tessellator_states_and_checks_its_requirements_too() {
+    use splinetess::gpu::{self, Tessellator};
+    let Some(gpu) = common::gpu() else { return };
+    let adapter = &gpu.adapter;
+    let request = |limits: wgpu::Limits| {
+        pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            required_features: gpu::required_features(adapter),
+            required_limits: limits,
+            ..Default::default()
+        }))
+        .unwrap()
+    };
+    // The library-wide requirements are enough for both pipelines, and they tessellate.
+    let flags = adapter.get_downlevel_capabilities().flags;
+    assert!(flags.contains(gpu::required_downlevel_flags(4)));
+    let (device, _queue) = request(gpu::required_limits(adapter));
+    let tessellator = Tessellator::new(&device).unwrap();
+    let line = splinetess::Curve::new(
+        splinetess::KindName::Linear,
+        splinetess::Ends::Open,
+        vec![glam::DVec3::ZERO, glam::DVec3::X],
+        vec![],
+    );
+    let batch = splinetess::Batch::new(&[line], Default::default()).unwrap();
+    tessellator.upload(&device, &batch).unwrap();
+    gpu::StrokeRenderer::new(&device, wgpu::TextureFormat::Rgba8UnormSrgb, 4, None).unwrap();
+    // Seven storage buffers per stage: enough for strokes, not for the compute passes.
+    let (small, _queue) = request(wgpu::Limits {
+        max_storage_buffers_per_shader_stage: 7,
+        ..gpu::required_limits(adapter)
+    });
+    match Tessellator::new(&small) {
+        Err(splinetess::Error::DeviceLacks { missing, needed_by }) => {
+            assert_eq!(needed_by, "Tessellator");
+            assert!(
+                missing.contains("max_storage_buffers_per_shader_stage ≥ 8 (it has 7)"),
+                "{missing}"
+            );
+        }
+        other => panic!("{:?}", other.err()),
+    }
+}

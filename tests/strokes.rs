@@ -609,12 +609,13 @@ fn f16(bits: u16) -> f32 {
 
 /// Draws `curves` with the engine path into a 32 × 16 target of `format` cleared to `clear`
 /// (sRGB) and returns every pixel as sRGB-encoded RGBA in [0, 1] (float targets: the stored
-/// linear values, encoded here).
+/// linear values, encoded here). `lines`: as 1-px line strips (`LineRenderer`) instead.
 fn draw_on(
     gpu: &splinetess::Gpu,
     format: wgpu::TextureFormat,
     curves: &[splinetess::Curve],
     clear: [f32; 3],
+    lines: bool,
 ) -> Vec<[f32; 4]> {
     use splinetess::gpu::{speed_ranges, style_records};
     use splinetess::gpu::{FrameUniform, StrokeRenderer, Tessellator};
@@ -636,7 +637,7 @@ fn draw_on(
         view_formats: &[],
     });
     let view = texture.create_view(&Default::default());
-    let tessellator = Tessellator::new(device);
+    let tessellator = Tessellator::new(device).expect("tessellator");
     let renderer = StrokeRenderer::new(device, format, 1, None).unwrap();
     let frame = renderer
         .frame(
@@ -691,7 +692,18 @@ fn draw_on(
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        renderer.draw(&mut pass, &frame, &strokes);
+        if lines {
+            let lines = splinetess::gpu::LineRenderer::new(device, format);
+            let view = lines
+                .view_bind_group(
+                    device,
+                    &splinetess::gpu::view_transform([0.0; 2], [32.0, 16.0]),
+                )
+                .unwrap();
+            lines.draw(&mut pass, &batch, &view);
+        } else {
+            renderer.draw(&mut pass, &frame, &strokes);
+        }
     }
     encoder.copy_texture_to_buffer(
         texture.as_image_copy(),
@@ -741,22 +753,14 @@ fn draw_on(
     out
 }
 
-#[test]
-fn colours_are_srgb_on_every_target_format() {
-    // An opaque #ff8800 stroke (rows 2–5) and a 50 % one (rows 10–13) over #204060. Opaque
-    // colours come out as their hex value on every format (a float target stores their linear
-    // value); 50 % blends in linear light on the formats that store linear light, on the
-    // encoded values on Rgba8Unorm.
+/// Draws an opaque #ff8800 curve and a 50 % one over #204060 (`scene`) on every listed format
+/// and checks the pixels at `rows` (column 16): opaque colours come out as their hex value on
+/// every format (a float target stores their linear value); 50 % blends in linear light on the
+/// formats that store linear light, on the encoded values on Rgba8Unorm.
+fn check_colours(scene: &str, lines: bool, rows: [usize; 2]) {
     use splinetess::style::{linear_to_srgb, srgb_to_linear};
     let Some(gpu) = common::gpu() else { return };
-    let scene = Scene::from_json(
-        r##"{"curves": [
-            {"kind": "linear", "points": [[-4, 12], [36, 12]], "width": 6, "color": "#ff8800", "samples_per_segment": 1},
-            {"kind": "linear", "points": [[-4, 4], [36, 4]], "width": 6, "color": "#ff880080", "samples_per_segment": 1}]}"##,
-    )
-    .unwrap()
-    .validate()
-    .unwrap();
+    let scene = Scene::from_json(scene).unwrap().validate().unwrap();
     let orange = [1.0, 0x88 as f32 / 255.0, 0.0];
     let bg = [
         0x20 as f32 / 255.0,
@@ -769,7 +773,7 @@ fn colours_are_srgb_on_every_target_format() {
         wgpu::TextureFormat::Bgra8UnormSrgb,
         wgpu::TextureFormat::Rgba16Float,
     ] {
-        let px = draw_on(gpu, format, &scene.curves, bg);
+        let px = draw_on(gpu, format, &scene.curves, bg, lines);
         let linear = splinetess::gpu::StrokeRenderer::linear_target(format);
         let half: [f32; 3] = std::array::from_fn(|k| {
             let a = 128.0 / 255.0;
@@ -779,21 +783,45 @@ fn colours_are_srgb_on_every_target_format() {
                 a * orange[k] + (1.0 - a) * bg[k]
             }
         });
-        for (row, expected) in [(3, orange), (12, half)] {
+        for (row, expected) in rows.into_iter().zip([orange, half]) {
             let got = px[row * 32 + 16];
             for k in 0..3 {
                 assert!(
                     (got[k] - expected[k]).abs() <= 1.0 / 255.0 + 1e-4,
-                    "{format:?} row {row}: {got:?} vs {expected:?}"
+                    "{format:?} lines {lines} row {row}: {got:?} vs {expected:?}"
                 );
             }
         }
-        // The two blending spaces differ visibly: the test tells them apart.
-        assert!(
-            (linear_to_srgb(0.5 * srgb_to_linear(1.0) + 0.5 * srgb_to_linear(bg[0]))
-                - (0.5 + 0.5 * bg[0]))
-                .abs()
-                > 0.05
-        );
     }
+    // The two blending spaces differ visibly: the test tells them apart.
+    assert!(
+        (linear_to_srgb(0.5 * srgb_to_linear(1.0) + 0.5 * srgb_to_linear(bg[0]))
+            - (0.5 + 0.5 * bg[0]))
+            .abs()
+            > 0.05
+    );
+}
+
+#[test]
+fn colours_are_srgb_on_every_target_format() {
+    // Strokes 6 px wide: the opaque one covers rows 2–5, the 50 % one rows 10–13.
+    check_colours(
+        r##"{"curves": [
+            {"kind": "linear", "points": [[-4, 12], [36, 12]], "width": 6, "color": "#ff8800", "samples_per_segment": 1},
+            {"kind": "linear", "points": [[-4, 4], [36, 4]], "width": 6, "color": "#ff880080", "samples_per_segment": 1}]}"##,
+        false,
+        [3, 12],
+    );
+}
+
+#[test]
+fn line_strips_are_colour_managed_too() {
+    // 1-px line strips (`LineRenderer`) through the centres of rows 3 and 11.
+    check_colours(
+        r##"{"curves": [
+            {"kind": "linear", "points": [[-4, 12.5], [36, 12.5]], "color": "#ff8800", "samples_per_segment": 1},
+            {"kind": "linear", "points": [[-4, 4.5], [36, 4.5]], "color": "#ff880080", "samples_per_segment": 1}]}"##,
+        true,
+        [3, 11],
+    );
 }

@@ -15,6 +15,61 @@ pub use tessellate::{GpuBatch, Tessellator, Variant};
 
 use crate::error::Error;
 
+/// Features an engine asks for in `request_device` for both the [`Tessellator`] and the
+/// [`StrokeRenderer`] (each is optional: without them the library takes a slower path).
+///
+/// ```no_run
+/// # fn demo(adapter: &splinetess::wgpu::Adapter) {
+/// use splinetess::gpu;
+/// let descriptor = splinetess::wgpu::DeviceDescriptor {
+///     required_features: gpu::required_features(adapter),
+///     required_limits: gpu::required_limits(adapter),
+///     ..Default::default()
+/// };
+/// let caps = adapter.get_downlevel_capabilities();
+/// assert!(caps.flags.contains(gpu::required_downlevel_flags(4)));
+/// let (device, queue) = pollster::block_on(adapter.request_device(&descriptor)).unwrap();
+/// # }
+/// ```
+pub fn required_features(adapter: &wgpu::Adapter) -> wgpu::Features {
+    Tessellator::required_features(adapter) | StrokeRenderer::required_features(adapter)
+}
+
+/// Limits an engine asks for in `request_device` (the larger of the tessellator's and the
+/// stroke pipelines'); devices below them get [`Error::DeviceLacks`] from
+/// [`Tessellator::new`] and [`StrokeRenderer::new`].
+pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
+    let (t, s) = (
+        Tessellator::required_limits(adapter),
+        StrokeRenderer::required_limits(adapter),
+    );
+    wgpu::Limits {
+        max_storage_buffer_binding_size: t
+            .max_storage_buffer_binding_size
+            .max(s.max_storage_buffer_binding_size),
+        max_buffer_size: t.max_buffer_size.max(s.max_buffer_size),
+        ..wgpu::Limits::default()
+    }
+}
+
+/// The first of `limits` (name, needed, the device's) that the device does not meet, as
+/// [`Error::DeviceLacks`] for `needed_by`.
+fn check_limits(limits: &[(&str, u32, u32)], needed_by: &'static str) -> Result<(), Error> {
+    match limits.iter().find(|(_, need, got)| got < need) {
+        Some((name, need, got)) => Err(Error::DeviceLacks {
+            missing: format!("the limit {name} ≥ {need} (it has {got})"),
+            needed_by,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Downlevel capabilities the adapter must have for tessellation and strokes with
+/// `sample_count` samples per pixel.
+pub fn required_downlevel_flags(sample_count: u32) -> wgpu::DownlevelFlags {
+    Tessellator::required_downlevel_flags() | StrokeRenderer::required_downlevel_flags(sample_count)
+}
+
 /// Backends that [`Gpu::new`] may pick, from `SPLINETESS_BACKEND` (`vulkan`, `gl`) or both.
 fn requested_backends() -> Result<Vec<wgpu::Backends>, Error> {
     match std::env::var("SPLINETESS_BACKEND").ok().as_deref() {
@@ -195,14 +250,8 @@ impl Gpu {
             // Timestamps let `bench` time the compute pass itself; on a CPU adapter (lavapipe),
             // whose buffers are host memory, mappable output buffers are read back in place
             // instead of through a staging copy.
-            required_features: adapter.features()
-                & (wgpu::Features::TIMESTAMP_QUERY
-                    | wgpu::Features::INDIRECT_FIRST_INSTANCE
-                    | if adapter.get_info().device_type == wgpu::DeviceType::Cpu {
-                        wgpu::Features::MAPPABLE_PRIMARY_BUFFERS
-                    } else {
-                        wgpu::Features::empty()
-                    }),
+            required_features: required_features(&adapter)
+                | adapter.features() & wgpu::Features::TIMESTAMP_QUERY,
             required_limits: adapter.limits(),
             ..Default::default()
         }))
@@ -220,7 +269,7 @@ impl Gpu {
         device.set_device_lost_callback(move |reason, msg| {
             record(&f, format!("device lost ({reason:?}): {msg}"))
         });
-        let tessellator = checked(&device, || Tessellator::new(&device))?;
+        let tessellator = Tessellator::new(&device)?;
         Ok(Gpu {
             adapter,
             device,

@@ -96,6 +96,12 @@ impl LineRenderer {
                 attributes: &wgpu::vertex_attr_array![2 => Float32x4],
             }),
         ];
+        // Colours are sRGB; a target that stores linear light gets them converted.
+        let linear = [("LINEAR_TARGET", 1.0)];
+        let fragment_constants: &[(&str, f64)] = match StrokeRenderer::linear_target(format) {
+            true => &linear,
+            false => &[],
+        };
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("lines"),
             layout: Some(&pipeline_layout),
@@ -123,7 +129,10 @@ impl LineRenderer {
             fragment: Some(wgpu::FragmentState {
                 module: &module,
                 entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: fragment_constants,
+                    ..Default::default()
+                },
                 targets: &[Some(wgpu::ColorTargetState {
                     format,
                     blend: Some(wgpu::BlendState::ALPHA_BLENDING),

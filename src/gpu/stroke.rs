@@ -227,27 +227,22 @@ impl StrokeRenderer {
     /// The limits of `device` below what the stroke pipelines need, as a typed error.
     fn check_device(device: &wgpu::Device) -> Result<(), Error> {
         let have = device.limits();
-        for (name, need, got) in [
-            (
-                "max_storage_buffers_per_shader_stage",
-                4,
-                have.max_storage_buffers_per_shader_stage,
-            ),
-            (
-                "max_inter_stage_shader_variables",
-                8,
-                have.max_inter_stage_shader_variables,
-            ),
-            ("max_vertex_buffers", 1, have.max_vertex_buffers),
-        ] {
-            if got < need {
-                return Err(Error::DeviceLacks {
-                    missing: format!("the limit {name} ≥ {need} (it has {got})"),
-                    needed_by: "StrokeRenderer",
-                });
-            }
-        }
-        Ok(())
+        super::check_limits(
+            &[
+                (
+                    "max_storage_buffers_per_shader_stage",
+                    4,
+                    have.max_storage_buffers_per_shader_stage,
+                ),
+                (
+                    "max_inter_stage_shader_variables",
+                    8,
+                    have.max_inter_stage_shader_variables,
+                ),
+                ("max_vertex_buffers", 1, have.max_vertex_buffers),
+            ],
+            "StrokeRenderer",
+        )
     }
 
     /// Whether a colour target stores linear light: the `*Srgb` formats (they encode on write

@@ -21,7 +21,7 @@ pub const SCAN_BLOCK: u32 = 1024;
 /// # fn demo(device: &wgpu::Device, queue: &wgpu::Queue, curves: &[splinetess::Curve])
 /// #     -> Result<(), splinetess::Error> {
 /// use splinetess::{gpu::Tessellator, Batch};
-/// let tessellator = Tessellator::new(device);
+/// let tessellator = Tessellator::new(device)?;
 /// let batch = tessellator.upload(device, &Batch::new(curves, Default::default())?)?;
 /// let mut encoder = device.create_command_encoder(&Default::default());
 /// tessellator.encode(&mut encoder, &batch); // fills batch.vertices
@@ -186,9 +186,72 @@ fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
 }
 
 impl Tessellator {
+    /// Features to ask for in `request_device`: none are needed; on CPU adapters (lavapipe)
+    /// `MAPPABLE_PRIMARY_BUFFERS` lets outputs be read back in place, without a staging copy.
+    pub fn required_features(adapter: &wgpu::Adapter) -> wgpu::Features {
+        if adapter.get_info().device_type == wgpu::DeviceType::Cpu {
+            adapter.features() & wgpu::Features::MAPPABLE_PRIMARY_BUFFERS
+        } else {
+            wgpu::Features::empty()
+        }
+    }
+
+    /// Limits to ask for in `request_device`: WebGPU's defaults (8 storage buffers per stage,
+    /// 256 invocations per workgroup) with the adapter's own storage-binding and buffer sizes, so
+    /// that large batches fit in one binding.
+    pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
+        let have = adapter.limits();
+        wgpu::Limits {
+            max_storage_buffer_binding_size: have.max_storage_buffer_binding_size,
+            max_buffer_size: have.max_buffer_size,
+            ..wgpu::Limits::default()
+        }
+    }
+
+    /// Downlevel capabilities the adapter must have: compute shaders.
+    pub fn required_downlevel_flags() -> wgpu::DownlevelFlags {
+        wgpu::DownlevelFlags::COMPUTE_SHADERS
+    }
+
+    /// The limits of `device` below what the compute passes need, as a typed error.
+    fn check_device(device: &wgpu::Device) -> Result<(), Error> {
+        let have = device.limits();
+        super::check_limits(
+            &[
+                (
+                    "max_storage_buffers_per_shader_stage",
+                    8,
+                    have.max_storage_buffers_per_shader_stage,
+                ),
+                (
+                    "max_compute_invocations_per_workgroup",
+                    256,
+                    have.max_compute_invocations_per_workgroup,
+                ),
+                (
+                    "max_compute_workgroup_size_x",
+                    256,
+                    have.max_compute_workgroup_size_x,
+                ),
+                (
+                    "max_compute_workgroups_per_dimension",
+                    1,
+                    have.max_compute_workgroups_per_dimension,
+                ),
+            ],
+            "Tessellator",
+        )
+    }
+
     /// Prepares the compute shader on `device` (pipelines are compiled per [`Variant`] when a
-    /// batch first needs them).
-    pub fn new(device: &wgpu::Device) -> Tessellator {
+    /// batch first needs them). A device below [`Tessellator::required_limits`] is an
+    /// [`Error::DeviceLacks`] naming the limit.
+    pub fn new(device: &wgpu::Device) -> Result<Tessellator, Error> {
+        Tessellator::check_device(device)?;
+        super::checked(device, || Tessellator::build(device))
+    }
+
+    fn build(device: &wgpu::Device) -> Tessellator {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("tessellate.wgsl"),
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
