@@ -83,7 +83,7 @@ fn last_start(h: Header, v: f32, by_length: bool) -> u32 {
 @compute @workgroup_size(64)
 fn eval_at(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let i = id.x + id.y * groups.x * 64u;
-    if i >= arrayLength(&queries) {
+    if i >= arrayLength(&queries) || i >= arrayLength(&outs) {
         return;
     }
     let q = queries[i];

@@ -909,3 +909,54 @@ fn movers_far_from_the_origin_keep_their_precision() {
             < 1e-3 * m.at(1.25).velocity.length()
     );
 }
+
+/// An engine's path: queries in its own buffer, answers kept in its own, recorded into its own
+/// encoder; the answers (relative to each curve's origin) equal `evaluate`'s.
+#[test]
+fn gpu_evaluation_records_into_the_callers_encoder() {
+    let Some(gpu) = common::gpu() else {
+        return;
+    };
+    let mut rng = Rng::new(20);
+    let mut curves: Vec<Curve> = (0..5)
+        .map(|_| common::curve_with(&mut rng, KindName::CatmullRom, splinetess::Ends::Extend))
+        .collect();
+    curves[1].spacing = Spacing::ArcLength(Ease::InOut);
+    let queries: Vec<anim::Query> = (0..1000)
+        .map(|i| anim::Query {
+            curve: (i % 5) as u32,
+            t: i as f32 * 0.004,
+        })
+        .collect();
+    let motions = anim::GpuMotions::new(gpu, &curves).unwrap();
+    let want = motions.evaluate(gpu, &queries).unwrap();
+    use wgpu::util::DeviceExt;
+    let device = &gpu.device;
+    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: None,
+        contents: bytemuck::cast_slice(&queries),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let size = (queries.len() * std::mem::size_of::<anim::Evaluated>()) as u64;
+    let answers = device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    motions.encode(device, &mut encoder, &input, &answers);
+    gpu.queue.submit([encoder.finish()]);
+    let got: Vec<anim::Evaluated> =
+        bytemuck::pod_collect_to_vec(&gpu.read_buffer(&answers, size).unwrap());
+    for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+        let origin = motions.origin(queries[k].curve as usize);
+        let p = glam::Vec4::from(g.position).truncate().as_dvec3() + origin;
+        let q = glam::Vec4::from(w.position).truncate().as_dvec3();
+        assert!(
+            (p - q).length() <= 1e-5 * (1.0 + q.length()),
+            "query {k}: {p} vs {q}"
+        );
+        assert_eq!(g.velocity, w.velocity, "query {k}");
+    }
+}

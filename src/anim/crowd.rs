@@ -214,6 +214,55 @@ impl GpuMotions {
         })
     }
 
+    /// Records the evaluation into the caller's encoder, for engines that keep the answers on
+    /// the GPU (to draw instances from them, say): `queries` holds [`Query`]s and `answers` room
+    /// for as many [`Evaluated`]s (both `STORAGE`). Nothing blocks, nothing is created but a bind
+    /// group. Positions in `answers` are
+    /// relative to each curve's origin ([`GpuMotions::origin`]); [`GpuMotions::evaluate`] adds
+    /// it back.
+    pub fn encode(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        queries: &wgpu::Buffer,
+        answers: &wgpu::Buffer,
+    ) {
+        // Padding past the last query is answered as queries of zeros, answers past the
+        // buffer's end are not written.
+        let n = queries.size() / std::mem::size_of::<Query>() as u64;
+        if n == 0 || self.origins.is_empty() {
+            return;
+        }
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("eval"),
+            layout: &self.pipeline.get_bind_group_layout(0),
+            entries: &[
+                (0, &self.headers),
+                (1, &self.segments),
+                (2, &self.tables),
+                (3, queries),
+                (4, answers),
+            ]
+            .map(|(binding, b)| wgpu::BindGroupEntry {
+                binding,
+                resource: b.as_entire_binding(),
+            }),
+        });
+        // 64 invocations a workgroup, rows of at most 65535 workgroups.
+        let groups = n.div_ceil(64) as u32;
+        let (x, y) = (groups.min(65535), groups.div_ceil(65535));
+        let mut pass = encoder.begin_compute_pass(&Default::default());
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &bind_group, &[]);
+        pass.dispatch_workgroups(x, y, 1);
+    }
+
+    /// The origin of curve `i` (its answers' positions from [`GpuMotions::encode`] are relative
+    /// to it).
+    pub fn origin(&self, i: usize) -> glam::DVec3 {
+        self.origins.get(i).copied().unwrap_or_default()
+    }
+
     /// Evaluates every query in one dispatch and reads the answers back, in query order.
     /// A query naming no curve gets zeros.
     pub fn evaluate(&self, gpu: &Gpu, queries: &[Query]) -> Result<Vec<Evaluated>, Error> {
@@ -237,32 +286,7 @@ impl GpuMotions {
                 mapped_at_creation: false,
             },
         );
-        let bind_group = gpu.checked(|| {
-            device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("eval"),
-                layout: &self.pipeline.get_bind_group_layout(0),
-                entries: &[
-                    (0, &self.headers),
-                    (1, &self.segments),
-                    (2, &self.tables),
-                    (3, &input),
-                    (4, &output),
-                ]
-                .map(|(binding, b)| wgpu::BindGroupEntry {
-                    binding,
-                    resource: b.as_entire_binding(),
-                }),
-            })
-        })?;
-        // 64 invocations a workgroup, rows of at most 65535 workgroups.
-        let groups = queries.len().div_ceil(64) as u32;
-        let (x, y) = (groups.min(65535), groups.div_ceil(65535));
-        gpu.submit_checked(|enc| {
-            let mut pass = enc.begin_compute_pass(&Default::default());
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups(x, y, 1);
-        })?;
+        gpu.submit_checked(|enc| self.encode(device, enc, &input, &output))?;
         let bytes = gpu.read_buffer(&output, size)?;
         let mut out: Vec<Evaluated> = bytemuck::pod_collect_to_vec(&bytes);
         // Positions back in scene coordinates: origin + offset, added in f64.
