@@ -362,12 +362,30 @@ pub enum Error {
     /// Command-line options that cannot be honoured as given (exit code 2).
     #[error("{0}")]
     Usage(String),
+    /// An input file that is not an image the build decodes (exit code 2).
+    #[error("reading {path}: not a PNG image: {why}")]
+    Decode {
+        /// The file.
+        path: String,
+        /// The decoder's reason.
+        why: String,
+    },
+    /// Two images that cannot be compared pixel by pixel (exit code 2).
+    #[error("cannot compare: {0}")]
+    ImageMismatch(String),
 }
 
 impl Error {
     /// Whether the error is the user's input (exit code 2) rather than the machine (exit code 3).
     pub fn is_input(&self) -> bool {
-        matches!(self, Error::Scene(_) | Error::Read { .. } | Error::Usage(_))
+        matches!(
+            self,
+            Error::Scene(_)
+                | Error::Read { .. }
+                | Error::Usage(_)
+                | Error::Decode { .. }
+                | Error::ImageMismatch(_)
+        )
     }
 }
 

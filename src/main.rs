@@ -2,6 +2,7 @@
 
 use clap::{error::ErrorKind, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use splinetess::compare::{self, MaxPixels, Tolerance};
 use splinetess::io::Column;
 use splinetess::kind::{Ends, KindName, Tcb};
 use splinetess::output::{self, Destination, Format};
@@ -57,6 +58,20 @@ enum Command {
         /// Background colour (`#rrggbb` or `#rrggbbaa`), instead of the scene's.
         #[arg(long)]
         background: Option<String>,
+        #[command(flatten)]
+        expect: Expect,
+    },
+    /// Compare two images by the golden rule (exit 0 within, 1 not); one line on stdout.
+    Compare {
+        /// The image to check.
+        actual: PathBuf,
+        /// The reference image.
+        reference: PathBuf,
+        /// Write the difference image here (pixels over the tolerance in red).
+        #[arg(long)]
+        diff: Option<PathBuf>,
+        #[command(flatten)]
+        tolerance: ToleranceArgs,
     },
     /// Tessellate a scene's curves into a CSV of vertices
     /// (curve,vertex,t,x,y,z,dx,dy,dz,ddx,ddy,ddz,s).
@@ -145,6 +160,64 @@ enum Command {
         #[arg(long)]
         format: Option<Format>,
     },
+}
+
+/// `render --expect`: the reference and the comparison's thresholds.
+#[derive(clap::Args)]
+struct Expect {
+    /// Compare the rendered image with this reference PNG: exit 0 within the tolerance, 1 not
+    /// (then OUTPUT-difference.png is written beside the output).
+    #[arg(long, value_name = "REF.png")]
+    expect: Option<PathBuf>,
+    #[command(flatten)]
+    tolerance: ToleranceArgs,
+}
+
+/// The golden rule's thresholds.
+#[derive(clap::Args)]
+struct ToleranceArgs {
+    /// Largest channel difference of a matching pixel, out of 255 [default: 16].
+    #[arg(long)]
+    max_channel_diff: Option<u8>,
+    /// Pixels allowed over it: a count (`40`) or a percentage of the reference's lit
+    /// (non-background) pixels (`0.2%`) [default: 0.2%].
+    #[arg(long, value_parser = MaxPixels::parse)]
+    max_pixels: Option<MaxPixels>,
+}
+
+impl ToleranceArgs {
+    fn tolerance(&self, background: Option<[u8; 4]>) -> Tolerance {
+        let golden = Tolerance::default();
+        Tolerance {
+            max_channel_diff: self.max_channel_diff.unwrap_or(golden.max_channel_diff),
+            max_pixels: self.max_pixels.unwrap_or(golden.max_pixels),
+            background,
+        }
+    }
+}
+
+/// Compares, prints the one line on stdout and writes the difference image on failure; the exit
+/// code: 0 within, 1 not.
+fn report(
+    actual: &image::RgbaImage,
+    reference: &image::RgbaImage,
+    names: (&Path, &Path),
+    tolerance: &Tolerance,
+    diff: Option<&Path>,
+) -> Result<ExitCode, Error> {
+    let c = compare::compare(actual, reference, tolerance)?;
+    let mut line = format!(
+        "{} vs {}: {}",
+        names.0.display(),
+        names.1.display(),
+        c.summary(tolerance)
+    );
+    if let Some(path) = diff.filter(|_| !c.passed) {
+        io::write_png(path, &c.difference)?;
+        line = format!("{line}; difference image: {}", path.display());
+    }
+    println!("{line}");
+    Ok(ExitCode::from(if c.passed { 0 } else { 1 }))
 }
 
 /// Runs the command's stages: with `--verbose`, each stage's wall time on stderr; on a terminal,
@@ -255,7 +328,7 @@ fn write_render(
     })
 }
 
-fn run(cli: Cli) -> Result<(), Error> {
+fn run(cli: Cli) -> Result<ExitCode, Error> {
     match cli.command {
         Command::Render {
             scene,
@@ -264,9 +337,30 @@ fn run(cli: Cli) -> Result<(), Error> {
             width,
             height,
             background,
+            expect,
         } => {
             let dest = Destination::new(&output);
             Format::choose(&dest, format, &[Format::Png])?;
+            let thresholds = expect.tolerance.max_channel_diff.is_some()
+                || expect.tolerance.max_pixels.is_some();
+            if expect.expect.is_none() && thresholds {
+                return Err(Error::Usage(
+                    "--max-channel-diff and --max-pixels need --expect REF.png".into(),
+                ));
+            }
+            if expect.expect.is_some() && dest.is_stream() {
+                return Err(Error::Usage(
+                    "--expect needs a file output (-o out.png): the difference image is written \
+                     beside it"
+                        .into(),
+                ));
+            }
+            // Read before rendering: a bad reference fails fast, without a GPU.
+            let reference = expect
+                .expect
+                .as_deref()
+                .map(compare::read_image)
+                .transpose()?;
             let stages = Stages {
                 verbose: cli.verbose,
             };
@@ -277,11 +371,47 @@ fn run(cli: Cli) -> Result<(), Error> {
                 spec.background = Some(splinetess::scene::ColorSpec::Hex(b));
             }
             let scene = stages.run("validate", |_| spec.validate())?;
-            let gpu = stages.gpu()?;
-            stages.run("render+write", |_| write_render(&gpu, &scene, &dest))?;
-            if cli.verbose {
-                eprintln!("wrote {}", dest.name());
+            if let Some(r) = &reference {
+                if r.dimensions() != (scene.width, scene.height) {
+                    return Err(Error::ImageMismatch(format!(
+                        "the scene renders {}×{} pixels, the reference {}×{}",
+                        scene.width,
+                        scene.height,
+                        r.width(),
+                        r.height()
+                    )));
+                }
             }
+            let gpu = stages.gpu()?;
+            let Some(reference) = reference else {
+                stages.run("render+write", |_| write_render(&gpu, &scene, &dest))?;
+                if cli.verbose {
+                    eprintln!("wrote {}", dest.name());
+                }
+                return Ok(ExitCode::SUCCESS);
+            };
+            // The comparison needs the whole image: render, write it (kept either way), compare.
+            let image = stages.run("render", |_| gpu.render(&scene))?;
+            stages.run("write", |_| io::write_png(&output, &image))?;
+            let background = compare::background_pixel(scene.background);
+            let tolerance = expect.tolerance.tolerance(Some(background));
+            let names = (
+                output.as_path(),
+                expect.expect.as_deref().unwrap_or(&output),
+            );
+            let diff = compare::difference_path(&output);
+            return report(&image, &reference, names, &tolerance, Some(&diff));
+        }
+        Command::Compare {
+            actual,
+            reference,
+            diff,
+            tolerance,
+        } => {
+            let a = compare::read_image(&actual)?;
+            let r = compare::read_image(&reference)?;
+            let names = (actual.as_path(), reference.as_path());
+            return report(&a, &r, names, &tolerance.tolerance(None), diff.as_deref());
         }
         Command::Tessellate {
             scene,
@@ -428,7 +558,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             })?;
         }
     }
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Checks `plot-basis`'s options against the kind: each applies to some kinds only, and an
@@ -575,7 +705,7 @@ fn main() -> ExitCode {
     };
     let hint = no_adapter_hint(&cli.command);
     match output::remove_temporaries_on_signals().and_then(|()| run(cli)) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e @ Error::NoAdapter { .. }) => {
             eprintln!("splinetess: error: {e}{hint}");
             ExitCode::from(3)

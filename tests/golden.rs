@@ -3,44 +3,26 @@
 //! Strokes are computed analytically in the fragment shader (coverage from the distance to the
 //! centre line), so the two CPU drivers agree nearly exactly: measured lavapipe (Vulkan) vs
 //! llvmpipe (GL) over every golden scene, the largest channel difference is 1/255 but for one
-//! pixel of `random_10k` (6/255). A pixel matches when every channel is within
-//! `CHANNEL_TOLERANCE` of the reference's pixel at the same place; at most `MAX_MISMATCH` of the
-//! reference's lit (non-background) pixels may be unmatched, which leaves room for a real GPU's
-//! arithmetic while a missing curve or one moved by a pixel fails
-//! (`comparison_catches_a_missing_curve`). On failure `target/tmp/golden/NAME-actual.png` and
-//! `NAME-difference.png` (unmatched pixels in red) are written. `SPLINETESS_BLESS=1` rewrites
-//! the references instead.
+//! pixel of `random_10k` (6/255). The comparison is the library's ([`splinetess::compare`], the
+//! one `render --expect` uses): a pixel matches when every channel is within 16/255 of the
+//! reference's pixel at the same place; at most 0.2 % of the reference's lit (non-background)
+//! pixels may be unmatched, which leaves room for a real GPU's arithmetic while a missing curve
+//! or one moved by a pixel fails (`comparison_catches_a_missing_curve`). On failure
+//! `target/tmp/golden/NAME-actual.png` and `NAME-difference.png` (unmatched pixels in red) are
+//! written. `SPLINETESS_BLESS=1` rewrites the references instead.
 
 mod common;
 
 use image::RgbaImage;
+use splinetess::compare::{self, Tolerance};
 use std::path::{Path, PathBuf};
 
-const CHANNEL_TOLERANCE: u8 = 16;
-const MAX_MISMATCH: f64 = 0.002;
-
-fn matches(a: &RgbaImage, b: &RgbaImage, x: u32, y: u32) -> bool {
-    let (p, q) = (a.get_pixel(x, y).0, b.get_pixel(x, y).0);
-    p.iter()
-        .zip(q)
-        .all(|(u, v)| u.abs_diff(v) <= CHANNEL_TOLERANCE)
-}
-
-/// Pixels where `a` and `b` differ by more than the tolerance, and the difference image.
-fn mismatch(a: &RgbaImage, b: &RgbaImage) -> (u64, RgbaImage) {
-    let mut diff = RgbaImage::from_pixel(a.width(), a.height(), image::Rgba([0, 0, 0, 255]));
-    let mut bad = 0;
-    for (x, y, p) in a.enumerate_pixels() {
-        let ok = matches(a, b, x, y);
-        if !ok {
-            bad += 1;
-            diff.put_pixel(x, y, image::Rgba([255, 0, 0, 255]));
-        } else {
-            let g = (p.0[0] as u16 + p.0[1] as u16 + p.0[2] as u16) / 12;
-            diff.put_pixel(x, y, image::Rgba([g as u8, g as u8, g as u8, 255]));
-        }
+/// The golden rule against the scene's background: [`splinetess::compare`]'s defaults.
+fn golden_rule(background: [f32; 4]) -> Tolerance {
+    Tolerance {
+        background: Some(compare::background_pixel(background)),
+        ..Tolerance::default()
     }
-    (bad, diff)
 }
 
 fn scenes() -> Vec<PathBuf> {
@@ -52,27 +34,6 @@ fn scenes() -> Vec<PathBuf> {
         .collect();
     v.sort();
     v
-}
-
-/// Pixels of `reference` that are not the background.
-fn lit(reference: &RgbaImage, background: [f32; 4]) -> u64 {
-    let bg = background.map(|c| (c * 255.0).round() as u8);
-    reference.pixels().filter(|p| p.0 != bg).count() as u64
-}
-
-/// Compares `actual` with `expected`: Ok(unmatched, allowed) or Err(unmatched, allowed, diff).
-fn compare(
-    actual: &RgbaImage,
-    expected: &RgbaImage,
-    background: [f32; 4],
-) -> Result<(u64, u64), (u64, u64, RgbaImage)> {
-    let (bad, diff) = mismatch(actual, expected);
-    let allowed = (lit(expected, background) as f64 * MAX_MISMATCH).ceil() as u64;
-    if bad > allowed {
-        Err((bad, allowed, diff))
-    } else {
-        Ok((bad, allowed))
-    }
 }
 
 fn load(scene_path: &Path) -> splinetess::ValidScene {
@@ -110,24 +71,23 @@ fn check_scene(name: &str, scene: &splinetess::ValidScene, reference: &Path) -> 
             expected.dimensions()
         ));
     }
-    let total = actual.width() as u64 * actual.height() as u64;
-    match compare(&actual, &expected, scene.background) {
-        Ok((bad, allowed)) => {
-            eprintln!("{name}: {bad} of {total} pixels unmatched (allowed {allowed})");
-            Ok(())
-        }
-        Err((bad, allowed, diff)) => {
-            let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("golden");
-            std::fs::create_dir_all(&out).unwrap();
-            actual.save(out.join(format!("{name}-actual.png"))).unwrap();
-            diff.save(out.join(format!("{name}-difference.png")))
-                .unwrap();
-            Err(format!(
-                "{name}: {bad} pixels unmatched, more than {allowed}; see {}",
-                out.display()
-            ))
-        }
+    let rule = golden_rule(scene.background);
+    let c = compare::compare(&actual, &expected, &rule).unwrap();
+    if c.passed {
+        eprintln!("{name}: {}", c.summary(&rule));
+        return Ok(());
     }
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("golden");
+    std::fs::create_dir_all(&out).unwrap();
+    actual.save(out.join(format!("{name}-actual.png"))).unwrap();
+    c.difference
+        .save(out.join(format!("{name}-difference.png")))
+        .unwrap();
+    Err(format!(
+        "{name}: {}; see {}",
+        c.summary(&rule),
+        out.display()
+    ))
 }
 
 #[test]
@@ -192,8 +152,24 @@ fn comparison_catches_a_moved_curve() {
         b.put_pixel(x, 21, image::Rgba([255, 136, 0, 255]));
         c.put_pixel(x, 20, image::Rgba([247, 144, 8, 255]));
     }
-    assert_eq!(mismatch(&a, &b).0, 128);
-    assert_eq!(mismatch(&a, &c).0, 0);
+    let rule = golden_rule([16.0 / 255.0, 16.0 / 255.0, 24.0 / 255.0, 1.0]);
+    let moved = compare::compare(&a, &b, &rule).unwrap();
+    assert_eq!((moved.pixels_over, moved.worst, moved.lit), (128, 239, 64));
+    assert!(!moved.passed);
+    // The difference image marks exactly the two rows.
+    for (x, y, p) in moved.difference.enumerate_pixels() {
+        assert_eq!(
+            p.0 == [255, 0, 0, 255],
+            y == 20 || y == 21,
+            "pixel {x}, {y}"
+        );
+    }
+    let recoloured = compare::compare(&a, &c, &rule).unwrap();
+    assert_eq!((recoloured.pixels_over, recoloured.worst), (0, 8));
+    assert!(recoloured.passed);
+    // Without a background given, the reference's most frequent colour is the background.
+    let found = compare::compare(&a, &b, &Tolerance::default()).unwrap();
+    assert_eq!((found.lit, found.background), (64, [16, 16, 24, 255]));
 }
 
 #[test]
@@ -208,7 +184,9 @@ fn comparison_catches_a_missing_curve() {
         fewer.curves.remove(drop);
         let actual = gpu.render(&fewer).unwrap();
         assert!(
-            compare(&actual, &expected, scene.background).is_err(),
+            !compare::compare(&actual, &expected, &golden_rule(scene.background))
+                .unwrap()
+                .passed,
             "dropping curve {drop} passed"
         );
     }
@@ -220,7 +198,9 @@ fn comparison_catches_a_missing_curve() {
     }
     let actual = gpu.render(&scene).unwrap();
     assert!(
-        compare(&actual, &expected, scene.background).is_err(),
+        !compare::compare(&actual, &expected, &golden_rule(scene.background))
+            .unwrap()
+            .passed,
         "moved curve passed"
     );
 }

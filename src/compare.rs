@@ -1,0 +1,223 @@
+//! Image comparison by the golden rule the project's own tests use: a pixel matches when every
+//! channel is within [`Tolerance::max_channel_diff`] of the reference's pixel at the same place,
+//! and the images agree when at most [`Tolerance::max_pixels`] pixels do not match (by default
+//! 0.2 % of the reference's *lit* pixels, those that are not the background).
+//!
+//! Measured over every golden scene, lavapipe (Vulkan) and llvmpipe (GL) differ by at most 1/255
+//! but for one pixel at 6/255, so the default 16/255 leaves room for a real GPU's arithmetic,
+//! while a curve moved by one pixel or a missing curve fails.
+//!
+//! ```
+//! use splinetess::compare::{compare, Tolerance};
+//! let a = image::RgbaImage::from_pixel(8, 8, image::Rgba([16, 16, 24, 255]));
+//! let mut b = a.clone();
+//! b.put_pixel(3, 3, image::Rgba([255, 136, 0, 255]));
+//! let c = compare(&b, &a, &Tolerance::default())?;
+//! assert_eq!((c.pixels_over, c.worst, c.passed), (1, 239, false));
+//! # Ok::<(), splinetess::Error>(())
+//! ```
+
+use crate::error::Error;
+use image::{Rgba, RgbaImage};
+use std::path::Path;
+
+/// The channel difference of the golden rule, out of 255.
+pub const DEFAULT_MAX_CHANNEL_DIFF: u8 = 16;
+/// The share of the reference's lit pixels that may differ by more, by default (0.2 %).
+pub const DEFAULT_MAX_FRACTION: f64 = 0.002;
+
+/// How many pixels may be over the channel difference.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MaxPixels {
+    /// A count of pixels.
+    Count(u64),
+    /// A fraction of the reference's lit pixels, rounded up (`0.002` is 0.2 %).
+    FractionOfLit(f64),
+}
+
+impl MaxPixels {
+    /// Parses `40` (a count) or `0.2%` (a percentage of the lit pixels).
+    pub fn parse(text: &str) -> Result<MaxPixels, String> {
+        let t = text.trim();
+        if let Some(p) = t.strip_suffix('%') {
+            match p.trim().parse::<f64>() {
+                Ok(v) if v.is_finite() && (0.0..=100.0).contains(&v) => {
+                    Ok(MaxPixels::FractionOfLit(v / 100.0))
+                }
+                _ => Err(format!(
+                    "{text:?} is not a percentage in 0%..=100% (or a pixel count)"
+                )),
+            }
+        } else {
+            t.parse::<u64>().map(MaxPixels::Count).map_err(|_| {
+                format!("{text:?} is not a pixel count (or a percentage such as 0.2%)")
+            })
+        }
+    }
+}
+
+impl std::fmt::Display for MaxPixels {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MaxPixels::Count(n) => write!(f, "{n}"),
+            MaxPixels::FractionOfLit(x) => write!(f, "{}%", x * 100.0),
+        }
+    }
+}
+
+/// The thresholds of a comparison.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerance {
+    /// Largest difference of any channel (R, G, B or A) for a pixel to match, out of 255.
+    pub max_channel_diff: u8,
+    /// How many pixels may fail to match.
+    pub max_pixels: MaxPixels,
+    /// The background, whose pixels in the reference are not lit; `None`: the reference's most
+    /// frequent colour.
+    pub background: Option<[u8; 4]>,
+}
+
+impl Default for Tolerance {
+    /// The golden rule: 16/255, 0.2 % of the lit pixels, the background found in the reference.
+    fn default() -> Tolerance {
+        Tolerance {
+            max_channel_diff: DEFAULT_MAX_CHANNEL_DIFF,
+            max_pixels: MaxPixels::FractionOfLit(DEFAULT_MAX_FRACTION),
+            background: None,
+        }
+    }
+}
+
+/// What a comparison found.
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    /// Image width and height.
+    pub size: (u32, u32),
+    /// Pixels with a channel differing by more than the tolerance.
+    pub pixels_over: u64,
+    /// The largest channel difference anywhere, out of 255.
+    pub worst: u8,
+    /// Pixels of the reference that are not the background.
+    pub lit: u64,
+    /// The background the lit pixels were counted against.
+    pub background: [u8; 4],
+    /// Pixels allowed over the tolerance.
+    pub allowed: u64,
+    /// Whether `pixels_over <= allowed`.
+    pub passed: bool,
+    /// The pixels over the tolerance in red, the others as a dim grey of the actual image.
+    pub difference: RgbaImage,
+}
+
+impl Comparison {
+    /// One line for a log: the pixels over, the allowance and the worst difference.
+    pub fn summary(&self, tolerance: &Tolerance) -> String {
+        let total = self.size.0 as u64 * self.size.1 as u64;
+        let allowed = match tolerance.max_pixels {
+            MaxPixels::Count(n) => format!("allowed {n}"),
+            MaxPixels::FractionOfLit(_) => format!(
+                "allowed {}: {} of {} lit",
+                self.allowed, tolerance.max_pixels, self.lit
+            ),
+        };
+        format!(
+            "{} of {total} pixels over {}/255 ({allowed}), worst difference {}/255: {}",
+            self.pixels_over,
+            tolerance.max_channel_diff,
+            self.worst,
+            if self.passed { "within" } else { "NOT within" }
+        )
+    }
+}
+
+/// Compares `actual` with the `reference` pixel by pixel (see the module's rule). Images of
+/// different sizes are an error ([`Error::ImageMismatch`]).
+pub fn compare(
+    actual: &RgbaImage,
+    reference: &RgbaImage,
+    tolerance: &Tolerance,
+) -> Result<Comparison, Error> {
+    if actual.dimensions() != reference.dimensions() {
+        return Err(Error::ImageMismatch(format!(
+            "the image is {}×{} pixels, the reference {}×{}",
+            actual.width(),
+            actual.height(),
+            reference.width(),
+            reference.height()
+        )));
+    }
+    let background = tolerance
+        .background
+        .unwrap_or_else(|| most_frequent(reference));
+    let mut difference = RgbaImage::new(actual.width(), actual.height());
+    let (mut over, mut worst, mut lit) = (0u64, 0u8, 0u64);
+    for ((p, q), d) in actual
+        .pixels()
+        .zip(reference.pixels())
+        .zip(difference.pixels_mut())
+    {
+        let diff = p.0.iter().zip(q.0).map(|(u, v)| u.abs_diff(v)).max();
+        let diff = diff.unwrap_or(0);
+        worst = worst.max(diff);
+        lit += u64::from(q.0 != background);
+        *d = if diff > tolerance.max_channel_diff {
+            over += 1;
+            Rgba([255, 0, 0, 255])
+        } else {
+            let g = ((p.0[0] as u16 + p.0[1] as u16 + p.0[2] as u16) / 12) as u8;
+            Rgba([g, g, g, 255])
+        };
+    }
+    let allowed = match tolerance.max_pixels {
+        MaxPixels::Count(n) => n,
+        MaxPixels::FractionOfLit(f) => (lit as f64 * f).ceil() as u64,
+    };
+    Ok(Comparison {
+        size: actual.dimensions(),
+        pixels_over: over,
+        worst,
+        lit,
+        background,
+        allowed,
+        passed: over <= allowed,
+        difference,
+    })
+}
+
+/// The colour most pixels of `image` have (ties: the smallest RGBA value).
+fn most_frequent(image: &RgbaImage) -> [u8; 4] {
+    let mut counts = std::collections::HashMap::<[u8; 4], u64>::new();
+    for p in image.pixels() {
+        *counts.entry(p.0).or_default() += 1;
+    }
+    counts
+        .into_iter()
+        .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
+        .map_or([0; 4], |(c, _)| c)
+}
+
+/// Reads a PNG (or any format the build decodes) as RGBA: [`Error::Read`] when the file cannot
+/// be read, [`Error::Decode`] when it is not an image.
+pub fn read_image(path: &Path) -> Result<RgbaImage, Error> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Read {
+        path: path.display().to_string(),
+        source,
+    })?;
+    image::load_from_memory(&bytes)
+        .map(|i| i.to_rgba8())
+        .map_err(|e| Error::Decode {
+            path: path.display().to_string(),
+            why: e.to_string(),
+        })
+}
+
+/// `out.png` → `out-difference.png`, beside it.
+pub fn difference_path(output: &Path) -> std::path::PathBuf {
+    let stem = output.file_stem().unwrap_or_default().to_string_lossy();
+    output.with_file_name(format!("{stem}-difference.png"))
+}
+
+/// A scene's background (straight RGBA floats) as the 8-bit pixel the renderer writes.
+pub fn background_pixel(background: [f32; 4]) -> [u8; 4] {
+    background.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8)
+}

@@ -1,0 +1,284 @@
+//! The CI kit: `render --expect`, `compare`, `check` and `schema`, through the binary.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_splinetess"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("ci_kit");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn golden(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("golden")
+        .join(name)
+}
+
+/// Runs the binary with `args`.
+fn run<S: AsRef<std::ffi::OsStr>>(args: impl IntoIterator<Item = S>) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).to_string()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr)
+        .lines()
+        .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// A 64 × 64 picture of one horizontal 1-px line at pixel row `row` (as a file).
+fn line_image(name: &str, row: u32) -> PathBuf {
+    let mut img = image::RgbaImage::from_pixel(64, 64, image::Rgba([16, 16, 24, 255]));
+    for x in 4..60 {
+        img.put_pixel(x, row, image::Rgba([255, 136, 0, 255]));
+    }
+    let path = tmp(name);
+    img.save(&path).unwrap();
+    path
+}
+
+/// Pixels whose channels differ by more than 16/255: the golden rule, computed here on its own.
+fn over(a: &image::RgbaImage, b: &image::RgbaImage) -> Vec<(u32, u32)> {
+    a.enumerate_pixels()
+        .filter(|(x, y, p)| {
+            let q = b.get_pixel(*x, *y);
+            p.0.iter().zip(q.0).any(|(u, v)| u.abs_diff(v) > 16)
+        })
+        .map(|(x, y, _)| (x, y))
+        .collect()
+}
+
+fn red(img: &image::RgbaImage) -> Vec<(u32, u32)> {
+    img.enumerate_pixels()
+        .filter(|(_, _, p)| p.0 == [255, 0, 0, 255])
+        .map(|(x, y, _)| (x, y))
+        .collect()
+}
+
+#[test]
+fn compare_exit_codes_and_difference_image() {
+    let a = line_image("line20.png", 20);
+    let same = line_image("line20-again.png", 20);
+    let moved = line_image("line21.png", 21);
+    let diff = tmp("line-difference.png");
+    let _ = std::fs::remove_file(&diff);
+
+    let o = run([
+        "compare".as_ref(),
+        same.as_os_str(),
+        a.as_os_str(),
+        "--diff".as_ref(),
+        diff.as_os_str(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let line = stdout(&o);
+    assert_eq!(line.lines().count(), 1, "{line}");
+    assert!(line.contains("0 of 4096 pixels over 16/255"), "{line}");
+    assert!(line.contains("worst difference 0/255: within"), "{line}");
+    assert!(
+        !diff.exists(),
+        "a difference image was written for equal images"
+    );
+
+    let o = run([
+        "compare".as_ref(),
+        moved.as_os_str(),
+        a.as_os_str(),
+        "--diff".as_ref(),
+        diff.as_os_str(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let line = stdout(&o);
+    // 56 pixels left row 20 and 56 arrived in row 21; 56 lit pixels allow ⌈0.112⌉ = 1.
+    assert!(line.contains("112 of 4096 pixels over 16/255"), "{line}");
+    assert!(line.contains("allowed 1: 0.2% of 56 lit"), "{line}");
+    assert!(
+        line.contains("worst difference 239/255: NOT within"),
+        "{line}"
+    );
+    let d = image::open(&diff).unwrap().to_rgba8();
+    let mut expected: Vec<(u32, u32)> = (4..60).flat_map(|x| [(x, 20), (x, 21)]).collect();
+    expected.sort_by_key(|&(x, y)| (y, x));
+    assert_eq!(red(&d), expected);
+
+    // Thresholds: 112 pixels allowed as a count passes; a channel tolerance of 239 passes too.
+    for (option, value, code) in [
+        ("--max-pixels", "112", 0),
+        ("--max-pixels", "111", 1),
+        ("--max-channel-diff", "239", 0),
+        ("--max-channel-diff", "238", 1),
+    ] {
+        let args = ["compare".as_ref(), moved.as_os_str(), a.as_os_str()];
+        let o = run(args.into_iter().chain([option.as_ref(), value.as_ref()]));
+        assert_eq!(
+            o.status.code(),
+            Some(code),
+            "{option} {value}: {}",
+            stdout(&o)
+        );
+    }
+}
+
+#[test]
+fn compare_refuses_other_sizes_and_non_images() {
+    let a = line_image("line20.png", 20);
+    let o = run([
+        "compare".as_ref(),
+        a.as_os_str(),
+        golden("demo.png").as_os_str(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o),
+        "splinetess: error: cannot compare: the image is 64×64 pixels, the reference 768×512"
+    );
+    let o = run([
+        "compare".as_ref(),
+        a.as_os_str(),
+        golden("demo.json").as_os_str(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).starts_with("splinetess: error: reading ")
+            && stderr(&o).contains("demo.json: not a PNG image"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run([
+        "compare".as_ref(),
+        a.as_os_str(),
+        tmp("no-such.png").as_os_str(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no-such.png"), "{}", stderr(&o));
+    for value in ["2x", "101%", "-1"] {
+        let o = run([
+            "compare".as_ref(),
+            a.as_os_str(),
+            a.as_os_str(),
+            "--max-pixels".as_ref(),
+            value.as_ref(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    }
+}
+
+#[test]
+fn render_expect_refuses_bad_references_before_rendering() {
+    // No GPU needed: the reference is read and its size checked first.
+    let out = tmp("never.png");
+    let _ = std::fs::remove_file(&out);
+    let o = bin()
+        .args(["render"])
+        .arg(golden("demo.json"))
+        .arg("-o")
+        .arg(&out)
+        .arg("--expect")
+        .arg(golden("compare_kinds.png"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o),
+        "splinetess: error: cannot compare: the scene renders 768×512 pixels, the reference 640×360"
+    );
+    assert!(!out.exists());
+    let o = bin()
+        .args(["render", "--max-pixels", "3", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("need --expect"), "{}", stderr(&o));
+    let o = bin()
+        .args(["render", "-o", "-", "--expect"])
+        .arg(golden("demo.png"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("needs a file output"), "{}", stderr(&o));
+}
+
+/// `compare_kinds` with its view written out (so that moving a curve moves nothing else), and
+/// its third curve shifted right by `shift` pixels.
+fn compare_kinds_shifted(name: &str, shift: f64) -> PathBuf {
+    let path = golden("compare_kinds.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let scene = splinetess::Scene::from_json(&text).unwrap();
+    let valid = scene.validate().unwrap();
+    let (min, max) = valid.view;
+    let dx = shift * (max[0] - min[0]) / valid.width as f64;
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["view"] = serde_json::json!({"min": min, "max": max});
+    for p in v["curves"][2]["points"].as_array_mut().unwrap() {
+        p[0] = serde_json::json!(p[0].as_f64().unwrap() + dx);
+    }
+    let out = tmp(name);
+    std::fs::write(&out, serde_json::to_string(&v).unwrap()).unwrap();
+    out
+}
+
+#[test]
+fn render_expect_passes_the_golden_and_fails_a_moved_curve() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let reference = golden("compare_kinds.png");
+    let same = compare_kinds_shifted("kinds-same.json", 0.0);
+    let out = tmp("kinds-same.png");
+    let o = bin()
+        .arg("render")
+        .arg(&same)
+        .arg("-o")
+        .arg(&out)
+        .arg("--expect")
+        .arg(&reference)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    assert!(stdout(&o).contains(": within"), "{}", stdout(&o));
+    assert!(!tmp("kinds-same-difference.png").exists());
+
+    let moved = compare_kinds_shifted("kinds-moved.json", 1.0);
+    let out = tmp("kinds-moved.png");
+    let diff = tmp("kinds-moved-difference.png");
+    let _ = std::fs::remove_file(&diff);
+    let o = bin()
+        .arg("render")
+        .arg(&moved)
+        .arg("-o")
+        .arg(&out)
+        .arg("--expect")
+        .arg(&reference)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
+    let line = stdout(&o);
+    assert_eq!(line.lines().count(), 1, "{line}");
+    assert!(line.contains("NOT within"), "{line}");
+    assert!(line.contains("kinds-moved-difference.png"), "{line}");
+    // The output is kept, and the difference image marks exactly the pixels over 16/255.
+    let actual = image::open(&out).unwrap().to_rgba8();
+    let expected = image::open(&reference).unwrap().to_rgba8();
+    let d = image::open(&diff).unwrap().to_rgba8();
+    let moved_pixels = over(&actual, &expected);
+    assert!(moved_pixels.len() > 100, "{} moved", moved_pixels.len());
+    let mut marked = red(&d);
+    marked.sort_by_key(|&(x, y)| (y, x));
+    let mut moved_sorted = moved_pixels.clone();
+    moved_sorted.sort_by_key(|&(x, y)| (y, x));
+    assert_eq!(marked, moved_sorted);
+    assert!(line.contains(&format!("{} of 230400 pixels over", moved_pixels.len())));
+}
