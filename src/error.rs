@@ -418,6 +418,12 @@ pub(crate) fn parse_scene_json<T: serde::de::DeserializeOwned>(
         Err(pe) => pe.path().to_string(),
         Ok(_) => ".".to_string(),
     };
+    Err(json_error(&e, path))
+}
+
+/// serde's error `e` at JSON path `path` as [`SceneError::Json`]: JSON's words, the nearest known
+/// name for an unknown one, the path before the message.
+pub(crate) fn json_error(e: &serde_json::Error, path: String) -> SceneError {
     let mut message = json_words(&strip_position(&e.to_string()));
     if let Some(s) = suggestion(&message) {
         message = match message.split_once(", expected one of ") {
@@ -428,11 +434,11 @@ pub(crate) fn parse_scene_json<T: serde::de::DeserializeOwned>(
     if path != "." && !path.is_empty() {
         message = format!("{path}: {message}");
     }
-    Err(SceneError::Json {
+    SceneError::Json {
         line: e.line(),
         column: e.column(),
         message,
-    })
+    }
 }
 
 fn strip_position(msg: &str) -> String {

@@ -10,6 +10,7 @@
 pub mod anim;
 pub mod batch;
 pub mod bench;
+pub mod check;
 pub mod compare;
 pub mod cpu;
 pub mod error;

@@ -135,6 +135,13 @@ enum Command {
         #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
     },
+    /// Validate scene files without a GPU: every problem, one per line on stdout as
+    /// `FILE: PATH: message`; exit 2 if any, 0 and nothing printed when all are valid.
+    Check {
+        /// Scene JSON files.
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+    },
     /// List the curve kinds with their end conditions and the points each needs.
     Kinds,
     /// Measure batched tessellation throughput on the GPU and CPU paths.
@@ -521,6 +528,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             }
         }
         Command::Kinds => print!("{}", kinds_table()),
+        Command::Check { scenes } => return check(&scenes),
         Command::Bench(args) => {
             args.config()?;
             let gpu = open_gpu(cli.verbose)?;
@@ -559,6 +567,41 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `splinetess check`: each file's problems on stdout, a count on stderr, exit 2 if any.
+fn check(scenes: &[PathBuf]) -> Result<ExitCode, Error> {
+    let (mut problems, mut files) = (0, 0);
+    let mut out = std::io::stdout().lock();
+    for path in scenes {
+        let found: Vec<String> = match std::fs::read_to_string(path) {
+            Ok(text) => splinetess::check::check(&text)
+                .iter()
+                .map(ToString::to_string)
+                .collect(),
+            Err(e) => vec![format!("cannot read: {e}")],
+        };
+        for p in &found {
+            use std::io::Write;
+            writeln!(out, "{}: {p}", path.display()).map_err(|source| Error::Write {
+                path: "standard output".into(),
+                source,
+            })?;
+        }
+        problems += found.len();
+        files += usize::from(!found.is_empty());
+    }
+    if problems == 0 {
+        return Ok(ExitCode::SUCCESS);
+    }
+    let s = |n: usize| if n == 1 { "" } else { "s" };
+    eprintln!(
+        "splinetess: error: {problems} problem{} in {files} of {} file{}",
+        s(problems),
+        scenes.len(),
+        s(scenes.len())
+    );
+    Ok(ExitCode::from(2))
 }
 
 /// Checks `plot-basis`'s options against the kind: each applies to some kinds only, and an

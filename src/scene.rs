@@ -3,6 +3,7 @@
 //! Every field but `curves`, `kind` and `points` is optional; the defaults are the `DEFAULT_*`
 //! constants below. Unknown fields are rejected so that a typo never passes silently.
 
+use crate::check::Problem;
 use crate::error::SceneError;
 use crate::kind::{Ends, KindName, Tcb};
 use crate::style::{self, Camera, Cap, Colormap, Join, Markers, Paint, Style};
@@ -516,16 +517,40 @@ pub struct ValidScene {
 impl Scene {
     /// Parses a scene from JSON text; errors carry line and column.
     pub fn from_json(text: &str) -> Result<Scene, SceneError> {
-        crate::error::parse_scene_json(text)
+        crate::check::parse(text).map_err(|partial| {
+            partial
+                .problems
+                .into_iter()
+                .next()
+                .map(|p| p.error)
+                .or_else(|| crate::error::parse_scene_json::<Scene>(text).err())
+                .unwrap_or(SceneError::NotAnObject { found: "invalid" })
+        })
     }
 
-    /// Checks every field and returns the curves in the form the tessellators take.
+    /// Checks every field and returns the curves in the form the tessellators take; the error
+    /// is the first of [`Scene::validate_all`]'s.
     pub fn validate(&self) -> Result<ValidScene, SceneError> {
+        self.validate_all()
+            .map_err(|mut problems| problems.swap_remove(0).error)
+    }
+
+    /// [`Scene::validate`], with every problem: each scene field's, and each curve's first
+    /// error of its geometry, its colour and its style (see [`crate::check`]).
+    pub fn validate_all(&self) -> Result<ValidScene, Vec<Problem>> {
+        let indices: Vec<usize> = (0..self.curves.len()).collect();
+        self.validate_indexed(&indices)
+    }
+
+    /// Validation of a scene whose curve `k` is curve `indices[k]` of the file (the curves that
+    /// parsed of one with errors).
+    pub(crate) fn validate_indexed(&self, indices: &[usize]) -> Result<ValidScene, Vec<Problem>> {
+        let mut errors: Vec<SceneError> = Vec::new();
         let width = self.width.unwrap_or(DEFAULT_WIDTH);
         let height = self.height.unwrap_or(DEFAULT_HEIGHT);
         for (name, v) in [("width", width), ("height", height)] {
             if v == 0 || v > MAX_IMAGE_SIDE {
-                return Err(SceneError::ImageSize {
+                errors.push(SceneError::ImageSize {
                     name,
                     value: v,
                     max: MAX_IMAGE_SIDE,
@@ -533,38 +558,61 @@ impl Scene {
             }
         }
         let background = match &self.background {
-            Some(c) => parse_color(c).map_err(|why| SceneError::Color {
-                place: "background".into(),
-                why,
-            })?,
+            Some(c) => parse_color(c).unwrap_or_else(|why| {
+                errors.push(SceneError::Color {
+                    place: "background".into(),
+                    why,
+                });
+                DEFAULT_BACKGROUND
+            }),
             None => DEFAULT_BACKGROUND,
         };
-        let mut curves = self
-            .curves
-            .iter()
-            .enumerate()
-            .map(|(i, c)| c.validate(i))
-            .collect::<Result<Vec<_>, _>>()?;
+        let mut curves = Vec::with_capacity(self.curves.len());
+        for (c, &i) in self.curves.iter().zip(indices) {
+            match c.validate_all(i) {
+                Ok(curve) => curves.push(curve),
+                Err(e) => errors.extend(e),
+            }
+        }
         let msaa = self.msaa.unwrap_or(1);
         if msaa != 1 && msaa != 4 {
-            return Err(SceneError::Msaa(msaa));
+            errors.push(SceneError::Msaa(msaa));
         }
         if let Some(cam) = &self.camera {
-            check_camera(cam, self.view.is_some())?;
+            if let Err(e) = check_camera(cam, self.view.is_some()) {
+                errors.push(e);
+            }
+        }
+        if let Some(v) = self.view {
+            let ok = v.min.iter().chain(&v.max).all(|x| x.is_finite())
+                && v.max[0] > v.min[0]
+                && v.max[1] > v.min[1];
+            if !ok {
+                errors.push(SceneError::View {
+                    min: v.min,
+                    max: v.max,
+                });
+            }
+        }
+        let mut movers = Vec::new();
+        for (c, &i) in self.curves.iter().zip(indices) {
+            match c.mover.as_ref().map(|m| m.validate(i)) {
+                Some(Ok(m)) => movers.push(m),
+                Some(Err(e)) => errors.push(e),
+                None => {}
+            }
+        }
+        if !errors.is_empty() {
+            return Err(errors
+                .into_iter()
+                .map(|error| Problem {
+                    path: crate::check::path_of(&error),
+                    error,
+                })
+                .collect());
         }
         let view = match self.view {
-            Some(v) => {
-                let ok = v.min.iter().chain(&v.max).all(|x| x.is_finite())
-                    && v.max[0] > v.min[0]
-                    && v.max[1] > v.min[1];
-                if !ok {
-                    return Err(SceneError::View {
-                        min: v.min,
-                        max: v.max,
-                    });
-                }
-                (v.min, v.max)
-            }
+            Some(v) => (v.min, v.max),
             None => {
                 // Movers reach half their size beyond the curve.
                 let movers = self.curves.iter().filter_map(|c| c.mover.as_ref());
@@ -572,12 +620,6 @@ impl Scene {
                 view_around(&curves, size.fold(0.0, f64::max), width, height)
             }
         };
-        let movers = self
-            .curves
-            .iter()
-            .enumerate()
-            .filter_map(|(i, c)| c.mover.as_ref().map(|m| m.validate(i)))
-            .collect::<Result<Vec<_>, _>>()?;
         // Tolerances are given in pixels: convert with the view's larger scene-units-per-pixel,
         // or, through a camera, with the pixel size at the nearest control point.
         let units_per_pixel = match &self.camera {
@@ -735,8 +777,35 @@ impl CurveSpec {
             && self.spacing.unwrap_or_default() == SpacingName::Parameter
     }
 
-    /// Validates curve number `index` of a scene.
+    /// Validates curve number `index` of a scene: the first of [`CurveSpec::validate_all`]'s
+    /// errors.
     pub fn validate(&self, index: usize) -> Result<Curve, SceneError> {
+        self.validate_all(index)
+            .map_err(|mut errors| errors.swap_remove(0))
+    }
+
+    /// Validates curve number `index` of a scene, with the first error of each independent
+    /// part: the geometry (points, ends, parameters, sampling), the colour and the style.
+    pub fn validate_all(&self, index: usize) -> Result<Curve, Vec<SceneError>> {
+        let color = match &self.color {
+            Some(c) => parse_color(c).map_err(|why| SceneError::Color {
+                place: format!("curve {index}"),
+                why,
+            }),
+            None => Ok(PALETTE[index % PALETTE.len()]),
+        };
+        match (self.geometry(index), color, self.style(index)) {
+            (Ok(curve), Ok(color), Ok(style)) => Ok(Curve {
+                color,
+                style,
+                ..curve
+            }),
+            (g, c, s) => Err([g.err(), c.err(), s.err()].into_iter().flatten().collect()),
+        }
+    }
+
+    /// Everything of a curve but its colour and style (left at their defaults).
+    fn geometry(&self, index: usize) -> Result<Curve, SceneError> {
         let curve = index;
         let kind = self.kind;
         let not_for = |field: &'static str| SceneError::FieldNotForKind { curve, field, kind };
@@ -1061,14 +1130,6 @@ impl CurveSpec {
                 }
             }
         }
-        let color = match &self.color {
-            Some(c) => parse_color(c).map_err(|why| SceneError::Color {
-                place: format!("curve {curve}"),
-                why,
-            })?,
-            None => PALETTE[index % PALETTE.len()],
-        };
-        let style = self.style(curve)?;
         Ok(Curve {
             kind,
             ends,
@@ -1079,8 +1140,8 @@ impl CurveSpec {
             times,
             sampling,
             spacing,
-            color,
-            style,
+            color: PALETTE[0],
+            style: Style::default(),
         })
     }
 

@@ -282,3 +282,117 @@ fn render_expect_passes_the_golden_and_fails_a_moved_curve() {
     assert_eq!(marked, moved_sorted);
     assert!(line.contains(&format!("{} of 230400 pixels over", moved_pixels.len())));
 }
+
+/// A scene with a dozen problems in six curves and two scene fields.
+const BAD: &str = r##"{"width": "big", "msaa": 3,
+ "curves": [
+  {"kind": "linear", "points": [[0, 0], [1, "a"], [2, "b"]], "colour": "#fff"},
+  {"kind": "bspline", "points": [[0, 0], [1, 1]], "width": -1, "color": "red"},
+  {"kind": "spiral", "points": [[0, 0]]},
+  7,
+  {"kind": "hermite", "points": [[0, 0], [1, 1]], "tangents": [[1, 0], [1, 1e300]]},
+  {"points": [[0, 0]]},
+  {"kind": "catmull-rom", "points": [[0, 0], [1, 1], [2, 0], [3, 1]], "ends": "extend"},
+  {"kind": "natural", "points": [[0, 0], [1, 1], [2, 0]], "times": [0, 2, 1], "cap": "flat"}
+ ]}"##;
+
+#[test]
+fn check_reports_every_problem_with_its_path() {
+    let problems = splinetess::check::check(BAD);
+    let got: Vec<(String, Option<usize>)> = problems
+        .iter()
+        .map(|p| {
+            let line = match p.error {
+                splinetess::SceneError::Json { line, .. } => Some(line),
+                _ => None,
+            };
+            (p.path.clone(), line)
+        })
+        .collect();
+    let want: Vec<(&str, Option<usize>)> = vec![
+        ("width", Some(1)),
+        ("curves[0].points[1][1]", Some(3)),
+        ("curves[0].points[2][1]", Some(3)),
+        ("curves[0].colour", Some(3)),
+        ("curves[2].kind", Some(5)),
+        ("curves[3]", Some(6)),
+        ("curves[5]", Some(8)),
+        ("curves[7].cap", Some(10)),
+        ("curves[1].points", None),
+        ("curves[1].color", None),
+        ("curves[1].width", None),
+        ("curves[4].tangents[1]", None),
+        ("msaa", None),
+    ];
+    let want: Vec<(String, Option<usize>)> =
+        want.into_iter().map(|(p, l)| (p.to_string(), l)).collect();
+    assert_eq!(got, want);
+    // Curve 7's times are valid JSON but not increasing: hidden only because its cap does not
+    // parse (a curve that does not parse is not validated).
+    let text = problems.iter().map(ToString::to_string).collect::<Vec<_>>();
+    assert_eq!(
+        text[1],
+        "curves[0].points[1][1]: invalid type: string \"a\", expected a number (line 3, column 47)"
+    );
+    assert_eq!(
+        text[9],
+        "curves[1].color: bad colour: \"red\" does not start with '#'"
+    );
+    assert_eq!(
+        text[11],
+        "curves[4].tangents[1]: tangent 1 is beyond ±1e18 (the GPU computes in f32)"
+    );
+    // One code path: loading and validating report the first of these.
+    let first = splinetess::Scene::from_json(BAD).unwrap_err();
+    assert_eq!(first, problems[0].error);
+}
+
+#[test]
+fn check_command_lists_problems_and_exits_2() {
+    let bad = tmp("bad.json");
+    std::fs::write(&bad, BAD).unwrap();
+    let missing = tmp("missing.json");
+    let _ = std::fs::remove_file(&missing);
+    let o = run([
+        "check".as_ref(),
+        bad.as_os_str(),
+        golden("demo.json").as_os_str(),
+        missing.as_os_str(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let out = stdout(&o);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 14, "{out}");
+    let name = bad.display().to_string();
+    assert!(
+        lines[0].starts_with(&format!("{name}: width: invalid type")),
+        "{out}"
+    );
+    assert_eq!(
+        lines[12],
+        format!("{name}: msaa: msaa must be 1 or 4, got 3")
+    );
+    assert!(
+        lines[13].starts_with(&format!("{}: cannot read: ", missing.display())),
+        "{out}"
+    );
+    assert_eq!(stderr(&o), "splinetess: error: 14 problems in 2 of 3 files");
+}
+
+#[test]
+fn check_accepts_every_golden_scene_silently() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
+    let mut args = vec![std::ffi::OsString::from("check")];
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "json") {
+            args.push(p.into_os_string());
+        }
+    }
+    assert!(args.len() > 20);
+    let o = run(args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!((stdout(&o).as_str(), stderr(&o).as_str()), ("", ""));
+    // Without a file: an argument error.
+    assert_eq!(run(["check"]).status.code(), Some(2));
+}

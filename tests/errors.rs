@@ -244,6 +244,9 @@ fn every_input_error_reads_the_same_through_the_cli() {
     for (i, (json, needle)) in cases.iter().enumerate() {
         let lib = msg(json);
         assert!(lib.contains(needle), "library: {lib:?} lacks {needle:?}");
+        // `splinetess check` finds it too, first.
+        let all = splinetess::check::check(json);
+        assert_eq!(all.first().map(|p| &p.error), Some(&err(json)), "{json}");
         let path = dir.join(format!("case-{i}.json"));
         std::fs::write(&path, json).unwrap();
         let out = dir.join(format!("case-{i}.png"));
