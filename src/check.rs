@@ -199,6 +199,7 @@ fn first_error<T: DeserializeOwned>(text: &str, e: serde_json::Error) -> SceneEr
 /// Copies the top-level fields that `one` sets into `scene`.
 fn merge_top(scene: &mut Scene, one: Scene) {
     let Scene {
+        schema,
         width,
         height,
         background,
@@ -208,6 +209,7 @@ fn merge_top(scene: &mut Scene, one: Scene) {
         antialias,
         curves: _,
     } = one;
+    scene.schema = schema.or(scene.schema.take());
     scene.width = width.or(scene.width);
     scene.height = height.or(scene.height);
     scene.background = background.or(scene.background.take());

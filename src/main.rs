@@ -142,6 +142,8 @@ enum Command {
         #[arg(required = true)]
         scenes: Vec<PathBuf>,
     },
+    /// Print the JSON Schema (draft 2020-12) of the scene format.
+    Schema,
     /// List the curve kinds with their end conditions and the points each needs.
     Kinds,
     /// Measure batched tessellation throughput on the GPU and CPU paths.
@@ -528,6 +530,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             }
         }
         Command::Kinds => print!("{}", kinds_table()),
+        Command::Schema => print!("{}", splinetess::scene::json_schema()),
         Command::Check { scenes } => return check(&scenes),
         Command::Bench(args) => {
             args.config()?;

@@ -75,7 +75,7 @@ pub const PALETTE: [[f32; 4]; 8] = [
 ];
 
 /// A colour: `"#rrggbb"`, `"#rrggbbaa"` or `[r, g, b]` / `[r, g, b, a]` floats in `[0, 1]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum ColorSpec {
     /// `#rrggbb` or `#rrggbbaa`.
@@ -85,7 +85,7 @@ pub enum ColorSpec {
 }
 
 /// The 2D view rectangle in scene units.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ViewSpec {
     /// Lower-left corner `[x, y]`.
@@ -95,7 +95,9 @@ pub struct ViewSpec {
 }
 
 /// Vertex spacing along a curve.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum SpacingName {
     /// Equal steps of the curve parameter (the default).
@@ -106,7 +108,9 @@ pub enum SpacingName {
 }
 
 /// Easing of arc-length spacing over the whole curve.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Ease {
     /// Constant speed: `s = L·x`.
@@ -127,7 +131,7 @@ impl Ease {
 }
 
 /// One curve as written in a scene file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CurveSpec {
     /// The curve kind.
@@ -228,7 +232,9 @@ pub const DEFAULT_MOVER_SIZE: f64 = 12.0;
 pub const DEFAULT_MOVER_COLOR: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
 
 /// What a mover looks like.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum MoverShape {
     /// A filled disc `size` pixels across.
@@ -240,7 +246,7 @@ pub enum MoverShape {
 
 /// A mover as written in a scene file: `{"shape": "arrow", "size": 12, "color": "#ffffff",
 /// "trail": 0.5, "ghosts": true}`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MoverSpec {
     /// `dot` (default) or `arrow`.
@@ -315,7 +321,7 @@ impl MoverSpec {
 }
 
 /// What `color_by` colours a curve by.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum ColorBy {
     /// `|f′|`: with respect to u, or time when the curve has `times`.
@@ -371,14 +377,19 @@ impl CurveSpec {
 /// assert!(splinetess::Scene::from_json(r#"{"curves": [], "widht": 1}"#).is_err());
 /// # Ok::<(), splinetess::SceneError>(())
 /// ```
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
-    /// Image width in pixels (default 512).
+    /// The JSON Schema of the format, for editors (`splinetess schema` writes it); not read.
+    #[serde(rename = "$schema", default, skip_serializing_if = "Option::is_none")]
+    pub schema: Option<String>,
+    /// Image width in pixels, 1 to 16384 (default 512).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(range(min = 1, max = 16384))]
     pub width: Option<u32>,
-    /// Image height in pixels (default 512).
+    /// Image height in pixels, 1 to 16384 (default 512).
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(range(min = 1, max = 16384))]
     pub height: Option<u32>,
     /// Background colour (default `#101018`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -512,6 +523,35 @@ pub struct ValidScene {
     pub antialias: bool,
     /// The movers of the curves that have one, in curve order (`splinetess animate`).
     pub movers: Vec<Mover>,
+}
+
+/// The JSON Schema (draft 2020-12) of the scene format, generated from [`Scene`]'s types: what
+/// `splinetess schema` prints and `scene.schema.json` holds.
+pub fn json_schema() -> String {
+    let mut schema = schemars::schema_for!(Scene);
+    schema.insert("title".into(), "splinetess scene".into());
+    let mut value = schema.to_value();
+    strip_examples(&mut value);
+    let mut text = serde_json::to_string_pretty(&value).unwrap_or_default();
+    text.push('\n');
+    text
+}
+
+/// Descriptions come from doc comments: without their Rust examples, which mean nothing to an
+/// editor's user.
+fn strip_examples(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(map) => {
+            if let Some(serde_json::Value::String(d)) = map.get_mut("description") {
+                if let Some(i) = d.find("\n\n```") {
+                    d.truncate(i);
+                }
+            }
+            map.values_mut().for_each(strip_examples);
+        }
+        serde_json::Value::Array(list) => list.iter_mut().for_each(strip_examples),
+        _ => {}
+    }
 }
 
 impl Scene {

@@ -27,7 +27,9 @@ pub const DEFAULT_MARKER_SIZE: f64 = 7.0;
 pub const MAX_MARKER_SIZE: f64 = 256.0;
 
 /// How two segments meet at a joint of the polyline.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Join {
     /// The outer edges extended until they meet, up to the miter limit, else a bevel.
@@ -40,7 +42,9 @@ pub enum Join {
 }
 
 /// How a stroke ends at the first and last vertex of a curve.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Cap {
     /// Square, at the end vertex.
@@ -53,7 +57,9 @@ pub enum Cap {
 }
 
 /// A named colour map for colour by speed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Colormap {
     /// The default: blue, teal, green, amber, orange, crimson. Every colour of it has a contrast
@@ -177,7 +183,9 @@ pub enum Paint {
 }
 
 /// Which markers a curve shows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Markers {
     /// None (the default).
@@ -270,7 +278,7 @@ impl Default for Style {
 /// // The target lands in the image centre, between the near and far planes.
 /// assert!(c.x.abs() < 1e-12 && c.y.abs() < 1e-12 && (0.0..1.0).contains(&(c.z / c.w)));
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Camera {
     /// Eye position.

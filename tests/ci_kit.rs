@@ -396,3 +396,63 @@ fn check_accepts_every_golden_scene_silently() {
     // Without a file: an argument error.
     assert_eq!(run(["check"]).status.code(), Some(2));
 }
+
+fn committed_schema() -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scene.schema.json");
+    std::fs::read_to_string(path).unwrap_or_default()
+}
+
+#[test]
+fn the_committed_schema_is_current() {
+    let generated = splinetess::scene::json_schema();
+    assert!(
+        committed_schema() == generated,
+        "scene.schema.json is not the schema of the scene types: regenerate it with \
+         `cargo run -- schema > scene.schema.json` and commit it"
+    );
+    let o = run(["schema"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(stdout(&o), generated);
+    let v: serde_json::Value = serde_json::from_str(&generated).unwrap();
+    assert_eq!(v["$schema"], "https://json-schema.org/draft/2020-12/schema");
+}
+
+#[test]
+fn every_golden_scene_validates_against_the_schema() {
+    let schema: serde_json::Value = serde_json::from_str(&committed_schema()).unwrap();
+    let validator = jsonschema::validator_for(&schema).unwrap();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
+    let mut checked = 0;
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_none_or(|x| x != "json") {
+            continue;
+        }
+        let scene: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+        let errors: Vec<String> = validator
+            .iter_errors(&scene)
+            .map(|e| e.to_string())
+            .collect();
+        assert!(errors.is_empty(), "{}: {errors:?}", p.display());
+        checked += 1;
+    }
+    assert!(checked > 20);
+    // A scene naming the schema, as the README shows, is valid to both.
+    let named = r#"{"$schema": "./scene.schema.json", "curves": [{"kind": "linear", "points": [[0, 0], [1, 1]]}]}"#;
+    assert!(validator.is_valid(&serde_json::from_str(named).unwrap()));
+    assert!(splinetess::Scene::from_json(named).is_ok());
+    // The schema is no formality: what the parser refuses, it refuses.
+    for bad in [
+        r#"{"curves": [], "widht": 3}"#,
+        r#"{"curves": [{"kind": "spiral", "points": []}]}"#,
+        r#"{"curves": [{"kind": "linear", "points": [[0, "a"]]}]}"#,
+        r#"{"curves": [{"kind": "linear", "points": [], "ends": "loop"}]}"#,
+        r#"{"curves": [{"kind": "linear", "points": [], "colour": "red"}]}"#,
+        r#"{"width": 0, "curves": []}"#,
+        r#"{"points": []}"#,
+    ] {
+        let v: serde_json::Value = serde_json::from_str(bad).unwrap();
+        assert!(!validator.is_valid(&v), "the schema accepts {bad}");
+    }
+}
