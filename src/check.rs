@@ -62,7 +62,10 @@ impl std::fmt::Display for Problem {
         };
         match self.path.as_str() {
             "" => write!(f, "{text}"),
-            p => write!(f, "{p}: {text}"),
+            p => {
+                let text = text.strip_prefix(&format!("{p}: ")).unwrap_or(&text);
+                write!(f, "{p}: {text}")
+            }
         }
     }
 }
@@ -207,6 +210,7 @@ fn merge_top(scene: &mut Scene, one: Scene) {
         camera,
         msaa,
         antialias,
+        title,
         curves: _,
     } = one;
     scene.schema = schema.or(scene.schema.take());
@@ -217,6 +221,7 @@ fn merge_top(scene: &mut Scene, one: Scene) {
     scene.camera = camera.or(scene.camera);
     scene.msaa = msaa.or(scene.msaa);
     scene.antialias = antialias.or(scene.antialias);
+    scene.title = title.or(scene.title.take());
 }
 
 /// Syntax and type errors by their place in the file.
@@ -531,6 +536,7 @@ pub fn path_of(e: &SceneError) -> String {
         View { .. } => "view".into(),
         Camera(_) => "camera".into(),
         Msaa(_) => "msaa".into(),
+        Text { place, .. } => place.clone(),
         _ => String::new(),
     }
 }

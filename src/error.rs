@@ -282,6 +282,14 @@ pub enum SceneError {
         /// Value given.
         value: f64,
     },
+    /// A title or label that cannot be drawn as one line.
+    #[error("{place}: {why}")]
+    Text {
+        /// `title` or `curves[i].label`.
+        place: String,
+        /// What is wrong.
+        why: String,
+    },
     /// A camera that cannot form a view.
     #[error("camera: {0}")]
     Camera(String),

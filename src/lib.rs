@@ -23,6 +23,7 @@ pub mod plan;
 pub mod plot;
 pub mod scene;
 pub mod style;
+pub mod text;
 
 pub use batch::{Batch, Vertex};
 pub use cpu::Tessellation;

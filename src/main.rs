@@ -6,7 +6,7 @@ use splinetess::compare::{self, MaxPixels, Tolerance};
 use splinetess::io::Column;
 use splinetess::kind::{Ends, KindName, Tcb};
 use splinetess::output::{self, Destination, Format};
-use splinetess::{batch::Options, bench, cpu, io, Error, Gpu, Scene, Tessellation};
+use splinetess::{batch::Options, bench, cpu, io, text, Error, Gpu, Scene, Tessellation};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -322,15 +322,17 @@ fn open_gpu(verbose: bool) -> Result<Gpu, Error> {
     Stages { verbose }.gpu()
 }
 
-/// Renders `scene` and streams the PNG to `dest` band by band (the image is never held whole).
+/// Renders `scene` with its title, legend and `labels` and streams the PNG to `dest` band by
+/// band (the image is never held whole).
 fn write_render(
     gpu: &Gpu,
     scene: &splinetess::ValidScene,
+    labels: &[text::Label],
     dest: &Destination,
 ) -> Result<(), Error> {
     output::write(dest, |w| {
         io::write_png_rows(w, scene.width, scene.height, |png| {
-            gpu.render_rows(scene, &mut |rows| {
+            text::render_rows(gpu, scene, labels, &mut |rows| {
                 png.write_all(rows).map_err(output::failed)
             })
         })
@@ -393,14 +395,14 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             }
             let gpu = stages.gpu()?;
             let Some(reference) = reference else {
-                stages.run("render+write", |_| write_render(&gpu, &scene, &dest))?;
+                stages.run("render+write", |_| write_render(&gpu, &scene, &[], &dest))?;
                 if cli.verbose {
                     eprintln!("wrote {}", dest.name());
                 }
                 return Ok(ExitCode::SUCCESS);
             };
             // The comparison needs the whole image: render, write it (kept either way), compare.
-            let image = stages.run("render", |_| gpu.render(&scene))?;
+            let image = stages.run("render", |_| text::render(&gpu, &scene, &[]))?;
             stages.run("write", |_| io::write_png(&output, &image))?;
             let background = compare::background_pixel(scene.background);
             let tolerance = expect.tolerance.tolerance(Some(background));
@@ -492,8 +494,9 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             Format::choose(&dest, format, &[Format::Png])?;
             let tcb = basis_options(kind, tension, bias, continuity, points)?;
             let points = points.unwrap_or(4);
-            let scene = splinetess::plot::basis_scene(kind, tcb, points, 640, 400);
-            write_render(&open_gpu(cli.verbose)?, &scene.validate()?, &dest)?;
+            let figure = splinetess::plot::basis_figure(kind, tcb, points, 640, 400);
+            let scene = figure.scene.validate()?;
+            write_render(&open_gpu(cli.verbose)?, &scene, &figure.labels, &dest)?;
         }
         Command::Animate {
             scene,
@@ -537,8 +540,9 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             let gpu = open_gpu(cli.verbose)?;
             let all = bench::run(&gpu, &args)?;
             if let Some(path) = &args.plot {
-                let scene = splinetess::plot::throughput_scene(&all, 720, 440);
-                io::write_png(path, &gpu.render(&scene.validate()?)?)?;
+                let figure = splinetess::plot::throughput_figure(&all, 720, 440);
+                let scene = figure.scene.validate()?;
+                io::write_png(path, &text::render(&gpu, &scene, &figure.labels)?)?;
             }
         }
         Command::RandomScene {

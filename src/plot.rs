@@ -3,6 +3,7 @@
 
 use crate::kind::{blend, Ends, Kind, KindName, Tcb};
 use crate::scene::{ColorSpec, CurveSpec, Scene, ViewSpec};
+use crate::text::{Align, Label, TEXT_SIZE};
 
 /// Colours of `b_0 … b_3` (then cycled).
 const COLORS: [&str; 6] = [
@@ -79,49 +80,274 @@ pub fn blending_functions(kind: KindName, tcb: Tcb, points: usize) -> Vec<Vec<[f
         .collect()
 }
 
-/// A scene with the blending functions of `kind` over `u ∈ [0, 1]`, axes with ticks at
-/// quarters, and a faint line at `b = 1`.
-pub fn basis_scene(kind: KindName, tcb: Tcb, points: usize, width: u32, height: u32) -> Scene {
+/// A picture: a scene for the renderer and the text drawn over it ([`crate::text`]).
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// The lines (axes, grid, data), with the title and legend labels.
+    pub scene: Scene,
+    /// Axis numbers and names, in pixels.
+    pub labels: Vec<Label>,
+}
+
+/// Margins of a plot's frame in pixels: left, right, top, bottom.
+type Margins = [f64; 4];
+
+/// A plot frame: data `[x0, x1] × [y0, y1]` inside `margins` of a `width × height` image.
+struct Frame {
+    x: [f64; 2],
+    y: [f64; 2],
+    size: [f64; 2],
+    margins: Margins,
+}
+
+impl Frame {
+    /// The view that puts the data range inside the margins.
+    fn view(&self) -> ViewSpec {
+        let [l, r, t, b] = self.margins;
+        let ux = (self.x[1] - self.x[0]) / (self.size[0] - l - r);
+        let uy = (self.y[1] - self.y[0]) / (self.size[1] - t - b);
+        ViewSpec {
+            min: [self.x[0] - l * ux, self.y[0] - b * uy],
+            max: [self.x[1] + r * ux, self.y[1] + t * uy],
+        }
+    }
+
+    /// Pixel position of the data point `(x, y)`.
+    fn px(&self, x: f64, y: f64) -> (f32, f32) {
+        let [l, r, t, b] = self.margins;
+        let fx = (x - self.x[0]) / (self.x[1] - self.x[0]);
+        let fy = (y - self.y[0]) / (self.y[1] - self.y[0]);
+        let px = l + fx * (self.size[0] - l - r);
+        let py = self.size[1] - b - fy * (self.size[1] - t - b);
+        (px as f32, py as f32)
+    }
+
+    /// The frame's lines (bottom and left axes), ticks with their numbers below and left, and
+    /// the axis names: `x_name` centred below, `y_name` above the left axis.
+    fn axes(
+        &self,
+        xticks: &[(f64, String)],
+        yticks: &[(f64, String)],
+        names: [&str; 2],
+        curves: &mut Vec<CurveSpec>,
+        labels: &mut Vec<Label>,
+    ) {
+        let ink = crate::text::ink(crate::scene::DEFAULT_BACKGROUND);
+        let [x0, x1] = self.x;
+        let [y0, y1] = self.y;
+        // Ticks 5 px long, in data units of each axis.
+        let tx = 5.0 * (x1 - x0) / (self.size[0] - self.margins[0] - self.margins[1]);
+        let ty = 5.0 * (y1 - y0) / (self.size[1] - self.margins[2] - self.margins[3]);
+        curves.push(line(vec![[x0, y0], [x1, y0]], AXIS));
+        curves.push(line(vec![[x0, y0], [x0, y1]], AXIS));
+        for (x, text) in xticks {
+            curves.push(line(vec![[*x, y0], [*x, y0 - ty]], AXIS));
+            let (px, py) = self.px(*x, y0);
+            labels.push(Label::text(
+                text,
+                px,
+                py + 14.0,
+                TEXT_SIZE,
+                ink,
+                Align::Center,
+            ));
+        }
+        for (y, text) in yticks {
+            curves.push(line(vec![[x0, *y], [x0 - tx, *y]], AXIS));
+            let (px, py) = self.px(x0, *y);
+            labels.push(Label::text(
+                text,
+                px - 9.0,
+                py,
+                TEXT_SIZE,
+                ink,
+                Align::Right,
+            ));
+        }
+        let (cx, by) = self.px((x0 + x1) / 2.0, y0);
+        labels.push(Label::text(
+            names[0],
+            cx,
+            by + 32.0,
+            TEXT_SIZE,
+            ink,
+            Align::Center,
+        ));
+        let (lx, ty) = self.px(x0, y1);
+        labels.push(Label::text(
+            names[1],
+            lx - 9.0,
+            ty - 12.0,
+            TEXT_SIZE,
+            ink,
+            Align::Left,
+        ));
+    }
+}
+
+/// Steps of 1, 2 or 5 × 10ᵏ: the smallest giving at most `most` intervals over `span`.
+fn nice_step(span: f64, most: f64) -> f64 {
+    let raw = (span / most).max(1e-12);
+    let p = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * p)
+}
+
+/// `v` with as few decimals as `step` needs.
+fn number(v: f64, step: f64) -> String {
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.starts_with('-') && s.trim_start_matches(['-', '0', '.']).is_empty() {
+        s[1..].to_string()
+    } else {
+        s
+    }
+}
+
+/// The kind and its parameters, as a title names them.
+fn kind_title(kind: KindName, tcb: Tcb, points: usize) -> String {
+    match kind {
+        KindName::Cardinal => format!("cardinal (tension {}, bias {})", tcb.tension, tcb.bias),
+        KindName::KochanekBartels => format!(
+            "kochanek-bartels (tension {}, bias {}, continuity {})",
+            tcb.tension, tcb.bias, tcb.continuity
+        ),
+        KindName::Lagrange | KindName::Natural => format!("{kind}, {points} nodes"),
+        _ => kind.to_string(),
+    }
+}
+
+/// `b` with the subscript digits of `j`: `b₀`, `b₁₂`.
+fn subscripted(j: usize) -> String {
+    let digits = j.to_string();
+    let sub: String = digits
+        .chars()
+        .map(|c| char::from_u32(0x2080 + c.to_digit(10).unwrap_or(0)).unwrap_or(c))
+        .collect();
+    format!("b{sub}")
+}
+
+/// The blending functions of `kind` over `u ∈ [0, 1]` (each `b_j` named in the legend), axes
+/// with numbers at quarters of `u` and at steps of `b`, a faint line at `b = 1` (and at `b = 0`
+/// where a function dips below it), and a title naming the kind and its parameters.
+pub fn basis_figure(kind: KindName, tcb: Tcb, points: usize, width: u32, height: u32) -> Figure {
     let functions = blending_functions(kind, tcb, points);
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
     for p in functions.iter().flatten() {
         lo = lo.min(p[1]);
         hi = hi.max(p[1]);
     }
-    let margin_y = 0.08 * (hi - lo);
-    let (y0, y1) = (lo - margin_y, hi + margin_y);
-    let tick = 0.02 * (y1 - y0);
-    let mut curves = vec![
-        line(vec![[0.0, 0.0], [1.0, 0.0]], AXIS),
-        line(vec![[0.0, lo], [0.0, hi]], AXIS),
-        line(vec![[0.0, 1.0], [1.0, 1.0]], "#3a3a4a"),
-    ];
-    for q in 1..=4 {
-        let u = q as f64 / 4.0;
-        curves.push(line(vec![[u, -tick], [u, tick]], AXIS));
+    let margin_y = 0.04 * (hi - lo);
+    let frame = Frame {
+        x: [0.0, 1.0],
+        y: [lo - margin_y, hi + margin_y],
+        size: [width as f64, height as f64],
+        margins: [62.0, 72.0, 44.0, 48.0],
+    };
+    let mut curves = vec![line(vec![[0.0, 1.0], [1.0, 1.0]], "#3a3a4a")];
+    if lo < 0.0 {
+        curves.push(line(vec![[0.0, 0.0], [1.0, 0.0]], "#3a3a4a"));
     }
-    curves.push(line(vec![[-0.015, 1.0], [0.015, 1.0]], AXIS));
+    let mut labels = Vec::new();
+    let xticks: Vec<(f64, String)> = (0..=4)
+        .map(|q| {
+            (
+                q as f64 / 4.0,
+                ["0", "0.25", "0.5", "0.75", "1"][q].to_string(),
+            )
+        })
+        .collect();
+    let step = nice_step(hi - lo, 5.0);
+    let mut yticks = Vec::new();
+    let mut y = (lo / step).ceil() * step;
+    while y <= hi + 1e-9 {
+        yticks.push((y, number(y, step)));
+        y += step;
+    }
+    let nodal = matches!(kind, KindName::Lagrange | KindName::Natural);
+    let x_name = if nodal {
+        "u (curve parameter, node i at i/(n-1))"
+    } else {
+        "u (segment parameter)"
+    };
+    frame.axes(&xticks, &yticks, [x_name, "b(u)"], &mut curves, &mut labels);
+    let what = if nodal {
+        "cardinal functions"
+    } else {
+        "blending functions"
+    };
+    let names: Vec<usize> = if matches!(kind, KindName::Lagrange | KindName::Natural) {
+        (0..functions.len()).collect()
+    } else {
+        blending_indices(kind, tcb)
+    };
     for (j, f) in functions.into_iter().enumerate() {
-        curves.push(line(f, COLORS[j % COLORS.len()]));
+        let mut c = line(f, COLORS[j % COLORS.len()]);
+        c.label = Some(subscripted(names.get(j).copied().unwrap_or(j)));
+        curves.push(c);
     }
-    Scene {
+    let first = names.first().copied().unwrap_or(0);
+    let last = names.last().copied().unwrap_or(0);
+    let scene = Scene {
         width: Some(width),
         height: Some(height),
-        background: None,
-        view: Some(ViewSpec {
-            min: [-0.08, y0],
-            max: [1.08, y1],
-        }),
+        view: Some(frame.view()),
+        title: Some(format!(
+            "{}: {what} {} … {}",
+            kind_title(kind, tcb, points),
+            subscripted(first),
+            subscripted(last)
+        )),
         curves,
         ..Default::default()
+    };
+    Figure { scene, labels }
+}
+
+/// The indices `j` of the non-zero columns of a matrix kind's basis matrix (the functions
+/// [`blending_functions`] returns, in order).
+fn blending_indices(kind: KindName, tcb: Tcb) -> Vec<usize> {
+    let k = match kind {
+        KindName::Linear => Kind::Linear,
+        KindName::Quadratic => Kind::Quadratic,
+        KindName::QuadraticDerivatives => Kind::QuadraticDerivatives,
+        KindName::Hermite => Kind::Hermite,
+        KindName::Cardinal | KindName::KochanekBartels => Kind::Cardinal(tcb),
+        KindName::CatmullRom => Kind::Cardinal(Tcb::default()),
+        KindName::Bezier => Kind::Bezier,
+        KindName::Bspline => Kind::Bspline,
+        KindName::Natural | KindName::Lagrange => return vec![],
+    };
+    let basis = k.basis();
+    (0..4)
+        .filter(|j| (0..4).any(|r| basis[r][*j] != 0.0))
+        .collect()
+}
+
+/// The scene of [`basis_figure`] (its lines, title and legend; the axis numbers are the
+/// figure's labels).
+pub fn basis_scene(kind: KindName, tcb: Tcb, points: usize, width: u32, height: u32) -> Scene {
+    basis_figure(kind, tcb, points, width, height).scene
+}
+
+/// `10^e` curves as a tick names it: 100, 1k, 10k, 100k, 1M.
+fn count_name(e: i32) -> String {
+    match e {
+        i32::MIN..=2 => format!("{}", 10f64.powi(e)),
+        3..=5 => format!("{}k", 10i64.pow(e as u32 - 3)),
+        6..=8 => format!("{}M", 10i64.pow(e as u32 - 6)),
+        _ => format!("1e{e}"),
     }
 }
 
-/// Throughput (Mverts/s, y) against the batch size (log₁₀ curves, x), one polyline per path, as
-/// `bench --sweep --plot` draws it; grid lines at each power of ten and every 100 Mverts/s.
-pub fn throughput_scene(results: &[crate::bench::Measurement], width: u32, height: u32) -> Scene {
+/// Throughput (M vertices/s, y) against the batch size (curves, log scale, x), one polyline per
+/// path named in the legend, as `bench --sweep --plot` draws it: grid lines at each power of
+/// ten and at steps of throughput, numbered axes, a title.
+pub fn throughput_figure(results: &[crate::bench::Measurement], width: u32, height: u32) -> Figure {
     let mut paths: Vec<&str> = results.iter().map(|m| m.path.as_str()).collect();
-    paths.dedup();
     paths.sort();
     paths.dedup();
     let xs: Vec<f64> = results
@@ -136,21 +362,44 @@ pub fn throughput_scene(results: &[crate::bench::Measurement], width: u32, heigh
     } else {
         (x0 - 1.0, x0 + 1.0)
     };
-    let top = results.iter().map(|m| m.mverts_per_s).fold(100.0, f64::max) * 1.1;
-    let mut curves = vec![
-        line(vec![[x0, 0.0], [x1, 0.0]], AXIS),
-        line(vec![[x0, 0.0], [x0, top]], AXIS),
-    ];
+    let most = results.iter().map(|m| m.mverts_per_s).fold(0.0, f64::max);
+    let step = nice_step(most.max(1.0), 6.0);
+    let top = ((most / step).ceil() * step).max(step);
+    let widest = paths
+        .iter()
+        .map(|p| crate::text::text_width(p, TEXT_SIZE) as f64)
+        .fold(0.0, f64::max);
+    let frame = Frame {
+        x: [x0, x1],
+        y: [0.0, top],
+        size: [width as f64, height as f64],
+        margins: [64.0, widest + 58.0, 44.0, 48.0],
+    };
+    let mut curves = Vec::new();
+    let mut xticks = Vec::new();
     let mut e = x0.ceil();
-    while e <= x1 {
+    while e <= x1 + 1e-9 {
         curves.push(line(vec![[e, 0.0], [e, top]], "#2a2a38"));
+        xticks.push((e, count_name(e.round() as i32)));
         e += 1.0;
     }
-    let mut y = 100.0;
-    while y < top {
-        curves.push(line(vec![[x0, y], [x1, y]], "#2a2a38"));
-        y += 100.0;
+    let mut yticks = Vec::new();
+    let mut y = 0.0;
+    while y <= top + 1e-9 {
+        if y > 0.0 {
+            curves.push(line(vec![[x0, y], [x1, y]], "#2a2a38"));
+        }
+        yticks.push((y, number(y, step)));
+        y += step;
     }
+    let mut labels = Vec::new();
+    frame.axes(
+        &xticks,
+        &yticks,
+        ["curves per batch (log scale)", "M vertices/s"],
+        &mut curves,
+        &mut labels,
+    );
     for (i, p) in paths.iter().enumerate() {
         let pts: Vec<[f64; 2]> = results
             .iter()
@@ -158,19 +407,24 @@ pub fn throughput_scene(results: &[crate::bench::Measurement], width: u32, heigh
             .map(|m| [(m.curves.max(1) as f64).log10(), m.mverts_per_s])
             .collect();
         if pts.len() >= 2 {
-            curves.push(line(pts, COLORS[i % COLORS.len()]));
+            let mut c = line(pts, COLORS[i % COLORS.len()]);
+            c.label = Some(p.to_string());
+            curves.push(c);
         }
     }
-    let dx = 0.05 * (x1 - x0);
-    Scene {
+    let kind = results.first().map_or("", |m| m.kind.as_str());
+    let scene = Scene {
         width: Some(width),
         height: Some(height),
-        background: None,
-        view: Some(ViewSpec {
-            min: [x0 - dx, -0.05 * top],
-            max: [x1 + dx, top * 1.02],
-        }),
+        view: Some(frame.view()),
+        title: Some(format!("tessellation throughput, {kind} (median of runs)")),
         curves,
         ..Default::default()
-    }
+    };
+    Figure { scene, labels }
+}
+
+/// The scene of [`throughput_figure`].
+pub fn throughput_scene(results: &[crate::bench::Measurement], width: u32, height: u32) -> Scene {
+    throughput_figure(results, width, height).scene
 }

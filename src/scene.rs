@@ -224,6 +224,9 @@ pub struct CurveSpec {
     /// An object moving along the curve in `splinetess animate` (ignored by `render`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mover: Option<MoverSpec>,
+    /// The curve's name in the legend (top right of the image, beside a swatch of its colour).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
 }
 
 /// Mover size in pixels when the scene gives none.
@@ -361,6 +364,7 @@ impl CurveSpec {
             marker_size: None,
             control_polygon: None,
             mover: None,
+            label: None,
         }
     }
 }
@@ -406,6 +410,9 @@ pub struct Scene {
     /// Analytic anti-aliasing from the distance to the centre line (default true).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub antialias: Option<bool>,
+    /// A title drawn centred at the top of the image.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub title: Option<String>,
     /// The curves, drawn in order.
     pub curves: Vec<CurveSpec>,
 }
@@ -523,6 +530,10 @@ pub struct ValidScene {
     pub antialias: bool,
     /// The movers of the curves that have one, in curve order (`splinetess animate`).
     pub movers: Vec<Mover>,
+    /// The title drawn at the top, if any ([`crate::text`]).
+    pub title: Option<String>,
+    /// Each curve's legend label, if any (same order as `curves`).
+    pub labels: Vec<Option<String>>,
 }
 
 /// The JSON Schema (draft 2020-12) of the scene format, generated from [`Scene`]'s types: what
@@ -607,11 +618,25 @@ impl Scene {
             }),
             None => DEFAULT_BACKGROUND,
         };
+        if let Some(t) = &self.title {
+            if let Err(why) = check_text(t) {
+                errors.push(SceneError::Text {
+                    place: "title".into(),
+                    why,
+                });
+            }
+        }
         let mut curves = Vec::with_capacity(self.curves.len());
         for (c, &i) in self.curves.iter().zip(indices) {
             match c.validate_all(i) {
                 Ok(curve) => curves.push(curve),
                 Err(e) => errors.extend(e),
+            }
+            if let Some(why) = c.label.as_deref().and_then(|l| check_text(l).err()) {
+                errors.push(SceneError::Text {
+                    place: format!("curves[{i}].label"),
+                    why,
+                });
             }
         }
         let msaa = self.msaa.unwrap_or(1);
@@ -695,7 +720,26 @@ impl Scene {
             msaa,
             antialias: self.antialias.unwrap_or(true),
             movers,
+            title: self.title.clone(),
+            labels: self.curves.iter().map(|c| c.label.clone()).collect(),
         })
+    }
+}
+
+/// Most characters of a title or label (one line of the image).
+pub const MAX_TEXT: usize = 200;
+
+/// A title or label is one line of at most [`MAX_TEXT`] characters.
+fn check_text(t: &str) -> Result<(), String> {
+    if t.chars().any(char::is_control) {
+        Err("must be one line without control characters".into())
+    } else if t.chars().count() > MAX_TEXT {
+        Err(format!(
+            "must be at most {MAX_TEXT} characters, got {}",
+            t.chars().count()
+        ))
+    } else {
+        Ok(())
     }
 }
 

@@ -456,3 +456,115 @@ fn every_golden_scene_validates_against_the_schema() {
         assert!(!validator.is_valid(&v), "the schema accepts {bad}");
     }
 }
+
+// Text in pictures.
+
+use splinetess::text::{self, Align, Label, Overlay};
+
+#[test]
+fn the_bundled_font_has_every_character_the_pictures_use() {
+    // The face parses: text has a width.
+    let w = text::text_width("b", 13.0);
+    assert!(w > 5.0, "{w}");
+    let blank = image::RgbaImage::from_pixel(40, 20, image::Rgba([0, 0, 0, 255]));
+    let draw = |s: &str| {
+        let mut img = blank.clone();
+        Overlay::new(
+            &[Label::text(s, 2.0, 10.0, 13.0, [1.0; 4], Align::Left)],
+            40,
+            20,
+        )
+        .apply(&mut img);
+        img
+    };
+    // Each subscript digit draws its own shape, unlike U+E000 (no glyph in the face).
+    let missing = draw("\u{e000}");
+    for c in ['₀', '₁', '₂', '₃', '…', 'é'] {
+        assert_ne!(draw(&c.to_string()), missing, "{c} has no glyph");
+    }
+}
+
+#[test]
+fn labels_land_where_they_are_placed_and_bands_match_the_whole() {
+    let (w, h) = (200u32, 60u32);
+    let labels = [
+        Label::text(
+            "centred",
+            100.0,
+            20.0,
+            13.0,
+            [1.0, 1.0, 1.0, 1.0],
+            Align::Center,
+        ),
+        Label::text(
+            "right",
+            190.0,
+            45.0,
+            13.0,
+            [1.0, 0.5, 0.0, 1.0],
+            Align::Right,
+        ),
+        Label::rect(10.0, 45.0, 20.0, 4.0, [0.0, 1.0, 0.0, 1.0]),
+    ];
+    let overlay = Overlay::new(&labels, w, h);
+    let mut whole = image::RgbaImage::from_pixel(w, h, image::Rgba([16, 16, 24, 255]));
+    let mut banded = whole.clone();
+    overlay.apply(&mut whole);
+    // The same overlay over bands of 7 rows (the streamed PNG's path).
+    for (i, band) in banded.as_mut().chunks_mut(7 * w as usize * 4).enumerate() {
+        overlay.apply_rows(band, w, 7 * i as u32);
+    }
+    assert_eq!(whole, banded);
+    // Ink bounding boxes: "centred" around x = 100 and y = 20; "right" ends at x = 190.
+    let ink = |x0: u32, x1: u32, y0: u32, y1: u32| {
+        let mut b = (u32::MAX, 0, u32::MAX, 0);
+        for y in y0..y1 {
+            for x in x0..x1 {
+                if whole.get_pixel(x, y).0 != [16, 16, 24, 255] {
+                    b = (b.0.min(x), b.1.max(x), b.2.min(y), b.3.max(y));
+                }
+            }
+        }
+        b
+    };
+    let c = ink(40, 160, 0, 32);
+    assert!((c.0 + c.1).abs_diff(200) <= 4, "centred: {c:?}");
+    assert!(c.2 >= 12 && c.3 <= 28, "centred rows: {c:?}");
+    let r = ink(100, 200, 33, 60);
+    assert!(r.1 <= 190 && r.1 >= 186, "right: {r:?}");
+    // The rectangle: exactly 20 × 4 green pixels.
+    let green = whole.pixels().filter(|p| p.0 == [0, 255, 0, 255]).count();
+    assert_eq!(green, 80);
+}
+
+#[test]
+fn titles_and_labels_are_checked_and_listed() {
+    let line = r#""kind": "linear", "points": [[0, 0], [1, 1]]"#;
+    let ok = format!(r#"{{"title": "T", "curves": [{{{line}, "label": "a"}}, {{{line}}}]}}"#);
+    let s = splinetess::Scene::from_json(&ok)
+        .unwrap()
+        .validate()
+        .unwrap();
+    assert_eq!(s.title.as_deref(), Some("T"));
+    assert_eq!(s.labels, [Some("a".to_string()), None]);
+    let labels = text::scene_labels(&s);
+    // The title, the legend's panel, one swatch and one label.
+    assert_eq!(labels.len(), 4);
+    assert_eq!(labels[3].text, "a");
+    let long = "x".repeat(201);
+    let bad = format!(
+        r#"{{"title": "two\nlines", "curves": [{{{line}, "label": "{long}"}}, {{{line}, "label": 3}}]}}"#
+    );
+    let p = splinetess::check::check(&bad);
+    let text: Vec<String> = p.iter().map(ToString::to_string).collect();
+    assert_eq!(text.len(), 3, "{text:?}");
+    assert!(text[0].starts_with("curves[1].label: invalid type: integer `3`, expected a string"));
+    assert_eq!(
+        text[1],
+        "title: must be one line without control characters"
+    );
+    assert_eq!(
+        text[2],
+        "curves[0].label: must be at most 200 characters, got 201"
+    );
+}

@@ -50,12 +50,23 @@ fn check(scene_path: &Path) -> Result<(), String> {
         .unwrap()
         .to_string_lossy()
         .to_string();
-    check_scene(&name, &load(scene_path), &scene_path.with_extension("png"))
+    check_scene(
+        &name,
+        &load(scene_path),
+        &[],
+        &scene_path.with_extension("png"),
+    )
 }
 
-fn check_scene(name: &str, scene: &splinetess::ValidScene, reference: &Path) -> Result<(), String> {
+/// Renders `scene` with its title, legend and `labels` and compares it with `reference`.
+fn check_scene(
+    name: &str,
+    scene: &splinetess::ValidScene,
+    labels: &[splinetess::text::Label],
+    reference: &Path,
+) -> Result<(), String> {
     let gpu = common::gpu().expect("checked by the caller");
-    let actual = gpu.render(scene).unwrap();
+    let actual = splinetess::text::render(gpu, scene, labels).unwrap();
     if std::env::var_os("SPLINETESS_BLESS").is_some() {
         actual.save(reference).unwrap();
         eprintln!("blessed {}", reference.display());
@@ -130,10 +141,10 @@ fn plot_basis_matches_its_references() {
         KindName::Natural,
     ] {
         let name = format!("basis-{kind}");
-        let scene = splinetess::plot::basis_scene(kind, Tcb::default(), 4, 640, 400)
-            .validate()
-            .unwrap();
-        if let Err(e) = check_scene(&name, &scene, &dir.join(format!("{name}.png"))) {
+        let figure = splinetess::plot::basis_figure(kind, Tcb::default(), 4, 640, 400);
+        let scene = figure.scene.validate().unwrap();
+        let reference = dir.join(format!("{name}.png"));
+        if let Err(e) = check_scene(&name, &scene, &figure.labels, &reference) {
             failures.push(e);
         }
     }

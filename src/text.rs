@@ -1,0 +1,329 @@
+//! Text in pictures: titles, legends and axis numbers, rasterised on the CPU (ab_glyph, the
+//! bundled DejaVu Sans Mono) and blended into the rendered image, so that a picture with text
+//! is the same on every backend.
+//!
+//! A scene's `title` is drawn centred at the top, its curves' `label`s as a legend at the top
+//! right, each beside a swatch of its curve's colour ([`scene_labels`]). Plots add their axis
+//! numbers and names as [`Label`]s of their own ([`crate::plot`]).
+
+use crate::scene::ValidScene;
+use crate::style::Paint;
+use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
+use image::RgbaImage;
+
+/// DejaVu Sans Mono (Bitstream Vera licence, `fonts/LICENSE-DejaVu.txt`).
+const FONT: &[u8] = include_bytes!("../fonts/DejaVuSansMono.ttf");
+/// Title size in pixels (the em box).
+pub const TITLE_SIZE: f32 = 16.0;
+/// Legend and axis text size in pixels.
+pub const TEXT_SIZE: f32 = 13.0;
+
+/// The bundled face; it parses (tested), and were it not, text would be left out, not panic.
+fn font() -> Option<FontRef<'static>> {
+    FontRef::try_from_slice(FONT).ok()
+}
+
+/// Where a label's `x` is: its left edge, centre or right edge.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Align {
+    /// `x` is the left edge.
+    Left,
+    /// `x` is the centre.
+    Center,
+    /// `x` is the right edge.
+    Right,
+}
+
+/// A line of text, or a filled rectangle (`text` empty, `size` its height, `width` its width).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Label {
+    /// The text (one line).
+    pub text: String,
+    /// Horizontal position in pixels, by `align`.
+    pub x: f32,
+    /// Vertical centre of the line in pixels (y down).
+    pub y: f32,
+    /// Em size in pixels.
+    pub size: f32,
+    /// Straight RGBA.
+    pub color: [f32; 4],
+    /// What `x` is.
+    pub align: Align,
+    /// For a rectangle: its width in pixels (0 for text).
+    pub width: f32,
+}
+
+impl Label {
+    /// Text at `(x, y)`.
+    pub fn text(text: &str, x: f32, y: f32, size: f32, color: [f32; 4], align: Align) -> Label {
+        Label {
+            text: text.to_string(),
+            x,
+            y,
+            size,
+            color,
+            align,
+            width: 0.0,
+        }
+    }
+
+    /// A filled rectangle with its left edge at `x`, centred on `y`.
+    pub fn rect(x: f32, y: f32, width: f32, height: f32, color: [f32; 4]) -> Label {
+        Label {
+            text: String::new(),
+            x,
+            y,
+            size: height,
+            color,
+            align: Align::Left,
+            width,
+        }
+    }
+}
+
+/// The width of `text` at `size` pixels.
+pub fn text_width(text: &str, size: f32) -> f32 {
+    let Some(font) = font() else { return 0.0 };
+    let sf = font.as_scaled(PxScale::from(size));
+    let mut w = 0.0;
+    let mut prev = None;
+    for c in text.chars() {
+        let id = sf.glyph_id(c);
+        if let Some(p) = prev {
+            w += sf.kern(p, id);
+        }
+        w += sf.h_advance(id);
+        prev = Some(id);
+    }
+    w
+}
+
+/// Rasterised labels: coverage per pixel, blended into an image or into bands of its rows.
+#[derive(Debug, Clone, Default)]
+pub struct Overlay {
+    /// `(x, y, colour, alpha)`, in drawing order.
+    pixels: Vec<(u32, u32, [f32; 3], f32)>,
+    /// The rows touched, `first..end` (empty when there is nothing to draw).
+    rows: std::ops::Range<u32>,
+}
+
+impl Overlay {
+    /// Rasterises `labels` for an image of `width × height`.
+    pub fn new(labels: &[Label], width: u32, height: u32) -> Overlay {
+        let Some(font) = font() else {
+            return Overlay::default();
+        };
+        let mut pixels = Vec::new();
+        let mut put = |x: i64, y: i64, c: [f32; 4], cov: f32| {
+            if x >= 0 && y >= 0 && (x as u64) < width as u64 && (y as u64) < height as u64 {
+                let a = (cov.clamp(0.0, 1.0) * c[3]).clamp(0.0, 1.0);
+                if a > 0.0 {
+                    pixels.push((x as u32, y as u32, [c[0], c[1], c[2]], a));
+                }
+            }
+        };
+        for l in labels {
+            if l.text.is_empty() {
+                let (x0, y0) = (l.x.round() as i64, (l.y - l.size / 2.0).round() as i64);
+                for y in y0..y0 + l.size.round() as i64 {
+                    for x in x0..x0 + l.width.round() as i64 {
+                        put(x, y, l.color, 1.0);
+                    }
+                }
+                continue;
+            }
+            let sf = font.as_scaled(PxScale::from(l.size));
+            let w = text_width(&l.text, l.size);
+            let left = match l.align {
+                Align::Left => l.x,
+                Align::Center => l.x - w / 2.0,
+                Align::Right => l.x - w,
+            };
+            // Centre the line's ink box (ascent to descent) on y, on whole pixels.
+            let baseline = (l.y + (sf.ascent() + sf.descent()) / 2.0).round();
+            let mut caret = left.round();
+            let mut prev = None;
+            for c in l.text.chars() {
+                let id = sf.glyph_id(c);
+                if let Some(p) = prev {
+                    caret += sf.kern(p, id);
+                }
+                let glyph = id.with_scale_and_position(l.size, ab_glyph::point(caret, baseline));
+                caret += sf.h_advance(id);
+                prev = Some(id);
+                if let Some(outline) = font.outline_glyph(glyph) {
+                    let b = outline.px_bounds();
+                    outline.draw(|gx, gy, cov| {
+                        put(
+                            b.min.x as i64 + gx as i64,
+                            b.min.y as i64 + gy as i64,
+                            l.color,
+                            cov,
+                        )
+                    });
+                }
+            }
+        }
+        let first = pixels.iter().map(|p| p.1).min().unwrap_or(0);
+        let end = pixels.iter().map(|p| p.1 + 1).max().unwrap_or(0);
+        Overlay {
+            pixels,
+            rows: first..end,
+        }
+    }
+
+    /// Whether there is nothing to draw.
+    pub fn is_empty(&self) -> bool {
+        self.pixels.is_empty()
+    }
+
+    /// Blends into a whole image.
+    pub fn apply(&self, image: &mut RgbaImage) {
+        let width = image.width();
+        self.apply_rows(image.as_mut(), width, 0);
+    }
+
+    /// Blends into `rows`: tightly packed RGBA rows of an image `width` pixels wide, the first
+    /// being row `first_row` (a band of a streamed image).
+    pub fn apply_rows(&self, rows: &mut [u8], width: u32, first_row: u32) {
+        let stride = width as usize * 4;
+        if stride == 0 {
+            return;
+        }
+        let end_row = first_row + (rows.len() / stride) as u32;
+        if self.rows.end <= first_row || self.rows.start >= end_row {
+            return;
+        }
+        for &(x, y, c, a) in &self.pixels {
+            if y < first_row || y >= end_row || x >= width {
+                continue;
+            }
+            let i = (y - first_row) as usize * stride + x as usize * 4;
+            for k in 0..3 {
+                let dst = rows[i + k] as f32 / 255.0;
+                let v = dst * (1.0 - a) + c[k] * a;
+                rows[i + k] = (v * 255.0).round().clamp(0.0, 255.0) as u8;
+            }
+            let dst = rows[i + 3] as f32 / 255.0;
+            rows[i + 3] = ((dst + a * (1.0 - dst)) * 255.0).round().clamp(0.0, 255.0) as u8;
+        }
+    }
+}
+
+/// Light text on a dark background, dark on a light one.
+pub fn ink(background: [f32; 4]) -> [f32; 4] {
+    let luma = 0.2126 * background[0] + 0.7152 * background[1] + 0.0722 * background[2];
+    if luma < 0.5 {
+        [0.88, 0.88, 0.92, 1.0]
+    } else {
+        [0.1, 0.1, 0.14, 1.0]
+    }
+}
+
+/// A scene's title (centred at the top) and legend (top right: a swatch of each labelled
+/// curve's colour and its label), as labels; empty when the scene has neither.
+pub fn scene_labels(scene: &ValidScene) -> Vec<Label> {
+    let ink = ink(scene.background);
+    let (w, _h) = (scene.width as f32, scene.height as f32);
+    let mut out = Vec::new();
+    let mut top = 6.0;
+    if let Some(t) = scene.title.as_deref().filter(|t| !t.is_empty()) {
+        out.push(Label::text(
+            t,
+            w / 2.0,
+            top + TITLE_SIZE / 2.0,
+            TITLE_SIZE,
+            ink,
+            Align::Center,
+        ));
+        top += TITLE_SIZE + 6.0;
+    }
+    let entries: Vec<(&str, [f32; 4])> = scene
+        .curves
+        .iter()
+        .zip(&scene.labels)
+        .filter_map(|(c, l)| {
+            let colour = match c.style.paint {
+                Paint::Gradient { from, .. } => from,
+                Paint::Solid | Paint::Speed { .. } => c.color,
+            };
+            l.as_deref().map(|l| (l, colour))
+        })
+        .collect();
+    if entries.is_empty() {
+        return out;
+    }
+    let line = TEXT_SIZE + 5.0;
+    let swatch = 18.0;
+    let widest = entries
+        .iter()
+        .map(|(l, _)| text_width(l, TEXT_SIZE))
+        .fold(0.0, f32::max);
+    let box_w = 8.0 + swatch + 6.0 + widest + 8.0;
+    let box_h = entries.len() as f32 * line + 8.0;
+    let x0 = (w - box_w - 6.0).max(0.0);
+    let mut panel = scene.background;
+    panel[3] = 0.8;
+    out.push(Label::rect(x0, top + box_h / 2.0, box_w, box_h, panel));
+    for (i, (label, colour)) in entries.iter().enumerate() {
+        let y = top + 4.0 + line * (i as f32 + 0.5);
+        out.push(Label::rect(x0 + 8.0, y, swatch, 3.0, *colour));
+        out.push(Label::text(
+            label,
+            x0 + 8.0 + swatch + 6.0,
+            y,
+            TEXT_SIZE,
+            ink,
+            Align::Left,
+        ));
+    }
+    out
+}
+
+/// Pixel coordinates of the scene point `(x, y)` in a 2D scene's image (`view` onto the image,
+/// y up).
+pub fn to_pixels(scene: &ValidScene, x: f64, y: f64) -> (f32, f32) {
+    let (min, max) = scene.view;
+    let px = (x - min[0]) / (max[0] - min[0]) * scene.width as f64;
+    let py = (max[1] - y) / (max[1] - min[1]) * scene.height as f64;
+    (px as f32, py as f32)
+}
+
+/// [`crate::Gpu::render_rows`] with the scene's title and legend and `extra` labels blended in,
+/// band by band (the image is never held whole).
+pub fn render_rows(
+    gpu: &crate::Gpu,
+    scene: &ValidScene,
+    extra: &[Label],
+    sink: &mut dyn FnMut(&[u8]) -> Result<(), crate::Error>,
+) -> Result<(), crate::Error> {
+    let mut labels = extra.to_vec();
+    labels.extend(scene_labels(scene));
+    let overlay = Overlay::new(&labels, scene.width, scene.height);
+    if overlay.is_empty() {
+        return gpu.render_rows(scene, sink);
+    }
+    let stride = scene.width as usize * 4;
+    let mut row = 0u32;
+    let mut band = Vec::new();
+    gpu.render_rows(scene, &mut |rows| {
+        band.clear();
+        band.extend_from_slice(rows);
+        overlay.apply_rows(&mut band, scene.width, row);
+        row += (rows.len() / stride.max(1)) as u32;
+        sink(&band)
+    })
+}
+
+/// [`crate::Gpu::render`] with the scene's title and legend and `extra` labels.
+pub fn render(
+    gpu: &crate::Gpu,
+    scene: &ValidScene,
+    extra: &[Label],
+) -> Result<RgbaImage, crate::Error> {
+    let mut image = gpu.render(scene)?;
+    let mut labels = extra.to_vec();
+    labels.extend(scene_labels(scene));
+    Overlay::new(&labels, scene.width, scene.height).apply(&mut image);
+    Ok(image)
+}
