@@ -241,11 +241,34 @@ pub fn basis_figure(kind: KindName, tcb: Tcb, points: usize, width: u32, height:
         hi = hi.max(p[1]);
     }
     let margin_y = 0.04 * (hi - lo);
+    let names: Vec<usize> = if matches!(kind, KindName::Lagrange | KindName::Natural) {
+        (0..functions.len()).collect()
+    } else {
+        blending_indices(kind, tcb)
+    };
+    let legend: Vec<String> = (0..functions.len())
+        .map(|j| subscripted(names.get(j).copied().unwrap_or(j)))
+        .collect();
+    let first = names.first().copied().unwrap_or(0);
+    let last = names.last().copied().unwrap_or(0);
+    let what = if matches!(kind, KindName::Lagrange | KindName::Natural) {
+        "cardinal functions"
+    } else {
+        "blending functions"
+    };
+    let title = format!(
+        "{}: {what} {} … {}",
+        kind_title(kind, tcb, points),
+        subscripted(first),
+        subscripted(last)
+    );
+    let refs: Vec<&str> = legend.iter().map(String::as_str).collect();
+    let band = crate::text::top_band(Some(&title), &refs, width) as f64;
     let frame = Frame {
         x: [0.0, 1.0],
         y: [lo - margin_y, hi + margin_y],
         size: [width as f64, height as f64],
-        margins: [62.0, 72.0, 44.0, 48.0],
+        margins: [62.0, 24.0, band + 22.0, 48.0],
     };
     let mut curves = vec![line(vec![[0.0, 1.0], [1.0, 1.0]], "#3a3a4a")];
     if lo < 0.0 {
@@ -274,33 +297,16 @@ pub fn basis_figure(kind: KindName, tcb: Tcb, points: usize, width: u32, height:
         "u (segment parameter)"
     };
     frame.axes(&xticks, &yticks, [x_name, "b(u)"], &mut curves, &mut labels);
-    let what = if nodal {
-        "cardinal functions"
-    } else {
-        "blending functions"
-    };
-    let names: Vec<usize> = if matches!(kind, KindName::Lagrange | KindName::Natural) {
-        (0..functions.len()).collect()
-    } else {
-        blending_indices(kind, tcb)
-    };
-    for (j, f) in functions.into_iter().enumerate() {
+    for ((j, f), name) in functions.into_iter().enumerate().zip(legend) {
         let mut c = line(f, COLORS[j % COLORS.len()]);
-        c.label = Some(subscripted(names.get(j).copied().unwrap_or(j)));
+        c.label = Some(name);
         curves.push(c);
     }
-    let first = names.first().copied().unwrap_or(0);
-    let last = names.last().copied().unwrap_or(0);
     let scene = Scene {
         width: Some(width),
         height: Some(height),
         view: Some(frame.view()),
-        title: Some(format!(
-            "{}: {what} {} … {}",
-            kind_title(kind, tcb, points),
-            subscripted(first),
-            subscripted(last)
-        )),
+        title: Some(title),
         curves,
         ..Default::default()
     };
@@ -365,15 +371,14 @@ pub fn throughput_figure(results: &[crate::bench::Measurement], width: u32, heig
     let most = results.iter().map(|m| m.mverts_per_s).fold(0.0, f64::max);
     let step = nice_step(most.max(1.0), 6.0);
     let top = ((most / step).ceil() * step).max(step);
-    let widest = paths
-        .iter()
-        .map(|p| crate::text::text_width(p, TEXT_SIZE) as f64)
-        .fold(0.0, f64::max);
+    let kind = results.first().map_or("", |m| m.kind.as_str());
+    let title = format!("tessellation throughput, {kind} (median of runs)");
+    let band = crate::text::top_band(Some(&title), &paths, width) as f64;
     let frame = Frame {
         x: [x0, x1],
         y: [0.0, top],
         size: [width as f64, height as f64],
-        margins: [64.0, widest + 58.0, 44.0, 48.0],
+        margins: [64.0, 28.0, band + 22.0, 48.0],
     };
     let mut curves = Vec::new();
     let mut xticks = Vec::new();
@@ -412,12 +417,11 @@ pub fn throughput_figure(results: &[crate::bench::Measurement], width: u32, heig
             curves.push(c);
         }
     }
-    let kind = results.first().map_or("", |m| m.kind.as_str());
     let scene = Scene {
         width: Some(width),
         height: Some(height),
         view: Some(frame.view()),
-        title: Some(format!("tessellation throughput, {kind} (median of runs)")),
+        title: Some(title),
         curves,
         ..Default::default()
     };

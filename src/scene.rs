@@ -224,7 +224,7 @@ pub struct CurveSpec {
     /// An object moving along the curve in `splinetess animate` (ignored by `render`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mover: Option<MoverSpec>,
-    /// The curve's name in the legend (top right of the image, beside a swatch of its colour).
+    /// The curve's name in the legend (below the title, beside a swatch of its colour).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub label: Option<String>,
 }
@@ -682,7 +682,22 @@ impl Scene {
                 // Movers reach half their size beyond the curve.
                 let movers = self.curves.iter().filter_map(|c| c.mover.as_ref());
                 let size = movers.map(|m| m.size.unwrap_or(DEFAULT_MOVER_SIZE) / 2.0);
-                view_around(&curves, size.fold(0.0, f64::max), width, height)
+                let reach = size.fold(0.0, f64::max);
+                // The title and legend take a band at the top: the curves fit below it.
+                let labels: Vec<&str> = self
+                    .curves
+                    .iter()
+                    .filter_map(|c| c.label.as_deref())
+                    .collect();
+                let band = crate::text::top_band(self.title.as_deref(), &labels, width) as f64;
+                let rest = (height as f64 - band).round() as u32;
+                if band > 0.0 && rest >= height / 2 {
+                    let (min, mut max) = view_around(&curves, reach, width, rest);
+                    max[1] += band * (max[1] - min[1]) / rest as f64;
+                    (min, max)
+                } else {
+                    view_around(&curves, reach, width, height)
+                }
             }
         };
         // Tolerances are given in pixels: convert with the view's larger scene-units-per-pixel,

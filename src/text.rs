@@ -2,8 +2,9 @@
 //! bundled DejaVu Sans Mono) and blended into the rendered image, so that a picture with text
 //! is the same on every backend.
 //!
-//! A scene's `title` is drawn centred at the top, its curves' `label`s as a legend at the top
-//! right, each beside a swatch of its curve's colour ([`scene_labels`]). Plots add their axis
+//! A scene's `title` is drawn centred at the top, its curves' `label`s as a legend in rows below
+//! it, each beside a swatch of its curve's colour ([`scene_labels`]); the automatic view leaves
+//! that band ([`top_band`]) free of curves. Plots add their axis
 //! numbers and names as [`Label`]s of their own ([`crate::plot`]).
 
 use crate::scene::ValidScene;
@@ -220,13 +221,71 @@ pub fn ink(background: [f32; 4]) -> [f32; 4] {
     }
 }
 
-/// A scene's title (centred at the top) and legend (top right: a swatch of each labelled
-/// curve's colour and its label), as labels; empty when the scene has neither.
+/// Space around the title and between legend entries, in pixels.
+const PAD: f32 = 6.0;
+/// Width of a legend entry's colour swatch, in pixels.
+const SWATCH: f32 = 18.0;
+/// Height of one legend row, in pixels.
+const ROW: f32 = TEXT_SIZE + 5.0;
+
+/// The legend's rows: entries left to right, wrapped at `width`, each row centred. Returns each
+/// entry's left edge and row, and the number of rows.
+fn legend_rows(labels: &[&str], width: f32) -> (Vec<(f32, usize)>, usize) {
+    let widths: Vec<f32> = labels
+        .iter()
+        .map(|l| SWATCH + PAD + text_width(l, TEXT_SIZE))
+        .collect();
+    let mut rows: Vec<Vec<usize>> = vec![];
+    let mut used = f32::INFINITY;
+    for (i, w) in widths.iter().enumerate() {
+        if used + 3.0 * PAD + w > width - 2.0 * PAD {
+            rows.push(vec![]);
+            used = -3.0 * PAD;
+        }
+        used += 3.0 * PAD + w;
+        if let Some(r) = rows.last_mut() {
+            r.push(i);
+        }
+    }
+    let mut place = vec![(0.0, 0); labels.len()];
+    for (r, row) in rows.iter().enumerate() {
+        let total: f32 = row.iter().map(|&i| widths[i]).sum::<f32>()
+            + 3.0 * PAD * (row.len().saturating_sub(1)) as f32;
+        let mut x = ((width - total) / 2.0).max(PAD);
+        for &i in row {
+            place[i] = (x, r);
+            x += widths[i] + 3.0 * PAD;
+        }
+    }
+    (place, rows.len())
+}
+
+/// The height of the band at the top of an image `width` pixels wide that a title and a legend
+/// of `labels` take (0 with neither): an automatic view leaves it free of curves, and plots put
+/// their frame below it.
+pub fn top_band(title: Option<&str>, labels: &[&str], width: u32) -> f32 {
+    let mut h = 0.0;
+    if title.is_some_and(|t| !t.is_empty()) {
+        h += PAD + TITLE_SIZE;
+    }
+    if !labels.is_empty() {
+        h += PAD + legend_rows(labels, width as f32).1 as f32 * ROW;
+    }
+    if h > 0.0 {
+        h + PAD
+    } else {
+        0.0
+    }
+}
+
+/// A scene's title (centred at the top) and legend (below it: a swatch of each labelled curve's
+/// colour and its label, in centred rows over a panel of the background), as labels; empty when
+/// the scene has neither. They fill [`top_band`].
 pub fn scene_labels(scene: &ValidScene) -> Vec<Label> {
     let ink = ink(scene.background);
-    let (w, _h) = (scene.width as f32, scene.height as f32);
+    let w = scene.width as f32;
     let mut out = Vec::new();
-    let mut top = 6.0;
+    let mut top = PAD;
     if let Some(t) = scene.title.as_deref().filter(|t| !t.is_empty()) {
         out.push(Label::text(
             t,
@@ -236,9 +295,41 @@ pub fn scene_labels(scene: &ValidScene) -> Vec<Label> {
             ink,
             Align::Center,
         ));
-        top += TITLE_SIZE + 6.0;
+        top += TITLE_SIZE;
     }
-    let entries: Vec<(&str, [f32; 4])> = scene
+    let (names, colours) = legend_entries(scene);
+    if names.is_empty() {
+        return out;
+    }
+    top += PAD;
+    let (place, rows) = legend_rows(&names, w);
+    let mut panel = scene.background;
+    panel[3] = 0.8;
+    out.push(Label::rect(
+        0.0,
+        top + rows as f32 * ROW / 2.0,
+        w,
+        rows as f32 * ROW,
+        panel,
+    ));
+    for ((name, colour), (x, row)) in names.iter().zip(colours).zip(place) {
+        let y = top + ROW * (row as f32 + 0.5);
+        out.push(Label::rect(x, y, SWATCH, 3.0, colour));
+        out.push(Label::text(
+            name,
+            x + SWATCH + PAD,
+            y,
+            TEXT_SIZE,
+            ink,
+            Align::Left,
+        ));
+    }
+    out
+}
+
+/// The labelled curves' labels and swatch colours (a gradient's first colour).
+fn legend_entries(scene: &ValidScene) -> (Vec<&str>, Vec<[f32; 4]>) {
+    scene
         .curves
         .iter()
         .zip(&scene.labels)
@@ -249,35 +340,7 @@ pub fn scene_labels(scene: &ValidScene) -> Vec<Label> {
             };
             l.as_deref().map(|l| (l, colour))
         })
-        .collect();
-    if entries.is_empty() {
-        return out;
-    }
-    let line = TEXT_SIZE + 5.0;
-    let swatch = 18.0;
-    let widest = entries
-        .iter()
-        .map(|(l, _)| text_width(l, TEXT_SIZE))
-        .fold(0.0, f32::max);
-    let box_w = 8.0 + swatch + 6.0 + widest + 8.0;
-    let box_h = entries.len() as f32 * line + 8.0;
-    let x0 = (w - box_w - 6.0).max(0.0);
-    let mut panel = scene.background;
-    panel[3] = 0.8;
-    out.push(Label::rect(x0, top + box_h / 2.0, box_w, box_h, panel));
-    for (i, (label, colour)) in entries.iter().enumerate() {
-        let y = top + 4.0 + line * (i as f32 + 0.5);
-        out.push(Label::rect(x0 + 8.0, y, swatch, 3.0, *colour));
-        out.push(Label::text(
-            label,
-            x0 + 8.0 + swatch + 6.0,
-            y,
-            TEXT_SIZE,
-            ink,
-            Align::Left,
-        ));
-    }
-    out
+        .unzip()
 }
 
 /// Pixel coordinates of the scene point `(x, y)` in a 2D scene's image (`view` onto the image,

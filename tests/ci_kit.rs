@@ -568,3 +568,33 @@ fn titles_and_labels_are_checked_and_listed() {
         "curves[0].label: must be at most 200 characters, got 201"
     );
 }
+
+#[test]
+fn the_automatic_view_leaves_the_title_and_legend_band_free() {
+    let pts = r#""points": [[0, 0], [1, 5], [3, 6], [4, 1]]"#;
+    let json = format!(
+        r#"{{"title": "A title", "width": 320, "height": 240, "curves": [
+            {{"kind": "linear", {pts}, "label": "one"}},
+            {{"kind": "bezier", {pts}, "label": "two"}}]}}"#
+    );
+    let scene = splinetess::Scene::from_json(&json)
+        .unwrap()
+        .validate()
+        .unwrap();
+    let band = text::top_band(Some("A title"), &["one", "two"], 320);
+    assert!(band > 30.0, "{band}");
+    // Every control point (the top one is the highest point drawn) lies below the band.
+    for p in &scene.curves[0].points {
+        let (x, y) = text::to_pixels(&scene, p.x, p.y);
+        assert!(
+            y > band && (0.0..320.0).contains(&x),
+            "({x}, {y}) in the band"
+        );
+    }
+    // Same units per pixel on both axes: the view keeps the image's aspect.
+    let (min, max) = scene.view;
+    let (ux, uy) = ((max[0] - min[0]) / 320.0, (max[1] - min[1]) / 240.0);
+    assert!((ux - uy).abs() < 1e-9 * ux, "{ux} vs {uy}");
+    // Without text no band is taken.
+    assert_eq!(text::top_band(None, &[], 320), 0.0);
+}
