@@ -415,7 +415,26 @@ pub struct Batch {
     /// Whether the GPU places the outputs (adaptive curves): `ranges` and `vertex_count` are then
     /// upper bounds until the scan has run.
     pub scan: bool,
+    /// Scratch space of [`Batch::update_curves`], kept between calls.
+    scratch: UpdateScratch,
 }
+
+/// One run of curves repacked by [`Batch::update_curves`] before it is copied in.
+#[derive(Debug, Clone, Default)]
+struct Run {
+    first: usize,
+    lowered: Vec<Lowered>,
+    control: Vec<[f32; 4]>,
+    sampling: Vec<SegmentSampling>,
+    colors: Vec<[f32; 4]>,
+    origins: Vec<glam::DVec3>,
+    headers: Vec<CurveHeader>,
+    ranges: Vec<Range<u32>>,
+}
+
+/// The runs of the last in-place update, reused by the next one.
+#[derive(Debug, Clone, Default)]
+struct UpdateScratch(Vec<Run>);
 
 /// Vertices to reserve for a plan: exact, except adaptive plans, whose f32 counts on the GPU may
 /// exceed the f64 ones by one per segment.
@@ -753,6 +772,7 @@ impl Batch {
             options,
             needs_lengths: options.extras,
             scan: false,
+            scratch: UpdateScratch::default(),
         };
         // Runs of at least 4096 curves: below that a thread costs more than it saves.
         let threads = threads.clamp(1, n.div_ceil(4096).max(1));
@@ -869,18 +889,15 @@ impl Batch {
                 .get(end)
                 .map_or(self.sampling.len(), |h| h.sampling_base as usize);
         // Runs of curves packed in parallel into scratch space, checked against the headers they
-        // replace, and only then copied in: a refused update changes nothing.
-        struct Run {
-            first: usize,
-            control: Vec<[f32; 4]>,
-            sampling: Vec<SegmentSampling>,
-            colors: Vec<[f32; 4]>,
-            origins: Vec<glam::DVec3>,
-        }
+        // replace, and only then copied in: a refused update changes nothing. The scratch space
+        // is kept for the next call (no allocation or first touch per frame).
+        let mut scratch = std::mem::take(&mut self.scratch.0);
         let this = &*self;
-        let pack_run = |r: Range<usize>| -> Result<Run, SceneError> {
-            let lowered: Vec<Lowered> = curves[r.clone()].iter().map(Lowered::new).collect();
-            let sizes = lowered.iter().fold([0usize; 4], |a, l| {
+        let pack_run = |(r, mut run): (Range<usize>, Run)| -> Result<Run, SceneError> {
+            run.lowered.clear();
+            run.lowered
+                .extend(curves[r.clone()].iter().map(Lowered::new));
+            let sizes = run.lowered.iter().fold([0usize; 4], |a, l| {
                 let s = Source::of(l).sizes();
                 [a[0] + s[0], a[1] + s[1], a[2] + s[2], a[3] + s[3]]
             });
@@ -901,22 +918,32 @@ impl Batch {
                 )));
             }
             let n = r.len();
-            let mut run = Run {
-                first: g0,
-                control: vec![[0.0f32; 4]; sizes[0]],
-                sampling: vec![<SegmentSampling as Zeroable>::zeroed(); sizes[1]],
-                colors: vec![[0.0f32; 4]; n],
-                origins: vec![glam::DVec3::ZERO; n],
-            };
-            let mut headers = vec![<CurveHeader as Zeroable>::zeroed(); n];
-            let mut ranges = vec![0..0; n];
+            run.first = g0;
+            // Every entry is written by the packer: resized, not cleared.
+            run.control.resize(sizes[0], [0.0; 4]);
+            run.sampling
+                .resize(sizes[1], <SegmentSampling as Zeroable>::zeroed());
+            run.colors.resize(n, [0.0; 4]);
+            run.origins.resize(n, glam::DVec3::ZERO);
+            run.headers.resize(n, <CurveHeader as Zeroable>::zeroed());
+            run.ranges.resize(n, 0..0);
+            let Run {
+                control,
+                sampling,
+                colors,
+                origins,
+                headers,
+                ranges,
+                lowered,
+                ..
+            } = &mut run;
             let mut sink = Sink {
-                headers: &mut headers,
-                control: &mut run.control,
-                sampling: &mut run.sampling,
-                colors: &mut run.colors,
-                origins: &mut run.origins,
-                ranges: &mut ranges,
+                headers,
+                control,
+                sampling,
+                colors,
+                origins,
+                ranges,
                 base: [
                     h0.control_base,
                     h0.vertex_base,
@@ -929,11 +956,11 @@ impl Batch {
                 needs_lengths: false,
             };
             let mut packer = Packer::default();
-            for (c, l) in curves[r].iter().zip(&lowered) {
+            for (c, l) in curves[r].iter().zip(lowered.iter()) {
                 packer.push(&mut sink, c, Source::of(l));
             }
             let bases = std::mem::take(&mut sink.bases);
-            for (i, (new, old)) in headers.iter().zip(&this.headers[g0..g1]).enumerate() {
+            for (i, (new, old)) in run.headers.iter().zip(&this.headers[g0..g1]).enumerate() {
                 let same_matrix =
                     this.bases.get(old.basis as usize) == bases.get(new.basis as usize);
                 if !same_matrix
@@ -957,9 +984,11 @@ impl Batch {
             .clamp(1, n.div_ceil(2048).max(1));
         let per = n.div_ceil(threads);
         let runs: Vec<Range<usize>> = (0..n).step_by(per).map(|s| s..(s + per).min(n)).collect();
-        let packed: Vec<Result<Run, SceneError>> = run_jobs(runs, pack_run);
+        scratch.resize_with(runs.len(), Run::default);
+        let jobs: Vec<(Range<usize>, Run)> = runs.into_iter().zip(scratch).collect();
+        let packed: Vec<Result<Run, SceneError>> = run_jobs(jobs, pack_run);
         let packed: Vec<Run> = packed.into_iter().collect::<Result<_, _>>()?;
-        for run in packed {
+        for run in &packed {
             let h = self.headers[run.first];
             let (c, s) = (h.control_base as usize, h.sampling_base as usize);
             self.control[c..c + run.control.len()].copy_from_slice(&run.control);
@@ -967,6 +996,7 @@ impl Batch {
             self.colors[run.first..run.first + run.colors.len()].copy_from_slice(&run.colors);
             self.origins[run.first..run.first + run.origins.len()].copy_from_slice(&run.origins);
         }
+        self.scratch.0 = packed;
         Ok(Changed {
             curves: first..end,
             control,

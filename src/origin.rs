@@ -53,10 +53,12 @@ pub fn origin_of_every(points: &[DVec3], step: usize) -> DVec3 {
     let Some(first) = points.first() else {
         return DVec3::ZERO;
     };
-    let (lo, hi) = points
-        .iter()
-        .step_by(step)
-        .fold((*first, *first), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+    let bounds = |(lo, hi): (DVec3, DVec3), p: &DVec3| (lo.min(*p), hi.max(*p));
+    // `step_by(1)` does not vectorise: the common case iterates plainly.
+    let (lo, hi) = match step {
+        1 => points.iter().fold((*first, *first), bounds),
+        _ => points.iter().step_by(step).fold((*first, *first), bounds),
+    };
     let extent = (hi - lo).max_element();
     let reach = lo.abs().max(hi.abs()).max_element();
     if reach <= NEAR * extent || reach == 0.0 {

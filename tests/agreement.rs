@@ -582,6 +582,16 @@ fn curves_moved_in_place_tessellate_as_a_fresh_batch() {
     let e = batch.update_curves(i, &[shorter]).unwrap_err();
     assert!(e.to_string().contains("update in place"), "{e}");
     assert_eq!(batch.control, before);
+    // Twice more, other ranges and sizes: the scratch space kept between updates leaves no
+    // stale value behind.
+    for (range, curves) in [(0..600, &moved), (0..600, &original)] {
+        batch.update_curves(range.start, &curves[range]).unwrap();
+        let fresh = splinetess::Batch::new(curves, Default::default()).unwrap();
+        assert_eq!(batch.control, fresh.control);
+        assert_eq!(batch.sampling, fresh.sampling);
+        assert_eq!(batch.origins, fresh.origins);
+        assert_eq!(batch.headers, fresh.headers);
+    }
 }
 
 /// A degenerate adaptive curve (every point the same; found by tests/hostile.rs) whose GPU

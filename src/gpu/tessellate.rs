@@ -603,13 +603,16 @@ impl Tessellator {
             r.start * 16,
             bytemuck::cast_slice(&batch.colors[r.clone()]),
         );
+        // Placements change only where a curve's origin moved (near the scene origin it stays 0).
         let origins = &batch.origins[r.clone()];
-        gpu.origins[r.clone()].copy_from_slice(origins);
-        write(
-            &gpu.placements,
-            r.start * 16,
-            bytemuck::cast_slice(&placements(origins, gpu.camera_origin)),
-        );
+        if gpu.origins[r.clone()] != *origins {
+            gpu.origins[r.clone()].copy_from_slice(origins);
+            write(
+                &gpu.placements,
+                r.start * 16,
+                bytemuck::cast_slice(&placements(origins, gpu.camera_origin)),
+            );
+        }
         Ok(())
     }
 
