@@ -797,6 +797,10 @@ pub fn bench_frames(gpu: &Gpu, cfg: &BenchConfig) -> Result<Vec<Measurement>, Er
             if k >= cfg.warmup {
                 times.push(ms(t.elapsed()));
             }
+            // The end of an engine's frame (untimed): the writes are submitted, so their staging
+            // memory is recycled rather than piling up over the frames.
+            gpu.queue.submit([]);
+            gpu.wait()?;
         }
         let mut m = finish(path.into(), cfg, vertices, median(times));
         m.device = "host time per frame".into();
