@@ -34,7 +34,8 @@ pub enum Form {
 }
 
 /// Sample positions of one segment when they are not `k/S` (frame sampling). With arc-length
-/// spacing `u0` and `du` are fractions of the curve's time span instead (see [`arc_frames`]).
+/// spacing `u0` and `du` are fractions of the curve's time span instead (the planner shares the
+/// frames out among the segments).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SegmentSamples {
     /// Index of the segment's first vertex within the curve.
