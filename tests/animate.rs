@@ -214,25 +214,14 @@ fn movers_hold_still_outside_the_span() {
 
 // ---- Movers on the GPU and the `animate` command ----
 
+use common::{assert_error, bin, golden};
 use image::{AnimationDecoder, RgbaImage};
 use splinetess::{anim, Scene, ValidScene};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_splinetess"))
-}
+use std::path::PathBuf;
+use std::process::Output;
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("animate");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn golden(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("golden")
-        .join(name)
+    common::tmp_in("animate", name)
 }
 
 fn scene(json: &str) -> ValidScene {
@@ -241,21 +230,6 @@ fn scene(json: &str) -> ValidScene {
 
 fn run(args: &[&str]) -> Output {
     bin().args(args).output().unwrap()
-}
-
-/// Asserts exit `code` and a single `splinetess: error:` line containing `needle`.
-fn assert_error(o: &Output, code: i32, needle: &str) {
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(code), "stderr: {e}");
-    let lines: Vec<&str> = e
-        .lines()
-        .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
-        .collect();
-    assert_eq!(lines.len(), 1, "expected one line, got: {e}");
-    assert!(
-        lines[0].starts_with("splinetess: error: ") && lines[0].contains(needle),
-        "{e}"
-    );
 }
 
 /// Frames of `scene` at `times` as images.

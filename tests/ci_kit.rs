@@ -2,23 +2,12 @@
 
 mod common;
 
+use common::{bin, golden};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_splinetess"))
-}
+use std::process::Output;
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("ci_kit");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn golden(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("golden")
-        .join(name)
+    common::tmp_in("ci_kit", name)
 }
 
 /// Runs the binary with `args`.

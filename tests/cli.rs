@@ -2,40 +2,12 @@
 
 mod common;
 
+use common::{assert_error, bin, golden, stderr};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_splinetess"))
-}
+use std::process::Output;
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn golden(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("golden")
-        .join(name)
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
-
-/// Asserts exit `code` and a single `splinetess: error:` line containing `needle`.
-fn assert_error(o: &Output, code: i32, needle: &str) {
-    let e = stderr(o);
-    assert_eq!(o.status.code(), Some(code), "stderr: {e}");
-    let lines: Vec<&str> = e
-        .lines()
-        .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
-        .collect();
-    assert_eq!(lines.len(), 1, "expected one line, got: {e}");
-    assert!(lines[0].starts_with("splinetess: error: "), "{e}");
-    assert!(lines[0].contains(needle), "{e}");
+    common::tmp_in("cli", name)
 }
 
 #[test]

@@ -4,7 +4,46 @@
 use splinetess::kind::{Ends, KindName};
 use splinetess::scene::{random_curve, Curve, Rng};
 use splinetess::Gpu;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 use std::sync::OnceLock;
+
+/// The `splinetess` binary of this build.
+pub fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_splinetess"))
+}
+
+/// `name` in this test binary's own folder `dir` of the target's temporary directory.
+pub fn tmp_in(dir: &str, name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// A file of `golden/`.
+pub fn golden(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("golden")
+        .join(name)
+}
+
+/// A command's standard error as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// Asserts exit `code` and a single `splinetess: error:` line containing `needle`.
+pub fn assert_error(o: &Output, code: i32, needle: &str) {
+    let e = stderr(o);
+    assert_eq!(o.status.code(), Some(code), "stderr: {e}");
+    let lines: Vec<&str> = e
+        .lines()
+        .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
+        .collect();
+    assert_eq!(lines.len(), 1, "expected one line, got: {e}");
+    assert!(lines[0].starts_with("splinetess: error: "), "{e}");
+    assert!(lines[0].contains(needle), "{e}");
+}
 
 /// The test binary's GPU. Without an adapter: a panic when `CI` is set (GPU tests must run
 /// there), otherwise a loud skip.
