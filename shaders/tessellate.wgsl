@@ -246,48 +246,92 @@ fn eval_at(h: CurveHeader, seg: u32, u: f32) -> Eval {
     return horner(coeffs(h, seg), u);
 }
 
-// |v| without overflow or underflow of the squares (coordinates may be as small as 1e-30 or as
-// large as 1e18): scale by the largest component first.
+// f′(u) = k·(b₁ + u·(b₂ + u·b₃)) of one cubic segment, with b₁ = a₁/k, b₂ = 2a₂/k, b₃ = 3a₃/k
+// and k the largest |component| of a₁, 2a₂, 3a₃: formed once per segment, so that |f′| needs no
+// per-node rescaling (coordinates may be as small as 1e-30 or as large as 1e18, whose squares
+// would underflow or overflow f32).
+struct Tangent {
+    b1: vec3<f32>,
+    b2: vec3<f32>,
+    b3: vec3<f32>,
+    k: f32,
+}
+
+fn max_abs(v: vec3<f32>) -> f32 {
+    return max(abs(v.x), max(abs(v.y), abs(v.z)));
+}
+
+fn tangent(c: Coeffs) -> Tangent {
+    let k = max(max_abs(c.a1), max(max_abs(2.0 * c.a2), max_abs(3.0 * c.a3)));
+    if k == 0.0 {
+        return Tangent(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
+    }
+    let r = 1.0 / k;
+    return Tangent(c.a1 * r, 2.0 * c.a2 * r, 3.0 * c.a3 * r, k);
+}
+
+// |v| without overflow or underflow of the squares: scale by the largest component first.
 fn safe_length(v: vec3<f32>) -> f32 {
-    let s = max(abs(v.x), max(abs(v.y), abs(v.z)));
+    let s = max_abs(v);
     if s == 0.0 {
         return 0.0;
     }
     return s * length(v / s);
 }
 
-// |f′(u)| of segment `seg`, whose power coefficients (cubic forms) are `c`: the coefficients are
-// formed once per segment, not per quadrature node.
-fn speed(h: CurveHeader, seg: u32, c: Coeffs, u: f32) -> f32 {
-    if has(h, LAGRANGE) {
-        return safe_length(lagrange(h, seg, u).d1);
+// |f′(u)| of Lagrange span `span` for 0 < u < 1 (quadrature nodes): the first two of
+// `lagrange`'s three passes, one division per point.
+fn lagrange_speed(h: CurveHeader, span: u32, u: f32) -> f32 {
+    let n = h.points;
+    let base = h.control_base;
+    let m = f32(n - 1u);
+    var num = vec3<f32>(0.0);
+    var den = 0.0;
+    for (var j = 0u; j < n; j++) {
+        let c = control[base + j].w * m / (f32(span) - f32(j) + u);
+        num += c * control[base + j].xyz;
+        den += c;
     }
-    return safe_length(c.a1 + u * (2.0 * c.a2 + 3.0 * u * c.a3));
+    let p = num / den;
+    var d1 = vec3<f32>(0.0);
+    for (var j = 0u; j < n; j++) {
+        let r = m / (f32(span) - f32(j) + u);
+        d1 += (control[base + j].w * r * r) * (p - control[base + j].xyz);
+    }
+    return safe_length(d1 / den) / m;
+}
+
+// |f′(u)| of segment `seg`, whose derivative form (cubic forms) is `t`.
+fn speed(h: CurveHeader, seg: u32, t: Tangent, u: f32) -> f32 {
+    if has(h, LAGRANGE) {
+        return lagrange_speed(h, seg, u);
+    }
+    return t.k * length(t.b1 + u * (t.b2 + u * t.b3));
 }
 
 // ∫_a^b |f′(u)| du by 5-point Gauss-Legendre. Unrolled: lavapipe ends any loop after 65535
 // iterations per invocation, and this one runs for every quadrature of every vertex.
-fn gauss5(h: CurveHeader, seg: u32, c: Coeffs, a: f32, b: f32) -> f32 {
+fn gauss5(h: CurveHeader, seg: u32, t: Tangent, a: f32, b: f32) -> f32 {
     let mid = 0.5 * (a + b);
     let half = 0.5 * (b - a);
     let x1 = 0.5384693101056831 * half;
     let x2 = 0.9061798459386640 * half;
-    let sum = 0.5688888888888889 * speed(h, seg, c, mid)
-        + 0.4786286704993665 * (speed(h, seg, c, mid + x1) + speed(h, seg, c, mid - x1))
-        + 0.2369268850561891 * (speed(h, seg, c, mid + x2) + speed(h, seg, c, mid - x2));
+    let sum = 0.5688888888888889 * speed(h, seg, t, mid)
+        + 0.4786286704993665 * (speed(h, seg, t, mid + x1) + speed(h, seg, t, mid - x1))
+        + 0.2369268850561891 * (speed(h, seg, t, mid + x2) + speed(h, seg, t, mid - x2));
     return sum * half;
 }
 
 // ∫_a^b |f′(u)| du as two 5-point Gauss-Legendre halves: halving the step near a cusp (where
 // |f′| has a kink) cuts the error fourfold.
-fn integrate(h: CurveHeader, seg: u32, c: Coeffs, a: f32, b: f32) -> f32 {
+fn integrate(h: CurveHeader, seg: u32, t: Tangent, a: f32, b: f32) -> f32 {
     let mid = 0.5 * (a + b);
-    return gauss5(h, seg, c, a, mid) + gauss5(h, seg, c, mid, b);
+    return gauss5(h, seg, t, a, mid) + gauss5(h, seg, t, mid, b);
 }
 
 // Arc length of segment g (global index) from u = 0 to u.
 // At the table's nodes (every sample when S divides 16) it is a lookup.
-fn local_length(h: CurveHeader, seg: u32, c: Coeffs, g: u32, u: f32) -> f32 {
+fn local_length(h: CurveHeader, seg: u32, t: Tangent, g: u32, u: f32) -> f32 {
     if u >= 1.0 {
         return lengths[g * PIECES + PIECES - 1u];
     }
@@ -300,7 +344,7 @@ fn local_length(h: CurveHeader, seg: u32, c: Coeffs, g: u32, u: f32) -> f32 {
     if u <= node {
         return s;
     }
-    return s + integrate(h, seg, c, node, u);
+    return s + integrate(h, seg, t, node, u);
 }
 
 @compute @workgroup_size(64)
@@ -312,10 +356,13 @@ fn measure(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     let h = header(find_curve(g));
     let seg = g - h.segment_base;
-    let c = coeffs(h, seg);
+    let t = tangent(coeffs(h, seg));
     var s = 0.0;
-    for (var q = 0u; q < PIECES; q++) {
-        s += integrate(h, seg, c, f32(q) / f32(PIECES), f32(q + 1u) / f32(PIECES));
+    // A bound the compiler cannot see: unrolled, the 16 pieces would inline 160 copies of
+    // |f′| (a loop of its own for Lagrange curves), and lavapipe runs that code slower.
+    let pieces = select(PIECES, 0u, params.segment_count == 0u);
+    for (var q = 0u; q < pieces; q++) {
+        s += integrate(h, seg, t, f32(q) / f32(PIECES), f32(q + 1u) / f32(PIECES));
         lengths[g * PIECES + q] = s;
     }
     // Flags the curves' first segments for `accumulate` (which overwrites the slot).
@@ -478,7 +525,7 @@ fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
     }
     let seg = lo;
     let g = h.segment_base + seg;
-    let c = coeffs(h, seg);
+    let t = tangent(coeffs(h, seg));
     let r = wanted - length_before(h, g);
     // The first table piece whose end reaches r (binary search: 4 steps).
     var q = 0u;
@@ -506,7 +553,7 @@ fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
     var a = u_lo;
     var b = u_hi;
     for (var it = 0u; it < 6u; it++) {
-        let f = s_lo + integrate(h, seg, c, u_lo, u) - r;
+        let f = s_lo + integrate(h, seg, t, u_lo, u) - r;
         if f == 0.0 {
             break;
         }
@@ -515,7 +562,10 @@ fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
         } else {
             a = u;
         }
-        let v = speed(h, seg, c, u);
+        var v = t.k * length(t.b1 + u * (t.b2 + u * t.b3));
+        if has(h, LAGRANGE) {
+            v = safe_length(lagrange(h, seg, u).d1);
+        }
         let newton = u - f / v;
         if v > 0.0 && newton >= a && newton <= b {
             u = newton;
@@ -749,6 +799,7 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
     }
     // Lagrange curves read these (unused) coefficients from values within the buffer's padding.
     let c = coeffs(h, seg);
+    let t = tangent(c);
     if has(h, LAGRANGE) {
         for (var k = 0u; k < count; k++) {
             var u = u0 + f32(k) * du;
@@ -757,7 +808,7 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
             }
             var s = 0.0;
             if want_s {
-                s = s0 + local_length(h, seg, c, g, u);
+                s = s0 + local_length(h, seg, t, g, u);
             }
             emit(h, seg, u, first + k, lagrange(h, seg, u), s);
         }
@@ -788,7 +839,7 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
         }
         var s = 0.0;
         if want_s {
-            s = s0 + local_length(h, seg, c, g, u);
+            s = s0 + local_length(h, seg, t, g, u);
         }
         emit(h, seg, u, first + k, horner(c, u), s);
     }
