@@ -279,32 +279,50 @@ fn safe_length(v: vec3<f32>) -> f32 {
     return s * length(v / s);
 }
 
-// |f′(u)| of Lagrange span `span` for 0 < u < 1 (quadrature nodes): the first two of
-// `lagrange`'s three passes, one division per point.
-fn lagrange_speed(h: CurveHeader, span: u32, u: f32) -> f32 {
+// |f′| of Lagrange span `span` at four parameters 0 < u < 1 (quadrature nodes) at once: the
+// first two of `lagrange`'s three passes, each point read once for the four. On lavapipe the
+// cost of a loop is in its iterations (each reads a point for every lane), not in their width.
+fn lagrange_speeds(h: CurveHeader, span: u32, u: vec4<f32>) -> vec4<f32> {
     let n = h.points;
     let base = h.control_base;
     let m = f32(n - 1u);
-    var num = vec3<f32>(0.0);
-    var den = 0.0;
+    var nx = vec4<f32>(0.0);
+    var ny = vec4<f32>(0.0);
+    var nz = vec4<f32>(0.0);
+    var den = vec4<f32>(0.0);
     for (var j = 0u; j < n; j++) {
-        let c = control[base + j].w * m / (f32(span) - f32(j) + u);
-        num += c * control[base + j].xyz;
+        let pj = control[base + j];
+        let c = pj.w * m / (vec4<f32>(f32(span) - f32(j)) + u);
+        nx += c * pj.x;
+        ny += c * pj.y;
+        nz += c * pj.z;
         den += c;
     }
-    let p = num / den;
-    var d1 = vec3<f32>(0.0);
+    let px = nx / den;
+    let py = ny / den;
+    let pz = nz / den;
+    var dx = vec4<f32>(0.0);
+    var dy = vec4<f32>(0.0);
+    var dz = vec4<f32>(0.0);
     for (var j = 0u; j < n; j++) {
-        let r = m / (f32(span) - f32(j) + u);
-        d1 += (control[base + j].w * r * r) * (p - control[base + j].xyz);
+        let pj = control[base + j];
+        let r = m / (vec4<f32>(f32(span) - f32(j)) + u);
+        let c = pj.w * r * r;
+        dx += c * (px - pj.x);
+        dy += c * (py - pj.y);
+        dz += c * (pz - pj.z);
     }
-    return safe_length(d1 / den) / m;
+    let scale = 1.0 / (den * m);
+    return vec4<f32>(safe_length(vec3<f32>(dx.x, dy.x, dz.x) * scale.x),
+                     safe_length(vec3<f32>(dx.y, dy.y, dz.y) * scale.y),
+                     safe_length(vec3<f32>(dx.z, dy.z, dz.z) * scale.z),
+                     safe_length(vec3<f32>(dx.w, dy.w, dz.w) * scale.w));
 }
 
 // |f′(u)| of segment `seg`, whose derivative form (cubic forms) is `t`.
 fn speed(h: CurveHeader, seg: u32, t: Tangent, u: f32) -> f32 {
     if has(h, LAGRANGE) {
-        return lagrange_speed(h, seg, u);
+        return lagrange_speeds(h, seg, vec4<f32>(u)).x;
     }
     return t.k * length(t.b1 + u * (t.b2 + u * t.b3));
 }
@@ -323,10 +341,27 @@ fn gauss5(h: CurveHeader, seg: u32, t: Tangent, a: f32, b: f32) -> f32 {
 }
 
 // ∫_a^b |f′(u)| du as two 5-point Gauss-Legendre halves: halving the step near a cusp (where
-// |f′| has a kink) cuts the error fourfold.
+// |f′| has a kink) cuts the error fourfold. Lagrange curves evaluate the ten nodes four at a time.
 fn integrate(h: CurveHeader, seg: u32, t: Tangent, a: f32, b: f32) -> f32 {
     let mid = 0.5 * (a + b);
-    return gauss5(h, seg, t, a, mid) + gauss5(h, seg, t, mid, b);
+    if !has(h, LAGRANGE) {
+        return gauss5(h, seg, t, a, mid) + gauss5(h, seg, t, mid, b);
+    }
+    let q = 0.25 * (b - a);
+    let m1 = a + q;
+    let m2 = b - q;
+    let x1 = 0.5384693101056831 * q;
+    let x2 = 0.9061798459386640 * q;
+    let w0 = 0.5688888888888889;
+    let w1 = 0.4786286704993665;
+    let w2 = 0.2369268850561891;
+    // The ten nodes in three groups of four (the last two slots repeat a node, weight 0).
+    let v0 = lagrange_speeds(h, seg, vec4<f32>(m1 - x2, m1 - x1, m1, m1 + x1));
+    let v1 = lagrange_speeds(h, seg, vec4<f32>(m1 + x2, m2 - x2, m2 - x1, m2));
+    let v2 = lagrange_speeds(h, seg, vec4<f32>(m2 + x1, m2 + x2, m2, m2));
+    let sum = dot(v0, vec4<f32>(w2, w1, w0, w1)) + dot(v1, vec4<f32>(w2, w2, w1, w0))
+        + dot(v2, vec4<f32>(w1, w2, 0.0, 0.0));
+    return sum * q;
 }
 
 // Arc length of segment g (global index) from u = 0 to u.
