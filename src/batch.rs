@@ -253,15 +253,17 @@ pub enum Lowered {
 impl Lowered {
     /// Lowers `c` (cheaply when it is direct).
     pub fn new(c: &Curve) -> Lowered {
-        match crate::cpu::direct(c) {
-            Some((kind, samples)) => Lowered::Direct {
-                samples,
-                segments: kind.segments(c.points.len(), c.ends),
-                control: crate::kind::control_len(&kind, c.ends, c.points.len()),
-                kind,
-            },
-            None => Lowered::Plan(Box::new(Plan::new(c))),
-        }
+        Lowered::direct(c).unwrap_or_else(|| Lowered::Plan(Box::new(Plan::new(c))))
+    }
+
+    /// `c` lowered when it is direct (no plan needed), else `None`.
+    fn direct(c: &Curve) -> Option<Lowered> {
+        crate::cpu::direct(c).map(|(kind, samples)| Lowered::Direct {
+            samples,
+            segments: kind.segments(c.points.len(), c.ends),
+            control: crate::kind::control_len(&kind, c.ends, c.points.len()),
+            kind,
+        })
     }
 
     /// Vertices to reserve ([`vertex_bound`]).
@@ -419,22 +421,86 @@ pub struct Batch {
     scratch: UpdateScratch,
 }
 
-/// One run of curves repacked by [`Batch::update_curves`] before it is copied in.
-#[derive(Debug, Clone, Default)]
-struct Run {
+/// One run of curves rewritten by [`Batch::update_curves`]: the curves, their lowered forms,
+/// and their slices of the batch's arrays.
+struct UpdateRun<'a> {
+    /// Index of the run's first curve in the batch.
     first: usize,
-    lowered: Vec<Lowered>,
-    control: Vec<[f32; 4]>,
-    sampling: Vec<SegmentSampling>,
-    colors: Vec<[f32; 4]>,
-    origins: Vec<glam::DVec3>,
-    headers: Vec<CurveHeader>,
-    ranges: Vec<Range<u32>>,
+    curves: &'a [Curve],
+    lowered: &'a mut Vec<Lowered>,
+    control: &'a mut [[f32; 4]],
+    sampling: &'a mut [SegmentSampling],
+    colors: &'a mut [[f32; 4]],
+    origins: &'a mut [glam::DVec3],
 }
 
-/// The runs of the last in-place update, reused by the next one.
+/// The lowered curves of each run of the last in-place update, kept for the next one (no
+/// allocation per frame for matrix kinds).
 #[derive(Debug, Clone, Default)]
-struct UpdateScratch(Vec<Run>);
+struct UpdateScratch(Vec<Vec<Lowered>>);
+
+/// Curves per run of [`Batch::update_curves`] at least: below that a thread costs more than it
+/// saves.
+const UPDATE_RUN: usize = 2048;
+
+/// Runs `check` on every job, then `write` on every job only when every check passed: a failed
+/// check leaves everything unwritten. Jobs run on their own threads (the first on the calling
+/// one), the two phases separated by a barrier, so one thread per job serves both. The error
+/// is the first in job order; a panic in a job is resumed here.
+fn check_then_write<J: Send>(
+    mut jobs: Vec<J>,
+    check: impl Fn(&mut J) -> Result<(), SceneError> + Sync,
+    write: impl Fn(J) + Sync,
+) -> Result<(), SceneError> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    if jobs.len() <= 1 {
+        for job in jobs.iter_mut() {
+            check(job)?;
+        }
+        jobs.into_iter().for_each(write);
+        return Ok(());
+    }
+    let barrier = std::sync::Barrier::new(jobs.len());
+    let failed = AtomicBool::new(false);
+    /// Arrives at the barrier when dropped, on a panic too (then as a failure), so that no job
+    /// waits for one that will never come.
+    struct Arrive<'a>(&'a std::sync::Barrier, &'a AtomicBool);
+    impl Drop for Arrive<'_> {
+        fn drop(&mut self) {
+            if std::thread::panicking() {
+                self.1.store(true, Ordering::SeqCst);
+            }
+            self.0.wait();
+        }
+    }
+    let run = |mut job: J| -> Result<(), SceneError> {
+        let arrive = Arrive(&barrier, &failed);
+        let checked = check(&mut job);
+        if checked.is_err() {
+            failed.store(true, Ordering::SeqCst);
+        }
+        drop(arrive);
+        if !failed.load(Ordering::SeqCst) {
+            write(job);
+        }
+        checked
+    };
+    let run = &run;
+    let results: Vec<Result<(), SceneError>> = std::thread::scope(|scope| {
+        let mut jobs = jobs.into_iter();
+        let here = jobs.next();
+        let handles: Vec<_> = jobs.map(|job| scope.spawn(move || run(job))).collect();
+        let mine = here.map(run);
+        mine.into_iter()
+            .chain(
+                handles
+                    .into_iter()
+                    .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))),
+            )
+            .collect()
+    });
+    results.into_iter().collect()
+}
 
 /// Vertices to reserve for a plan: exact, except adaptive plans, whose f32 counts on the GPU may
 /// exceed the f64 ones by one per segment.
@@ -544,8 +610,8 @@ struct Packer {
     moved: Vec<glam::DVec3>,
     /// The last basis matrix seen and its index: consecutive curves mostly share one.
     last_basis: Option<([[f32; 4]; 4], u32)>,
-    /// The last direct kind and its matrix's index (the cardinal family's matrix is computed).
-    last_kind: Option<(crate::kind::Kind, u32)>,
+    /// The last direct kind and its matrix (the cardinal family's matrix is computed).
+    last_kind: Option<(crate::kind::Kind, [[f32; 4]; 4])>,
 }
 
 /// Index of `m` in `bases`, added when new (a linear search: batches hold a handful of
@@ -580,17 +646,95 @@ impl Packer {
         }
     }
 
-    /// Writes curve `c` at the sink's cursors.
-    fn push(&mut self, sink: &mut Sink<'_>, c: &Curve, src: Source<'_>) {
-        let [curve, at_control, at_sampling, at_segment, at_vertex] = sink.at;
-        let [n_control, n_sampling, _, _] = src.sizes();
-        let local = &mut sink.control[at_control..at_control + n_control];
+    /// The basis matrix of `src` in f32 (the cardinal family's is computed: cached by kind).
+    fn matrix(&mut self, src: Source<'_>) -> [[f32; 4]; 4] {
+        match src {
+            Source::Direct(kind, ..) => match self.last_kind {
+                Some((k, m)) if k == *kind => m,
+                _ => {
+                    let m = kind.basis().map(|r| r.map(|v| v as f32));
+                    self.last_kind = Some((*kind, m));
+                    m
+                }
+            },
+            Source::Plan(plan) => match &plan.form {
+                Form::Cubic { basis, .. } => basis.map(|r| r.map(|v| v as f32)),
+                Form::Lagrange { .. } => [[0.0; 4]; 4],
+            },
+        }
+    }
+
+    /// The header of `c` but for where it starts (bases and basis index zero), and its basis
+    /// matrix: everything the curve's shape decides, computed without writing anything.
+    fn shape(&mut self, c: &Curve, src: Source<'_>) -> (CurveHeader, [[f32; 4]; 4]) {
         let mut flags = 0;
         let mut tolerance = 0.0f32;
-        let origin;
-        let (stride, samples, segments, count, basis) = match src {
-            Source::Direct(kind, samples, segments, _) => {
-                origin = crate::origin::curve_origin(c);
+        let (stride, samples, segments, count) = match src {
+            Source::Direct(kind, samples, segments, _) => (
+                kind.stride(),
+                samples,
+                segments,
+                segments * samples as usize + 1,
+            ),
+            Source::Plan(plan) => {
+                let stride = match &plan.form {
+                    Form::Cubic { stride, .. } => *stride,
+                    Form::Lagrange { .. } => {
+                        flags |= FLAG_LAGRANGE;
+                        1
+                    }
+                };
+                if plan.timing.is_some() {
+                    flags |= FLAG_TIMED;
+                }
+                let samples = match &plan.samples {
+                    Samples::Uniform(s) => *s,
+                    Samples::Adaptive { tolerance: t, .. } => {
+                        flags |= FLAG_ADAPTIVE;
+                        tolerance = *t as f32;
+                        0
+                    }
+                    Samples::Frames(_) => {
+                        flags |= FLAG_FRAMES;
+                        0
+                    }
+                };
+                if let Spacing::ArcLength(ease) = plan.spacing {
+                    flags |= FLAG_ARC_LENGTH;
+                    if ease == Ease::InOut {
+                        flags |= FLAG_EASE_IN_OUT;
+                    }
+                }
+                (stride, samples, plan.segments, vertex_bound(plan))
+            }
+        };
+        let header = CurveHeader {
+            stride: stride as u32,
+            segments: segments as u32,
+            samples,
+            flags,
+            points: c.points.len() as u32,
+            // By the bound: adaptive curves reserve one vertex per segment more than the f64
+            // count.
+            vertex_count: count as u32,
+            tolerance,
+            ..Zeroable::zeroed()
+        };
+        (header, self.matrix(src))
+    }
+
+    /// Writes the control values of `c` into `control` and its sampling records into `sampling`
+    /// (each exactly the curve's size, [`Source::sizes`]); returns the curve's origin.
+    fn write(
+        &mut self,
+        control: &mut [[f32; 4]],
+        sampling: &mut [SegmentSampling],
+        c: &Curve,
+        src: Source<'_>,
+    ) -> glam::DVec3 {
+        match src {
+            Source::Direct(kind, ..) => {
+                let origin = crate::origin::curve_origin(c);
                 let points = if origin == glam::DVec3::ZERO {
                     &c.points
                 } else {
@@ -605,92 +749,69 @@ impl Packer {
                     &c.tangents,
                     &mut self.control,
                 );
-                for (v, p) in local.iter_mut().zip(&self.control) {
+                for (v, p) in control.iter_mut().zip(&self.control) {
                     *v = to_f32(p);
                 }
-                let basis = match self.last_kind {
-                    Some((k, i)) if k == *kind => i,
-                    _ => {
-                        let i = self.basis(sink, kind.basis().map(|r| r.map(|v| v as f32)));
-                        self.last_kind = Some((*kind, i));
-                        i
-                    }
-                };
-                let count = segments * samples as usize + 1;
-                (kind.stride(), samples, segments, count, basis)
+                origin
             }
             Source::Plan(plan) => {
-                origin = plan.origin;
-                let (basis, stride) = match &plan.form {
-                    Form::Cubic { basis, stride } => (basis.map(|r| r.map(|v| v as f32)), *stride),
-                    Form::Lagrange { .. } => ([[0.0; 4]; 4], 1),
-                };
-                for (v, p) in local.iter_mut().zip(&plan.control) {
+                for (v, p) in control.iter_mut().zip(&plan.control) {
                     *v = to_f32(p);
                 }
-                if let Form::Lagrange { weights } = &plan.form {
-                    flags |= FLAG_LAGRANGE;
-                    for (v, w) in local.iter_mut().zip(weights) {
-                        v[3] = *w as f32;
-                    }
-                }
-                if let Some(timing) = &plan.timing {
-                    flags |= FLAG_TIMED;
-                    for (i, [start, duration]) in timing.iter().enumerate() {
-                        local[i * stride][3] = *start as f32;
-                        local[i * stride + 1][3] = *duration as f32;
-                    }
-                }
-                let samples = match &plan.samples {
-                    Samples::Uniform(s) => *s,
-                    Samples::Adaptive { tolerance: t, .. } => {
-                        flags |= FLAG_ADAPTIVE;
-                        sink.scan = true;
-                        tolerance = *t as f32;
-                        0
-                    }
-                    Samples::Frames(f) => {
-                        flags |= FLAG_FRAMES;
-                        let out = &mut sink.sampling[at_sampling..at_sampling + n_sampling];
-                        for (o, s) in out.iter_mut().zip(f) {
-                            *o = SegmentSampling {
-                                first: s.first,
-                                count: s.count,
-                                u0: s.u0 as f32,
-                                du: s.du as f32,
-                            };
+                let stride = match &plan.form {
+                    Form::Cubic { stride, .. } => *stride,
+                    Form::Lagrange { weights } => {
+                        for (v, w) in control.iter_mut().zip(weights) {
+                            v[3] = *w as f32;
                         }
-                        0
+                        1
                     }
                 };
-                if let Spacing::ArcLength(ease) = plan.spacing {
-                    flags |= FLAG_ARC_LENGTH;
-                    if ease == Ease::InOut {
-                        flags |= FLAG_EASE_IN_OUT;
+                if let Some(timing) = &plan.timing {
+                    for (i, [start, duration]) in timing.iter().enumerate() {
+                        control[i * stride][3] = *start as f32;
+                        control[i * stride + 1][3] = *duration as f32;
                     }
-                    sink.needs_lengths = true;
                 }
-                let basis = self.basis(sink, basis);
-                (stride, samples, plan.segments, vertex_bound(plan), basis)
+                if let Samples::Frames(f) = &plan.samples {
+                    for (o, s) in sampling.iter_mut().zip(f) {
+                        *o = SegmentSampling {
+                            first: s.first,
+                            count: s.count,
+                            u0: s.u0 as f32,
+                            du: s.du as f32,
+                        };
+                    }
+                }
+                plan.origin
             }
-        };
+        }
+    }
+
+    /// Writes curve `c` at the sink's cursors.
+    fn push(&mut self, sink: &mut Sink<'_>, c: &Curve, src: Source<'_>) {
+        let [curve, at_control, at_sampling, at_segment, at_vertex] = sink.at;
+        let [n_control, n_sampling, _, _] = src.sizes();
+        let (shape, matrix) = self.shape(c, src);
+        let origin = self.write(
+            &mut sink.control[at_control..at_control + n_control],
+            &mut sink.sampling[at_sampling..at_sampling + n_sampling],
+            c,
+            src,
+        );
+        let basis = self.basis(sink, matrix);
+        sink.scan |= shape.flags & FLAG_ADAPTIVE != 0;
+        sink.needs_lengths |= shape.flags & FLAG_ARC_LENGTH != 0;
         let [control_base, vertex_base, segment_base, sampling_base] = sink.base;
         let vertex_base = vertex_base + at_vertex as u32;
+        let (segments, count) = (shape.segments as usize, shape.vertex_count as usize);
         sink.headers[curve] = CurveHeader {
             control_base: control_base + at_control as u32,
-            stride: stride as u32,
-            segments: segments as u32,
-            samples,
             vertex_base,
             basis,
             segment_base: segment_base + at_segment as u32,
-            flags,
             sampling_base: sampling_base + at_sampling as u32,
-            points: c.points.len() as u32,
-            // By the bound: adaptive curves reserve one vertex per segment more than the f64
-            // count.
-            vertex_count: count as u32,
-            tolerance,
+            ..shape
         };
         sink.ranges[curve] = vertex_base..vertex_base + count as u32;
         sink.colors[curve] = c.color;
@@ -860,16 +981,29 @@ impl Batch {
     /// Rewrites in place the curves packed at `first..first + curves.len()` with `curves`: the
     /// same curves moved, as an animation sends them each frame. Each must pack to the header
     /// it replaces (same kind, ends, point count, sampling, times or not…); its control values,
-    /// sampling records and colour are rewritten, nothing else. Matrix kinds are written
+    /// sampling records, colour and origin are rewritten, nothing else. Matrix kinds are written
     /// straight from their points; lowered curves (natural's solve, per-point tcb, times,
     /// Lagrange, adaptive or frame sampling, arc length) are re-planned, which allocates. A
     /// curve of another shape is an error and leaves the batch unchanged. The result names
     /// what changed, for [`crate::gpu::Tessellator::write_changed`].
+    ///
+    /// Every curve's shape is checked against its header before anything is written; then the
+    /// curves are written straight into the batch's arrays, runs of curves in parallel.
     pub fn update_curves(&mut self, first: usize, curves: &[Curve]) -> Result<Changed, SceneError> {
+        let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
+        self.update_curves_on(first, curves, threads)
+    }
+
+    /// [`Batch::update_curves`] on at most `threads` threads.
+    fn update_curves_on(
+        &mut self,
+        first: usize,
+        curves: &[Curve],
+        threads: usize,
+    ) -> Result<Changed, SceneError> {
         let end = first + curves.len();
-        let shape = |m: String| SceneError::Shape(m);
         if end > self.headers.len() {
-            return Err(shape(format!(
+            return Err(SceneError::Shape(format!(
                 "curves {first}..{end} of a batch of {}",
                 self.headers.len()
             )));
@@ -877,130 +1011,126 @@ impl Batch {
         if curves.is_empty() {
             return Ok(Changed::default());
         }
-        let h0 = self.headers[first];
-        let control = h0.control_base as usize
-            ..self
-                .headers
-                .get(end)
-                .map_or(self.control.len() - 3, |h| h.control_base as usize);
-        let sampling = h0.sampling_base as usize
-            ..self
-                .headers
-                .get(end)
-                .map_or(self.sampling.len(), |h| h.sampling_base as usize);
-        // Runs of curves packed in parallel into scratch space, checked against the headers they
-        // replace, and only then copied in: a refused update changes nothing. The scratch space
-        // is kept for the next call (no allocation or first touch per frame).
-        let mut scratch = std::mem::take(&mut self.scratch.0);
-        let this = &*self;
-        let pack_run = |(r, mut run): (Range<usize>, Run)| -> Result<Run, SceneError> {
-            run.lowered.clear();
-            run.lowered
-                .extend(curves[r.clone()].iter().map(Lowered::new));
-            let sizes = run.lowered.iter().fold([0usize; 4], |a, l| {
-                let s = Source::of(l).sizes();
-                [a[0] + s[0], a[1] + s[1], a[2] + s[2], a[3] + s[3]]
-            });
+        let Batch {
+            headers,
+            control,
+            bases,
+            sampling,
+            colors,
+            origins,
+            scratch,
+            ..
+        } = self;
+        let (headers, bases) = (&headers[..], &bases[..]);
+        // Where curve `g`'s control values and sampling records start (`g` up to the count).
+        let totals = [control.len() - 3, sampling.len()];
+        let starts = |g: usize| {
+            headers.get(g).map_or(totals, |h| {
+                [h.control_base as usize, h.sampling_base as usize]
+            })
+        };
+        let ([c0, s0], [c1, s1]) = (starts(first), starts(end));
+        let n = curves.len();
+        let threads = threads.clamp(1, n.div_ceil(UPDATE_RUN).max(1));
+        let per = n.div_ceil(threads);
+        scratch.0.resize_with(threads, Vec::new);
+        // Split the rewritten part of every array at the runs' starts.
+        let (mut c, mut s, mut col, mut o) = (
+            &mut control[c0..c1],
+            &mut sampling[s0..s1],
+            &mut colors[first..end],
+            &mut origins[first..end],
+        );
+        let mut jobs = Vec::with_capacity(threads);
+        for (start, lowered) in (0..n).step_by(per).zip(scratch.0.iter_mut()) {
+            let r = start..(start + per).min(n);
             let (g0, g1) = (first + r.start, first + r.end);
-            let (h0, h1) = (this.headers[g0], this.headers[g1 - 1]);
-            let next = |f: fn(&CurveHeader) -> u32, total: usize| {
-                this.headers.get(g1).map_or(total, |h| f(h) as usize)
-            };
-            let packed = [
-                next(|h| h.control_base, this.control.len() - 3) - h0.control_base as usize,
-                next(|h| h.sampling_base, this.sampling.len()) - h0.sampling_base as usize,
-                (h1.segment_base + h1.segments - h0.segment_base) as usize,
-                (h1.vertex_base + h1.vertex_count - h0.vertex_base) as usize,
-            ];
-            if sizes != packed {
-                return Err(shape(format!(
-                    "curves {g0}..{g1}: (control values, sampling records, segments, vertices) {sizes:?}, packed as {packed:?}"
-                )));
-            }
-            let n = r.len();
-            run.first = g0;
-            // Every entry is written by the packer: resized, not cleared.
-            run.control.resize(sizes[0], [0.0; 4]);
-            run.sampling
-                .resize(sizes[1], <SegmentSampling as Zeroable>::zeroed());
-            run.colors.resize(n, [0.0; 4]);
-            run.origins.resize(n, glam::DVec3::ZERO);
-            run.headers.resize(n, <CurveHeader as Zeroable>::zeroed());
-            run.ranges.resize(n, 0..0);
-            let Run {
-                control,
-                sampling,
-                colors,
-                origins,
-                headers,
-                ranges,
+            let ([a0, b0], [a1, b1]) = (starts(g0), starts(g1));
+            let (cj, c_rest) = std::mem::take(&mut c).split_at_mut(a1 - a0);
+            let (sj, s_rest) = std::mem::take(&mut s).split_at_mut(b1 - b0);
+            let (colj, col_rest) = std::mem::take(&mut col).split_at_mut(r.len());
+            let (oj, o_rest) = std::mem::take(&mut o).split_at_mut(r.len());
+            (c, s, col, o) = (c_rest, s_rest, col_rest, o_rest);
+            jobs.push(UpdateRun {
+                first: g0,
+                curves: &curves[r],
                 lowered,
-                ..
-            } = &mut run;
-            let mut sink = Sink {
-                headers,
-                control,
-                sampling,
-                colors,
-                origins,
-                ranges,
-                base: [
-                    h0.control_base,
-                    h0.vertex_base,
-                    h0.segment_base,
-                    h0.sampling_base,
-                ],
-                at: [0; 5],
-                bases: Vec::new(),
-                scan: false,
-                needs_lengths: false,
-            };
+                control: cj,
+                sampling: sj,
+                colors: colj,
+                origins: oj,
+            });
+        }
+        let check = |run: &mut UpdateRun<'_>| -> Result<(), SceneError> {
+            // Only the planned curves are kept for the write (a direct one is cheaper to lower
+            // again than to store).
+            run.lowered.clear();
             let mut packer = Packer::default();
-            for (c, l) in curves[r].iter().zip(lowered.iter()) {
-                packer.push(&mut sink, c, Source::of(l));
-            }
-            let bases = std::mem::take(&mut sink.bases);
-            for (i, (new, old)) in run.headers.iter().zip(&this.headers[g0..g1]).enumerate() {
-                let same_matrix =
-                    this.bases.get(old.basis as usize) == bases.get(new.basis as usize);
-                if !same_matrix
-                    || *new
-                        != (CurveHeader {
-                            basis: new.basis,
-                            ..*old
-                        })
-                {
-                    return Err(shape(format!(
-                        "curve {}: packs as {new:?}, not as {old:?}",
-                        g0 + i
+            for (i, c) in run.curves.iter().enumerate() {
+                let g = run.first + i;
+                let direct = Lowered::direct(c);
+                let src = match &direct {
+                    Some(l) => Source::of(l),
+                    None => {
+                        run.lowered.push(Lowered::Plan(Box::new(Plan::new(c))));
+                        Source::of(&run.lowered[run.lowered.len() - 1])
+                    }
+                };
+                let (shape, matrix) = packer.shape(c, src);
+                let old = headers[g];
+                let new = CurveHeader {
+                    control_base: old.control_base,
+                    vertex_base: old.vertex_base,
+                    basis: old.basis,
+                    segment_base: old.segment_base,
+                    sampling_base: old.sampling_base,
+                    ..shape
+                };
+                if new != old || bases.get(old.basis as usize) != Some(&matrix) {
+                    return Err(SceneError::Shape(format!(
+                        "curve {g}: packs as {new:?}, not as {old:?}"
+                    )));
+                }
+                let [n_control, n_sampling, _, _] = src.sizes();
+                let ([a0, b0], [a1, b1]) = (starts(g), starts(g + 1));
+                if [n_control, n_sampling] != [a1 - a0, b1 - b0] {
+                    return Err(SceneError::Shape(format!(
+                        "curve {g}: {n_control} control values and {n_sampling} sampling records, packed as {} and {}",
+                        a1 - a0,
+                        b1 - b0
                     )));
                 }
             }
-            Ok(run)
+            Ok(())
         };
-        let n = curves.len();
-        let threads = std::thread::available_parallelism()
-            .map_or(1, |t| t.get())
-            .clamp(1, n.div_ceil(2048).max(1));
-        let per = n.div_ceil(threads);
-        let runs: Vec<Range<usize>> = (0..n).step_by(per).map(|s| s..(s + per).min(n)).collect();
-        scratch.resize_with(runs.len(), Run::default);
-        let jobs: Vec<(Range<usize>, Run)> = runs.into_iter().zip(scratch).collect();
-        let packed: Vec<Result<Run, SceneError>> = run_jobs(jobs, pack_run);
-        let packed: Vec<Run> = packed.into_iter().collect::<Result<_, _>>()?;
-        for run in &packed {
-            let h = self.headers[run.first];
-            let (c, s) = (h.control_base as usize, h.sampling_base as usize);
-            self.control[c..c + run.control.len()].copy_from_slice(&run.control);
-            self.sampling[s..s + run.sampling.len()].copy_from_slice(&run.sampling);
-            self.colors[run.first..run.first + run.colors.len()].copy_from_slice(&run.colors);
-            self.origins[run.first..run.first + run.origins.len()].copy_from_slice(&run.origins);
-        }
-        self.scratch.0 = packed;
+        let write = |run: UpdateRun<'_>| {
+            let mut packer = Packer::default();
+            let (mut at_control, mut at_sampling) = (0, 0);
+            let mut planned = run.lowered.iter();
+            for (i, c) in run.curves.iter().enumerate() {
+                let direct = Lowered::direct(c);
+                let src = match &direct {
+                    Some(l) => Source::of(l),
+                    // The check lowered the same curves the same way.
+                    None => Source::of(planned.next().expect("a plan per planned curve")),
+                };
+                let [n_control, n_sampling, _, _] = src.sizes();
+                run.origins[i] = packer.write(
+                    &mut run.control[at_control..at_control + n_control],
+                    &mut run.sampling[at_sampling..at_sampling + n_sampling],
+                    c,
+                    src,
+                );
+                run.colors[i] = c.color;
+                at_control += n_control;
+                at_sampling += n_sampling;
+            }
+        };
+        check_then_write(jobs, check, write)?;
         Ok(Changed {
             curves: first..end,
-            control,
-            sampling,
+            control: c0..c1,
+            sampling: s0..s1,
         })
     }
 
@@ -1084,28 +1214,138 @@ mod tests {
             for threads in [1, 3] {
                 let par =
                     Batch::from_lowered(curves, &lower(curves, threads), options, threads).unwrap();
-                assert_eq!(par.headers, one.headers);
-                assert_eq!(par.control, one.control);
-                assert_eq!(par.bases, one.bases);
-                assert_eq!(par.sampling, one.sampling);
-                assert_eq!(par.colors, one.colors);
-                assert_eq!(par.ranges, one.ranges);
-                assert_eq!(
-                    (
-                        par.segment_count,
-                        par.vertex_count,
-                        par.needs_lengths,
-                        par.scan
-                    ),
-                    (
-                        one.segment_count,
-                        one.vertex_count,
-                        one.needs_lengths,
-                        one.scan
-                    )
-                );
+                same_contents(&par, &one);
             }
         }
+    }
+
+    /// `n` random curves of every kind and end condition, some with keyframe times, adaptive,
+    /// frame or arc-length sampling.
+    fn mixed(n: usize, seed: u64) -> Vec<Curve> {
+        use crate::scene::Sampling;
+        let mut curves = crate::scene::random_scene(n, seed, 4.0, 512)
+            .validate()
+            .unwrap()
+            .curves;
+        for (i, c) in curves.iter_mut().enumerate() {
+            match i % 23 {
+                3 => c.sampling = Sampling::Tolerance(0.05),
+                7 => c.sampling = Sampling::FrameStep(0.25),
+                11 => c.spacing = Spacing::ArcLength(Ease::InOut),
+                _ => {}
+            }
+        }
+        curves
+    }
+
+    /// The scene's curves moved by `d` (every `far`-th one far away, so that its origin moves).
+    fn moved(curves: &[Curve], d: f64, far: usize) -> Vec<Curve> {
+        curves
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let mut c = c.clone();
+                let shift = if i % far == 0 { 3.0e6 } else { d };
+                // Positions only: quadratic-derivatives curves keep their derivative entries.
+                let step = crate::origin::position_step(c.kind);
+                c.points
+                    .iter_mut()
+                    .step_by(step)
+                    .for_each(|p| *p += DVec3::new(shift, -d, 0.0));
+                c.color[0] = (c.color[0] + 0.25) % 1.0;
+                c
+            })
+            .collect()
+    }
+
+    fn same_contents(a: &Batch, b: &Batch) {
+        assert_eq!(a.headers, b.headers);
+        assert_eq!(a.control, b.control);
+        assert_eq!(a.bases, b.bases);
+        assert_eq!(a.sampling, b.sampling);
+        assert_eq!(a.colors, b.colors);
+        assert_eq!(a.origins, b.origins);
+        assert_eq!(a.ranges, b.ranges);
+        let totals = |b: &Batch| (b.segment_count, b.vertex_count, b.needs_lengths, b.scan);
+        assert_eq!(totals(a), totals(b));
+    }
+
+    #[test]
+    fn updates_in_place_equal_packing_afresh_over_several_ranges_and_runs() {
+        // 9000 curves: several runs.
+        let original = mixed(9000, 31);
+        let mut batch = Batch::new(&original, Options::default()).unwrap();
+        let all = FLAG_LAGRANGE | FLAG_TIMED | FLAG_FRAMES | FLAG_ARC_LENGTH | FLAG_ADAPTIVE;
+        assert_eq!(batch.curve_flags() & all, all);
+        let mut now = original.clone();
+        for (k, (range, threads)) in [
+            (0..9000, 3),
+            (1234..5678, 2),
+            (4095..4097, 3),
+            (0..9000, 1),
+            (8999..9000, 2),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let moved = moved(&original[range.clone()], k as f64 + 0.5, 7 + k);
+            let changed = batch
+                .update_curves_on(range.start, &moved, threads)
+                .unwrap();
+            now[range.clone()].clone_from_slice(&moved);
+            let fresh = Batch::new(&now, Options::default()).unwrap();
+            same_contents(&batch, &fresh);
+            assert!(batch.origins[range.clone()].iter().any(|o| o.x > 1e6));
+            assert_eq!(changed.curves, range);
+            let (h0, h1) = (fresh.headers[range.start], fresh.headers.get(range.end));
+            assert_eq!(
+                changed.control,
+                h0.control_base as usize
+                    ..h1.map_or(fresh.control.len() - 3, |h| h.control_base as usize)
+            );
+        }
+    }
+
+    #[test]
+    fn a_refused_update_changes_nothing_wherever_the_other_shape_is() {
+        let original = mixed(9000, 37);
+        let batch = Batch::new(&original, Options::default()).unwrap();
+        let moved = moved(&original, 2.5, 5);
+        let catmull = |c: &Curve| c.kind == KindName::CatmullRom && c.times.is_none();
+        // One point fewer; the same sizes but another basis matrix (a Catmull-Rom curve as a
+        // B-spline); planned instead of direct (keyframe times added).
+        let fewer = |c: &mut Curve| {
+            c.points.pop();
+        };
+        let other_matrix = |c: &mut Curve| c.kind = KindName::Bspline;
+        let timed = |c: &mut Curve| {
+            let keys = c.points.len() + usize::from(c.ends == Ends::Closed);
+            c.times = Some((0..keys).map(|t| t as f64).collect());
+        };
+        let changes: [&dyn Fn(&mut Curve); 3] = [&fewer, &other_matrix, &timed];
+        for (at, change) in [(10, 0), (4500, 1), (8800, 2), (3000, 0), (6001, 1)] {
+            // The first suitable curve from `at` on: early, middle and last runs.
+            let i = (at..9000).find(|&i| catmull(&original[i]) && original[i].points.len() > 5);
+            let i = i.expect("a Catmull-Rom curve");
+            let mut curves = moved.clone();
+            changes[change](&mut curves[i]);
+            for threads in [1, 3] {
+                let mut b = batch.clone();
+                let e = b.update_curves_on(0, &curves, threads).unwrap_err();
+                assert!(e.to_string().contains(&format!("curve {i}:")), "{e}");
+                same_contents(&b, &batch);
+                // A sub-range holding the curve: refused too.
+                let e = b
+                    .update_curves_on(i - 3, &curves[i - 3..], threads)
+                    .unwrap_err();
+                assert!(e.to_string().starts_with("update in place"), "{e}");
+                same_contents(&b, &batch);
+            }
+        }
+        // Past the end.
+        let mut b = batch.clone();
+        assert!(b.update_curves_on(8999, &moved[..2], 2).is_err());
+        same_contents(&b, &batch);
     }
 
     #[test]
