@@ -439,9 +439,10 @@ struct UpdateRun<'a> {
 #[derive(Debug, Clone, Default)]
 struct UpdateScratch(Vec<Vec<Lowered>>);
 
-/// Curves per run of [`Batch::update_curves`] at least: below that a thread costs more than it
-/// saves.
-const UPDATE_RUN: usize = 2048;
+/// Curves per run of [`Batch::update_curves`] at least. A second thread pays only on long runs:
+/// on a loaded two-core machine, waiting for it to be scheduled cost more than it saved
+/// (10 000 curves: 0.6 – 0.9 ms on one thread, 0.7 – 3.1 ms on two).
+const UPDATE_RUN: usize = 32_768;
 
 /// Runs `check` on every job, then `write` on every job only when every check passed: a failed
 /// check leaves everything unwritten. Jobs run on their own threads (the first on the calling
@@ -991,15 +992,16 @@ impl Batch {
     /// curves are written straight into the batch's arrays, runs of curves in parallel.
     pub fn update_curves(&mut self, first: usize, curves: &[Curve]) -> Result<Changed, SceneError> {
         let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
-        self.update_curves_on(first, curves, threads)
+        let runs = threads.clamp(1, curves.len().div_ceil(UPDATE_RUN).max(1));
+        self.update_curves_on(first, curves, runs)
     }
 
-    /// [`Batch::update_curves`] on at most `threads` threads.
+    /// [`Batch::update_curves`] in `runs` runs of curves, each on its own thread.
     fn update_curves_on(
         &mut self,
         first: usize,
         curves: &[Curve],
-        threads: usize,
+        runs: usize,
     ) -> Result<Changed, SceneError> {
         let end = first + curves.len();
         if end > self.headers.len() {
@@ -1031,9 +1033,9 @@ impl Batch {
         };
         let ([c0, s0], [c1, s1]) = (starts(first), starts(end));
         let n = curves.len();
-        let threads = threads.clamp(1, n.div_ceil(UPDATE_RUN).max(1));
-        let per = n.div_ceil(threads);
-        scratch.0.resize_with(threads, Vec::new);
+        let runs = runs.clamp(1, n);
+        let per = n.div_ceil(runs);
+        scratch.0.resize_with(runs, Vec::new);
         // Split the rewritten part of every array at the runs' starts.
         let (mut c, mut s, mut col, mut o) = (
             &mut control[c0..c1],
@@ -1041,7 +1043,7 @@ impl Batch {
             &mut colors[first..end],
             &mut origins[first..end],
         );
-        let mut jobs = Vec::with_capacity(threads);
+        let mut jobs = Vec::with_capacity(runs);
         for (start, lowered) in (0..n).step_by(per).zip(scratch.0.iter_mut()) {
             let r = start..(start + per).min(n);
             let (g0, g1) = (first + r.start, first + r.end);
@@ -1278,7 +1280,7 @@ mod tests {
         let all = FLAG_LAGRANGE | FLAG_TIMED | FLAG_FRAMES | FLAG_ARC_LENGTH | FLAG_ADAPTIVE;
         assert_eq!(batch.curve_flags() & all, all);
         let mut now = original.clone();
-        for (k, (range, threads)) in [
+        for (k, (range, runs)) in [
             (0..9000, 3),
             (1234..5678, 2),
             (4095..4097, 3),
@@ -1289,9 +1291,7 @@ mod tests {
         .enumerate()
         {
             let moved = moved(&original[range.clone()], k as f64 + 0.5, 7 + k);
-            let changed = batch
-                .update_curves_on(range.start, &moved, threads)
-                .unwrap();
+            let changed = batch.update_curves_on(range.start, &moved, runs).unwrap();
             now[range.clone()].clone_from_slice(&moved);
             let fresh = Batch::new(&now, Options::default()).unwrap();
             same_contents(&batch, &fresh);
@@ -1329,14 +1329,14 @@ mod tests {
             let i = i.expect("a Catmull-Rom curve");
             let mut curves = moved.clone();
             changes[change](&mut curves[i]);
-            for threads in [1, 3] {
+            for runs in [1, 3] {
                 let mut b = batch.clone();
-                let e = b.update_curves_on(0, &curves, threads).unwrap_err();
+                let e = b.update_curves_on(0, &curves, runs).unwrap_err();
                 assert!(e.to_string().contains(&format!("curve {i}:")), "{e}");
                 same_contents(&b, &batch);
                 // A sub-range holding the curve: refused too.
                 let e = b
-                    .update_curves_on(i - 3, &curves[i - 3..], threads)
+                    .update_curves_on(i - 3, &curves[i - 3..], runs)
                     .unwrap_err();
                 assert!(e.to_string().starts_with("update in place"), "{e}");
                 same_contents(&b, &batch);
@@ -1346,6 +1346,41 @@ mod tests {
         let mut b = batch.clone();
         assert!(b.update_curves_on(8999, &moved[..2], 2).is_err());
         same_contents(&b, &batch);
+    }
+
+    #[test]
+    fn check_then_write_writes_only_when_every_check_passes() {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        let written = AtomicUsize::new(0);
+        let write = |_: usize| {
+            written.fetch_add(1, Ordering::SeqCst);
+        };
+        for jobs in [1, 3] {
+            written.store(0, Ordering::SeqCst);
+            let last = jobs - 1;
+            let refuse = |j: &mut usize| match *j == last {
+                true => Err(SceneError::Shape(format!("job {j}"))),
+                false => Ok(()),
+            };
+            let e = check_then_write((0..jobs).collect(), refuse, write).unwrap_err();
+            assert_eq!(e.to_string(), format!("update in place: job {last}"));
+            assert_eq!(written.load(Ordering::SeqCst), 0);
+            // A check that panics, on the calling thread or another: resumed here, nothing
+            // written, no job left waiting at the barrier.
+            for at in [0, last] {
+                let panics = |j: &mut usize| match *j == at {
+                    true => panic!("check {j}"),
+                    false => Ok(()),
+                };
+                let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    check_then_write((0..jobs).collect(), panics, write)
+                }));
+                assert!(caught.is_err());
+                assert_eq!(written.load(Ordering::SeqCst), 0);
+            }
+            check_then_write((0..jobs).collect(), |_| Ok(()), write).unwrap();
+            assert_eq!(written.load(Ordering::SeqCst), jobs);
+        }
     }
 
     #[test]
