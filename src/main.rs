@@ -254,11 +254,49 @@ impl Stages {
     }
 
     fn gpu(&self) -> Result<Gpu, Error> {
-        let gpu = self.run("adapter", |_| Gpu::new())?;
-        if self.verbose {
+        self.gpu_soon().wait()
+    }
+
+    /// Opens the GPU on a thread of its own, so that instance, adapter and device creation
+    /// (about 80 ms on lavapipe) overlaps reading and validating the scene.
+    fn gpu_soon(&self) -> PendingGpu {
+        let verbose = self.verbose;
+        PendingGpu(Some(std::thread::spawn(move || {
+            let start = Instant::now();
+            let gpu = Gpu::new();
+            (gpu, start.elapsed(), verbose)
+        })))
+    }
+}
+
+/// A GPU being opened by [`Stages::gpu_soon`]. Dropped unused (the scene was refused), it
+/// still waits for the thread: a process must not exit while a driver initialises.
+struct PendingGpu(Option<std::thread::JoinHandle<OpenedGpu>>);
+
+type OpenedGpu = (Result<Gpu, splinetess::Error>, Duration, bool);
+
+impl PendingGpu {
+    fn wait(mut self) -> Result<Gpu, Error> {
+        let opened = self.0.take().map(|t| t.join());
+        let Some(Ok((gpu, took, verbose))) = opened else {
+            return Err(Error::Gpu("the thread opening the GPU panicked".into()));
+        };
+        let gpu = gpu?;
+        if verbose {
+            let ms = took.as_secs_f64() * 1e3;
+            // Opened beside parse and validate: its time is not added to theirs.
+            eprintln!("{:>16}: {ms:10.1} ms", "adapter");
             eprintln!("adapter: {}", gpu.describe());
         }
         Ok(gpu)
+    }
+}
+
+impl Drop for PendingGpu {
+    fn drop(&mut self) {
+        if let Some(t) = self.0.take() {
+            let _ = t.join();
+        }
     }
 }
 
@@ -375,6 +413,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             let stages = Stages {
                 verbose: cli.verbose,
             };
+            let gpu = stages.gpu_soon();
             let mut spec = stages.run("parse", |_| load_scene(scene.as_deref()))?;
             spec.width = width.or(spec.width);
             spec.height = height.or(spec.height);
@@ -393,7 +432,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                     )));
                 }
             }
-            let gpu = stages.gpu()?;
+            let gpu = gpu.wait()?;
             let Some(reference) = reference else {
                 stages.run("render+write", |_| write_render(&gpu, &scene, &[], &dest))?;
                 if cli.verbose {
@@ -440,6 +479,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             let stages = Stages {
                 verbose: cli.verbose,
             };
+            let gpu = (backend == Backend::Gpu).then(|| stages.gpu_soon());
             let scene = stages.scene(Some(&scene))?;
             let options = Options {
                 extras: columns.iter().any(|c| c.is_extra()),
@@ -449,7 +489,10 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                     cpu::try_tessellate_with(&scene.curves, options)
                 })?,
                 Backend::Gpu => {
-                    let gpu = stages.gpu()?;
+                    let gpu = match gpu {
+                        Some(pending) => pending.wait()?,
+                        None => stages.gpu()?,
+                    };
                     // Gpu::tessellate_with's three steps, timed one by one.
                     let mut batches =
                         stages.run("pack+upload", |_| gpu.prepare(&scene.curves, options))?;
@@ -514,9 +557,10 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             let stages = Stages {
                 verbose: cli.verbose,
             };
+            let gpu = stages.gpu_soon();
             let scene = stages.scene(Some(&scene))?;
             let times = splinetess::anim::frame_times(&scene, fps, duration)?;
-            let gpu = stages.gpu()?;
+            let gpu = gpu.wait()?;
             let frames = times.len();
             let request = splinetess::anim::Request {
                 fps,
