@@ -665,9 +665,10 @@ impl Packer {
         }
     }
 
-    /// The header of `c` but for where it starts (bases and basis index zero), and its basis
-    /// matrix: everything the curve's shape decides, computed without writing anything.
-    fn shape(&mut self, c: &Curve, src: Source<'_>) -> (CurveHeader, [[f32; 4]; 4]) {
+    /// The header of `c` but for where it starts and its basis (bases and basis index zero):
+    /// with [`Packer::matrix`], everything the curve's shape decides, computed without writing
+    /// anything.
+    fn shape(&self, c: &Curve, src: Source<'_>) -> CurveHeader {
         let mut flags = 0;
         let mut tolerance = 0.0f32;
         let (stride, samples, segments, count) = match src {
@@ -709,7 +710,7 @@ impl Packer {
                 (stride, samples, plan.segments, vertex_bound(plan))
             }
         };
-        let header = CurveHeader {
+        CurveHeader {
             stride: stride as u32,
             segments: segments as u32,
             samples,
@@ -720,8 +721,7 @@ impl Packer {
             vertex_count: count as u32,
             tolerance,
             ..Zeroable::zeroed()
-        };
-        (header, self.matrix(src))
+        }
     }
 
     /// Writes the control values of `c` into `control` and its sampling records into `sampling`
@@ -793,7 +793,7 @@ impl Packer {
     fn push(&mut self, sink: &mut Sink<'_>, c: &Curve, src: Source<'_>) {
         let [curve, at_control, at_sampling, at_segment, at_vertex] = sink.at;
         let [n_control, n_sampling, _, _] = src.sizes();
-        let (shape, matrix) = self.shape(c, src);
+        let (shape, matrix) = (self.shape(c, src), self.matrix(src));
         let origin = self.write(
             &mut sink.control[at_control..at_control + n_control],
             &mut sink.sampling[at_sampling..at_sampling + n_sampling],
@@ -1068,6 +1068,8 @@ impl Batch {
             // again than to store).
             run.lowered.clear();
             let mut packer = Packer::default();
+            // The last direct kind whose matrix was found at its header's basis index.
+            let mut verified: Option<(crate::kind::Kind, u32)> = None;
             for (i, c) in run.curves.iter().enumerate() {
                 let g = run.first + i;
                 let direct = Lowered::direct(c);
@@ -1078,7 +1080,7 @@ impl Batch {
                         Source::of(&run.lowered[run.lowered.len() - 1])
                     }
                 };
-                let (shape, matrix) = packer.shape(c, src);
+                let shape = packer.shape(c, src);
                 let old = headers[g];
                 let new = CurveHeader {
                     control_base: old.control_base,
@@ -1088,7 +1090,17 @@ impl Batch {
                     sampling_base: old.sampling_base,
                     ..shape
                 };
-                if new != old || bases.get(old.basis as usize) != Some(&matrix) {
+                let same_matrix = match (src, verified) {
+                    (Source::Direct(k, ..), Some((v, b))) if *k == v && b == old.basis => true,
+                    _ => {
+                        let same = bases.get(old.basis as usize) == Some(&packer.matrix(src));
+                        if let (true, Source::Direct(k, ..)) = (same, src) {
+                            verified = Some((*k, old.basis));
+                        }
+                        same
+                    }
+                };
+                if new != old || !same_matrix {
                     return Err(SceneError::Shape(format!(
                         "curve {g}: packs as {new:?}, not as {old:?}"
                     )));
