@@ -424,13 +424,36 @@ pub fn try_tessellate_with(
     curves: &[Curve],
     options: Options,
 ) -> Result<Tessellation, crate::error::SceneError> {
+    let parts = try_tessellate_parts(curves, options)?;
+    let mut out = Tessellation::default();
+    append_parts(&mut out, parts);
+    Ok(out)
+}
+
+/// As [`try_tessellate_with`], as the threads' runs of consecutive curves in scene order, not
+/// concatenated: a [`crate::io::VertexWriter`] takes them one after another, so a vertex file
+/// never needs the output held twice.
+pub fn try_tessellate_parts(
+    curves: &[Curve],
+    options: Options,
+) -> Result<Vec<Tessellation>, crate::error::SceneError> {
     let vertices: u64 = curves
         .iter()
         .map(|c| crate::batch::Lowered::new(c).vertex_bound() as u64)
         .sum();
     crate::batch::budget(vertices, options)?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    Ok(parallel_by(curves, options, threads, ArcRule::Tables))
+    Ok(parts_by(curves, options, threads, ArcRule::Tables))
+}
+
+/// The CPU backend's parts on `threads` threads (tests split a scene this way).
+#[cfg(test)]
+pub(crate) fn tessellate_parts_on(
+    curves: &[Curve],
+    options: Options,
+    threads: usize,
+) -> Vec<Tessellation> {
+    parts_by(curves, options, threads, ArcRule::Tables)
 }
 
 fn tessellate_plans(plans: &[Plan], options: Options, rule: ArcRule) -> Tessellation {
@@ -463,13 +486,49 @@ pub fn tessellate_tables(curves: &[Curve], options: Options, threads: usize) -> 
 }
 
 fn parallel_by(curves: &[Curve], options: Options, threads: usize, rule: ArcRule) -> Tessellation {
+    let mut out = Tessellation::default();
+    append_parts(&mut out, parts_by(curves, options, threads, rule));
+    out
+}
+
+/// Appends consecutive parts to `out`, the first moved in, the others copied after it.
+fn append_parts(out: &mut Tessellation, parts: Vec<Tessellation>) {
+    for p in parts {
+        if out.ranges.is_empty() {
+            *out = p;
+            continue;
+        }
+        let base = out.vertices.len() as u32;
+        out.vertices.extend_from_slice(&p.vertices);
+        out.extras.extend_from_slice(&p.extras);
+        out.ranges
+            .extend(p.ranges.iter().map(|r| r.start + base..r.end + base));
+        out.origins.extend_from_slice(&p.origins);
+    }
+}
+
+/// Contiguous runs of curves with about equal work, one per thread, tessellated side by side;
+/// each curve is planned just before its vertices are written.
+fn parts_by(
+    curves: &[Curve],
+    options: Options,
+    threads: usize,
+    rule: ArcRule,
+) -> Vec<Tessellation> {
     let threads = threads.max(1).min(curves.len().max(1));
     let run = |part: &[Curve]| {
-        let plans: Vec<Plan> = part.iter().map(Plan::new).collect();
-        tessellate_plans(&plans, options, rule)
+        let mut t = Tessellation::default();
+        for c in part {
+            let plan = Plan::new(c);
+            let start = t.vertices.len() as u32;
+            tessellate_plan_by(&plan, &mut t, options, rule);
+            t.ranges.push(start..t.vertices.len() as u32);
+            t.origins.push(plan.origin);
+        }
+        t
     };
     if threads == 1 {
-        return run(curves);
+        return vec![run(curves)];
     }
     // Split by an estimate of the work: points × samples.
     let weight = |c: &Curve| {
@@ -490,7 +549,7 @@ fn parallel_by(curves: &[Curve], options: Options, threads: usize, rule: ArcRule
     }
     bounds.push(curves.len());
     bounds.dedup();
-    let parts: Vec<Tessellation> = std::thread::scope(|scope| {
+    std::thread::scope(|scope| {
         let handles: Vec<_> = bounds
             .windows(2)
             .map(|w| {
@@ -500,19 +559,9 @@ fn parallel_by(curves: &[Curve], options: Options, threads: usize, rule: ArcRule
             .collect();
         handles
             .into_iter()
-            .map(|h| h.join().unwrap_or_default())
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
             .collect()
-    });
-    let mut out = Tessellation::default();
-    for p in parts {
-        let base = out.vertices.len() as u32;
-        out.vertices.extend_from_slice(&p.vertices);
-        out.extras.extend_from_slice(&p.extras);
-        out.ranges
-            .extend(p.ranges.iter().map(|r| r.start + base..r.end + base));
-        out.origins.extend_from_slice(&p.origins);
-    }
-    out
+    })
 }
 
 /// Writes one plan's vertices into `out` (exactly `plan.vertex_count` long) in f32, the way the

@@ -149,19 +149,63 @@ struct Row<'a> {
     extra: &'a Extra,
 }
 
-/// Calls `f` for the vertices `rows` (indices into `t.vertices`), in order.
-fn for_rows(t: &Tessellation, rows: std::ops::Range<usize>, mut f: impl FnMut(&Row<'_>)) {
+/// The vertices of consecutive curves, borrowed: a whole [`Tessellation`], or one GPU batch
+/// read where it lies ([`crate::Gpu::read_back_with`]), with no copy in between.
+#[derive(Debug, Clone, Copy)]
+pub struct Rows<'a> {
+    /// Vertices, curve after curve.
+    pub vertices: &'a [Vertex],
+    /// Derivatives and arc length per vertex, or empty.
+    pub extras: &'a [Extra],
+    /// `vertices[ranges[i]]` belongs to the `i`-th curve of these rows.
+    pub ranges: &'a [std::ops::Range<u32>],
+    /// The curves' origins (zero where absent).
+    pub origins: &'a [glam::DVec3],
+}
+
+impl<'a> From<&'a Tessellation> for Rows<'a> {
+    fn from(t: &'a Tessellation) -> Rows<'a> {
+        Rows {
+            vertices: &t.vertices,
+            extras: &t.extras,
+            ranges: &t.ranges,
+            origins: &t.origins,
+        }
+    }
+}
+
+impl Rows<'_> {
+    /// Vertices within the curves' ranges: the rows these write.
+    pub fn len(&self) -> usize {
+        self.ranges.iter().map(|r| r.len()).sum()
+    }
+
+    /// Whether no curve has a vertex.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// Calls `f` for the vertices `rows` (indices into `t.vertices`), in order; curve numbers start
+/// at `first_curve`.
+fn for_rows(
+    t: Rows<'_>,
+    first_curve: u32,
+    rows: std::ops::Range<usize>,
+    mut f: impl FnMut(&Row<'_>),
+) {
     let zero = <Extra as bytemuck::Zeroable>::zeroed();
     let mut c = t.ranges.partition_point(|r| (r.end as usize) <= rows.start);
     let mut k = rows.start;
     while k < rows.end && c < t.ranges.len() {
         let r = &t.ranges[c];
         let end = (r.end as usize).min(rows.end);
+        let origin = t.origins.get(c).copied().unwrap_or_default().to_array();
         for row in k.max(r.start as usize)..end {
             f(&Row {
-                curve: c as u32,
+                curve: first_curve + c as u32,
                 vertex: (row - r.start as usize) as u32,
-                origin: t.origin(c).to_array(),
+                origin,
                 v: &t.vertices[row],
                 extra: t.extras.get(row).unwrap_or(&zero),
             });
@@ -179,9 +223,10 @@ const CHUNK_ROWS: usize = 1 << 15;
 /// at most `CHUNK_ROWS` rows per thread are held at a time).
 fn write_chunked(
     w: &mut dyn Write,
-    t: &Tessellation,
+    t: Rows<'_>,
+    first_curve: u32,
     columns: &[Column],
-    encode: impl Fn(&Row<'_>, &mut Vec<u8>) + Sync,
+    encode: &(dyn Fn(&Row<'_>, &mut Vec<u8>) + Sync),
 ) -> std::io::Result<()> {
     if columns.iter().any(|c| c.is_extra()) && t.extras.len() != t.vertices.len() {
         return Err(std::io::Error::other(
@@ -196,9 +241,8 @@ fn write_chunked(
             for (k, buf) in next.iter_mut().enumerate() {
                 let start = (group + k * CHUNK_ROWS).min(n);
                 let end = (start + CHUNK_ROWS).min(n);
-                let encode = &encode;
                 buf.clear();
-                s.spawn(move || for_rows(t, start..end, |row| encode(row, buf)));
+                s.spawn(move || for_rows(t, first_curve, start..end, |row| encode(row, buf)));
             }
             encoded.iter().try_for_each(|buf| w.write_all(buf))
         })?;
@@ -223,38 +267,9 @@ pub fn csv(t: &Tessellation) -> String {
 /// curves with an origin ([`crate::origin`]) are `origin + relative` in f64, written as the
 /// shortest text that reads back to the same f64.
 pub fn write_csv(w: &mut dyn Write, t: &Tessellation, columns: &[Column]) -> std::io::Result<()> {
-    let header = columns.iter().map(|c| c.name()).collect::<Vec<_>>();
-    writeln!(w, "{}", header.join(","))?;
-    write_chunked(w, t, columns, |row, out| {
-        let mut ints = itoa::Buffer::new();
-        let mut floats = zmij::Buffer::new();
-        for (k, c) in columns.iter().enumerate() {
-            if k > 0 {
-                out.push(b',');
-            }
-            let text = match c.get(row) {
-                Cell::Index(i) => ints.format(i),
-                Cell::Value(v) if v.is_finite() => trim_zero(floats.format_finite(v)),
-                Cell::Value(v) => floats.format(v),
-                Cell::Position(v, 0.0) if v.is_finite() => trim_zero(floats.format_finite(v)),
-                Cell::Position(v, o) => {
-                    let x = Cell::coordinate(v, o);
-                    if x.is_finite() {
-                        trim_zero(floats.format_finite(x))
-                    } else {
-                        floats.format(x)
-                    }
-                }
-            };
-            out.extend_from_slice(text.as_bytes());
-        }
-        out.push(b'\n');
-    })
-}
-
-/// `1.0` as `1`, as Rust's and NumPy's shortest forms print whole numbers.
-fn trim_zero(s: &str) -> &str {
-    s.strip_suffix(".0").unwrap_or(s)
+    let mut out = VertexWriter::csv(w, columns)?;
+    out.write(t.into())?;
+    out.finish()
 }
 
 /// Writes `columns` of `t` as a NumPy `.npy` file (format version 1.0, little-endian): a
@@ -262,18 +277,135 @@ fn trim_zero(s: &str) -> &str {
 /// coordinates `x`, `y`, `z` as `<f8` (origin + relative, so world coordinates keep their
 /// precision), every other column as `<f4`, so `np.load(path)["x"]` is the x column.
 pub fn write_npy(w: &mut dyn Write, t: &Tessellation, columns: &[Column]) -> std::io::Result<()> {
-    w.write_all(&npy_header(columns, t.vertices.len()))?;
-    write_chunked(w, t, columns, |row, out| {
-        for c in columns {
-            match c.get(row) {
-                Cell::Index(i) => out.extend_from_slice(&i.to_le_bytes()),
-                Cell::Value(v) => out.extend_from_slice(&v.to_le_bytes()),
-                Cell::Position(v, o) => {
-                    out.extend_from_slice(&Cell::coordinate(v, o).to_le_bytes())
+    let rows = Rows::from(t).len();
+    let mut out = VertexWriter::npy(w, columns, rows)?;
+    out.write(t.into())?;
+    out.finish()
+}
+
+/// A vertex file written part by part ([`Rows`] of consecutive curves, in scene order), as
+/// [`write_csv`] and [`write_npy`] write a whole tessellation: an engine or the CLI can write
+/// each GPU batch from where it was read back, holding no copy of the vertices.
+pub struct VertexWriter<'w> {
+    w: &'w mut dyn Write,
+    columns: Vec<Column>,
+    npy: bool,
+    curves: u32,
+    rows: usize,
+    /// Rows an `.npy` header announced.
+    declared: Option<usize>,
+}
+
+impl<'w> VertexWriter<'w> {
+    /// A CSV file: writes the header line.
+    pub fn csv(w: &'w mut dyn Write, columns: &[Column]) -> std::io::Result<VertexWriter<'w>> {
+        let header = columns.iter().map(|c| c.name()).collect::<Vec<_>>();
+        writeln!(w, "{}", header.join(","))?;
+        Ok(VertexWriter::new(w, columns, false, None))
+    }
+
+    /// An `.npy` file of `rows` records (the header states the shape): writes the header.
+    pub fn npy(
+        w: &'w mut dyn Write,
+        columns: &[Column],
+        rows: usize,
+    ) -> std::io::Result<VertexWriter<'w>> {
+        w.write_all(&npy_header(columns, rows))?;
+        Ok(VertexWriter::new(w, columns, true, Some(rows)))
+    }
+
+    fn new(
+        w: &'w mut dyn Write,
+        columns: &[Column],
+        npy: bool,
+        declared: Option<usize>,
+    ) -> VertexWriter<'w> {
+        VertexWriter {
+            w,
+            columns: columns.to_vec(),
+            npy,
+            curves: 0,
+            rows: 0,
+            declared,
+        }
+    }
+
+    /// Writes the rows of the next curves.
+    pub fn write(&mut self, part: Rows<'_>) -> std::io::Result<()> {
+        let rows = part.len();
+        if self.declared.is_some_and(|d| self.rows + rows > d) {
+            return Err(std::io::Error::other(format!(
+                "{} rows for an .npy file of {}",
+                self.rows + rows,
+                self.declared.unwrap_or(0)
+            )));
+        }
+        let columns = &self.columns[..];
+        if self.npy {
+            write_chunked(self.w, part, self.curves, columns, &|row, out| {
+                npy_record(columns, row, out)
+            })?;
+        } else {
+            write_chunked(self.w, part, self.curves, columns, &|row, out| {
+                csv_line(columns, row, out)
+            })?;
+        }
+        self.rows += rows;
+        self.curves += part.ranges.len() as u32;
+        Ok(())
+    }
+
+    /// Checks that an `.npy` file got the rows its header announced.
+    pub fn finish(self) -> std::io::Result<()> {
+        match self.declared {
+            Some(d) if d != self.rows => Err(std::io::Error::other(format!(
+                "{} rows written of an .npy file of {d}",
+                self.rows
+            ))),
+            _ => Ok(()),
+        }
+    }
+}
+
+fn csv_line(columns: &[Column], row: &Row<'_>, out: &mut Vec<u8>) {
+    let mut ints = itoa::Buffer::new();
+    let mut floats = zmij::Buffer::new();
+    for (k, c) in columns.iter().enumerate() {
+        if k > 0 {
+            out.push(b',');
+        }
+        let text = match c.get(row) {
+            Cell::Index(i) => ints.format(i),
+            Cell::Value(v) if v.is_finite() => trim_zero(floats.format_finite(v)),
+            Cell::Value(v) => floats.format(v),
+            Cell::Position(v, 0.0) if v.is_finite() => trim_zero(floats.format_finite(v)),
+            Cell::Position(v, o) => {
+                let x = Cell::coordinate(v, o);
+                if x.is_finite() {
+                    trim_zero(floats.format_finite(x))
+                } else {
+                    floats.format(x)
                 }
             }
+        };
+        out.extend_from_slice(text.as_bytes());
+    }
+    out.push(b'\n');
+}
+
+/// `1.0` as `1`, as Rust's and NumPy's shortest forms print whole numbers.
+fn trim_zero(s: &str) -> &str {
+    s.strip_suffix(".0").unwrap_or(s)
+}
+
+fn npy_record(columns: &[Column], row: &Row<'_>, out: &mut Vec<u8>) {
+    for c in columns {
+        match c.get(row) {
+            Cell::Index(i) => out.extend_from_slice(&i.to_le_bytes()),
+            Cell::Value(v) => out.extend_from_slice(&v.to_le_bytes()),
+            Cell::Position(v, o) => out.extend_from_slice(&Cell::coordinate(v, o).to_le_bytes()),
         }
-    })
+    }
 }
 
 /// The `.npy` 1.0 header of `rows` records of `columns`: magic, version, header length, and the
@@ -344,4 +476,49 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     output::write(&Destination::new(path), |w| {
         w.write_all(bytes).map_err(output::failed)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Parts written one after another give the bytes of the whole, curve numbers continuing
+    /// from part to part; an `.npy` file that gets other rows than its header says is an error.
+    #[test]
+    fn parts_write_the_file_of_the_whole() {
+        let scene = crate::scene::random_scene(300, 5, 4.0, 256)
+            .validate()
+            .unwrap();
+        let options = crate::batch::Options { extras: true };
+        let parts = crate::cpu::tessellate_parts_on(&scene.curves, options, 3);
+        assert_eq!(parts.len(), 3);
+        let whole = crate::cpu::try_tessellate_with(&scene.curves, options).unwrap();
+        let rows = Rows::from(&whole).len();
+        assert_eq!(rows, whole.vertices.len());
+        for npy in [false, true] {
+            let mut expected = Vec::new();
+            let mut got = Vec::new();
+            if npy {
+                write_npy(&mut expected, &whole, &Column::ALL).unwrap();
+            } else {
+                write_csv(&mut expected, &whole, &Column::ALL).unwrap();
+            }
+            let mut w = if npy {
+                VertexWriter::npy(&mut got, &Column::ALL, rows).unwrap()
+            } else {
+                VertexWriter::csv(&mut got, &Column::ALL).unwrap()
+            };
+            for p in &parts {
+                w.write(p.into()).unwrap();
+            }
+            w.finish().unwrap();
+            assert!(expected == got, "npy {npy}");
+        }
+        let mut sink = Vec::new();
+        let mut w = VertexWriter::npy(&mut sink, &Column::ALL, rows).unwrap();
+        w.write((&parts[0]).into()).unwrap();
+        assert!(w.finish().is_err());
+        let mut w = VertexWriter::npy(&mut sink, &Column::ALL, 1).unwrap();
+        assert!(w.write((&parts[0]).into()).is_err());
+    }
 }

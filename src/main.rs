@@ -360,6 +360,34 @@ fn open_gpu(verbose: bool) -> Result<Gpu, Error> {
     Stages { verbose }.gpu()
 }
 
+/// Writes the vertex file of `format` (`.npy`, else CSV) of `rows` rows to `dest` as stage
+/// `stage`: the header, then whatever `parts` hands the writer.
+fn write_vertex_file(
+    stages: &Stages,
+    stage: &str,
+    dest: &Destination,
+    format: Format,
+    columns: &[Column],
+    rows: usize,
+    parts: impl FnOnce(&mut io::VertexWriter<'_>) -> Result<(), Error>,
+) -> Result<(), Error> {
+    stages.run(stage, |bar| {
+        if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} {elapsed} {bytes}") {
+            bar.set_style(style);
+        }
+        output::write(dest, |w| {
+            let mut w = bar.wrap_write(w);
+            let mut out = match format {
+                Format::Npy => io::VertexWriter::npy(&mut w, columns, rows),
+                _ => io::VertexWriter::csv(&mut w, columns),
+            }
+            .map_err(output::failed)?;
+            parts(&mut out)?;
+            out.finish().map_err(output::failed)
+        })
+    })
+}
+
 /// Renders `scene` with its title, legend and `labels` and streams the PNG to `dest` band by
 /// band (the image is never held whole).
 fn write_render(
@@ -484,18 +512,33 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             let options = Options {
                 extras: columns.iter().any(|c| c.is_extra()),
             };
-            let t: Tessellation = match backend {
-                Backend::Cpu => stages.run("tessellate (cpu)", |_| {
-                    cpu::try_tessellate_with(&scene.curves, options)
-                })?,
+            let rows = match backend {
+                Backend::Cpu => {
+                    // The threads' parts, written one after another (never concatenated).
+                    let parts: Vec<Tessellation> = stages.run("tessellate (cpu)", |_| {
+                        cpu::try_tessellate_parts(&scene.curves, options)
+                    })?;
+                    let rows = parts.iter().map(|t| io::Rows::from(t).len()).sum();
+                    drop(scene);
+                    write_vertex_file(&stages, "write", &dest, format, &columns, rows, |out| {
+                        for t in &parts {
+                            out.write(t.into()).map_err(output::failed)?;
+                        }
+                        Ok(())
+                    })?;
+                    rows
+                }
                 Backend::Gpu => {
                     let gpu = match gpu {
                         Some(pending) => pending.wait()?,
                         None => stages.gpu()?,
                     };
-                    // Gpu::tessellate_with's three steps, timed one by one.
+                    // Gpu::tessellate_with's steps, timed one by one; the file is written from
+                    // the batches' buffers where they lie, with no copy of the vertices.
                     let mut batches =
                         stages.run("pack+upload", |_| gpu.prepare(&scene.curves, options))?;
+                    // The batches hold all the file needs: the curves' memory goes back first.
+                    drop(scene);
                     stages.run("compute", |_| {
                         gpu.submit_checked(|enc| {
                             for b in &batches {
@@ -503,25 +546,18 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                             }
                         })
                     })?;
-                    stages.run("readback", |_| gpu.read_back(&mut batches))?
+                    let rows = gpu.vertex_total(&mut batches)?;
+                    let stage = "readback+write";
+                    write_vertex_file(&stages, stage, &dest, format, &columns, rows, |out| {
+                        gpu.read_back_with(&mut batches, |part| {
+                            out.write(part).map_err(output::failed)
+                        })
+                    })?;
+                    rows
                 }
             };
-            stages.run("write", |bar| {
-                if let Ok(style) = ProgressStyle::with_template("{spinner} {msg} {elapsed} {bytes}")
-                {
-                    bar.set_style(style);
-                }
-                output::write(&dest, |w| {
-                    let mut w = bar.wrap_write(w);
-                    match format {
-                        Format::Npy => io::write_npy(&mut w, &t, &columns),
-                        _ => io::write_csv(&mut w, &t, &columns),
-                    }
-                    .map_err(output::failed)
-                })
-            })?;
             if cli.verbose {
-                eprintln!("wrote {} vertices to {}", t.vertices.len(), dest.name());
+                eprintln!("wrote {rows} vertices to {}", dest.name());
             }
         }
         Command::PlotBasis {

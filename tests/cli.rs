@@ -397,8 +397,7 @@ fn verbose_prints_every_stage() {
         "adapter",
         "pack+upload",
         "compute",
-        "readback",
-        "write",
+        "readback+write",
     ] {
         let line = e
             .lines()

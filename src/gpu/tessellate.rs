@@ -796,6 +796,46 @@ impl Gpu {
         Ok(())
     }
 
+    /// Hands each batch's vertices to `f` where they lie once computed, in scene order, with no
+    /// copy: from a mapping of the GPU buffers (CPU adapters) or of one staging copy. A vertex
+    /// file written this way ([`crate::io::VertexWriter`]) never holds the whole tessellation.
+    pub fn read_back_with(
+        &self,
+        batches: &mut [GpuBatch],
+        mut f: impl FnMut(crate::io::Rows<'_>) -> Result<(), Error>,
+    ) -> Result<(), Error> {
+        self.resolve_ranges(batches)?;
+        for b in batches.iter() {
+            let n = b.vertex_count as u64;
+            self.read_with(&b.vertices, n * 16, |vertices| {
+                let mut with = |extras: &[u8]| {
+                    f(crate::io::Rows {
+                        vertices: bytemuck::cast_slice(vertices),
+                        extras: bytemuck::cast_slice(extras),
+                        ranges: &b.ranges,
+                        origins: &b.origins,
+                    })
+                };
+                match &b.extras {
+                    Some(e) => self.read_with(e, n * 32, with)?,
+                    None => with(&[]),
+                }
+            })??;
+        }
+        Ok(())
+    }
+
+    /// Vertices the batches hold once computed ([`Gpu::resolve_ranges`] first for adaptive
+    /// ones).
+    pub fn vertex_total(&self, batches: &mut [GpuBatch]) -> Result<usize, Error> {
+        self.resolve_ranges(batches)?;
+        Ok(batches
+            .iter()
+            .flat_map(|b| &b.ranges)
+            .map(|r| r.len())
+            .sum())
+    }
+
     /// Tessellates on the GPU and reads the vertices back.
     pub fn tessellate(&self, curves: &[Curve]) -> Result<Tessellation, Error> {
         self.tessellate_with(curves, Options::default())
