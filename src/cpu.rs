@@ -162,11 +162,48 @@ impl<'a> Evaluator<'a> {
         }
     }
 
+    /// `f′` of segment `seg` as a function of `u`, formed once for many evaluations: for a
+    /// cubic `f′(u) = a₁ + 2a₂u + 3a₃u²` with `a_k = Σ_j B[k][j]·G_j`; for a Lagrange span
+    /// Horner's rule on the Newton form carrying `p` and `p′` only.
+    fn velocity(&self, seg: usize) -> impl Fn(f64) -> DVec3 + '_ {
+        let mut a = [DVec3::ZERO; 4];
+        if let Form::Cubic { basis, stride } = &self.plan.form {
+            for (j, g) in self
+                .plan
+                .control
+                .iter()
+                .skip(seg * stride)
+                .take(4)
+                .enumerate()
+            {
+                for (k, a) in a.iter_mut().enumerate() {
+                    *a += basis[k][j] * *g;
+                }
+            }
+        }
+        move |u: f64| match &self.plan.form {
+            Form::Cubic { .. } => a[1] + u * (2.0 * a[2] + 3.0 * u * a[3]),
+            Form::Lagrange { .. } => {
+                let n = self.newton.len();
+                let m = (n - 1) as f64;
+                let x = (seg as f64 + u) / m;
+                let (mut p, mut d1) = (self.newton[n - 1], DVec3::ZERO);
+                for k in (0..n - 1).rev() {
+                    let dx = x - k as f64 / m;
+                    d1 = d1 * dx + p;
+                    p = p * dx + self.newton[k];
+                }
+                d1 / m
+            }
+        }
+    }
+
     /// `∫_a^b |f′(u)| du` on segment `seg` by 5-point Gauss-Legendre.
     fn gauss(&self, seg: usize, a: f64, b: f64) -> f64 {
         let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+        let velocity = self.velocity(seg);
         GL5.iter()
-            .map(|(x, w)| w * self.eval(seg, mid + half * x).d1.length())
+            .map(|(x, w)| w * velocity(mid + half * x).length())
             .sum::<f64>()
             * half
     }
