@@ -405,6 +405,23 @@ fn write_render(
     })
 }
 
+/// Hands the heap's free pages back to the system. glibc keeps what a parsed scene's many small
+/// allocations freed (64 MB of the 100 000-curve scene) until told: without this, the GPU
+/// buffers allocated next come on top of it in the peak.
+fn return_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        extern "C" {
+            fn malloc_trim(pad: usize) -> std::ffi::c_int;
+        }
+        // SAFETY: malloc_trim only releases memory the allocator holds free; it takes no
+        // pointer and may be called at any time.
+        unsafe {
+            malloc_trim(0);
+        }
+    }
+}
+
 fn run(cli: Cli) -> Result<ExitCode, Error> {
     match cli.command {
         Command::Render {
@@ -539,6 +556,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                         stages.run("pack+upload", |_| gpu.prepare(&scene.curves, options))?;
                     // The batches hold all the file needs: the curves' memory goes back first.
                     drop(scene);
+                    return_freed_memory();
                     stages.run("compute", |_| {
                         gpu.submit_checked(|enc| {
                             for b in &batches {
@@ -549,9 +567,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                     let rows = gpu.vertex_total(&mut batches)?;
                     let stage = "readback+write";
                     write_vertex_file(&stages, stage, &dest, format, &columns, rows, |out| {
-                        gpu.read_back_with(&mut batches, |part| {
-                            out.write(part).map_err(output::failed)
-                        })
+                        gpu.read_back_with(batches, |part| out.write(part).map_err(output::failed))
                     })?;
                     rows
                 }

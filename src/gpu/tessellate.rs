@@ -799,24 +799,42 @@ impl Gpu {
     /// Hands each batch's vertices to `f` where they lie once computed, in scene order, with no
     /// copy: from a mapping of the GPU buffers (CPU adapters) or of one staging copy. A vertex
     /// file written this way ([`crate::io::VertexWriter`]) never holds the whole tessellation.
+    /// The batches are used up: their inputs and arc-length tables are freed before the outputs
+    /// are mapped.
     pub fn read_back_with(
         &self,
-        batches: &mut [GpuBatch],
+        mut batches: Vec<GpuBatch>,
         mut f: impl FnMut(crate::io::Rows<'_>) -> Result<(), Error>,
     ) -> Result<(), Error> {
-        self.resolve_ranges(batches)?;
-        for b in batches.iter() {
-            let n = b.vertex_count as u64;
-            self.read_with(&b.vertices, n * 16, |vertices| {
+        self.resolve_ranges(&mut batches)?;
+        let outputs: Vec<_> = batches
+            .into_iter()
+            .map(|b| {
+                let GpuBatch {
+                    vertices,
+                    extras,
+                    vertex_count,
+                    ranges,
+                    origins,
+                    inputs,
+                    ..
+                } = b;
+                // The bind group goes with the rest of the batch, and the tables with it.
+                inputs.iter().for_each(wgpu::Buffer::destroy);
+                (vertices, extras, vertex_count as u64, ranges, origins)
+            })
+            .collect();
+        for (vertices, extras, n, ranges, origins) in &outputs {
+            self.read_with(vertices, n * 16, |vertices| {
                 let mut with = |extras: &[u8]| {
                     f(crate::io::Rows {
                         vertices: bytemuck::cast_slice(vertices),
                         extras: bytemuck::cast_slice(extras),
-                        ranges: &b.ranges,
-                        origins: &b.origins,
+                        ranges,
+                        origins,
                     })
                 };
-                match &b.extras {
+                match extras {
                     Some(e) => self.read_with(e, n * 32, with)?,
                     None => with(&[]),
                 }
