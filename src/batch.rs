@@ -992,7 +992,7 @@ impl Batch {
     /// curves are written straight into the batch's arrays, runs of curves in parallel.
     pub fn update_curves(&mut self, first: usize, curves: &[Curve]) -> Result<Changed, SceneError> {
         let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
-        let runs = threads.clamp(1, curves.len().div_ceil(UPDATE_RUN).max(1));
+        let runs = threads.clamp(1, (curves.len() / UPDATE_RUN).max(1));
         self.update_curves_on(first, curves, runs)
     }
 
