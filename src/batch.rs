@@ -989,7 +989,8 @@ impl Batch {
     /// what changed, for [`crate::gpu::Tessellator::write_changed`].
     ///
     /// Every curve's shape is checked against its header before anything is written; then the
-    /// curves are written straight into the batch's arrays, runs of curves in parallel.
+    /// curves are written straight into the batch's arrays (from 65 536 curves on, in runs on
+    /// parallel threads; below that one thread is faster).
     pub fn update_curves(&mut self, first: usize, curves: &[Curve]) -> Result<Changed, SceneError> {
         let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
         let runs = threads.clamp(1, (curves.len() / UPDATE_RUN).max(1));
