@@ -122,7 +122,8 @@ fn compare_exit_codes_and_difference_image() {
 
 #[test]
 fn compare_refuses_other_sizes_and_non_images() {
-    let a = line_image("line20.png", 20);
+    // A file of its own: the test above rewrites line20.png while it runs.
+    let a = line_image("line20-sizes.png", 20);
     let o = run([
         "compare".as_ref(),
         a.as_os_str(),
