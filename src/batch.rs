@@ -1219,10 +1219,7 @@ mod tests {
     #[test]
     fn parallel_packing_equals_packing_plan_by_plan() {
         // Mixed kinds, times, frames, adaptive and arc-length curves: parts of 4096 curves.
-        let scene = crate::scene::random_scene(20_000, 5, 4.0, 512)
-            .validate()
-            .unwrap();
-        let curves = &scene.curves;
+        let curves = &mixed(20_000, 5);
         let plans: Vec<Plan> = curves.iter().map(Plan::new).collect();
         for options in [Options::default(), Options { extras: true }] {
             let one = Batch::from_plans(curves, &plans, options).unwrap();
