@@ -152,18 +152,22 @@ fn ms(d: Duration) -> f64 {
 struct Progress {
     start: Instant,
     shown: bool,
+    /// Progress goes to terminals only: in pipes and CI logs the carriage returns are litter.
+    terminal: bool,
 }
 
 impl Progress {
     fn new() -> Progress {
+        use std::io::IsTerminal;
         Progress {
             start: Instant::now(),
             shown: false,
+            terminal: std::io::stderr().is_terminal(),
         }
     }
 
     fn tick(&mut self, what: &str, i: usize, n: usize) {
-        if self.start.elapsed() > Duration::from_secs(1) {
+        if self.terminal && self.start.elapsed() > Duration::from_secs(1) {
             eprint!("\rbench: {what} {i}/{n}   ");
             self.shown = true;
         }

@@ -146,3 +146,17 @@ fn frames_mode_reports_host_and_frame_times() {
         assert_eq!(r["curves"].as_u64(), Some(40));
     }
 }
+
+/// A run longer than a second into a pipe prints no progress (it would litter CI logs with
+/// carriage returns): stderr holds nothing but driver lines.
+#[test]
+fn a_long_run_into_a_pipe_prints_no_progress() {
+    if common::gpu().is_none() {
+        return;
+    }
+    // About 3 s on lavapipe: before the fix, "bench: gpu run i/n" appeared after the first.
+    let o = bench(&["--curves", "20000", "--runs", "40", "--no-cpu"]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let e = common::stderr(&o);
+    assert!(!e.contains('\r') && !e.contains("bench:"), "{e:?}");
+}
