@@ -319,24 +319,22 @@ fn lagrange_speeds(h: CurveHeader, span: u32, u: vec4<f32>) -> vec4<f32> {
                      safe_length(vec3<f32>(dx.w, dy.w, dz.w) * scale.w));
 }
 
-// |f′(u)| of segment `seg`, whose derivative form (cubic forms) is `t`.
-fn speed(h: CurveHeader, seg: u32, t: Tangent, u: f32) -> f32 {
-    if has(h, LAGRANGE) {
-        return lagrange_speeds(h, seg, vec4<f32>(u)).x;
-    }
+// |f′(u)| of a cubic segment whose derivative form is `t`.
+fn speed(t: Tangent, u: f32) -> f32 {
     return t.k * length(t.b1 + u * (t.b2 + u * t.b3));
 }
 
-// ∫_a^b |f′(u)| du by 5-point Gauss-Legendre. Unrolled: lavapipe ends any loop after 65535
-// iterations per invocation, and this one runs for every quadrature of every vertex.
-fn gauss5(h: CurveHeader, seg: u32, t: Tangent, a: f32, b: f32) -> f32 {
+// ∫_a^b |f′(u)| du of a cubic segment by 5-point Gauss-Legendre. Unrolled: lavapipe ends any
+// loop after 65535 iterations per invocation, and this one runs for every quadrature of every
+// vertex.
+fn gauss5(t: Tangent, a: f32, b: f32) -> f32 {
     let mid = 0.5 * (a + b);
     let half = 0.5 * (b - a);
     let x1 = 0.5384693101056831 * half;
     let x2 = 0.9061798459386640 * half;
-    let sum = 0.5688888888888889 * speed(h, seg, t, mid)
-        + 0.4786286704993665 * (speed(h, seg, t, mid + x1) + speed(h, seg, t, mid - x1))
-        + 0.2369268850561891 * (speed(h, seg, t, mid + x2) + speed(h, seg, t, mid - x2));
+    let sum = 0.5688888888888889 * speed(t, mid)
+        + 0.4786286704993665 * (speed(t, mid + x1) + speed(t, mid - x1))
+        + 0.2369268850561891 * (speed(t, mid + x2) + speed(t, mid - x2));
     return sum * half;
 }
 
@@ -345,7 +343,7 @@ fn gauss5(h: CurveHeader, seg: u32, t: Tangent, a: f32, b: f32) -> f32 {
 fn integrate(h: CurveHeader, seg: u32, t: Tangent, a: f32, b: f32) -> f32 {
     let mid = 0.5 * (a + b);
     if !has(h, LAGRANGE) {
-        return gauss5(h, seg, t, a, mid) + gauss5(h, seg, t, mid, b);
+        return gauss5(t, a, mid) + gauss5(t, mid, b);
     }
     let q = 0.25 * (b - a);
     let m1 = a + q;
@@ -597,7 +595,7 @@ fn invert(h: CurveHeader, wanted: f32) -> vec2<f32> {
         } else {
             a = u;
         }
-        var v = t.k * length(t.b1 + u * (t.b2 + u * t.b3));
+        var v = speed(t, u);
         if has(h, LAGRANGE) {
             v = safe_length(lagrange(h, seg, u).d1);
         }

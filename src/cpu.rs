@@ -493,11 +493,13 @@ pub(crate) fn tessellate_parts_on(
     parts_by(curves, options, threads, ArcRule::Tables)
 }
 
-fn tessellate_plans(plans: &[Plan], options: Options, rule: ArcRule) -> Tessellation {
+/// Tessellates `curves` in order, each planned just before its vertices are written.
+fn tessellate_curves(curves: &[Curve], options: Options, rule: ArcRule) -> Tessellation {
     let mut t = Tessellation::default();
-    for plan in plans {
+    for c in curves {
+        let plan = Plan::new(c);
         let start = t.vertices.len() as u32;
-        tessellate_plan_by(plan, &mut t, options, rule);
+        tessellate_plan_by(&plan, &mut t, options, rule);
         t.ranges.push(start..t.vertices.len() as u32);
         t.origins.push(plan.origin);
     }
@@ -506,8 +508,7 @@ fn tessellate_plans(plans: &[Plan], options: Options, rule: ArcRule) -> Tessella
 
 /// Tessellates every curve on the CPU with `options`.
 pub fn tessellate_with(curves: &[Curve], options: Options) -> Tessellation {
-    let plans: Vec<Plan> = curves.iter().map(Plan::new).collect();
-    tessellate_plans(&plans, options, ArcRule::Reference)
+    tessellate_curves(curves, options, ArcRule::Reference)
 }
 
 /// Tessellates on `threads` threads: contiguous runs of curves with about equal vertex counts,
@@ -553,17 +554,7 @@ fn parts_by(
     rule: ArcRule,
 ) -> Vec<Tessellation> {
     let threads = threads.max(1).min(curves.len().max(1));
-    let run = |part: &[Curve]| {
-        let mut t = Tessellation::default();
-        for c in part {
-            let plan = Plan::new(c);
-            let start = t.vertices.len() as u32;
-            tessellate_plan_by(&plan, &mut t, options, rule);
-            t.ranges.push(start..t.vertices.len() as u32);
-            t.origins.push(plan.origin);
-        }
-        t
-    };
+    let run = |part: &[Curve]| tessellate_curves(part, options, rule);
     if threads == 1 {
         return vec![run(curves)];
     }

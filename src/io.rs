@@ -341,15 +341,10 @@ impl<'w> VertexWriter<'w> {
             )));
         }
         let columns = &self.columns[..];
-        if self.npy {
-            write_chunked(self.w, part, self.curves, columns, &|row, out| {
-                npy_record(columns, row, out)
-            })?;
-        } else {
-            write_chunked(self.w, part, self.curves, columns, &|row, out| {
-                csv_line(columns, row, out)
-            })?;
-        }
+        let encode = if self.npy { npy_record } else { csv_line };
+        write_chunked(self.w, part, self.curves, columns, &|row, out| {
+            encode(columns, row, out)
+        })?;
         self.rows += rows;
         self.curves += part.ranges.len() as u32;
         Ok(())

@@ -546,10 +546,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                     rows
                 }
                 Backend::Gpu => {
-                    let gpu = match gpu {
-                        Some(pending) => pending.wait()?,
-                        None => stages.gpu()?,
-                    };
+                    let gpu = gpu.map_or_else(|| stages.gpu(), PendingGpu::wait)?;
                     // Gpu::tessellate_with's steps, timed one by one; the file is written from
                     // the batches' buffers where they lie, with no copy of the vertices.
                     let mut batches =

@@ -35,19 +35,20 @@ pub fn required_features(adapter: &wgpu::Adapter) -> wgpu::Features {
     Tessellator::required_features(adapter) | StrokeRenderer::required_features(adapter)
 }
 
-/// Limits an engine asks for in `request_device` (the larger of the tessellator's and the
-/// stroke pipelines'); devices below them get [`Error::DeviceLacks`] from
+/// Limits an engine asks for in `request_device` (the tessellator and the stroke pipelines ask
+/// for the same); devices below them get [`Error::DeviceLacks`] from
 /// [`Tessellator::new`] and [`StrokeRenderer::new`].
 pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
-    let (t, s) = (
-        Tessellator::required_limits(adapter),
-        StrokeRenderer::required_limits(adapter),
-    );
+    binding_limits(adapter)
+}
+
+/// WebGPU's default limits with the adapter's own storage-binding and buffer sizes, so that large
+/// batches fit in one binding: what both pipelines ask for.
+pub(crate) fn binding_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
+    let have = adapter.limits();
     wgpu::Limits {
-        max_storage_buffer_binding_size: t
-            .max_storage_buffer_binding_size
-            .max(s.max_storage_buffer_binding_size),
-        max_buffer_size: t.max_buffer_size.max(s.max_buffer_size),
+        max_storage_buffer_binding_size: have.max_storage_buffer_binding_size,
+        max_buffer_size: have.max_buffer_size,
         ..wgpu::Limits::default()
     }
 }

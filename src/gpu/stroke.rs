@@ -204,12 +204,7 @@ impl StrokeRenderer {
     /// batches fit in one binding. The strokes need 4 storage buffers in the vertex stage, 1 in
     /// the fragment stage and 8 inter-stage locations.
     pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
-        let have = adapter.limits();
-        wgpu::Limits {
-            max_storage_buffer_binding_size: have.max_storage_buffer_binding_size,
-            max_buffer_size: have.max_buffer_size,
-            ..wgpu::Limits::default()
-        }
+        super::binding_limits(adapter)
     }
 
     /// Downlevel capabilities the adapter must have (`adapter.get_downlevel_capabilities()`):

@@ -200,12 +200,7 @@ impl Tessellator {
     /// 256 invocations per workgroup) with the adapter's own storage-binding and buffer sizes, so
     /// that large batches fit in one binding.
     pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
-        let have = adapter.limits();
-        wgpu::Limits {
-            max_storage_buffer_binding_size: have.max_storage_buffer_binding_size,
-            max_buffer_size: have.max_buffer_size,
-            ..wgpu::Limits::default()
-        }
+        super::binding_limits(adapter)
     }
 
     /// Downlevel capabilities the adapter must have: compute shaders.
