@@ -1204,6 +1204,9 @@ impl Batch {
 }
 
 #[cfg(test)]
+pub(crate) use tests::mixed;
+
+#[cfg(test)]
 mod tests {
     use super::*;
     use crate::kind::{Ends, KindName};
@@ -1233,7 +1236,7 @@ mod tests {
 
     /// `n` random curves of every kind and end condition, some with keyframe times, adaptive,
     /// frame or arc-length sampling.
-    fn mixed(n: usize, seed: u64) -> Vec<Curve> {
+    pub(crate) fn mixed(n: usize, seed: u64) -> Vec<Curve> {
         use crate::scene::Sampling;
         let mut curves = crate::scene::random_scene(n, seed, 4.0, 512)
             .validate()

@@ -483,6 +483,136 @@ pub fn try_tessellate_parts(
     Ok(parts_by(curves, options, threads, ArcRule::Tables))
 }
 
+/// Vertices per chunk of [`Prepared::stream`]: small enough that two chunks per thread in
+/// flight hold a few MB, large enough that handing one over costs nothing.
+const STREAM_VERTICES: usize = 1 << 15;
+
+/// Curves lowered for the CPU backend (planned where they need a plan, on all threads), with
+/// their exact vertex count: a `.npy` header can be written before the first vertex exists.
+pub struct Prepared<'c> {
+    curves: &'c [Curve],
+    lowered: Vec<crate::batch::Lowered>,
+    options: Options,
+    vertex_count: usize,
+}
+
+/// Lowers `curves` for [`Prepared::stream`]; errors when the output would exceed
+/// [`crate::batch::MAX_OUTPUT_BYTES`].
+pub fn try_prepare(
+    curves: &[Curve],
+    options: Options,
+) -> Result<Prepared<'_>, crate::error::SceneError> {
+    use crate::batch::Lowered;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let lowered = crate::batch::lower(curves, threads);
+    crate::batch::budget(
+        lowered.iter().map(|l| l.vertex_bound() as u64).sum(),
+        options,
+    )?;
+    let vertex_count = lowered
+        .iter()
+        .map(|l| match l {
+            Lowered::Plan(p) => p.vertex_count,
+            direct => direct.vertex_bound(),
+        })
+        .sum();
+    Ok(Prepared {
+        curves,
+        lowered,
+        options,
+        vertex_count,
+    })
+}
+
+impl Prepared<'_> {
+    /// Vertices the curves tessellate to.
+    pub fn vertex_count(&self) -> usize {
+        self.vertex_count
+    }
+
+    /// Tessellates the curves as the CPU backend does ([`try_tessellate_with`]), chunk after
+    /// chunk of consecutive curves (about 32 768 vertices each) on all threads. `work` turns a
+    /// chunk (the index of its first curve, its vertices) into a result on the worker's thread,
+    /// for instance its rows encoded for a vertex file; `sink` takes the results on the calling
+    /// thread in scene order. Each thread has at most two chunks in flight, so the whole
+    /// tessellation is never held. The first error of `work` or `sink` stops the rest; a
+    /// worker's panic is re-raised.
+    pub fn stream<R: Send, E: Send>(
+        &self,
+        work: impl Fn(usize, &Tessellation) -> Result<R, E> + Sync,
+        mut sink: impl FnMut(R) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let mut bounds = vec![0];
+        let mut acc = 0;
+        for (i, l) in self.lowered.iter().enumerate() {
+            acc += l.vertex_bound();
+            if acc >= STREAM_VERTICES {
+                bounds.push(i + 1);
+                acc = 0;
+            }
+        }
+        if *bounds.last().unwrap_or(&0) < self.curves.len() {
+            bounds.push(self.curves.len());
+        }
+        let chunks: Vec<Range<usize>> = bounds.windows(2).map(|w| w[0]..w[1]).collect();
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .clamp(1, chunks.len().max(1));
+        let (work, chunks) = (&work, &chunks);
+        std::thread::scope(|scope| {
+            // Worker k takes chunks k, k + threads, …: the calling thread reads their channels
+            // in turn, so results come in order and none waits in a queue of its own.
+            let receivers: Vec<_> = (0..threads)
+                .map(|k| {
+                    let (tx, rx) = std::sync::mpsc::sync_channel(1);
+                    scope.spawn(move || {
+                        let mut t = Tessellation::default();
+                        for range in chunks.iter().skip(k).step_by(threads) {
+                            t.vertices.clear();
+                            t.extras.clear();
+                            t.ranges.clear();
+                            t.origins.clear();
+                            self.tessellate_into(range.clone(), &mut t);
+                            let result = work(range.start, &t);
+                            let failed = result.is_err();
+                            if tx.send(result).is_err() || failed {
+                                return;
+                            }
+                        }
+                    });
+                    rx
+                })
+                .collect();
+            for i in 0..chunks.len() {
+                // A closed channel is a worker that panicked: the scope re-raises it.
+                let Ok(result) = receivers[i % threads].recv() else {
+                    break;
+                };
+                sink(result?)?;
+            }
+            Ok(())
+        })
+    }
+
+    /// Appends curves `range` to `t`, each planned just before unless lowering planned it.
+    fn tessellate_into(&self, range: Range<usize>, t: &mut Tessellation) {
+        for (c, l) in self.curves[range.clone()].iter().zip(&self.lowered[range]) {
+            let owned;
+            let plan = match l {
+                crate::batch::Lowered::Plan(p) => &**p,
+                _ => {
+                    owned = Plan::new(c);
+                    &owned
+                }
+            };
+            let start = t.vertices.len() as u32;
+            tessellate_plan_by(plan, t, self.options, ArcRule::Tables);
+            t.ranges.push(start..t.vertices.len() as u32);
+            t.origins.push(plan.origin);
+        }
+    }
+}
+
 /// The CPU backend's parts on `threads` threads (tests split a scene this way).
 #[cfg(test)]
 pub(crate) fn tessellate_parts_on(
@@ -633,4 +763,97 @@ pub fn tessellate_fast(curves: &[Curve], threads: usize) -> Tessellation {
     let mut t = Tessellation::default();
     tessellate_fast_into(curves, threads, &mut t);
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The chunks of [`Prepared::stream`], in the order the sink gets them, are the CPU
+    /// backend's tessellation cut at curve boundaries, each numbered by its first curve.
+    #[test]
+    fn streamed_chunks_are_the_whole_tessellation_in_order() {
+        let curves = crate::batch::mixed(6000, 9);
+        for options in [Options::default(), Options { extras: true }] {
+            let whole = try_tessellate_with(&curves, options).unwrap();
+            let prepared = try_prepare(&curves, options).unwrap();
+            assert_eq!(prepared.vertex_count(), whole.vertices.len());
+            let mut got = Tessellation::default();
+            let mut firsts = Vec::new();
+            let run = prepared.stream(
+                |first, t| Ok::<_, ()>((first, t.clone())),
+                |(first, t)| {
+                    assert_eq!(first, got.ranges.len());
+                    firsts.push(first);
+                    append_parts(&mut got, vec![t]);
+                    Ok(())
+                },
+            );
+            assert_eq!(run, Ok(()));
+            assert!(firsts.len() > 3, "{} chunks", firsts.len());
+            assert!(got == whole, "extras {}", options.extras);
+        }
+    }
+
+    /// An error of `work` or of `sink` ends the stream with that error, after the chunks
+    /// before it and none after; a worker's panic reaches the caller.
+    #[test]
+    fn a_failing_chunk_stops_the_stream() {
+        let curves = crate::batch::mixed(6000, 10);
+        let prepared = try_prepare(&curves, Options::default()).unwrap();
+        let second = second_chunk(&prepared);
+        let mut firsts = Vec::new();
+        let run = prepared.stream(
+            |first, _| {
+                if first == second {
+                    Err(first)
+                } else {
+                    Ok(first)
+                }
+            },
+            |first| {
+                firsts.push(first);
+                Ok(())
+            },
+        );
+        assert_eq!(run, Err(second));
+        assert_eq!(firsts, vec![0]);
+        let mut calls = 0;
+        let run = prepared.stream(
+            |first, _| Ok(first),
+            |first| {
+                calls += 1;
+                if calls == 3 {
+                    Err(first)
+                } else {
+                    Ok(())
+                }
+            },
+        );
+        assert!(matches!(run, Err(f) if f > second));
+        assert_eq!(calls, 3);
+        let panicked = std::panic::catch_unwind(|| {
+            prepared.stream(
+                |first, _| {
+                    assert!(first < second, "chunk at {first}");
+                    Ok::<_, ()>(())
+                },
+                |_| Ok(()),
+            )
+        });
+        assert!(panicked.is_err());
+    }
+
+    /// The first curve of the stream's second chunk.
+    fn second_chunk(prepared: &Prepared<'_>) -> usize {
+        let mut firsts = Vec::new();
+        let _ = prepared.stream(
+            |first, _| Ok::<_, ()>(first),
+            |f| {
+                firsts.push(f);
+                Ok(())
+            },
+        );
+        firsts[1]
+    }
 }

@@ -218,33 +218,75 @@ fn for_rows(
 /// Rows per chunk of the parallel encoders.
 const CHUNK_ROWS: usize = 1 << 15;
 
-/// Encodes `t`'s vertices chunk by chunk on all threads with `encode` and writes the chunks to
-/// `w` in order; each group of chunks is written while the next one is encoded (two groups of
-/// at most `CHUNK_ROWS` rows per thread are held at a time).
+/// How rows become a vertex file's bytes: the columns and the format. It is `Sync`, so threads
+/// can encode consecutive parts side by side while one [`VertexWriter`] writes them in order
+/// ([`VertexWriter::write_encoded`]).
+#[derive(Debug, Clone)]
+pub struct Encoder {
+    columns: Vec<Column>,
+    npy: bool,
+}
+
+impl Encoder {
+    /// Appends the rows of `part` to `out`; its curves are numbered from `first_curve`.
+    pub fn encode(
+        &self,
+        part: Rows<'_>,
+        first_curve: u32,
+        out: &mut Vec<u8>,
+    ) -> std::io::Result<()> {
+        self.encode_rows(part, first_curve, 0..part.vertices.len(), out)
+    }
+
+    fn encode_rows(
+        &self,
+        part: Rows<'_>,
+        first_curve: u32,
+        rows: std::ops::Range<usize>,
+        out: &mut Vec<u8>,
+    ) -> std::io::Result<()> {
+        if self.columns.iter().any(|c| c.is_extra()) && part.extras.len() != part.vertices.len() {
+            return Err(std::io::Error::other(
+                "derivative columns asked of a tessellation without derivatives",
+            ));
+        }
+        let columns = &self.columns[..];
+        if self.npy {
+            for_rows(part, first_curve, rows, |row| npy_record(columns, row, out));
+        } else {
+            for_rows(part, first_curve, rows, |row| csv_line(columns, row, out));
+        }
+        Ok(())
+    }
+}
+
+/// Encodes `t`'s vertices chunk by chunk on all threads and writes the chunks to `w` in order;
+/// each group of chunks is written while the next one is encoded (two groups of at most
+/// `CHUNK_ROWS` rows per thread are held at a time).
 fn write_chunked(
     w: &mut dyn Write,
     t: Rows<'_>,
     first_curve: u32,
-    columns: &[Column],
-    encode: &(dyn Fn(&Row<'_>, &mut Vec<u8>) + Sync),
+    encoder: &Encoder,
 ) -> std::io::Result<()> {
-    if columns.iter().any(|c| c.is_extra()) && t.extras.len() != t.vertices.len() {
-        return Err(std::io::Error::other(
-            "derivative columns asked of a tessellation without derivatives",
-        ));
-    }
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(16));
     let n = t.vertices.len();
     let (mut encoded, mut next) = (vec![Vec::new(); threads], vec![Vec::new(); threads]);
     for group in (0..n).step_by(CHUNK_ROWS * threads) {
         std::thread::scope(|s| {
-            for (k, buf) in next.iter_mut().enumerate() {
-                let start = (group + k * CHUNK_ROWS).min(n);
-                let end = (start + CHUNK_ROWS).min(n);
-                buf.clear();
-                s.spawn(move || for_rows(t, first_curve, start..end, |row| encode(row, buf)));
-            }
-            encoded.iter().try_for_each(|buf| w.write_all(buf))
+            let jobs: Vec<_> = next
+                .iter_mut()
+                .enumerate()
+                .map(|(k, buf)| {
+                    let start = (group + k * CHUNK_ROWS).min(n);
+                    let end = (start + CHUNK_ROWS).min(n);
+                    buf.clear();
+                    s.spawn(move || encoder.encode_rows(t, first_curve, start..end, buf))
+                })
+                .collect();
+            encoded.iter().try_for_each(|buf| w.write_all(buf))?;
+            jobs.into_iter()
+                .try_for_each(|j| j.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
         })?;
         std::mem::swap(&mut encoded, &mut next);
     }
@@ -288,8 +330,7 @@ pub fn write_npy(w: &mut dyn Write, t: &Tessellation, columns: &[Column]) -> std
 /// each GPU batch from where it was read back, holding no copy of the vertices.
 pub struct VertexWriter<'w> {
     w: &'w mut dyn Write,
-    columns: Vec<Column>,
-    npy: bool,
+    encoder: Encoder,
     curves: u32,
     rows: usize,
     /// Rows an `.npy` header announced.
@@ -322,8 +363,10 @@ impl<'w> VertexWriter<'w> {
     ) -> VertexWriter<'w> {
         VertexWriter {
             w,
-            columns: columns.to_vec(),
-            npy,
+            encoder: Encoder {
+                columns: columns.to_vec(),
+                npy,
+            },
             curves: 0,
             rows: 0,
             declared,
@@ -333,21 +376,42 @@ impl<'w> VertexWriter<'w> {
     /// Writes the rows of the next curves.
     pub fn write(&mut self, part: Rows<'_>) -> std::io::Result<()> {
         let rows = part.len();
-        if self.declared.is_some_and(|d| self.rows + rows > d) {
-            return Err(std::io::Error::other(format!(
-                "{} rows for an .npy file of {}",
-                self.rows + rows,
-                self.declared.unwrap_or(0)
-            )));
-        }
-        let columns = &self.columns[..];
-        let encode = if self.npy { npy_record } else { csv_line };
-        write_chunked(self.w, part, self.curves, columns, &|row, out| {
-            encode(columns, row, out)
-        })?;
+        self.admit(rows)?;
+        write_chunked(self.w, part, self.curves, &self.encoder)?;
         self.rows += rows;
         self.curves += part.ranges.len() as u32;
         Ok(())
+    }
+
+    /// The encoding of this file, for threads that encode parts themselves.
+    pub fn encoder(&self) -> &Encoder {
+        &self.encoder
+    }
+
+    /// Writes `bytes`, which [`Encoder::encode`] made of the `rows` rows of the next `curves`
+    /// curves (numbered from this writer's count of curves so far).
+    pub fn write_encoded(&mut self, bytes: &[u8], rows: usize, curves: u32) -> std::io::Result<()> {
+        self.admit(rows)?;
+        self.w.write_all(bytes)?;
+        self.rows += rows;
+        self.curves += curves;
+        Ok(())
+    }
+
+    /// Curves written so far: the number the next part's first curve gets.
+    pub fn curves(&self) -> u32 {
+        self.curves
+    }
+
+    /// Refuses rows beyond what an `.npy` header announced.
+    fn admit(&self, rows: usize) -> std::io::Result<()> {
+        match self.declared {
+            Some(d) if self.rows + rows > d => Err(std::io::Error::other(format!(
+                "{} rows for an .npy file of {d}",
+                self.rows + rows
+            ))),
+            _ => Ok(()),
+        }
     }
 
     /// Checks that an `.npy` file got the rows its header announced.
@@ -508,6 +572,23 @@ mod tests {
             }
             w.finish().unwrap();
             assert!(expected == got, "npy {npy}");
+            // The same parts encoded apart (as threads do) and written in order.
+            let mut apart = Vec::new();
+            let mut w = if npy {
+                VertexWriter::npy(&mut apart, &Column::ALL, rows).unwrap()
+            } else {
+                VertexWriter::csv(&mut apart, &Column::ALL).unwrap()
+            };
+            let encoder = w.encoder().clone();
+            for p in &parts {
+                let mut bytes = Vec::new();
+                encoder.encode(p.into(), w.curves(), &mut bytes).unwrap();
+                let part = Rows::from(p);
+                w.write_encoded(&bytes, part.len(), p.ranges.len() as u32)
+                    .unwrap();
+            }
+            w.finish().unwrap();
+            assert!(expected == apart, "npy {npy}, encoded apart");
         }
         let mut sink = Vec::new();
         let mut w = VertexWriter::npy(&mut sink, &Column::ALL, rows).unwrap();

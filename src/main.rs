@@ -6,7 +6,7 @@ use splinetess::compare::{self, MaxPixels, Tolerance};
 use splinetess::io::Column;
 use splinetess::kind::{Ends, KindName, Tcb};
 use splinetess::output::{self, Destination, Format};
-use splinetess::{batch::Options, bench, cpu, io, text, Error, Gpu, Scene, Tessellation};
+use splinetess::{batch::Options, bench, cpu, io, text, Error, Gpu, Scene};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -531,17 +531,28 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             };
             let rows = match backend {
                 Backend::Cpu => {
-                    // The threads' parts, written one after another (never concatenated).
-                    let parts: Vec<Tessellation> = stages.run("tessellate (cpu)", |_| {
-                        cpu::try_tessellate_parts(&scene.curves, options)
-                    })?;
-                    let rows = parts.iter().map(|t| io::Rows::from(t).len()).sum();
-                    drop(scene);
-                    write_vertex_file(&stages, "write", &dest, format, &columns, rows, |out| {
-                        for t in &parts {
-                            out.write(t.into()).map_err(output::failed)?;
-                        }
-                        Ok(())
+                    let prepared =
+                        stages.run("plan", |_| cpu::try_prepare(&scene.curves, options))?;
+                    let rows = prepared.vertex_count();
+                    // Chunks of curves tessellated and encoded on every thread, written here in
+                    // order as they come: the tessellation is never held whole.
+                    let stage = "tessellate+write";
+                    write_vertex_file(&stages, stage, &dest, format, &columns, rows, |out| {
+                        let encoder = out.encoder().clone();
+                        prepared.stream(
+                            |first, t| {
+                                let mut bytes = Vec::new();
+                                let part = io::Rows::from(t);
+                                encoder
+                                    .encode(part, first as u32, &mut bytes)
+                                    .map_err(output::failed)?;
+                                Ok((bytes, part.len(), t.ranges.len() as u32))
+                            },
+                            |(bytes, rows, curves)| {
+                                out.write_encoded(&bytes, rows, curves)
+                                    .map_err(output::failed)
+                            },
+                        )
                     })?;
                     rows
                 }

@@ -382,32 +382,54 @@ fn verbose_prints_every_stage() {
     if common::gpu().is_none() {
         return;
     }
+    let e = verbose_tessellate(&[], "verbose.csv");
+    has_stage_lines(
+        &e,
+        &[
+            "parse",
+            "validate",
+            "adapter",
+            "pack+upload",
+            "compute",
+            "readback+write",
+        ],
+    );
+    // Not on a terminal: no progress bar.
+    assert!(!e.contains('\r') && !e.contains('\x1b'), "{e:?}");
+}
+
+#[test]
+fn verbose_prints_every_stage_of_the_cpu_backend() {
+    let e = verbose_tessellate(&["--backend", "cpu"], "verbose-cpu.npy");
+    has_stage_lines(&e, &["parse", "validate", "plan", "tessellate+write"]);
+    assert!(!e.contains("adapter"), "the CPU backend opened a GPU: {e}");
+}
+
+/// `tessellate --verbose` of a golden scene into `output` (a temporary file): its stderr. It
+/// succeeds and prints nothing on stdout.
+fn verbose_tessellate(args: &[&str], output: &str) -> String {
     let o = bin()
         .args(["--verbose", "tessellate"])
+        .args(args)
         .arg(golden("cardinal_tension.json"))
         .arg("-o")
-        .arg(tmp("verbose.csv"))
+        .arg(tmp(output))
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    let e = stderr(&o);
-    for stage in [
-        "parse",
-        "validate",
-        "adapter",
-        "pack+upload",
-        "compute",
-        "readback+write",
-    ] {
+    assert!(o.stdout.is_empty());
+    stderr(&o)
+}
+
+/// Asserts that stderr `e` has a `stage: … ms` line for each of `stages`.
+fn has_stage_lines(e: &str, stages: &[&str]) {
+    for stage in stages {
         let line = e
             .lines()
             .find(|l| l.trim_start().starts_with(&format!("{stage}:")))
             .unwrap_or_else(|| panic!("no {stage} line in {e}"));
         assert!(line.trim_end().ends_with(" ms"), "{line}");
     }
-    // Not on a terminal: no progress bar.
-    assert!(!e.contains('\r') && !e.contains('\x1b'), "{e:?}");
-    assert!(o.stdout.is_empty());
 }
 
 /// Runs the binary with `args` (no GPU is opened before these errors).
