@@ -85,6 +85,92 @@ pub struct Evaluator<'a> {
     newton: Vec<DVec3>,
 }
 
+/// `f′` of one segment ([`Evaluator::velocity`]): the derivative's power coefficients
+/// `[a₁, 2a₂, 3a₃]` of a cubic, or the Newton coefficients of a Lagrange curve (non-empty).
+#[derive(Clone, Copy)]
+struct Velocity<'e> {
+    a: [DVec3; 3],
+    newton: &'e [DVec3],
+    seg: f64,
+}
+
+impl Velocity<'_> {
+    /// `f′(u)`.
+    fn at(&self, u: f64) -> DVec3 {
+        if self.newton.is_empty() {
+            return self.a[0] + u * (self.a[1] + u * self.a[2]);
+        }
+        let n = self.newton.len();
+        let m = (n - 1) as f64;
+        let x = (self.seg + u) / m;
+        let (mut p, mut d1) = (self.newton[n - 1], DVec3::ZERO);
+        for k in (0..n - 1).rev() {
+            let dx = x - k as f64 / m;
+            d1 = d1 * dx + p;
+            p = p * dx + self.newton[k];
+        }
+        d1 / m
+    }
+
+    /// `∫_a^b |f′(u)| du` by 5-point Gauss-Legendre.
+    fn gauss(&self, a: f64, b: f64) -> f64 {
+        let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+        GL5.iter()
+            .map(|(x, w)| w * self.at(mid + half * x).length())
+            .sum::<f64>()
+            * half
+    }
+
+    /// The compute shader's rule for `∫_a^b |f′|`: two 5-point halves. The ten nodes are
+    /// evaluated side by side in arrays of lanes, which the compiler vectorises.
+    fn halves(&self, a: f64, b: f64) -> f64 {
+        let m = 0.5 * (a + b);
+        let half = 0.5 * (m - a);
+        let (ca, cb) = (0.5 * (a + m), 0.5 * (m + b));
+        let mut u = [0.0; 10];
+        for (k, (x, _)) in GL5.iter().enumerate() {
+            u[k] = ca + half * x;
+            u[k + 5] = cb + half * x;
+        }
+        let mut speed = self.speeds_squared(u);
+        for (s, w) in speed.iter_mut().zip(GL10_WEIGHTS) {
+            *s = w * s.sqrt();
+        }
+        let sum: f64 = speed.iter().sum();
+        sum * half
+    }
+
+    /// `|f′(u)|²` at ten values of `u`.
+    fn speeds_squared(&self, u: [f64; 10]) -> [f64; 10] {
+        let n = self.newton.len();
+        if n == 0 {
+            let [c0, c1, c2] = self.a;
+            return u.map(|u| (c0 + u * (c1 + u * c2)).length_squared());
+        }
+        // Horner on the Newton form, carrying p and p′, one lane per node.
+        let m = (n - 1) as f64;
+        let x = u.map(|u| (self.seg + u) / m);
+        let top = self.newton[n - 1];
+        let (mut p, mut d) = ([[0.0; 10]; 3], [[0.0; 10]; 3]);
+        for (i, p) in p.iter_mut().enumerate() {
+            *p = [top[i]; 10];
+        }
+        for k in (0..n - 1).rev() {
+            let node = k as f64 / m;
+            let c = self.newton[k];
+            for i in 0..3 {
+                for l in 0..10 {
+                    let dx = x[l] - node;
+                    d[i][l] = d[i][l] * dx + p[i][l];
+                    p[i][l] = p[i][l] * dx + c[i];
+                }
+            }
+        }
+        let scale = 1.0 / (m * m);
+        std::array::from_fn(|l| (d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l]) * scale)
+    }
+}
+
 /// Gauss-Legendre nodes and weights on [−1, 1], 5 points.
 const GL5: [(f64, f64); 5] = [
     (0.0, 0.568_888_888_888_888_9),
@@ -93,6 +179,16 @@ const GL5: [(f64, f64); 5] = [
     (0.906_179_845_938_664, 0.236_926_885_056_189_1),
     (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
 ];
+/// The weights of [`GL5`] twice: the two halves of [`Velocity::halves`].
+const GL10_WEIGHTS: [f64; 10] = {
+    let mut w = [0.0; 10];
+    let mut k = 0;
+    while k < 10 {
+        w[k] = GL5[k % 5].1;
+        k += 1;
+    }
+    w
+};
 /// Pieces per segment of the reference arc-length quadrature.
 const PIECES: usize = 256;
 
@@ -165,7 +261,7 @@ impl<'a> Evaluator<'a> {
     /// `f′` of segment `seg` as a function of `u`, formed once for many evaluations: for a
     /// cubic `f′(u) = a₁ + 2a₂u + 3a₃u²` with `a_k = Σ_j B[k][j]·G_j`; for a Lagrange span
     /// Horner's rule on the Newton form carrying `p` and `p′` only.
-    fn velocity(&self, seg: usize) -> impl Fn(f64) -> DVec3 + '_ {
+    fn velocity(&self, seg: usize) -> Velocity<'_> {
         let mut a = [DVec3::ZERO; 4];
         if let Form::Cubic { basis, stride } = &self.plan.form {
             for (j, g) in self
@@ -181,31 +277,16 @@ impl<'a> Evaluator<'a> {
                 }
             }
         }
-        move |u: f64| match &self.plan.form {
-            Form::Cubic { .. } => a[1] + u * (2.0 * a[2] + 3.0 * u * a[3]),
-            Form::Lagrange { .. } => {
-                let n = self.newton.len();
-                let m = (n - 1) as f64;
-                let x = (seg as f64 + u) / m;
-                let (mut p, mut d1) = (self.newton[n - 1], DVec3::ZERO);
-                for k in (0..n - 1).rev() {
-                    let dx = x - k as f64 / m;
-                    d1 = d1 * dx + p;
-                    p = p * dx + self.newton[k];
-                }
-                d1 / m
-            }
+        Velocity {
+            a: [a[1], 2.0 * a[2], 3.0 * a[3]],
+            newton: &self.newton,
+            seg: seg as f64,
         }
     }
 
     /// `∫_a^b |f′(u)| du` on segment `seg` by 5-point Gauss-Legendre.
     fn gauss(&self, seg: usize, a: f64, b: f64) -> f64 {
-        let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
-        let velocity = self.velocity(seg);
-        GL5.iter()
-            .map(|(x, w)| w * velocity(mid + half * x).length())
-            .sum::<f64>()
-            * half
+        self.velocity(seg).gauss(a, b)
     }
 
     /// Arc length of segment `seg` from `u = 0` to `u`.
@@ -318,19 +399,16 @@ const TABLE_PIECES: usize = crate::batch::LENGTH_PIECES as usize;
 fn tessellate_plan_by(plan: &Plan, out: &mut Tessellation, opt: Options, rule: ArcRule) {
     let e = Evaluator::new(plan);
     let want_lengths = opt.extras || matches!(plan.spacing, Spacing::ArcLength(_));
-    let halves = |seg: usize, a: f64, b: f64| {
-        let m = 0.5 * (a + b);
-        e.gauss(seg, a, m) + e.gauss(seg, m, b)
-    };
     // Tables rule: cumulative length at the end of each piece of each segment.
     let tables: Vec<[f64; TABLE_PIECES]> = if want_lengths && rule == ArcRule::Tables {
         (0..plan.segments)
             .map(|seg| {
+                let velocity = e.velocity(seg);
                 let mut t = [0.0; TABLE_PIECES];
                 let mut acc = 0.0;
                 for (q, v) in t.iter_mut().enumerate() {
                     let n = TABLE_PIECES as f64;
-                    acc += halves(seg, q as f64 / n, (q + 1) as f64 / n);
+                    acc += velocity.halves(q as f64 / n, (q + 1) as f64 / n);
                     *v = acc;
                 }
                 t
@@ -355,6 +433,8 @@ fn tessellate_plan_by(plan: &Plan, out: &mut Tessellation, opt: Options, rule: A
     // Reference rule: samples come in order along each segment, so each one's arc length extends
     // the previous one's by the quadrature over the gap.
     let mut last = (usize::MAX, 0.0f64, 0.0f64);
+    // The last segment's velocity, formed once for its vertices.
+    let mut velocity = (usize::MAX, e.velocity(0));
     let mut arc = |seg: usize, u: f64| {
         if !opt.extras {
             return 0.0;
@@ -366,7 +446,14 @@ fn tessellate_plan_by(plan: &Plan, out: &mut Tessellation, opt: Options, rule: A
             let q = ((u * TABLE_PIECES as f64) as usize).min(TABLE_PIECES - 1);
             let node = q as f64 / TABLE_PIECES as f64;
             let below = if q > 0 { t[q - 1] } else { 0.0 };
-            let rest = if u > node { halves(seg, node, u) } else { 0.0 };
+            let rest = if u > node {
+                if velocity.0 != seg {
+                    velocity = (seg, e.velocity(seg));
+                }
+                velocity.1.halves(node, u)
+            } else {
+                0.0
+            };
             return starts[seg] + below + rest;
         }
         let (from, s0) = match last {
@@ -405,8 +492,9 @@ fn tessellate_plan_by(plan: &Plan, out: &mut Tessellation, opt: Options, rule: A
                             let q = t.partition_point(|x| *x < r).min(TABLE_PIECES - 1);
                             let n = TABLE_PIECES as f64;
                             let (u0, s0) = (q as f64 / n, if q > 0 { t[q - 1] } else { 0.0 });
+                            let velocity = e.velocity(seg);
                             e.solve_between(seg, r, (u0, s0), (q + 1) as f64 / n, |u| {
-                                halves(seg, u0, u)
+                                velocity.halves(u0, u)
                             })
                         }
                         None => e.solve_u(seg, r),

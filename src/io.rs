@@ -99,6 +99,15 @@ impl Column {
         }
     }
 
+    /// Bytes of the column in an `.npy` record.
+    fn npy_size(self) -> usize {
+        if self.is_position() {
+            8
+        } else {
+            4
+        }
+    }
+
     /// Whether the column is a coordinate of the position (f64 in `.npy`: origin + relative).
     pub fn is_position(self) -> bool {
         matches!(self, Column::X | Column::Y | Column::Z)
@@ -251,6 +260,13 @@ impl Encoder {
             ));
         }
         let columns = &self.columns[..];
+        // Exact for .npy; CSV rows of these scenes take about 9 bytes a value.
+        let row_bytes: usize = if self.npy {
+            columns.iter().map(|c| c.npy_size()).sum()
+        } else {
+            9 * columns.len()
+        };
+        out.reserve(rows.len() * row_bytes);
         if self.npy {
             for_rows(part, first_curve, rows, |row| npy_record(columns, row, out));
         } else {

@@ -539,18 +539,28 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                     let stage = "tessellate+write";
                     write_vertex_file(&stages, stage, &dest, format, &columns, rows, |out| {
                         let encoder = out.encoder().clone();
+                        // Written chunks' buffers go back to the threads: no fresh pages each.
+                        let spare = std::sync::Mutex::new(Vec::<Vec<u8>>::new());
+                        let spare = || {
+                            spare
+                                .lock()
+                                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                        };
                         prepared.stream(
                             |first, t| {
-                                let mut bytes = Vec::new();
+                                let mut bytes = spare().pop().unwrap_or_default();
                                 let part = io::Rows::from(t);
                                 encoder
                                     .encode(part, first as u32, &mut bytes)
                                     .map_err(output::failed)?;
                                 Ok((bytes, part.len(), t.ranges.len() as u32))
                             },
-                            |(bytes, rows, curves)| {
+                            |(mut bytes, rows, curves)| {
                                 out.write_encoded(&bytes, rows, curves)
-                                    .map_err(output::failed)
+                                    .map_err(output::failed)?;
+                                bytes.clear();
+                                spare().push(bytes);
+                                Ok(())
                             },
                         )
                     })?;
