@@ -564,6 +564,10 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                             },
                         )
                     })?;
+                    // The process ends next: freeing the curves and plans one allocation at a
+                    // time would cost 20 – 30 ms of the 100 000-curve scene for nothing.
+                    std::mem::forget(prepared);
+                    std::mem::forget(scene);
                     rows
                 }
                 Backend::Gpu => {

@@ -565,6 +565,9 @@ fn strip_examples(v: &mut serde_json::Value) {
     }
 }
 
+/// Fewest curves a validating thread takes: below that a thread costs more than it saves.
+const VALIDATE_RUN: usize = 4096;
+
 impl Scene {
     /// Parses a scene from JSON text; errors carry line and column.
     pub fn from_json(text: &str) -> Result<Scene, SceneError> {
@@ -626,18 +629,30 @@ impl Scene {
                 });
             }
         }
+        // Runs of curves checked on every thread, their results joined in order.
+        let check = |(specs, indices): (&[CurveSpec], &[usize])| {
+            let (mut curves, mut errors) = (Vec::with_capacity(specs.len()), Vec::new());
+            for (c, &i) in specs.iter().zip(indices) {
+                match c.validate_all(i) {
+                    Ok(curve) => curves.push(curve),
+                    Err(e) => errors.extend(e),
+                }
+                if let Some(why) = c.label.as_deref().and_then(|l| check_text(l).err()) {
+                    errors.push(SceneError::Text {
+                        place: format!("curves[{i}].label"),
+                        why,
+                    });
+                }
+            }
+            (curves, errors)
+        };
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let per = self.curves.len().div_ceil(threads).max(VALIDATE_RUN);
+        let runs = self.curves.chunks(per).zip(indices.chunks(per)).collect();
         let mut curves = Vec::with_capacity(self.curves.len());
-        for (c, &i) in self.curves.iter().zip(indices) {
-            match c.validate_all(i) {
-                Ok(curve) => curves.push(curve),
-                Err(e) => errors.extend(e),
-            }
-            if let Some(why) = c.label.as_deref().and_then(|l| check_text(l).err()) {
-                errors.push(SceneError::Text {
-                    place: format!("curves[{i}].label"),
-                    why,
-                });
-            }
+        for (run, run_errors) in crate::batch::run_jobs(runs, check) {
+            curves.extend(run);
+            errors.extend(run_errors);
         }
         let msaa = self.msaa.unwrap_or(1);
         if msaa != 1 && msaa != 4 {

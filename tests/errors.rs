@@ -373,3 +373,54 @@ fn unknown_names_suggest_the_nearest_known_one() {
     let m = msg(r#"{"curves": [], "zzzzzzzz": 3}"#);
     assert!(!m.contains("did you mean"), "{m}");
 }
+
+/// A scene large enough to be validated in runs on several threads reports every curve's
+/// problems in file order, as curve-by-curve validation does, and keeps every good curve.
+#[test]
+fn a_large_scene_reports_its_problems_in_file_order() {
+    let mut scene = splinetess::scene::random_scene(12_000, 8, 4.0, 512);
+    let good = scene.validate().unwrap();
+    let bad = [11_999, 3, 6_001, 8_191, 8_192];
+    for &i in &bad {
+        scene.curves[i].points.truncate(1);
+    }
+    scene.curves[6_001].label = Some("\u{7}".into());
+    let problems = scene.validate_all().unwrap_err();
+    let expected: Vec<String> = {
+        let mut sorted = bad;
+        sorted.sort();
+        sorted
+            .iter()
+            .flat_map(|&i| {
+                let mut e: Vec<String> = scene.curves[i]
+                    .validate_all(i)
+                    .unwrap_err()
+                    .iter()
+                    .map(|e| e.to_string())
+                    .collect();
+                if i == 6_001 {
+                    e.push("label".into());
+                }
+                e
+            })
+            .collect()
+    };
+    let got: Vec<String> = problems.iter().map(|p| p.error.to_string()).collect();
+    assert_eq!(got.len(), expected.len(), "{got:?}");
+    for (g, e) in got.iter().zip(&expected) {
+        assert!(
+            g == e || (e == "label" && g.contains("label")),
+            "{g} vs {e}"
+        );
+    }
+    // The good curves are those of the unbroken scene.
+    let (mut fixed, original) = (
+        scene.clone(),
+        splinetess::scene::random_scene(12_000, 8, 4.0, 512),
+    );
+    for &i in &bad {
+        fixed.curves[i] = original.curves[i].clone();
+    }
+    fixed.curves[6_001].label = None;
+    assert_eq!(fixed.validate().unwrap().curves, good.curves);
+}
