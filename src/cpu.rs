@@ -122,8 +122,25 @@ impl Velocity<'_> {
     }
 
     /// The compute shader's rule for `∫_a^b |f′|`: two 5-point halves. The ten nodes are
-    /// evaluated side by side in arrays of lanes, which the compiler vectorises.
+    /// evaluated side by side in arrays of lanes, which the compiler vectorises: four lanes at
+    /// a time where the CPU has AVX2 (the same operations in the same order, so the same bits).
     fn halves(&self, a: f64, b: f64) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { self.halves_avx2(a, b) };
+        }
+        self.halves_lanes(a, b)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn halves_avx2(&self, a: f64, b: f64) -> f64 {
+        self.halves_lanes(a, b)
+    }
+
+    #[inline(always)]
+    fn halves_lanes(&self, a: f64, b: f64) -> f64 {
         let m = 0.5 * (a + b);
         let half = 0.5 * (m - a);
         let (ca, cb) = (0.5 * (a + m), 0.5 * (m + b));
@@ -141,6 +158,7 @@ impl Velocity<'_> {
     }
 
     /// `|f′(u)|²` at ten values of `u`.
+    #[inline(always)]
     fn speeds_squared(&self, u: [f64; 10]) -> [f64; 10] {
         let n = self.newton.len();
         if n == 0 {
