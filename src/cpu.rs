@@ -950,6 +950,34 @@ mod tests {
         assert!(panicked.is_err());
     }
 
+    /// The AVX2 lanes and the plain ones give the same bits, for cubic and Lagrange segments.
+    #[test]
+    fn arc_length_lanes_agree_bit_for_bit() {
+        #[cfg(target_arch = "x86_64")]
+        {
+            assert!(
+                std::arch::is_x86_feature_detected!("avx2"),
+                "no AVX2: nothing compared"
+            );
+            let curves = crate::batch::mixed(400, 12);
+            let mut compared = [0, 0];
+            for c in &curves {
+                let plan = Plan::new(c);
+                let e = Evaluator::new(&plan);
+                for seg in 0..plan.segments {
+                    let v = e.velocity(seg);
+                    for (a, b) in [(0.0, 1.0), (0.3125, 0.37), (0.9, 0.95)] {
+                        // SAFETY: the CPU has AVX2, asserted above.
+                        let wide = unsafe { v.halves_avx2(a, b) };
+                        assert_eq!(wide.to_bits(), v.halves_lanes(a, b).to_bits());
+                    }
+                    compared[usize::from(!v.newton.is_empty())] += 1;
+                }
+            }
+            assert!(compared.iter().all(|&n| n > 100), "{compared:?}");
+        }
+    }
+
     /// The first curve of the stream's second chunk.
     fn second_chunk(prepared: &Prepared<'_>) -> usize {
         let mut firsts = Vec::new();
