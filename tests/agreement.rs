@@ -445,6 +445,35 @@ fn repeated_tessellation_into_kept_buffers_is_exact() {
     gpu.release_buffers();
 }
 
+/// Kept batches rewritten in place, other options, and outputs large enough to be copied on
+/// several threads: every `tessellate_into` matches the CPU reference and equals a fresh
+/// `tessellate_with` to the bit.
+#[test]
+fn kept_batches_and_threaded_readback_equal_a_fresh_tessellation() {
+    let Some(gpu) = common::gpu() else { return };
+    let a = bench_curves(splinetess::KindName::CatmullRom, 8, 20_000, 51);
+    let b = bench_curves(splinetess::KindName::CatmullRom, 8, 20_000, 52);
+    let plain = splinetess::batch::Options::default();
+    let extras = splinetess::batch::Options { extras: true };
+    let mut t = Tessellation::default();
+    for (curves, options) in [
+        (&a, plain),
+        (&b, plain),
+        (&b, extras),
+        (&a, extras),
+        (&a, plain),
+    ] {
+        gpu.tessellate_into(curves, options, &mut t).unwrap();
+        // 20 000 curves of 26 vertices: 8 MB of vertices, 17 MB of derivatives.
+        assert_eq!(t.vertices.len(), 20_000 * 26);
+        let (worst, extent) = compare(&t, &cpu::tessellate(curves));
+        assert!(worst <= 1e-5 * extent, "worst {worst:e}");
+        let fresh = gpu.tessellate_with(curves, options).unwrap();
+        assert!(t == fresh, "extras {}", options.extras);
+    }
+    gpu.release_buffers();
+}
+
 /// Readback through a staging copy (buffers the device cannot map) and straight from a mapped
 /// output (CPU adapters) give the bytes that were written.
 #[test]

@@ -208,7 +208,8 @@ pub struct Gpu {
     renderers: std::sync::Mutex<Vec<(wgpu::TextureFormat, std::sync::Arc<LineRenderer>)>>,
     strokes: std::sync::Mutex<Vec<(StrokeKey, std::sync::Arc<StrokeRenderer>)>>,
     /// The last [`Gpu::tessellate_into`]'s batches, reused by the next call of the same shape.
-    kept: std::sync::Mutex<Vec<GpuBatch>>,
+    /// [`Gpu::tessellate_into`]'s packed batches and their GPU buffers, for its next call.
+    kept: std::sync::Mutex<(Vec<crate::batch::Batch>, Vec<GpuBatch>)>,
     /// The first error that escaped every error scope, or the device-lost message: reported by
     /// the next call instead of a panic in wgpu's default handler.
     failure: std::sync::Arc<std::sync::Mutex<Option<String>>>,

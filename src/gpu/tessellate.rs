@@ -673,6 +673,38 @@ impl Tessellator {
     }
 }
 
+/// Appends `src` to `dst`: one copy, on every thread when it is large (one core does not reach
+/// the memory's bandwidth), into `dst`'s spare capacity (nothing is zeroed first).
+fn extend_on_threads<T: Copy + Send + Sync>(dst: &mut Vec<T>, src: &[T]) {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if threads < 2 || std::mem::size_of_val(src) < 1 << 22 {
+        dst.extend_from_slice(src);
+        return;
+    }
+    dst.reserve(src.len());
+    let per = src.len().div_ceil(threads);
+    let spare = &mut dst.spare_capacity_mut()[..src.len()];
+    std::thread::scope(|scope| {
+        let mut parts = spare.chunks_mut(per).zip(src.chunks(per));
+        let here = parts.next();
+        // An element-wise copy into uninitialised memory, which the compiler makes a memcpy.
+        let copy = |to: &mut [std::mem::MaybeUninit<T>], from: &[T]| {
+            to.iter_mut().zip(from).for_each(|(to, from)| {
+                to.write(*from);
+            })
+        };
+        for (to, from) in parts {
+            scope.spawn(move || copy(to, from));
+        }
+        if let Some((to, from)) = here {
+            copy(to, from);
+        }
+    });
+    // SAFETY: the copies above initialised all `src.len()` elements after the old length (the
+    // scope has joined every thread, and a panic would have left before this line).
+    unsafe { dst.set_len(dst.len() + src.len()) };
+}
+
 impl Gpu {
     /// Packs curves into batches that fit this device's buffer-binding and dispatch limits
     /// (one batch unless the curves need more).
@@ -777,11 +809,11 @@ impl Gpu {
             let n = b.vertex_count as u64;
             let base = t.vertices.len() as u32;
             self.read_with(&b.vertices, n * 16, |bytes| {
-                t.vertices.extend_from_slice(bytemuck::cast_slice(bytes))
+                extend_on_threads(&mut t.vertices, bytemuck::cast_slice(bytes))
             })?;
             if let Some(e) = &b.extras {
                 self.read_with(e, n * 32, |bytes| {
-                    t.extras.extend_from_slice(bytemuck::cast_slice(bytes))
+                    extend_on_threads(&mut t.extras, bytemuck::cast_slice(bytes))
                 })?;
             }
             t.ranges
@@ -870,48 +902,64 @@ impl Gpu {
     }
 
     /// As [`Gpu::tessellate_with`], into `t`, whose buffers are reused (a loop that tessellates
-    /// every frame allocates no output after the first). The GPU buffers are kept too: the next
-    /// call whose batches have the same shape (same curve, control, segment and vertex counts,
-    /// no adaptive curves) only writes its inputs into them ([`Tessellator::update`]), sparing
-    /// the allocation and first touch of every output. [`Gpu::release_buffers`] frees them.
+    /// every frame allocates no output after the first). The packed batches and their GPU
+    /// buffers are kept too: when the next call's curves have the same shapes (same kinds,
+    /// point counts and sampling, no adaptive curves), their control values are rewritten in
+    /// place ([`Batch::update_curves`]) and written into the same buffers
+    /// ([`Tessellator::write_changed`]): no allocation, no first touch of any page.
+    /// [`Gpu::release_buffers`] frees them.
     pub fn tessellate_into(
         &self,
         curves: &[Curve],
         options: Options,
         t: &mut Tessellation,
     ) -> Result<(), Error> {
-        let packed = self.pack(curves, options)?;
         let mut kept = self
             .kept
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner);
-        let reused = kept.len() == packed.len()
-            && kept
-                .iter_mut()
-                .zip(&packed)
-                .all(|(g, b)| self.tessellator.update(&self.queue, g, b).is_ok());
+        let (batches, gpu) = &mut *kept;
+        let total: usize = batches.iter().map(|b| b.headers.len()).sum();
+        let mut first = 0;
+        let reused = total == curves.len()
+            && !batches.is_empty()
+            && batches.len() == gpu.len()
+            && batches.iter_mut().zip(gpu.iter_mut()).all(|(b, g)| {
+                let part = &curves[first..first + b.headers.len()];
+                first += part.len();
+                b.options == options
+                    && b.update_curves(0, part).is_ok_and(|changed| {
+                        self.tessellator
+                            .write_changed(&self.queue, g, b, &changed)
+                            .is_ok()
+                    })
+            });
         if !reused {
-            kept.clear();
-            *kept = self.checked(|| self.upload(&packed))??;
+            batches.clear();
+            gpu.clear();
+            *batches = self.pack(curves, options)?;
+            *gpu = self.checked(|| self.upload(batches))??;
         }
-        drop(packed);
         self.submit_checked(|enc| {
-            for b in kept.iter() {
-                self.tessellator.encode(enc, b);
+            for g in gpu.iter() {
+                self.tessellator.encode(enc, g);
             }
         })?;
-        let result = self.read_back_into(&mut kept, t);
-        if result.is_err() || kept.iter().any(|b| b.scan) {
-            kept.clear();
+        let result = self.read_back_into(gpu, t);
+        if result.is_err() || gpu.iter().any(|g| g.scan) {
+            batches.clear();
+            gpu.clear();
         }
         result
     }
 
-    /// Frees the GPU buffers [`Gpu::tessellate_into`] keeps for its next call.
+    /// Frees the batches and GPU buffers [`Gpu::tessellate_into`] keeps for its next call.
     pub fn release_buffers(&self) {
-        self.kept
+        let mut kept = self
+            .kept
             .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .clear();
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        kept.0.clear();
+        kept.1.clear();
     }
 }
