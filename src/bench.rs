@@ -565,8 +565,25 @@ pub fn bench_gpu_e2e(gpu: &Gpu, curves: &[Curve], cfg: &BenchConfig) -> Result<M
             times.push(ms(t.elapsed()));
         }
     }
+    // A repeated call's pack stage: the kept batches rewritten in place.
+    let mut batches = gpu.pack(curves, cfg.options())?;
+    let mut repack = Vec::with_capacity(cfg.runs);
+    for _ in 0..cfg.runs.max(1) {
+        let t = Instant::now();
+        let mut first = 0;
+        for b in &mut batches {
+            let n = b.headers.len();
+            b.update_curves(0, &curves[first..first + n])?;
+            first += n;
+        }
+        repack.push(ms(t.elapsed()));
+    }
     let mut m = finish("gpu-e2e".into(), cfg, vertices, median(times));
-    m.device = format!("{} (pack + upload + compute + readback)", gpu.describe());
+    m.pack_ms = Some(median(repack));
+    m.device = format!(
+        "{} (pack + upload + compute + readback; pack: the kept batch rewritten in place)",
+        gpu.describe()
+    );
     Ok(m)
 }
 
