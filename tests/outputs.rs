@@ -284,6 +284,44 @@ fn a_killed_run_leaves_the_old_file_intact() {
     assert_eq!(scene.curves.len(), 150_000);
 }
 
+/// `tessellate --backend cpu` streams its file chunk by chunk: killed while writing, it leaves
+/// the old file as it was; left alone, it replaces it with the whole file.
+#[test]
+fn a_killed_streaming_tessellate_leaves_the_old_file_intact() {
+    let d = dir("killed-tessellate");
+    let scene = d.join("big.json");
+    let o = bin()
+        .args(["random-scene", "--curves", "60000", "-o"])
+        .arg(&scene)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = d.join("v.csv");
+    std::fs::write(&out, "precious").unwrap();
+    let start = || {
+        bin()
+            .args(["tessellate", "--backend", "cpu"])
+            .arg(&scene)
+            .arg("-o")
+            .arg(&out)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let mut child = start();
+    let tmp = wait_for_temporary(&d, "v.csv", &mut child);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious");
+    std::fs::remove_file(d.join(&tmp)).unwrap();
+    let o = start().wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.starts_with("curve,vertex,t,x,y,z,"), "{}", &text[..40]);
+    assert!(text.lines().count() > 1_000_000);
+    assert_eq!(leftovers(&d, "."), Vec::<String>::new());
+}
+
 #[test]
 fn outputs_are_chosen_by_extension_and_unknown_ones_refused() {
     let d = dir("extensions");
