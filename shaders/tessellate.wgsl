@@ -1,5 +1,5 @@
-// Evaluates every segment of a batch of curves: f(u) = [1 u u² u³] · B · G (or the barycentric
-// Lagrange polynomial), with optional derivatives and arc length.
+// Evaluates every segment of a batch of curves: f(u) = [1 u u² u³] · B · G (or a Lagrange
+// span's Chebyshev series), with optional derivatives and arc length.
 //
 // Entry points, in dispatch order:
 //   measure     one invocation per segment: arc-length table (16 cumulative GL pieces);
@@ -169,74 +169,39 @@ fn horner(c: Coeffs, u: f32) -> Eval {
     return Eval(p, d1, d2);
 }
 
-// Barycentric Lagrange interpolation through the n points at x_j = j/(n−1), on span `span`
-// at u (x = (span + u)/(n−1)); derivatives with respect to u. Weights are in control[j].w.
+// Lagrange span `span` at u from its n Chebyshev coefficients (at control_base + span·(2n − 1),
+// prepared on the CPU in f64; its derivative's n − 1 follow them): q(u) = Σ c_k T_k(t),
+// t = 2u − 1, by Clenshaw's recurrence
+// b_k = c_k + 2t·b_{k+1} − b_{k+2}, q = c_0 + t·b_1 − b_2, differentiated twice alongside:
+// b′_k = 2b_{k+1} + 2t·b′_{k+1} − b′_{k+2}, q′ = b_1 + t·b′_1 − b′_2 (d/dt; d/du = 2·d/dt),
+// b″_k = 4b′_{k+1} + 2t·b″_{k+1} − b″_{k+2}, q″ = 2b′_1 + t·b″_1 − b″_2. One pass, no division.
 fn lagrange(h: CurveHeader, span: u32, u: f32) -> Eval {
     let n = h.points;
-    let base = h.control_base;
-    let m = f32(n - 1u);
-    var node = -1;
-    if u <= 0.0 {
-        node = i32(span);
-    } else if u >= 1.0 {
-        node = i32(span) + 1;
-    }
-    if node < 0 {
-        // p = Σ c_j p_j / Σ c_j with c_j = w_j/(x − x_j);
-        // p′ = Σ c_j q_j / Σ c_j, q_j = (p − p_j)/(x − x_j);  p″ = 2 Σ c_j (p′ − q_j)/(x − x_j) / Σ c_j.
-        // Three passes rather than one expanded sum: near a node the expanded form cancels
-        // catastrophically in f32. (3n loop iterations per vertex: see LOOP_BUDGET.)
-        var num = vec3<f32>(0.0);
-        var den = 0.0;
-        for (var j = 0u; j < n; j++) {
-            // x − x_j formed from integers first: exact up to the final rounding.
-            let dx = (f32(span) - f32(j) + u) / m;
-            let c = control[base + j].w / dx;
-            num += c * control[base + j].xyz;
-            den += c;
-        }
-        let p = num / den;
-        var d1 = vec3<f32>(0.0);
-        for (var j = 0u; j < n; j++) {
-            let dx = (f32(span) - f32(j) + u) / m;
-            let c = control[base + j].w / dx;
-            d1 += c * (p - control[base + j].xyz) / dx;
-        }
-        d1 = d1 / den;
-        var d2 = vec3<f32>(0.0);
-        for (var j = 0u; j < n; j++) {
-            let dx = (f32(span) - f32(j) + u) / m;
-            let c = control[base + j].w / dx;
-            let q = (p - control[base + j].xyz) / dx;
-            d2 += c * (d1 - q) / dx;
-        }
-        d2 = 2.0 * d2 / den;
-        return Eval(p, d1 / m, d2 / (m * m));
-    }
-    // At a node x_i: the differentiation matrix D_ij = (w_j/w_i)/(x_i − x_j), D_ii = −Σ D_ij;
-    // p′ = Σ D_ij (p_j − p_i), p″ = Σ 2 D_ij (D_ii − 1/(x_i − x_j)) (p_j − p_i).
-    let i = u32(node);
-    let pi = control[base + i].xyz;
-    let wi = control[base + i].w;
+    let base = h.control_base + span * (2u * n - 1u);
+    let t = 2.0 * u - 1.0;
+    let t2 = 2.0 * t;
+    var b1 = vec3<f32>(0.0);
+    var b2 = vec3<f32>(0.0);
     var d1 = vec3<f32>(0.0);
-    var dii = 0.0;
-    for (var j = 0u; j < n; j++) {
-        if j != i {
-            let dx = (f32(i) - f32(j)) / m;
-            let dij = control[base + j].w / wi / dx;
-            d1 += dij * (control[base + j].xyz - pi);
-            dii -= dij;
-        }
-    }
     var d2 = vec3<f32>(0.0);
-    for (var j = 0u; j < n; j++) {
-        if j != i {
-            let dx = (f32(i) - f32(j)) / m;
-            let dij = control[base + j].w / wi / dx;
-            d2 += 2.0 * dij * (dii - 1.0 / dx) * (control[base + j].xyz - pi);
-        }
+    var e1 = vec3<f32>(0.0);
+    var e2 = vec3<f32>(0.0);
+    for (var k = n - 1u; k >= 1u; k--) {
+        let c = control[base + k].xyz;
+        let b = c + t2 * b1 - b2;
+        let d = 2.0 * b1 + t2 * d1 - d2;
+        let e = 4.0 * d1 + t2 * e1 - e2;
+        b2 = b1;
+        b1 = b;
+        d2 = d1;
+        d1 = d;
+        e2 = e1;
+        e1 = e;
     }
-    return Eval(pi, d1 / m, d2 / (m * m));
+    let p = control[base].xyz + t * b1 - b2;
+    let dp = b1 + t * d1 - d2;
+    let ddp = 2.0 * d1 + t * e1 - e2;
+    return Eval(p, 2.0 * dp, 4.0 * ddp);
 }
 
 fn eval_at(h: CurveHeader, seg: u32, u: f32) -> Eval {
@@ -279,44 +244,41 @@ fn safe_length(v: vec3<f32>) -> f32 {
     return s * length(v / s);
 }
 
-// |f′| of Lagrange span `span` at four parameters 0 < u < 1 (quadrature nodes) at once: the
-// first two of `lagrange`'s three passes, each point read once for the four. On lavapipe the
-// cost of a loop is in its iterations (each reads a point for every lane), not in their width.
+// |f′| of Lagrange span `span` at four parameters (quadrature nodes) at once: Clenshaw's
+// recurrence on the derivative's n − 1 coefficients (dq/du, after the span's n), one lane per
+// node, each coefficient read once for the four. On lavapipe the cost of a loop is in its
+// iterations, not in their width.
 fn lagrange_speeds(h: CurveHeader, span: u32, u: vec4<f32>) -> vec4<f32> {
     let n = h.points;
-    let base = h.control_base;
-    let m = f32(n - 1u);
-    var nx = vec4<f32>(0.0);
-    var ny = vec4<f32>(0.0);
-    var nz = vec4<f32>(0.0);
-    var den = vec4<f32>(0.0);
-    for (var j = 0u; j < n; j++) {
-        let pj = control[base + j];
-        let c = pj.w * m / (vec4<f32>(f32(span) - f32(j)) + u);
-        nx += c * pj.x;
-        ny += c * pj.y;
-        nz += c * pj.z;
-        den += c;
+    let base = h.control_base + span * (2u * n - 1u) + n;
+    let t = 2.0 * u - 1.0;
+    let t2 = 2.0 * t;
+    var x1 = vec4<f32>(0.0);
+    var x2 = vec4<f32>(0.0);
+    var y1 = vec4<f32>(0.0);
+    var y2 = vec4<f32>(0.0);
+    var z1 = vec4<f32>(0.0);
+    var z2 = vec4<f32>(0.0);
+    for (var k = n - 2u; k >= 1u; k--) {
+        let c = control[base + k];
+        let x = c.x + t2 * x1 - x2;
+        let y = c.y + t2 * y1 - y2;
+        let z = c.z + t2 * z1 - z2;
+        x2 = x1;
+        x1 = x;
+        y2 = y1;
+        y1 = y;
+        z2 = z1;
+        z1 = z;
     }
-    let px = nx / den;
-    let py = ny / den;
-    let pz = nz / den;
-    var dx = vec4<f32>(0.0);
-    var dy = vec4<f32>(0.0);
-    var dz = vec4<f32>(0.0);
-    for (var j = 0u; j < n; j++) {
-        let pj = control[base + j];
-        let r = m / (vec4<f32>(f32(span) - f32(j)) + u);
-        let c = pj.w * r * r;
-        dx += c * (px - pj.x);
-        dy += c * (py - pj.y);
-        dz += c * (pz - pj.z);
-    }
-    let scale = 1.0 / (den * m);
-    return vec4<f32>(safe_length(vec3<f32>(dx.x, dy.x, dz.x) * scale.x),
-                     safe_length(vec3<f32>(dx.y, dy.y, dz.y) * scale.y),
-                     safe_length(vec3<f32>(dx.z, dy.z, dz.z) * scale.z),
-                     safe_length(vec3<f32>(dx.w, dy.w, dz.w) * scale.w));
+    let c0 = control[base];
+    let qx = c0.x + t * x1 - x2;
+    let qy = c0.y + t * y1 - y2;
+    let qz = c0.z + t * z1 - z2;
+    return vec4<f32>(safe_length(vec3<f32>(qx.x, qy.x, qz.x)),
+                     safe_length(vec3<f32>(qx.y, qy.y, qz.y)),
+                     safe_length(vec3<f32>(qx.z, qy.z, qz.z)),
+                     safe_length(vec3<f32>(qx.w, qy.w, qz.w)));
 }
 
 // |f′(u)| of a cubic segment whose derivative form is `t`.

@@ -49,7 +49,7 @@ impl Extra {
     }
 }
 
-/// Header flag: barycentric Lagrange evaluation.
+/// Header flag: a Lagrange curve, evaluated from each span's Chebyshev coefficients.
 pub const FLAG_LAGRANGE: u32 = 1;
 /// Header flag: per-segment (start time, duration) in the control values' `w`.
 pub const FLAG_TIMED: u32 = 2;
@@ -155,7 +155,7 @@ fn curve_bytes(plan: &Plan, options: Options) -> [u64; 6] {
         } else {
             0
         },
-        plan.control.len() as u64 * 16,
+        crate::plan::gpu_control_len(plan) as u64 * 16,
         std::mem::size_of::<CurveHeader>() as u64,
         s * (LENGTH_PIECES as u64 + 2) * 4 + 8,
         if frames {
@@ -392,7 +392,8 @@ pub fn budget(vertices: u64, options: Options) -> Result<(), SceneError> {
 pub struct Batch {
     /// Per-curve records.
     pub headers: Vec<CurveHeader>,
-    /// Control arrays of all curves, `[x, y, z, w]` (`w`: Lagrange weight, or segment timing),
+    /// Control arrays of all curves, `[x, y, z, w]` (`w`: segment timing; Lagrange curves hold
+    /// each span's Chebyshev coefficients instead, [`crate::plan::lagrange_chebyshev`]),
     /// followed by 3 zero entries so that every four-wide window is in bounds.
     pub control: Vec<[f32; 4]>,
     /// Distinct basis matrices; `bases[i][k]` is row `k` (coefficients of `u^k`).
@@ -573,7 +574,7 @@ impl<'a> Source<'a> {
                 [control, 0, segments, segments * samples as usize + 1]
             }
             Source::Plan(p) => [
-                p.control.len(),
+                crate::plan::gpu_control_len(p),
                 match &p.samples {
                     Samples::Frames(f) => f.len(),
                     _ => 0,
@@ -756,14 +757,22 @@ impl Packer {
                 origin
             }
             Source::Plan(plan) => {
-                for (v, p) in control.iter_mut().zip(&plan.control) {
-                    *v = to_f32(p);
-                }
                 let stride = match &plan.form {
-                    Form::Cubic { stride, .. } => *stride,
+                    Form::Cubic { stride, .. } => {
+                        for (v, p) in control.iter_mut().zip(&plan.control) {
+                            *v = to_f32(p);
+                        }
+                        *stride
+                    }
                     Form::Lagrange { weights } => {
-                        for (v, w) in control.iter_mut().zip(weights) {
-                            v[3] = *w as f32;
+                        let n = 2 * plan.control.len() - 1;
+                        self.control.resize(n, glam::DVec3::ZERO);
+                        for (span, out) in control.chunks_mut(n).enumerate() {
+                            let c = &mut self.control;
+                            crate::plan::lagrange_chebyshev(&plan.control, weights, span, c);
+                            for (v, c) in out.iter_mut().zip(c.iter()) {
+                                *v = to_f32(c);
+                            }
                         }
                         1
                     }

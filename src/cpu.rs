@@ -1,7 +1,7 @@
 //! CPU reference evaluator (f64): the same plans as the compute shader, evaluated as the lecture
 //! states it, `f(u) = Σ_j b_j(u) · G_j` with the blending functions `b_j(u) = [1 u u² u³]·B`
 //! (and their derivatives), Lagrange through Newton's divided differences rather than the
-//! shader's barycentric form, and arc length by composite Gauss-Legendre quadrature.
+//! shader's per-span Chebyshev series, and arc length by composite Gauss-Legendre quadrature.
 
 use crate::batch::{Extra, Options, Vertex};
 use crate::plan::{Form, Plan, Samples};
@@ -975,6 +975,59 @@ mod tests {
                 }
             }
             assert!(compared.iter().all(|&n| n > 100), "{compared:?}");
+        }
+    }
+
+    /// Each Lagrange span's Chebyshev series and its derivative's, summed by Clenshaw's
+    /// recurrence in f64, are the polynomial and its derivative as the Newton form gives them,
+    /// for every point count the scenes allow (within 1e-8: at 24 equispaced points both f64
+    /// forms lose about nine digits; f32 keeps seven).
+    #[test]
+    fn lagrange_spans_as_chebyshev_series_are_the_polynomial() {
+        use crate::kind::{Ends, KindName};
+        let clenshaw = |c: &[DVec3], t: f64| {
+            let (mut b1, mut b2) = (DVec3::ZERO, DVec3::ZERO);
+            for c in c[1..].iter().rev() {
+                (b1, b2) = (*c + 2.0 * t * b1 - b2, b1);
+            }
+            c[0] + t * b1 - b2
+        };
+        let mut rng = crate::scene::Rng::new(4);
+        for n in 2..=crate::scene::MAX_LAGRANGE_POINTS {
+            let points: Vec<DVec3> = (0..n)
+                .map(|_| {
+                    DVec3::new(
+                        rng.range(-50.0, 50.0),
+                        rng.range(-50.0, 50.0),
+                        rng.range(-5.0, 5.0),
+                    )
+                })
+                .collect();
+            let plan = Plan::new(&Curve::new(KindName::Lagrange, Ends::Open, points, vec![]));
+            let Form::Lagrange { weights } = &plan.form else {
+                panic!("not a Lagrange plan")
+            };
+            let e = Evaluator::new(&plan);
+            let mut coeffs = vec![DVec3::ZERO; 2 * n - 1];
+            for span in 0..plan.segments {
+                crate::plan::lagrange_chebyshev(&plan.control, weights, span, &mut coeffs);
+                for u in [0.0, 0.013, 0.5, 0.77, 1.0] {
+                    let want = e.eval(span, u);
+                    let t = 2.0 * u - 1.0;
+                    let (p, d1) = (clenshaw(&coeffs[..n], t), clenshaw(&coeffs[n..], t));
+                    let scale = 1.0 + want.p.abs().max_element() + want.d1.abs().max_element();
+                    assert!(
+                        (p - want.p).abs().max_element() <= 1e-8 * scale,
+                        "n {n} span {span} u {u}: {p} vs {}",
+                        want.p
+                    );
+                    assert!(
+                        (d1 - want.d1).abs().max_element() <= 1e-8 * scale,
+                        "n {n} span {span} u {u}: {d1} vs {}",
+                        want.d1
+                    );
+                }
+            }
         }
     }
 

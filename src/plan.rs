@@ -89,6 +89,63 @@ pub fn coefficients(basis: &Basis, stride: usize, control: &[DVec3], seg: usize)
     std::array::from_fn(|k| (0..4).map(|j| basis[k][j] * g(j)).sum())
 }
 
+/// Chebyshev coefficients of span `span` of a Lagrange curve (`points` at `x_j = j/(n−1)`,
+/// barycentric `weights`), written into `out` (`2n − 1` of them): first the span's polynomial
+/// `q(u) = p((span + u)/(n−1))`, of degree `n − 1`, as
+/// `q(u) = Σ_{k<n} c_k T_k(2u − 1)` with `c_k = (2 − δ_k0)/n · Σ_j q(u_j) cos(k θ_j)`, where
+/// `θ_j = π(j + ½)/n` and `u_j = (1 + cos θ_j)/2` are the n Chebyshev points of the span
+/// (exact for a polynomial of this degree); then its derivative `dq/du = Σ_{k<n−1} c′_k T_k`,
+/// from `c′_{k−1} = c′_{k+1} + 2k·c_k` (halved at `k = 0`, doubled for `d/du = 2·d/dt`).
+/// Computed in f64 from the barycentric form, whose conditioning f64 absorbs; the GPU then
+/// evaluates the short, well-conditioned series by Clenshaw's recurrence, with no division
+/// and one pass over the coefficients.
+pub fn lagrange_chebyshev(points: &[DVec3], weights: &[f64], span: usize, out: &mut [DVec3]) {
+    let n = points.len();
+    let m = (n - 1) as f64;
+    let theta = |j: usize| std::f64::consts::PI * (j as f64 + 0.5) / n as f64;
+    let values: Vec<DVec3> = (0..n)
+        .map(|j| {
+            let u = 0.5 * (1.0 + theta(j).cos());
+            // x − x_i = (span − i + u)/(n − 1), never zero: 0 < u < 1.
+            let (mut num, mut den) = (DVec3::ZERO, 0.0);
+            for (i, (p, w)) in points.iter().zip(weights).enumerate() {
+                let c = w * m / (span as f64 - i as f64 + u);
+                num += c * *p;
+                den += c;
+            }
+            num / den
+        })
+        .collect();
+    let (c, d) = out.split_at_mut(n);
+    for (k, c) in c.iter_mut().enumerate() {
+        let sum: DVec3 = values
+            .iter()
+            .enumerate()
+            .map(|(j, v)| (k as f64 * theta(j)).cos() * *v)
+            .sum();
+        *c = sum * if k == 0 { 1.0 } else { 2.0 } / n as f64;
+    }
+    // c′_{k−1} = c′_{k+1} + 2k·c_k, from the top (c′_{n−1} = c′_n = 0).
+    let d = &mut d[..n - 1];
+    let (mut above, mut top) = (DVec3::ZERO, DVec3::ZERO);
+    for k in (1..n).rev() {
+        let next = top + 2.0 * k as f64 * c[k];
+        d[k - 1] = next;
+        (top, above) = (above, next);
+    }
+    d[0] *= 0.5;
+    d.iter_mut().for_each(|v| *v *= 2.0);
+}
+
+/// Control values the GPU holds for `plan`: its control array, or for a Lagrange curve each
+/// span's Chebyshev coefficients and those of its derivative ([`lagrange_chebyshev`]).
+pub fn gpu_control_len(plan: &Plan) -> usize {
+    match plan.form {
+        Form::Lagrange { .. } => plan.segments * (2 * plan.control.len() - 1),
+        Form::Cubic { .. } => plan.control.len(),
+    }
+}
+
 /// A curve lowered for evaluation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {

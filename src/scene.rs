@@ -33,9 +33,10 @@ pub const LOOP_BUDGET: u64 = 60_000;
 /// Largest `samples_per_segment` with arc-length spacing (each vertex inverts the length table).
 pub const MAX_ARC_SAMPLES: u32 = 256;
 
-/// Largest `samples_per_segment` of a Lagrange curve of `n` points: each evaluation loops three
-/// times over all points, a dozen evaluations per vertex when arc length is computed, seventy
-/// with arc-length spacing.
+/// Largest `samples_per_segment` of a Lagrange curve of `n` points: a dozen evaluations per
+/// vertex when arc length is computed, seventy with arc-length spacing, each counted as three
+/// loops over `n` values (the barycentric form's; the Chebyshev spans evaluated since loop
+/// once, so the limit is conservative and unchanged).
 pub fn lagrange_max_samples(n: usize, arc_length: bool) -> u32 {
     let per_vertex = if arc_length { 70 } else { 12 } * (3 * n as u64 + 2);
     ((LOOP_BUDGET / per_vertex).saturating_sub(1)).clamp(1, MAX_SAMPLES as u64) as u32
