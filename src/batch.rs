@@ -765,14 +765,10 @@ impl Packer {
                         *stride
                     }
                     Form::Lagrange { weights } => {
-                        let n = 2 * plan.control.len() - 1;
-                        self.control.resize(n, glam::DVec3::ZERO);
-                        for (span, out) in control.chunks_mut(n).enumerate() {
-                            let c = &mut self.control;
-                            crate::plan::lagrange_chebyshev(&plan.control, weights, span, c);
-                            for (v, c) in out.iter_mut().zip(c.iter()) {
-                                *v = to_f32(c);
-                            }
+                        self.control.resize(control.len(), glam::DVec3::ZERO);
+                        crate::plan::lagrange_chebyshev(&plan.control, weights, &mut self.control);
+                        for (v, c) in control.iter_mut().zip(&self.control) {
+                            *v = to_f32(c);
                         }
                         1
                     }

@@ -1008,9 +1008,9 @@ mod tests {
                 panic!("not a Lagrange plan")
             };
             let e = Evaluator::new(&plan);
-            let mut coeffs = vec![DVec3::ZERO; 2 * n - 1];
-            for span in 0..plan.segments {
-                crate::plan::lagrange_chebyshev(&plan.control, weights, span, &mut coeffs);
+            let mut all = vec![DVec3::ZERO; (2 * n - 1) * plan.segments];
+            crate::plan::lagrange_chebyshev(&plan.control, weights, &mut all);
+            for (span, coeffs) in all.chunks(2 * n - 1).enumerate() {
                 for u in [0.0, 0.013, 0.5, 0.77, 1.0] {
                     let want = e.eval(span, u);
                     let t = 2.0 * u - 1.0;
