@@ -267,7 +267,12 @@ impl Encoder {
             9 * columns.len()
         };
         out.reserve(rows.len() * row_bytes);
-        if self.npy {
+        if self.npy && columns == Column::ALL && cfg!(target_endian = "little") {
+            // The default columns: one fixed record per row, no per-column dispatch.
+            for_rows(part, first_curve, rows, |row| {
+                out.extend_from_slice(bytemuck::bytes_of(&FullRecord::of(row)))
+            });
+        } else if self.npy {
             for_rows(part, first_curve, rows, |row| npy_record(columns, row, out));
         } else {
             for_rows(part, first_curve, rows, |row| csv_line(columns, row, out));
@@ -471,6 +476,35 @@ fn csv_line(columns: &[Column], row: &Row<'_>, out: &mut Vec<u8>) {
 /// `1.0` as `1`, as Rust's and NumPy's shortest forms print whole numbers.
 fn trim_zero(s: &str) -> &str {
     s.strip_suffix(".0").unwrap_or(s)
+}
+
+/// An `.npy` record of every column ([`Column::ALL`]), laid out as the header describes it
+/// (on little-endian machines, whose native order is the file's).
+#[repr(C, packed)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct FullRecord {
+    curve: u32,
+    vertex: u32,
+    t: f32,
+    position: [f64; 3],
+    velocity: [f32; 3],
+    acceleration: [f32; 3],
+    s: f32,
+}
+
+impl FullRecord {
+    fn of(row: &Row<'_>) -> FullRecord {
+        let (v, e) = (row.v, row.extra);
+        FullRecord {
+            curve: row.curve,
+            vertex: row.vertex,
+            t: v.param,
+            position: std::array::from_fn(|k| Cell::coordinate(v.position[k], row.origin[k])),
+            velocity: e.velocity,
+            acceleration: e.acceleration,
+            s: e.s,
+        }
+    }
 }
 
 fn npy_record(columns: &[Column], row: &Row<'_>, out: &mut Vec<u8>) {
