@@ -295,19 +295,30 @@ fn write_chunked(
     let (mut encoded, mut next) = (vec![Vec::new(); threads], vec![Vec::new(); threads]);
     for group in (0..n).step_by(CHUNK_ROWS * threads) {
         std::thread::scope(|s| {
+            // Each thread encodes into a buffer it owns: the Vec headers side by side in one
+            // array would share a cache line, and every byte pushed would bounce it between
+            // the cores (2.5× slower CSV).
             let jobs: Vec<_> = next
                 .iter_mut()
                 .enumerate()
                 .map(|(k, buf)| {
                     let start = (group + k * CHUNK_ROWS).min(n);
                     let end = (start + CHUNK_ROWS).min(n);
-                    buf.clear();
-                    s.spawn(move || encoder.encode_rows(t, first_curve, start..end, buf))
+                    let mut own = std::mem::take(buf);
+                    own.clear();
+                    s.spawn(move || {
+                        encoder.encode_rows(t, first_curve, start..end, &mut own)?;
+                        Ok::<_, std::io::Error>(own)
+                    })
                 })
                 .collect();
             encoded.iter().try_for_each(|buf| w.write_all(buf))?;
-            jobs.into_iter()
-                .try_for_each(|j| j.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            for (buf, job) in next.iter_mut().zip(jobs) {
+                *buf = job
+                    .join()
+                    .unwrap_or_else(|e| std::panic::resume_unwind(e))?;
+            }
+            Ok::<_, std::io::Error>(())
         })?;
         std::mem::swap(&mut encoded, &mut next);
     }
