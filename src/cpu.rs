@@ -951,31 +951,32 @@ mod tests {
     }
 
     /// The AVX2 lanes and the plain ones give the same bits, for cubic and Lagrange segments.
+    /// Only x86-64 has the AVX2 path; there the test needs a CPU that has AVX2 (every x86-64
+    /// CPU from Intel since 2013, from AMD since 2015), failing rather than passing having
+    /// compared nothing.
+    #[cfg(target_arch = "x86_64")]
     #[test]
     fn arc_length_lanes_agree_bit_for_bit() {
-        #[cfg(target_arch = "x86_64")]
-        {
-            assert!(
-                std::arch::is_x86_feature_detected!("avx2"),
-                "no AVX2: nothing compared"
-            );
-            let curves = crate::batch::mixed(400, 12);
-            let mut compared = [0, 0];
-            for c in &curves {
-                let plan = Plan::new(c);
-                let e = Evaluator::new(&plan);
-                for seg in 0..plan.segments {
-                    let v = e.velocity(seg);
-                    for (a, b) in [(0.0, 1.0), (0.3125, 0.37), (0.9, 0.95)] {
-                        // SAFETY: the CPU has AVX2, asserted above.
-                        let wide = unsafe { v.halves_avx2(a, b) };
-                        assert_eq!(wide.to_bits(), v.halves_lanes(a, b).to_bits());
-                    }
-                    compared[usize::from(!v.newton.is_empty())] += 1;
+        assert!(
+            std::arch::is_x86_feature_detected!("avx2"),
+            "no AVX2: nothing compared"
+        );
+        let curves = crate::batch::mixed(400, 12);
+        let mut compared = [0, 0];
+        for c in &curves {
+            let plan = Plan::new(c);
+            let e = Evaluator::new(&plan);
+            for seg in 0..plan.segments {
+                let v = e.velocity(seg);
+                for (a, b) in [(0.0, 1.0), (0.3125, 0.37), (0.9, 0.95)] {
+                    // SAFETY: the CPU has AVX2, asserted above.
+                    let wide = unsafe { v.halves_avx2(a, b) };
+                    assert_eq!(wide.to_bits(), v.halves_lanes(a, b).to_bits());
                 }
+                compared[usize::from(!v.newton.is_empty())] += 1;
             }
-            assert!(compared.iter().all(|&n| n > 100), "{compared:?}");
         }
+        assert!(compared.iter().all(|&n| n > 100), "{compared:?}");
     }
 
     /// Each Lagrange span's Chebyshev series and its derivative's, summed by Clenshaw's
