@@ -161,13 +161,26 @@ impl Velocity<'_> {
     #[inline(always)]
     fn speeds_squared(&self, u: [f64; 10]) -> [f64; 10] {
         let n = self.newton.len();
+        // Explicit lane loops, not `array::map`: its closure is not inlined into the AVX2
+        // function and would run two lanes wide. Same operations in the same order as
+        // `(c0 + u·(c1 + u·c2)).length_squared()` (0 + x² is x² exactly).
+        let mut s = [0.0; 10];
         if n == 0 {
-            let [c0, c1, c2] = self.a;
-            return u.map(|u| (c0 + u * (c1 + u * c2)).length_squared());
+            let (c0, c1, c2) = (self.a[0], self.a[1], self.a[2]);
+            for i in 0..3 {
+                for l in 0..10 {
+                    let v = c0[i] + u[l] * (c1[i] + u[l] * c2[i]);
+                    s[l] += v * v;
+                }
+            }
+            return s;
         }
         // Horner on the Newton form, carrying p and p′, one lane per node.
         let m = (n - 1) as f64;
-        let x = u.map(|u| (self.seg + u) / m);
+        let mut x = [0.0; 10];
+        for l in 0..10 {
+            x[l] = (self.seg + u[l]) / m;
+        }
         let top = self.newton[n - 1];
         let (mut p, mut d) = ([[0.0; 10]; 3], [[0.0; 10]; 3]);
         for (i, p) in p.iter_mut().enumerate() {
@@ -185,7 +198,10 @@ impl Velocity<'_> {
             }
         }
         let scale = 1.0 / (m * m);
-        std::array::from_fn(|l| (d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l]) * scale)
+        for l in 0..10 {
+            s[l] = (d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l]) * scale;
+        }
+        s
     }
 }
 
