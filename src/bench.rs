@@ -11,7 +11,7 @@ use crate::cpu::{self, Tessellation};
 use crate::error::Error;
 use crate::gpu::Gpu;
 use crate::kind::{Ends, KindName};
-use crate::scene::{Curve, CurveSpec, Rng};
+use crate::scene::{Coords, Curve, CurveSpec, Rng};
 use std::time::{Duration, Instant};
 
 /// What to measure.
@@ -115,15 +115,15 @@ pub fn random_curves(cfg: &BenchConfig) -> Result<Vec<Curve>, Error> {
         k => cfg.points.max(k.min_points(k.ends()[0])),
     };
     let point = |rng: &mut Rng| {
-        let mut p = vec![rng.range(0.0, 1000.0), rng.range(0.0, 1000.0)];
-        if cfg.dims == 3 {
-            p.push(rng.range(0.0, 1000.0));
+        let (x, y) = (rng.range(0.0, 1000.0), rng.range(0.0, 1000.0));
+        match cfg.dims {
+            3 => Coords::from([x, y, rng.range(0.0, 1000.0)]),
+            _ => Coords::from([x, y]),
         }
-        p
     };
     (0..cfg.curves)
         .map(|i| {
-            let mut spec = CurveSpec::new(cfg.kind, (0..n).map(|_| point(&mut rng)).collect());
+            let mut spec = CurveSpec::new(cfg.kind, (0..n).map(|_| point(&mut rng)));
             if cfg.kind == KindName::Hermite {
                 spec.tangents = Some((0..n).map(|_| point(&mut rng)).collect());
             }

@@ -14,10 +14,7 @@ const AXIS: &str = "#8c8ca0";
 const SAMPLES: usize = 256;
 
 fn line(points: Vec<[f64; 2]>, color: &str) -> CurveSpec {
-    let mut c = CurveSpec::new(
-        KindName::Linear,
-        points.iter().map(|p| p.to_vec()).collect(),
-    );
+    let mut c = CurveSpec::new(KindName::Linear, points);
     c.samples_per_segment = Some(1);
     c.color = Some(ColorSpec::Hex(color.into()));
     c

@@ -76,13 +76,41 @@ pub const PALETTE: [[f32; 4]; 8] = [
 ];
 
 /// A colour: `"#rrggbb"`, `"#rrggbbaa"` or `[r, g, b]` / `[r, g, b, a]` floats in `[0, 1]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum ColorSpec {
     /// `#rrggbb` or `#rrggbbaa`.
     Hex(String),
     /// Floats in `[0, 1]`.
     Floats(Vec<f64>),
+}
+
+/// By the JSON type, without serde's buffering of untagged enums (which copies every value
+/// before trying each variant).
+impl<'de> Deserialize<'de> for ColorSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<ColorSpec, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = ColorSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a colour (\"#rrggbb\", \"#rrggbbaa\" or an array of 3 or 4 numbers)")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<ColorSpec, E> {
+                Ok(ColorSpec::Hex(v.to_owned()))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<ColorSpec, A::Error> {
+                let mut v = Vec::with_capacity(4);
+                while let Some(x) = seq.next_element::<f64>()? {
+                    v.push(x);
+                }
+                Ok(ColorSpec::Floats(v))
+            }
+        }
+        d.deserialize_any(Visit)
+    }
 }
 
 /// The 2D view rectangle in scene units.
@@ -131,6 +159,144 @@ impl Ease {
     }
 }
 
+/// A point or vector as a scene file writes it: `[x, y]` or `[x, y, z]`. Up to three
+/// coordinates are held inline, so that a scene of a million points parses without a million
+/// allocations; a longer list is kept whole, for validation to report its length.
+#[derive(Clone)]
+pub struct Coords(CoordsRepr);
+
+#[derive(Clone)]
+enum CoordsRepr {
+    Inline { len: u8, values: [f64; 3] },
+    Long(Vec<f64>),
+}
+
+impl Coords {
+    /// The coordinates as written.
+    pub fn as_slice(&self) -> &[f64] {
+        match &self.0 {
+            CoordsRepr::Inline { len, values } => &values[..usize::from(*len)],
+            CoordsRepr::Long(v) => v,
+        }
+    }
+
+    /// The coordinates, to change in place.
+    pub fn as_mut_slice(&mut self) -> &mut [f64] {
+        match &mut self.0 {
+            CoordsRepr::Inline { len, values } => &mut values[..usize::from(*len)],
+            CoordsRepr::Long(v) => v,
+        }
+    }
+}
+
+/// A `Coords` reads and writes as the slice of its coordinates, as the `Vec<f64>` it replaces.
+impl std::ops::Deref for Coords {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        self.as_slice()
+    }
+}
+
+impl std::ops::DerefMut for Coords {
+    fn deref_mut(&mut self) -> &mut [f64] {
+        self.as_mut_slice()
+    }
+}
+
+impl From<&[f64]> for Coords {
+    fn from(v: &[f64]) -> Coords {
+        if v.len() > 3 {
+            return Coords(CoordsRepr::Long(v.to_vec()));
+        }
+        let mut values = [0.0; 3];
+        values[..v.len()].copy_from_slice(v);
+        Coords(CoordsRepr::Inline {
+            len: v.len() as u8,
+            values,
+        })
+    }
+}
+
+impl From<Vec<f64>> for Coords {
+    fn from(v: Vec<f64>) -> Coords {
+        Coords::from(v.as_slice())
+    }
+}
+
+impl<const N: usize> From<[f64; N]> for Coords {
+    fn from(v: [f64; N]) -> Coords {
+        Coords::from(v.as_slice())
+    }
+}
+
+impl PartialEq for Coords {
+    fn eq(&self, other: &Coords) -> bool {
+        self.as_slice() == other.as_slice()
+    }
+}
+
+impl std::fmt::Debug for Coords {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.as_slice().fmt(f)
+    }
+}
+
+impl Serialize for Coords {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.as_slice().serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Coords {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Coords, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = Coords;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                // The words of `Vec<f64>`'s visitor, which error messages rewrite.
+                f.write_str("a sequence")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Coords, A::Error> {
+                let mut values = [0.0; 3];
+                for len in 0..3 {
+                    match seq.next_element::<f64>()? {
+                        Some(x) => values[len] = x,
+                        None => {
+                            return Ok(Coords(CoordsRepr::Inline {
+                                len: len as u8,
+                                values,
+                            }))
+                        }
+                    }
+                }
+                let mut long = values.to_vec();
+                while let Some(x) = seq.next_element::<f64>()? {
+                    long.push(x);
+                }
+                Ok(Coords::from(long))
+            }
+        }
+        d.deserialize_seq(Visit)
+    }
+}
+
+impl schemars::JsonSchema for Coords {
+    fn inline_schema() -> bool {
+        true
+    }
+
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Coords".into()
+    }
+
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        <Vec<f64>>::json_schema(generator)
+    }
+}
+
 /// One curve as written in a scene file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -138,10 +304,10 @@ pub struct CurveSpec {
     /// The curve kind.
     pub kind: KindName,
     /// Control points, `[x, y]` or `[x, y, z]`.
-    pub points: Vec<Vec<f64>>,
+    pub points: Vec<Coords>,
     /// Hermite only: one tangent per point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tangents: Option<Vec<Vec<f64>>>,
+    pub tangents: Option<Vec<Coords>>,
     /// Cardinal and Kochanek-Bartels: tension `t` (default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tension: Option<f64>,
@@ -156,10 +322,10 @@ pub struct CurveSpec {
     pub tcb: Option<Vec<[f64; 3]>>,
     /// Natural with `ends: clamped`: the tangent at the first point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub start_tangent: Option<Vec<f64>>,
+    pub start_tangent: Option<Coords>,
     /// Natural with `ends: clamped`: the tangent at the last point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub end_tangent: Option<Vec<f64>>,
+    pub end_tangent: Option<Coords>,
     /// Keyframe time of each point, strictly increasing (closed curves: one more, the return to
     /// the first point). Hermite, cardinal family and natural only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -334,10 +500,10 @@ pub enum ColorBy {
 
 impl CurveSpec {
     /// A curve of `kind` through `points` with every optional field unset.
-    pub fn new(kind: KindName, points: Vec<Vec<f64>>) -> CurveSpec {
+    pub fn new<P: Into<Coords>>(kind: KindName, points: impl IntoIterator<Item = P>) -> CurveSpec {
         CurveSpec {
             kind,
-            points,
+            points: points.into_iter().map(Into::into).collect(),
             tangents: None,
             tension: None,
             bias: None,
@@ -928,7 +1094,7 @@ impl CurveSpec {
             .points
             .iter()
             .enumerate()
-            .map(|(i, p)| vec3(curve, "point", i, p))
+            .map(|(i, p)| vec3(curve, "point", i, p.as_slice()))
             .collect::<Result<Vec<_>, _>>()?;
         let step = crate::origin::position_step(kind);
         let positions = || points.iter().step_by(step);
@@ -1010,7 +1176,7 @@ impl CurveSpec {
                 }
                 t.iter()
                     .enumerate()
-                    .map(|(i, m)| vec3(curve, "tangent", i, m))
+                    .map(|(i, m)| vec3(curve, "tangent", i, m.as_slice()))
                     .collect::<Result<Vec<_>, _>>()?
             }
             (None, KindName::Hermite) => return Err(SceneError::MissingTangents { curve }),
@@ -1071,8 +1237,8 @@ impl CurveSpec {
             }
             (None, None) => None,
             (Some(a), Some(b)) if ends == Ends::Clamped => Some([
-                vec3(curve, "start_tangent", 0, a)?,
-                vec3(curve, "end_tangent", 0, b)?,
+                vec3(curve, "start_tangent", 0, a.as_slice())?,
+                vec3(curve, "end_tangent", 0, b.as_slice())?,
             ]),
             (Some(_), Some(_)) | (Some(_), None) | (None, Some(_)) if ends != Ends::Clamped => {
                 return Err(SceneError::EndTangentsNeedClamped { curve })
@@ -1607,24 +1773,23 @@ pub fn random_curve(rng: &mut Rng, kind: KindName, centre: [f64; 2], spread: f64
             rng.int(min, min + 4)
         }
     };
-    let vector = |rng: &mut Rng, scale: f64| {
-        vec![r1(rng.range(-scale, scale)), r1(rng.range(-scale, scale))]
-    };
-    let points: Vec<Vec<f64>> = (0..n)
+    let vector =
+        |rng: &mut Rng, scale: f64| [r1(rng.range(-scale, scale)), r1(rng.range(-scale, scale))];
+    let points: Vec<Coords> = (0..n)
         .map(|i| {
             if kind == KindName::QuadraticDerivatives && i % 3 != 0 {
                 // First and second derivatives, not positions.
-                vector(rng, 2.0 * spread)
+                vector(rng, 2.0 * spread).into()
             } else {
                 let v = vector(rng, spread);
-                vec![r1(centre[0] + v[0]), r1(centre[1] + v[1])]
+                [r1(centre[0] + v[0]), r1(centre[1] + v[1])].into()
             }
         })
         .collect();
     let mut spec = CurveSpec::new(kind, points);
     spec.ends = Some(ends);
     if kind == KindName::Hermite {
-        spec.tangents = Some((0..n).map(|_| vector(rng, 2.0 * spread)).collect());
+        spec.tangents = Some((0..n).map(|_| vector(rng, 2.0 * spread).into()).collect());
     }
     if matches!(kind, KindName::Cardinal | KindName::KochanekBartels) {
         spec.tension = Some(r1(rng.range(-0.5, 0.95)));
@@ -1650,8 +1815,8 @@ pub fn random_curve(rng: &mut Rng, kind: KindName, centre: [f64; 2], spread: f64
         }
     }
     if ends == Ends::Clamped {
-        spec.start_tangent = Some(vector(rng, 2.0 * spread));
-        spec.end_tangent = Some(vector(rng, 2.0 * spread));
+        spec.start_tangent = Some(vector(rng, 2.0 * spread).into());
+        spec.end_tangent = Some(vector(rng, 2.0 * spread).into());
     }
     if kind.takes_times() && rng.int(0, 2) == 0 {
         let mut t = 0.0;
@@ -1697,5 +1862,32 @@ pub fn random_scene(n: usize, seed: u64, max_spread: f64, size: u32) -> Scene {
         }),
         curves,
         ..Default::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Coordinates of every count parse to what was written and serialise back to it; only two
+    /// or three validate, and the error names the count that was given.
+    #[test]
+    fn coordinates_of_any_count_round_trip() {
+        for n in 0..=5 {
+            let values: Vec<f64> = (0..n).map(|i| 0.5 + i as f64).collect();
+            let json = serde_json::to_string(&values).unwrap();
+            let c: Coords = serde_json::from_str(&json).unwrap();
+            assert_eq!(c.as_slice(), values.as_slice());
+            assert_eq!(c, Coords::from(values.clone()));
+            assert_eq!(serde_json::to_string(&c).unwrap(), json);
+            assert_eq!(format!("{c:?}"), format!("{values:?}"));
+            let spec = CurveSpec::new(KindName::Linear, [c.clone(), [9.0, 9.0].into()]);
+            match (n, spec.validate(0)) {
+                (2 | 3, Ok(curve)) => assert_eq!(curve.points[0].x, 0.5),
+                (_, Err(SceneError::Dimension { len, .. })) => assert_eq!(len, n),
+                (_, other) => panic!("{n} coordinates: {other:?}"),
+            }
+        }
+        assert!(serde_json::from_str::<Coords>("[1, \"a\"]").is_err());
     }
 }

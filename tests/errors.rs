@@ -356,6 +356,19 @@ fn wrong_types_name_the_field_and_the_expected_type() {
         m.contains("curves: invalid type: object, expected an array"),
         "{m}"
     );
+    // A point that is not an array, and a colour of neither form, say what was expected.
+    let m = msg(r#"{"curves": [{"kind": "linear", "points": [[0, 0], 5]}]}"#);
+    assert!(
+        m.contains("curves[0].points[1]: invalid type: integer `5`, expected an array"),
+        "{m}"
+    );
+    let m = msg(r#"{"curves": [{"kind": "linear", "points": [[0, 0], [1, 1]], "color": 3}]}"#);
+    assert!(
+        m.contains(
+            "curves[0].color: invalid type: integer `3`, expected a colour (\"#rrggbb\", \"#rrggbbaa\" or an array of 3 or 4 numbers)"
+        ),
+        "{m}"
+    );
 }
 
 #[test]

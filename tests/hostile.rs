@@ -81,7 +81,7 @@ fn curve() -> impl Strategy<Value = CurveSpec> {
             |(kind, seed, coords, broken, odd_point, tolerance, arc, ends, samples)| {
                 let mut rng = splinetess::scene::Rng::new(seed);
                 let mut c = splinetess::scene::random_curve(&mut rng, kind, [0.0, 0.0], 10.0);
-                let first = c.points.first().cloned().unwrap_or_default();
+                let first = c.points.first().map_or(vec![], |p| p.to_vec());
                 for (i, p) in c.points.iter_mut().enumerate() {
                     for x in p.iter_mut() {
                         *x = match coords {
@@ -102,7 +102,7 @@ fn curve() -> impl Strategy<Value = CurveSpec> {
                     }
                 }
                 if let Some(p) = odd_point {
-                    c.points.push(p);
+                    c.points.push(p.into());
                 }
                 if let Some(t) = tolerance {
                     c.samples_per_segment = None;
