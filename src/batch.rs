@@ -308,14 +308,25 @@ impl Lowered {
     }
 }
 
-/// Lowers curves on `threads` threads.
+/// Lowers curves on `threads` threads, each writing its run straight into the result.
 pub fn lower(curves: &[Curve], threads: usize) -> Vec<Lowered> {
-    let threads = threads.clamp(1, curves.len().max(1));
-    let per = curves.len().div_ceil(threads).max(1);
-    let parts = run_jobs(curves.chunks(per).collect(), |part: &[Curve]| {
-        part.iter().map(Lowered::new).collect::<Vec<_>>()
-    });
-    parts.into_iter().flatten().collect()
+    let n = curves.len();
+    let threads = threads.clamp(1, n.max(1));
+    let per = n.div_ceil(threads).max(1);
+    let mut out = Vec::with_capacity(n);
+    let slots = &mut out.spare_capacity_mut()[..n];
+    run_jobs(
+        slots.chunks_mut(per).zip(curves.chunks(per)).collect(),
+        |(to, from)| {
+            for (slot, c) in to.iter_mut().zip(from) {
+                slot.write(Lowered::new(c));
+            }
+        },
+    );
+    // SAFETY: the first `n` slots are written: `run_jobs` returns once every job has finished
+    // (a panic in one is resumed above, and the written values then leak, never read).
+    unsafe { out.set_len(n) };
+    out
 }
 
 /// Runs `f` on every job, each on its own thread when there are several; results in job
@@ -878,19 +889,26 @@ impl Batch {
         options: Options,
         threads: usize,
     ) -> Result<Batch, SceneError> {
-        let sizes: Vec<[usize; 4]> = sources.iter().map(|s| s.sizes()).collect();
-        let total = sizes.iter().fold([0usize; 4], |a, s| {
-            [a[0] + s[0], a[1] + s[1], a[2] + s[2], a[3] + s[3]]
-        });
-        check_totals(exact_vertices, total[2] as u64, options)?;
         let n = curves.len();
-        let zero = <CurveHeader as Zeroable>::zeroed();
+        // Runs of at least 4096 curves: below that a thread costs more than it saves.
+        let threads = threads.clamp(1, n.div_ceil(4096).max(1));
+        let per = n.div_ceil(threads).max(1);
+        let add =
+            |a: [usize; 4], s: [usize; 4]| [a[0] + s[0], a[1] + s[1], a[2] + s[2], a[3] + s[3]];
+        // Each run's share of every buffer, summed on the run's thread.
+        let runs: Vec<[usize; 4]> = run_jobs(sources.chunks(per).collect(), |part| {
+            part.iter().map(|s| s.sizes()).fold([0; 4], add)
+        });
+        let total = runs.iter().copied().fold([0; 4], add);
+        check_totals(exact_vertices, total[2] as u64, options)?;
+        // Zeroed by the allocator (fresh pages are zero), so that the pages are first touched
+        // by the threads that fill them, in parallel.
         let mut b = Batch {
-            headers: vec![zero; n],
+            headers: bytemuck::zeroed_vec(n),
             // 3 zero values after the last, so that every four-wide window is in bounds.
             control: vec![[0.0; 4]; total[0] + 3],
             bases: Vec::new(),
-            sampling: vec![<SegmentSampling as Zeroable>::zeroed(); total[1]],
+            sampling: bytemuck::zeroed_vec(total[1]),
             colors: vec![[0.0; 4]; n],
             origins: vec![glam::DVec3::ZERO; n],
             ranges: vec![0..0; n],
@@ -901,9 +919,6 @@ impl Batch {
             scan: false,
             scratch: UpdateScratch::default(),
         };
-        // Runs of at least 4096 curves: below that a thread costs more than it saves.
-        let threads = threads.clamp(1, n.div_ceil(4096).max(1));
-        let per = n.div_ceil(threads).max(1);
         // Split every buffer at the runs' starts.
         let mut sinks = Vec::with_capacity(threads);
         {
@@ -916,11 +931,8 @@ impl Batch {
                 &mut b.ranges[..],
             );
             let mut base = [0usize; 4];
-            for start in (0..n).step_by(per) {
+            for (start, run) in (0..n).step_by(per).zip(runs) {
                 let end = (start + per).min(n);
-                let run = sizes[start..end].iter().fold([0usize; 4], |a, s| {
-                    [a[0] + s[0], a[1] + s[1], a[2] + s[2], a[3] + s[3]]
-                });
                 let (h0, h1) = std::mem::take(&mut h).split_at_mut(end - start);
                 let (c0, c1) = std::mem::take(&mut c).split_at_mut(run[0]);
                 let (s0, s1) = std::mem::take(&mut s).split_at_mut(run[1]);
