@@ -260,23 +260,24 @@ impl<'de> Deserialize<'de> for Coords {
                 self,
                 mut seq: A,
             ) -> Result<Coords, A::Error> {
-                let mut values = [0.0; 3];
-                for len in 0..3 {
-                    match seq.next_element::<f64>()? {
-                        Some(x) => values[len] = x,
-                        None => {
-                            return Ok(Coords(CoordsRepr::Inline {
-                                len: len as u8,
-                                values,
-                            }))
-                        }
-                    }
-                }
-                let mut long = values.to_vec();
+                let (mut values, mut len) = ([0.0; 3], 0);
                 while let Some(x) = seq.next_element::<f64>()? {
-                    long.push(x);
+                    if len == 3 {
+                        // A fourth coordinate: the list is kept whole, allocated only now.
+                        let mut long = values.to_vec();
+                        long.push(x);
+                        while let Some(x) = seq.next_element::<f64>()? {
+                            long.push(x);
+                        }
+                        return Ok(Coords(CoordsRepr::Long(long)));
+                    }
+                    values[len] = x;
+                    len += 1;
                 }
-                Ok(Coords::from(long))
+                Ok(Coords(CoordsRepr::Inline {
+                    len: len as u8,
+                    values,
+                }))
             }
         }
         d.deserialize_seq(Visit)
