@@ -63,6 +63,9 @@ const WINDOW: u32 = 255u;
 const ARC: f32 = 8.0;
 // Whether the colour target stores linear light (see `output`); set by the renderer.
 override LINEAR_TARGET: bool = false;
+// Whether flat values come from a triangle's last vertex (GL) instead of its first (Vulkan,
+// Metal, DX12, WebGPU); set by the renderer.
+override PROVOKING_LAST: bool = false;
 // Lengths below this (pixels) have no direction.
 const TINY: f32 = 1e-6;
 const FAR: f32 = 1e9;
@@ -212,10 +215,9 @@ fn vs_stroke(@builtin(vertex_index) index: u32, @builtin(instance_index) curve: 
         ext = max(ext, st.miter_limit);
     }
     let reach = ext * (hw + 0.5);
-    // Flat values come from one vertex of each triangle, the first (Vulkan, Metal, DX12) or
-    // the last (GL): the middle one skips the walk.
+    // Flat values come from one vertex of each triangle, the provoking one: only it walks.
     var n = vec2<u32>(0u);
-    if index % 3u != 1u {
+    if index % 3u == select(0u, 2u, PROVOKING_LAST) {
         n = competitors(st.first, k, m, closed, a.xy, b.xy, reach, hw + 0.5);
     }
     out.curve = vec4<u32>(st.first, k, m, select(0u, 1u, closed) | n.x << 8u | n.y << 16u);

@@ -329,6 +329,13 @@ impl StrokeRenderer {
             true => &linear,
             false => &[],
         };
+        // `PROVOKING_LAST` likewise: GL takes flat values from a triangle's last vertex (wgpu
+        // leaves its default convention), every other backend from the first.
+        let last = [("PROVOKING_LAST", 1.0)];
+        let vertex_constants: &[(&str, f64)] = match device.adapter_info().backend {
+            wgpu::Backend::Gl => &last,
+            _ => &[],
+        };
         let pipeline = |label: &str,
                         layout: &wgpu::PipelineLayout,
                         vs: &str,
@@ -341,7 +348,10 @@ impl StrokeRenderer {
                 vertex: wgpu::VertexState {
                     module: &module,
                     entry_point: Some(vs),
-                    compilation_options: Default::default(),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: vertex_constants,
+                        ..Default::default()
+                    },
                     buffers,
                 },
                 primitive: wgpu::PrimitiveState::default(),
