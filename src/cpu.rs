@@ -432,38 +432,95 @@ const TABLE_PIECES: usize = crate::batch::LENGTH_PIECES as usize;
 
 fn tessellate_plan_by(plan: &Plan, out: &mut Tessellation, opt: Options, rule: ArcRule) {
     let e = Evaluator::new(plan);
-    let want_lengths = opt.extras || matches!(plan.spacing, Spacing::ArcLength(_));
-    // Tables rule: cumulative length at the end of each piece of each segment.
-    let tables: Vec<[f64; TABLE_PIECES]> = if want_lengths && rule == ArcRule::Tables {
-        (0..plan.segments)
-            .map(|seg| {
-                let velocity = e.velocity(seg);
-                let mut t = [0.0; TABLE_PIECES];
-                let mut acc = 0.0;
-                for (q, v) in t.iter_mut().enumerate() {
-                    let n = TABLE_PIECES as f64;
-                    acc += velocity.halves(q as f64 / n, (q + 1) as f64 / n);
-                    *v = acc;
-                }
-                t
-            })
-            .collect()
-    } else {
-        Vec::new()
-    };
-    // Arc length at the start of each segment.
-    let mut starts = Vec::with_capacity(plan.segments + 1);
-    let mut s = 0.0;
-    for seg in 0..plan.segments {
-        starts.push(s);
-        if want_lengths {
+    let lengths = Lengths::of(plan, &e, opt, rule, 1);
+    tessellate_units(plan, &e, &lengths, opt, 0..units(plan), out);
+}
+
+/// A curve's arc length by segment: with the tables rule, each segment's table of the length
+/// at the end of each of its pieces; and the length at each segment's start (one more: the
+/// curve's length). Empty when neither the `s` column nor arc-length spacing asks for it.
+#[derive(Debug, Default)]
+struct Lengths {
+    tables: Vec<[f64; TABLE_PIECES]>,
+    starts: Vec<f64>,
+}
+
+impl Lengths {
+    /// The tables of `plan`'s segments on `threads` threads (in runs of consecutive segments,
+    /// the same values as on one), then their running sum.
+    fn of(plan: &Plan, e: &Evaluator, opt: Options, rule: ArcRule, threads: usize) -> Lengths {
+        let want_lengths = opt.extras || matches!(plan.spacing, Spacing::ArcLength(_));
+        if !want_lengths {
+            return Lengths::default();
+        }
+        let table = |seg: usize| {
+            let velocity = e.velocity(seg);
+            let mut t = [0.0; TABLE_PIECES];
+            let mut acc = 0.0;
+            for (q, v) in t.iter_mut().enumerate() {
+                let n = TABLE_PIECES as f64;
+                acc += velocity.halves(q as f64 / n, (q + 1) as f64 / n);
+                *v = acc;
+            }
+            t
+        };
+        let tables: Vec<[f64; TABLE_PIECES]> = match rule {
+            ArcRule::Tables => {
+                let per = plan.segments.div_ceil(threads.max(1)).max(1);
+                let runs: Vec<Range<usize>> = (0..plan.segments)
+                    .step_by(per)
+                    .map(|a| a..(a + per).min(plan.segments))
+                    .collect();
+                crate::batch::run_jobs(runs, |r| r.map(table).collect::<Vec<_>>()).concat()
+            }
+            ArcRule::Reference => Vec::new(),
+        };
+        let mut starts = Vec::with_capacity(plan.segments + 1);
+        let mut s = 0.0;
+        for seg in 0..plan.segments {
+            starts.push(s);
             s += match tables.get(seg) {
                 Some(t) => t[TABLE_PIECES - 1],
                 None => e.length_to(seg, 1.0),
             };
         }
+        starts.push(s);
+        Lengths { tables, starts }
     }
-    starts.push(s);
+}
+
+/// The units a curve's vertices are written by: its vertices one by one with arc-length
+/// spacing (each placed at its share of the whole length), else its segments.
+fn units(plan: &Plan) -> usize {
+    match (&plan.samples, plan.spacing) {
+        (Samples::Uniform(_) | Samples::Frames(_), Spacing::ArcLength(_)) => plan.vertex_count,
+        _ => plan.segments,
+    }
+}
+
+/// Vertices that unit `i` of [`units`] writes.
+fn unit_vertices(plan: &Plan, i: usize) -> usize {
+    let last = usize::from(i + 1 == plan.segments);
+    match (&plan.samples, plan.spacing) {
+        (Samples::Uniform(_) | Samples::Frames(_), Spacing::ArcLength(_)) => 1,
+        (Samples::Uniform(s), _) => *s as usize + last,
+        (Samples::Adaptive { counts, .. }, _) => counts[i] as usize + last,
+        (Samples::Frames(f), _) => f[i].count as usize,
+    }
+}
+
+/// Writes the vertices of units `range` ([`units`]) of `plan` to `out`: the whole curve's
+/// vertices when the range covers every unit, and the same vertices, cut at unit boundaries,
+/// when consecutive ranges do.
+fn tessellate_units(
+    plan: &Plan,
+    e: &Evaluator,
+    lengths: &Lengths,
+    opt: Options,
+    range: Range<usize>,
+    out: &mut Tessellation,
+) {
+    let (tables, starts) = (&lengths.tables, &lengths.starts);
     // Reference rule: samples come in order along each segment, so each one's arc length extends
     // the previous one's by the quadrature over the gap.
     let mut last = (usize::MAX, 0.0f64, 0.0f64);
@@ -504,11 +561,27 @@ fn tessellate_plan_by(plan: &Plan, out: &mut Tessellation, opt: Options, rule: A
             let n = plan.vertex_count;
             // Vertex j's fraction of the (eased) length: j/(n−1), or with frames j·Δ/T.
             let fractions: Vec<f64> = match &plan.samples {
-                Samples::Frames(f) => f
-                    .iter()
-                    .flat_map(|r| (0..r.count).map(|k| (r.u0 + k as f64 * r.du).min(1.0)))
-                    .collect(),
-                _ => (0..n).map(|j| j as f64 / (n - 1) as f64).collect(),
+                Samples::Frames(f) => {
+                    // The frames' records before the range are skipped whole.
+                    let mut x = Vec::with_capacity(range.len());
+                    let mut j = 0;
+                    for r in f {
+                        let count = r.count as usize;
+                        if j >= range.end {
+                            break;
+                        }
+                        if j + count > range.start {
+                            for k in 0..count {
+                                if range.contains(&(j + k)) {
+                                    x.push((r.u0 + k as f64 * r.du).min(1.0));
+                                }
+                            }
+                        }
+                        j += count;
+                    }
+                    x
+                }
+                _ => range.map(|j| j as f64 / (n - 1) as f64).collect(),
             };
             for x in fractions {
                 let target = total * ease.apply(x);
@@ -535,33 +608,35 @@ fn tessellate_plan_by(plan: &Plan, out: &mut Tessellation, opt: Options, rule: A
                     };
                     (seg, u)
                 };
-                push(plan, &e, seg, u, target, out, opt);
+                push(plan, e, seg, u, target, out, opt);
             }
         }
         (Samples::Uniform(samples), Spacing::Parameter) => {
             let s = *samples as usize;
-            for seg in 0..plan.segments {
+            for seg in range {
                 let last = seg + 1 == plan.segments;
                 for k in 0..s + usize::from(last) {
                     let u = k as f64 / s as f64;
-                    push(plan, &e, seg, u, arc(seg, u), out, opt);
+                    push(plan, e, seg, u, arc(seg, u), out, opt);
                 }
             }
         }
         (Samples::Adaptive { counts, .. }, _) => {
-            for (seg, n) in counts.iter().enumerate() {
+            for seg in range {
+                let n = counts[seg];
                 let last = seg + 1 == plan.segments;
-                for k in 0..*n as usize + usize::from(last) {
-                    let u = k as f64 / *n as f64;
-                    push(plan, &e, seg, u, arc(seg, u), out, opt);
+                for k in 0..n as usize + usize::from(last) {
+                    let u = k as f64 / n as f64;
+                    push(plan, e, seg, u, arc(seg, u), out, opt);
                 }
             }
         }
         (Samples::Frames(frames), _) => {
-            for (seg, f) in frames.iter().enumerate() {
+            for seg in range {
+                let f = &frames[seg];
                 for k in 0..f.count {
                     let u = f.u0 + k as f64 * f.du;
-                    push(plan, &e, seg, u, arc(seg, u), out, opt);
+                    push(plan, e, seg, u, arc(seg, u), out, opt);
                 }
             }
         }
@@ -609,6 +684,49 @@ pub fn try_tessellate_parts(
 /// flight hold a few MB, large enough that handing one over costs nothing.
 const STREAM_VERTICES: usize = 1 << 15;
 
+/// One chunk of [`Prepared::stream`]: the vertices of whole consecutive curves, or a part of
+/// one long curve.
+#[derive(Debug, Clone, Copy)]
+pub struct Part<'a> {
+    /// Index of the chunk's first curve.
+    pub first_curve: usize,
+    /// Number within that curve of the chunk's first vertex: 0, but for the second and later
+    /// parts of a long curve.
+    pub first_vertex: u32,
+    /// Curves whose last vertex is in this chunk.
+    pub curves_ended: u32,
+    /// The vertices, with one range per curve of the chunk.
+    pub tessellation: &'a Tessellation,
+}
+
+impl<'a> Part<'a> {
+    /// The chunk as rows of a vertex file ([`crate::io::Encoder::encode`]), numbered within
+    /// their curves.
+    pub fn rows(&self) -> crate::io::Rows<'a> {
+        crate::io::Rows {
+            first_vertex: self.first_vertex,
+            ..crate::io::Rows::from(self.tessellation)
+        }
+    }
+}
+
+/// A chunk as [`Prepared::stream`] plans it.
+#[derive(Debug)]
+enum Chunk<'a> {
+    /// Consecutive whole curves.
+    Curves(Range<usize>),
+    /// Units `units` of the long curve `curve`, whose first part is chunk `first_part` (the
+    /// key of its shared lengths).
+    Part {
+        curve: usize,
+        plan: &'a Plan,
+        units: Range<usize>,
+        first_part: usize,
+        first_vertex: usize,
+        ends: bool,
+    },
+}
+
 /// Curves lowered for the CPU backend (planned where they need a plan, on all threads), with
 /// their exact vertex count: a `.npy` header can be written before the first vertex exists.
 pub struct Prepared<'c> {
@@ -626,11 +744,17 @@ pub fn try_prepare(
 ) -> Result<Prepared<'_>, crate::error::SceneError> {
     use crate::batch::Lowered;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let lowered = crate::batch::lower(curves, threads);
+    let mut lowered = crate::batch::lower(curves, threads);
     crate::batch::budget(
         lowered.iter().map(|l| l.vertex_bound() as u64).sum(),
         options,
     )?;
+    // A long curve is streamed in parts, which share its plan.
+    for (c, l) in curves.iter().zip(lowered.iter_mut()) {
+        if matches!(l, Lowered::Direct { .. }) && l.vertex_bound() > STREAM_VERTICES {
+            *l = Lowered::Plan(Box::new(Plan::new(c)));
+        }
+    }
     let vertex_count = lowered
         .iter()
         .map(|l| match l {
@@ -653,34 +777,39 @@ impl Prepared<'_> {
     }
 
     /// Tessellates the curves as the CPU backend does ([`try_tessellate_with`]), chunk after
-    /// chunk of consecutive curves (about 32 768 vertices each) on all threads. `work` turns a
-    /// chunk (the index of its first curve, its vertices) into a result on the worker's thread,
-    /// for instance its rows encoded for a vertex file; `sink` takes the results on the calling
-    /// thread in scene order. Each thread has at most two chunks in flight, so the whole
-    /// tessellation is never held. The first error of `work` or `sink` stops the rest; a
+    /// chunk (about 32 768 vertices each: runs of consecutive curves, or parts of a longer
+    /// curve) on all threads. `work` turns a chunk ([`Part`]) into a result on the worker's
+    /// thread, for instance its rows encoded for a vertex file; `sink` takes the results on the
+    /// calling thread in scene order. Each thread has at most two chunks in flight, so the
+    /// whole tessellation is never held. The first error of `work` or `sink` stops the rest; a
     /// worker's panic is re-raised.
+    ///
+    /// A long curve's arc-length tables are computed once, on all threads, by the first part
+    /// that needs them, and freed once its last part is in the sink.
     pub fn stream<R: Send, E: Send>(
         &self,
-        work: impl Fn(usize, &Tessellation) -> Result<R, E> + Sync,
+        work: impl Fn(Part<'_>) -> Result<R, E> + Sync,
         mut sink: impl FnMut(R) -> Result<(), E>,
     ) -> Result<(), E> {
-        let mut bounds = vec![0];
-        let mut acc = 0;
-        for (i, l) in self.lowered.iter().enumerate() {
-            acc += l.vertex_bound();
-            if acc >= STREAM_VERTICES {
-                bounds.push(i + 1);
-                acc = 0;
-            }
-        }
-        if *bounds.last().unwrap_or(&0) < self.curves.len() {
-            bounds.push(self.curves.len());
-        }
-        let chunks: Vec<Range<usize>> = bounds.windows(2).map(|w| w[0]..w[1]).collect();
+        let chunks = self.chunks();
         let threads = std::thread::available_parallelism()
             .map_or(1, |n| n.get())
             .clamp(1, chunks.len().max(1));
-        let (work, chunks) = (&work, &chunks);
+        // Per chunk that is a long curve's part: its curve's slot of lengths.
+        let slots: Vec<std::sync::Mutex<Option<std::sync::Arc<Lengths>>>> =
+            chunks.iter().map(|_| std::sync::Mutex::new(None)).collect();
+        let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let lengths = |first_part: usize, plan: &Plan| {
+            let mut slot = slots[first_part]
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            slot.get_or_insert_with(|| {
+                let e = Evaluator::new(plan);
+                std::sync::Arc::new(Lengths::of(plan, &e, self.options, ArcRule::Tables, all))
+            })
+            .clone()
+        };
+        let (work, chunks, lengths) = (&work, &chunks, &lengths);
         std::thread::scope(|scope| {
             // Worker k takes chunks k, k + threads, …: the calling thread reads their channels
             // in turn, so results come in order and none waits in a queue of its own.
@@ -689,13 +818,50 @@ impl Prepared<'_> {
                     let (tx, rx) = std::sync::mpsc::sync_channel(1);
                     scope.spawn(move || {
                         let mut t = Tessellation::default();
-                        for range in chunks.iter().skip(k).step_by(threads) {
+                        for chunk in chunks.iter().skip(k).step_by(threads) {
                             t.vertices.clear();
                             t.extras.clear();
                             t.ranges.clear();
                             t.origins.clear();
-                            self.tessellate_into(range.clone(), &mut t);
-                            let result = work(range.start, &t);
+                            let part = match chunk {
+                                Chunk::Curves(range) => {
+                                    self.tessellate_into(range.clone(), &mut t);
+                                    Part {
+                                        first_curve: range.start,
+                                        first_vertex: 0,
+                                        curves_ended: range.len() as u32,
+                                        tessellation: &t,
+                                    }
+                                }
+                                Chunk::Part {
+                                    curve,
+                                    plan,
+                                    units,
+                                    first_part,
+                                    first_vertex,
+                                    ends,
+                                } => {
+                                    let e = Evaluator::new(plan);
+                                    let lengths = lengths(*first_part, plan);
+                                    tessellate_units(
+                                        plan,
+                                        &e,
+                                        &lengths,
+                                        self.options,
+                                        units.clone(),
+                                        &mut t,
+                                    );
+                                    t.ranges.push(0..t.vertices.len() as u32);
+                                    t.origins.push(plan.origin);
+                                    Part {
+                                        first_curve: *curve,
+                                        first_vertex: *first_vertex as u32,
+                                        curves_ended: u32::from(*ends),
+                                        tessellation: &t,
+                                    }
+                                }
+                            };
+                            let result = work(part);
                             let failed = result.is_err();
                             if tx.send(result).is_err() || failed {
                                 return;
@@ -705,15 +871,72 @@ impl Prepared<'_> {
                     rx
                 })
                 .collect();
-            for i in 0..chunks.len() {
+            for (i, chunk) in chunks.iter().enumerate() {
                 // A closed channel is a worker that panicked: the scope re-raises it.
                 let Ok(result) = receivers[i % threads].recv() else {
                     break;
                 };
+                if let Chunk::Part {
+                    first_part,
+                    ends: true,
+                    ..
+                } = chunk
+                {
+                    // Every part of this curve is done: its tables go.
+                    let mut slot = slots[*first_part]
+                        .lock()
+                        .unwrap_or_else(std::sync::PoisonError::into_inner);
+                    *slot = None;
+                }
                 sink(result?)?;
             }
             Ok(())
         })
+    }
+
+    /// The chunks of [`Prepared::stream`]: runs of whole curves of about [`STREAM_VERTICES`],
+    /// and each longer curve in parts of about as many, cut at its units ([`units`]).
+    fn chunks(&self) -> Vec<Chunk<'_>> {
+        use crate::batch::Lowered;
+        let mut chunks = Vec::new();
+        let (mut start, mut acc) = (0, 0);
+        for (i, l) in self.lowered.iter().enumerate() {
+            match l {
+                Lowered::Plan(plan) if plan.vertex_count > STREAM_VERTICES => {
+                    if start < i {
+                        chunks.push(Chunk::Curves(start..i));
+                    }
+                    let (first_part, n) = (chunks.len(), units(plan));
+                    let (mut from, mut first_vertex, mut vertices) = (0, 0, 0);
+                    for unit in 0..n {
+                        vertices += unit_vertices(plan, unit);
+                        if vertices >= STREAM_VERTICES || unit + 1 == n {
+                            chunks.push(Chunk::Part {
+                                curve: i,
+                                plan,
+                                units: from..unit + 1,
+                                first_part,
+                                first_vertex,
+                                ends: unit + 1 == n,
+                            });
+                            (from, first_vertex, vertices) = (unit + 1, first_vertex + vertices, 0);
+                        }
+                    }
+                    (start, acc) = (i + 1, 0);
+                }
+                _ => {
+                    acc += l.vertex_bound();
+                    if acc >= STREAM_VERTICES {
+                        chunks.push(Chunk::Curves(start..i + 1));
+                        (start, acc) = (i + 1, 0);
+                    }
+                }
+            }
+        }
+        if start < self.curves.len() {
+            chunks.push(Chunk::Curves(start..self.curves.len()));
+        }
+        chunks
     }
 
     /// Appends curves `range` to `t`, each planned just before unless lowering planned it.
@@ -903,7 +1126,7 @@ mod tests {
             let mut got = Tessellation::default();
             let mut firsts = Vec::new();
             let run = prepared.stream(
-                |first, t| Ok::<_, ()>((first, t.clone())),
+                |p: Part<'_>| Ok::<_, ()>((p.first_curve, p.tessellation.clone())),
                 |(first, t)| {
                     assert_eq!(first, got.ranges.len());
                     firsts.push(first);
@@ -917,6 +1140,89 @@ mod tests {
         }
     }
 
+    /// Curves longer than a chunk are streamed in parts: the parts, in the sink's order, hold
+    /// the whole tessellation's vertices, and their rows encode to the whole's file (vertex
+    /// numbers continue within a curve, curve numbers across parts), for parameter, adaptive,
+    /// frame and arc-length sampling, with and without the `s` column.
+    #[test]
+    fn long_curves_stream_in_parts_that_make_the_whole() {
+        use crate::kind::{Ends, KindName};
+        use crate::scene::{Curve, Ease, Sampling};
+        let short = crate::batch::mixed(40, 21);
+        let points: Vec<DVec3> = (0..30_000)
+            .map(|i| {
+                let t = i as f64 * 0.01;
+                DVec3::new(t.cos() * (1.0 + t), t.sin() * (1.0 + t), 0.0)
+            })
+            .collect();
+        let long = |sampling: Sampling, spacing: Spacing| {
+            let mut c = Curve::new(KindName::CatmullRom, Ends::Open, points.clone(), vec![]);
+            c.sampling = sampling;
+            c.spacing = spacing;
+            c
+        };
+        let mut curves = short[..20].to_vec();
+        curves.push(long(Sampling::PerSegment(5), Spacing::Parameter));
+        curves.push(long(Sampling::Tolerance(0.0005), Spacing::Parameter));
+        curves.extend_from_slice(&short[20..25]);
+        curves.push(long(Sampling::FrameStep(0.2), Spacing::Parameter));
+        curves.push(long(
+            Sampling::PerSegment(4),
+            Spacing::ArcLength(Ease::InOut),
+        ));
+        curves.push(long(
+            Sampling::FrameStep(0.3),
+            Spacing::ArcLength(Ease::Linear),
+        ));
+        curves.extend_from_slice(&short[25..]);
+        for options in [Options::default(), Options { extras: true }] {
+            let columns: Vec<_> = (crate::io::Column::ALL.iter())
+                .filter(|c| options.extras || !c.is_extra())
+                .copied()
+                .collect();
+            let encoder = crate::io::Encoder::new(&columns, true);
+            let whole = try_tessellate_with(&curves, options).unwrap();
+            let prepared = try_prepare(&curves, options).unwrap();
+            assert_eq!(prepared.vertex_count(), whole.vertices.len());
+            let (mut vertices, mut extras, mut bytes) = (Vec::new(), Vec::new(), Vec::new());
+            let (mut parts, mut ended, mut inside) = (0, 0, 0);
+            let run = prepared.stream(
+                |p: Part<'_>| {
+                    let mut b = Vec::new();
+                    encoder
+                        .encode(p.rows(), p.first_curve as u32, &mut b)
+                        .unwrap();
+                    let at = (p.first_curve as u32, p.first_vertex, p.curves_ended);
+                    Ok::<_, ()>((at, p.tessellation.clone(), b))
+                },
+                |((first_curve, first_vertex, curves_ended), t, b)| {
+                    assert_eq!(first_curve, ended, "curves before this part");
+                    parts += 1;
+                    inside += usize::from(first_vertex > 0);
+                    ended += curves_ended;
+                    vertices.extend_from_slice(&t.vertices);
+                    extras.extend_from_slice(&t.extras);
+                    bytes.extend_from_slice(&b);
+                    Ok(())
+                },
+            );
+            assert_eq!(run, Ok(()));
+            assert_eq!(ended as usize, curves.len());
+            assert!(inside >= 10, "{inside} parts begin inside a curve");
+            assert!(vertices == whole.vertices, "extras {}", options.extras);
+            assert!(extras == whole.extras, "extras {}", options.extras);
+            let mut expected = Vec::new();
+            encoder
+                .encode(crate::io::Rows::from(&whole), 0, &mut expected)
+                .unwrap();
+            assert!(
+                bytes == expected,
+                "{parts} parts, extras {}",
+                options.extras
+            );
+        }
+    }
+
     /// An error of `work` or of `sink` ends the stream with that error, after the chunks
     /// before it and none after; a worker's panic reaches the caller.
     #[test]
@@ -926,7 +1232,9 @@ mod tests {
         let second = second_chunk(&prepared);
         let mut firsts = Vec::new();
         let run = prepared.stream(
-            |first, _| {
+            |Part {
+                 first_curve: first, ..
+             }| {
                 if first == second {
                     Err(first)
                 } else {
@@ -942,7 +1250,9 @@ mod tests {
         assert_eq!(firsts, vec![0]);
         let mut calls = 0;
         let run = prepared.stream(
-            |first, _| Ok(first),
+            |Part {
+                 first_curve: first, ..
+             }| Ok(first),
             |first| {
                 calls += 1;
                 if calls == 3 {
@@ -956,7 +1266,9 @@ mod tests {
         assert_eq!(calls, 3);
         let panicked = std::panic::catch_unwind(|| {
             prepared.stream(
-                |first, _| {
+                |Part {
+                     first_curve: first, ..
+                 }| {
                     assert!(first < second, "chunk at {first}");
                     Ok::<_, ()>(())
                 },
@@ -1052,7 +1364,9 @@ mod tests {
     fn second_chunk(prepared: &Prepared<'_>) -> usize {
         let mut firsts = Vec::new();
         let _ = prepared.stream(
-            |first, _| Ok::<_, ()>(first),
+            |Part {
+                 first_curve: first, ..
+             }| Ok::<_, ()>(first),
             |f| {
                 firsts.push(f);
                 Ok(())

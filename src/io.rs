@@ -170,6 +170,9 @@ pub struct Rows<'a> {
     pub ranges: &'a [std::ops::Range<u32>],
     /// The curves' origins (zero where absent).
     pub origins: &'a [glam::DVec3],
+    /// Number within its curve of the first row: 0, but where the rows begin inside a curve
+    /// (a long curve written in parts, [`crate::cpu::Part`]).
+    pub first_vertex: u32,
 }
 
 impl<'a> From<&'a Tessellation> for Rows<'a> {
@@ -179,6 +182,7 @@ impl<'a> From<&'a Tessellation> for Rows<'a> {
             extras: &t.extras,
             ranges: &t.ranges,
             origins: &t.origins,
+            first_vertex: 0,
         }
     }
 }
@@ -210,10 +214,11 @@ fn for_rows(
         let r = &t.ranges[c];
         let end = (r.end as usize).min(rows.end);
         let origin = t.origins.get(c).copied().unwrap_or_default().to_array();
+        let first = if c == 0 { t.first_vertex } else { 0 };
         for row in k.max(r.start as usize)..end {
             f(&Row {
                 curve: first_curve + c as u32,
-                vertex: (row - r.start as usize) as u32,
+                vertex: first + (row - r.start as usize) as u32,
                 origin,
                 v: &t.vertices[row],
                 extra: t.extras.get(row).unwrap_or(&zero),
@@ -237,6 +242,15 @@ pub struct Encoder {
 }
 
 impl Encoder {
+    /// The encoding of `columns` as `.npy` records (`npy`) or CSV lines, as a [`VertexWriter`]
+    /// of the same columns and format writes them.
+    pub fn new(columns: &[Column], npy: bool) -> Encoder {
+        Encoder {
+            columns: columns.to_vec(),
+            npy,
+        }
+    }
+
     /// Appends the rows of `part` to `out`; its curves are numbered from `first_curve`.
     pub fn encode(
         &self,
@@ -395,10 +409,7 @@ impl<'w> VertexWriter<'w> {
     ) -> VertexWriter<'w> {
         VertexWriter {
             w,
-            encoder: Encoder {
-                columns: columns.to_vec(),
-                npy,
-            },
+            encoder: Encoder::new(columns, npy),
             curves: 0,
             rows: 0,
             declared,

@@ -547,13 +547,13 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                                 .unwrap_or_else(std::sync::PoisonError::into_inner)
                         };
                         prepared.stream(
-                            |first, t| {
+                            |part| {
                                 let mut bytes = spare().pop().unwrap_or_default();
-                                let part = io::Rows::from(t);
+                                let rows = part.rows();
                                 encoder
-                                    .encode(part, first as u32, &mut bytes)
+                                    .encode(rows, part.first_curve as u32, &mut bytes)
                                     .map_err(output::failed)?;
-                                Ok((bytes, part.len(), t.ranges.len() as u32))
+                                Ok((bytes, rows.len(), part.curves_ended))
                             },
                             |(mut bytes, rows, curves)| {
                                 out.write_encoded(&bytes, rows, curves)

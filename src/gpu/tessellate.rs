@@ -859,6 +859,7 @@ impl Gpu {
                         extras: bytemuck::cast_slice(extras),
                         ranges,
                         origins,
+                        first_vertex: 0,
                     })
                 };
                 match extras {
