@@ -1602,10 +1602,14 @@ fn view_around(curves: &[Curve], min_reach: f64, width: u32, height: u32) -> ([f
     } else {
         0.0
     };
+    // The curves' boxes in runs on all threads (min and max do not depend on the order).
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let per = curves.len().div_ceil(threads).max(BOUNDS_RUN);
+    let boxes = crate::batch::run_jobs(curves.chunks(per).collect(), |run: &[Curve]| {
+        run.iter().map(curve_bounds).fold(EMPTY_BOX, join_boxes)
+    });
+    (lo, hi) = boxes.into_iter().fold((lo, hi), join_boxes);
     for c in curves {
-        let (a, b) = curve_bounds(c);
-        lo = lo.min(a);
-        hi = hi.max(b);
         let st = &c.style;
         let hw = st.width.max(1.0) / 2.0;
         let mut r = match (st.join, st.cap) {
@@ -1663,17 +1667,42 @@ pub fn control_positions(c: &Curve) -> impl Iterator<Item = &DVec3> {
 }
 
 /// Corners of the box around the curve itself.
+/// Curves (or segments of one curve) per run of [`view_around`]'s threads: below that a thread
+/// costs more than it saves.
+const BOUNDS_RUN: usize = 4096;
+
+/// The box that contains nothing.
+const EMPTY_BOX: (DVec3, DVec3) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+
+fn join_boxes(a: (DVec3, DVec3), b: (DVec3, DVec3)) -> (DVec3, DVec3) {
+    (a.0.min(b.0), a.1.max(b.1))
+}
+
+/// The bounding box of curve `c`, its segments in runs on all threads when it has many.
 fn curve_bounds(c: &Curve) -> (DVec3, DVec3) {
-    use crate::plan::{coefficients, Form, Plan};
-    let mut lo = DVec3::splat(f64::INFINITY);
-    let mut hi = DVec3::splat(f64::NEG_INFINITY);
     if c.points.is_empty() {
-        return (lo, hi);
+        return EMPTY_BOX;
     }
-    let plan = Plan::new(c);
+    let plan = crate::plan::Plan::new(c);
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let per = plan.segments.div_ceil(threads).max(BOUNDS_RUN);
+    let runs: Vec<std::ops::Range<usize>> = (0..plan.segments)
+        .step_by(per)
+        .map(|a| a..(a + per).min(plan.segments))
+        .collect();
+    let boxes = crate::batch::run_jobs(runs, |r| segment_bounds(&plan, r));
+    let (lo, hi) = boxes.into_iter().fold(EMPTY_BOX, join_boxes);
+    // The plan is relative to the curve's origin.
+    (lo + plan.origin, hi + plan.origin)
+}
+
+/// The bounding box of segments `range` of `plan`, relative to its origin.
+fn segment_bounds(plan: &crate::plan::Plan, range: std::ops::Range<usize>) -> (DVec3, DVec3) {
+    use crate::plan::{coefficients, Form};
+    let (mut lo, mut hi) = EMPTY_BOX;
     match &plan.form {
         Form::Cubic { basis, stride } => {
-            for seg in 0..plan.segments {
+            for seg in range {
                 let a = coefficients(basis, *stride, &plan.control, seg);
                 let at = |u: f64| a[0] + u * (a[1] + u * (a[2] + u * a[3]));
                 let mut add = |u: f64| {
@@ -1707,8 +1736,8 @@ fn curve_bounds(c: &Curve) -> (DVec3, DVec3) {
             }
         }
         Form::Lagrange { .. } => {
-            let eval = crate::cpu::Evaluator::new(&plan);
-            for seg in 0..plan.segments {
+            let eval = crate::cpu::Evaluator::new(plan);
+            for seg in range {
                 for k in 0..=64 {
                     let p = eval.eval(seg, k as f64 / 64.0).p;
                     lo = lo.min(p);
@@ -1717,8 +1746,7 @@ fn curve_bounds(c: &Curve) -> (DVec3, DVec3) {
             }
         }
     }
-    // The plan is relative to the curve's origin.
-    (lo + plan.origin, hi + plan.origin)
+    (lo, hi)
 }
 
 /// SplitMix64: a tiny deterministic generator for random scenes and tests (not cryptographic).
