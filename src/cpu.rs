@@ -785,7 +785,7 @@ impl Prepared<'_> {
     /// worker's panic is re-raised.
     ///
     /// A long curve's arc-length tables are computed once, on all threads, by the first part
-    /// that needs them, and freed once its last part is in the sink.
+    /// that needs them, and freed once its last part is done.
     pub fn stream<R: Send, E: Send>(
         &self,
         work: impl Fn(Part<'_>) -> Result<R, E> + Sync,
