@@ -1704,6 +1704,21 @@ fn segment_bounds(plan: &crate::plan::Plan, range: std::ops::Range<usize>) -> (D
         Form::Cubic { basis, stride } => {
             for seg in range {
                 let a = coefficients(basis, *stride, &plan.control, seg);
+                // The segment lies in the hull of its Bézier points: when that is inside the
+                // box with a margin far above any rounding, the box cannot grow here.
+                let bezier = [
+                    a[0],
+                    a[0] + a[1] / 3.0,
+                    a[0] + (2.0 * a[1] + a[2]) / 3.0,
+                    a[0] + a[1] + a[2] + a[3],
+                ];
+                let margin = 1e-9 * (a[0].abs() + a[1].abs() + a[2].abs() + a[3].abs());
+                let (hull_lo, hull_hi) = bezier
+                    .iter()
+                    .fold(EMPTY_BOX, |(l, h), b| (l.min(*b), h.max(*b)));
+                if (hull_lo - margin).cmpge(lo).all() && (hull_hi + margin).cmple(hi).all() {
+                    continue;
+                }
                 let at = |u: f64| a[0] + u * (a[1] + u * (a[2] + u * a[3]));
                 let mut add = |u: f64| {
                     let p = at(u);
