@@ -329,6 +329,16 @@ pub fn lower(curves: &[Curve], threads: usize) -> Vec<Lowered> {
     out
 }
 
+/// `0..len` in at most `threads` consecutive runs of at least `min` (but for a shorter whole),
+/// for [`run_jobs`].
+pub(crate) fn runs(len: usize, threads: usize, min: usize) -> Vec<Range<usize>> {
+    let per = len.div_ceil(threads.max(1)).max(min).max(1);
+    (0..len)
+        .step_by(per)
+        .map(|a| a..(a + per).min(len))
+        .collect()
+}
+
 /// Runs `f` on every job, each on its own thread when there are several; results in job
 /// order. A panic in a job is resumed here, never turned into a missing result.
 pub(crate) fn run_jobs<T: Send, R: Send>(jobs: Vec<T>, f: impl Fn(T) -> R + Sync) -> Vec<R> {

@@ -464,16 +464,13 @@ impl Lengths {
             }
             t
         };
-        let tables: Vec<[f64; TABLE_PIECES]> = match rule {
-            ArcRule::Tables => {
-                let per = plan.segments.div_ceil(threads.max(1)).max(1);
-                let runs: Vec<Range<usize>> = (0..plan.segments)
-                    .step_by(per)
-                    .map(|a| a..(a + per).min(plan.segments))
-                    .collect();
+        let tables: Vec<[f64; TABLE_PIECES]> = match (rule, threads) {
+            (ArcRule::Tables, 0 | 1) => (0..plan.segments).map(table).collect(),
+            (ArcRule::Tables, _) => {
+                let runs = crate::batch::runs(plan.segments, threads, 1);
                 crate::batch::run_jobs(runs, |r| r.map(table).collect::<Vec<_>>()).concat()
             }
-            ArcRule::Reference => Vec::new(),
+            (ArcRule::Reference, _) => Vec::new(),
         };
         let mut starts = Vec::with_capacity(plan.segments + 1);
         let mut s = 0.0;
@@ -792,13 +789,11 @@ impl Prepared<'_> {
         mut sink: impl FnMut(R) -> Result<(), E>,
     ) -> Result<(), E> {
         let chunks = self.chunks();
-        let threads = std::thread::available_parallelism()
-            .map_or(1, |n| n.get())
-            .clamp(1, chunks.len().max(1));
+        let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let threads = all.clamp(1, chunks.len().max(1));
         // Per chunk that is a long curve's part: its curve's slot of lengths.
         let slots: Vec<std::sync::Mutex<Option<std::sync::Arc<Lengths>>>> =
             chunks.iter().map(|_| std::sync::Mutex::new(None)).collect();
-        let all = std::thread::available_parallelism().map_or(1, |n| n.get());
         let lengths = |first_part: usize, plan: &Plan| {
             let mut slot = slots[first_part]
                 .lock()

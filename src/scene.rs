@@ -1095,7 +1095,7 @@ impl CurveSpec {
             .points
             .iter()
             .enumerate()
-            .map(|(i, p)| vec3(curve, "point", i, p.as_slice()))
+            .map(|(i, p)| vec3(curve, "point", i, p))
             .collect::<Result<Vec<_>, _>>()?;
         let step = crate::origin::position_step(kind);
         let positions = || points.iter().step_by(step);
@@ -1177,7 +1177,7 @@ impl CurveSpec {
                 }
                 t.iter()
                     .enumerate()
-                    .map(|(i, m)| vec3(curve, "tangent", i, m.as_slice()))
+                    .map(|(i, m)| vec3(curve, "tangent", i, m))
                     .collect::<Result<Vec<_>, _>>()?
             }
             (None, KindName::Hermite) => return Err(SceneError::MissingTangents { curve }),
@@ -1238,8 +1238,8 @@ impl CurveSpec {
             }
             (None, None) => None,
             (Some(a), Some(b)) if ends == Ends::Clamped => Some([
-                vec3(curve, "start_tangent", 0, a.as_slice())?,
-                vec3(curve, "end_tangent", 0, b.as_slice())?,
+                vec3(curve, "start_tangent", 0, a)?,
+                vec3(curve, "end_tangent", 0, b)?,
             ]),
             (Some(_), Some(_)) | (Some(_), None) | (None, Some(_)) if ends != Ends::Clamped => {
                 return Err(SceneError::EndTangentsNeedClamped { curve })
@@ -1685,11 +1685,7 @@ fn curve_bounds(c: &Curve) -> (DVec3, DVec3) {
     }
     let plan = crate::plan::Plan::new(c);
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let per = plan.segments.div_ceil(threads).max(BOUNDS_RUN);
-    let runs: Vec<std::ops::Range<usize>> = (0..plan.segments)
-        .step_by(per)
-        .map(|a| a..(a + per).min(plan.segments))
-        .collect();
+    let runs = crate::batch::runs(plan.segments, threads, BOUNDS_RUN);
     let boxes = crate::batch::run_jobs(runs, |r| segment_bounds(&plan, r));
     let (lo, hi) = boxes.into_iter().fold(EMPTY_BOX, join_boxes);
     // The plan is relative to the curve's origin.
