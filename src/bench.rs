@@ -5,13 +5,13 @@
 //! time comes from timestamp queries around each compute pass when the adapter has them, else
 //! from wall time around submit + wait (the `timer` field says which).
 
-use crate::batch::Options;
-use crate::batch::Vertex;
-use crate::cpu::{self, Tessellation};
+use crate::cpu;
+use crate::vertex::{Options, Tessellation, Vertex};
 use crate::error::Error;
 use crate::gpu::Gpu;
 use crate::kind::{Ends, KindName};
-use crate::scene::{Coords, Curve, CurveSpec, Rng};
+use crate::random::Rng;
+use crate::scene::{Coords, Curve, CurveSpec};
 use std::time::{Duration, Instant};
 
 /// What to measure.
@@ -717,7 +717,7 @@ pub fn measure_all(
 ) -> Result<Vec<Measurement>, Error> {
     let set = random_curves(cfg)?;
     let kernel = bench_gpu(gpu, &set, cfg)?;
-    let segments = crate::plan::segment_count(cfg.kind, cfg.kind.ends()[0], set[0].points.len());
+    let segments = crate::kind::segment_count(cfg.kind, cfg.kind.ends()[0], set[0].points.len());
     let mut rows = bench_gpu_floor(gpu, kernel.vertices as u32, segments as u32, cfg)?;
     rows.push(kernel);
     // The same batch through the unspecialised kernel: what specialisation gains, same run.
@@ -736,7 +736,7 @@ pub fn measure_all(
         },
     )?);
     if !no_cpu {
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let threads = crate::parallel::threads();
         let cpu_cfg = BenchConfig {
             runs: cpu_runs,
             ..cfg.clone()

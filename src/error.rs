@@ -241,7 +241,7 @@ pub enum SceneError {
         curve: usize,
         /// Largest offset of a point coordinate from the curve's origin.
         extent: f64,
-        /// Most allowed ([`crate::scene::MAX_COORDINATE`]).
+        /// Most allowed (`scene::MAX_COORDINATE`).
         max: f64,
     },
     /// A colour that does not parse.
@@ -296,7 +296,7 @@ pub enum SceneError {
     /// An MSAA sample count other than 1 or 4.
     #[error("msaa must be 1 or 4, got {0}")]
     Msaa(u32),
-    /// An in-place update with curves of another shape ([`crate::Batch::update_curves`]).
+    /// An in-place update with curves of another shape (`Batch::update_curves`).
     #[error("update in place: {0}")]
     Shape(String),
     /// One curve needs more memory than one GPU buffer binding holds.

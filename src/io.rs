@@ -1,8 +1,7 @@
 //! Output encodings: vertices as CSV or NumPy `.npy`, and PNG images, streamed into any writer
 //! (the CLI's writers come from [`crate::output`], which decides how a destination is replaced).
 
-use crate::batch::{Extra, Vertex};
-use crate::cpu::Tessellation;
+use crate::vertex::{Extra, Rows, Tessellation, Vertex};
 use crate::error::Error;
 use crate::output::{self, Destination};
 use std::io::Write;
@@ -158,46 +157,6 @@ struct Row<'a> {
     extra: &'a Extra,
 }
 
-/// The vertices of consecutive curves, borrowed: a whole [`Tessellation`], or one GPU batch
-/// read where it lies ([`crate::Gpu::read_back_with`]), with no copy in between.
-#[derive(Debug, Clone, Copy)]
-pub struct Rows<'a> {
-    /// Vertices, curve after curve.
-    pub vertices: &'a [Vertex],
-    /// Derivatives and arc length per vertex, or empty.
-    pub extras: &'a [Extra],
-    /// `vertices[ranges[i]]` belongs to the `i`-th curve of these rows.
-    pub ranges: &'a [std::ops::Range<u32>],
-    /// The curves' origins (zero where absent).
-    pub origins: &'a [glam::DVec3],
-    /// Number within its curve of the first row: 0, but where the rows begin inside a curve
-    /// (a long curve written in parts, [`crate::cpu::Part`]).
-    pub first_vertex: u32,
-}
-
-impl<'a> From<&'a Tessellation> for Rows<'a> {
-    fn from(t: &'a Tessellation) -> Rows<'a> {
-        Rows {
-            vertices: &t.vertices,
-            extras: &t.extras,
-            ranges: &t.ranges,
-            origins: &t.origins,
-            first_vertex: 0,
-        }
-    }
-}
-
-impl Rows<'_> {
-    /// Vertices within the curves' ranges: the rows these write.
-    pub fn len(&self) -> usize {
-        self.ranges.iter().map(|r| r.len()).sum()
-    }
-
-    /// Whether no curve has a vertex.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-}
 
 /// Calls `f` for the vertices `rows` (indices into `t.vertices`), in order; curve numbers start
 /// at `first_curve`.
@@ -304,7 +263,7 @@ fn write_chunked(
     first_curve: u32,
     encoder: &Encoder,
 ) -> std::io::Result<()> {
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(16));
+    let threads = crate::parallel::threads().min(16);
     let n = t.vertices.len();
     let (mut encoded, mut next) = (vec![Vec::new(); threads], vec![Vec::new(); threads]);
     for group in (0..n).step_by(CHUNK_ROWS * threads) {
@@ -617,10 +576,10 @@ mod tests {
     /// from part to part; an `.npy` file that gets other rows than its header says is an error.
     #[test]
     fn parts_write_the_file_of_the_whole() {
-        let scene = crate::scene::random_scene(300, 5, 4.0, 256)
+        let scene = crate::random::random_scene(300, 5, 4.0, 256)
             .validate()
             .unwrap();
-        let options = crate::batch::Options { extras: true };
+        let options = crate::vertex::Options { extras: true };
         let parts = crate::cpu::tessellate_parts_on(&scene.curves, options, 3);
         assert_eq!(parts.len(), 3);
         let whole = crate::cpu::try_tessellate_with(&scene.curves, options).unwrap();

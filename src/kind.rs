@@ -456,6 +456,30 @@ pub fn blend(basis: &Basis, u: f64) -> [f64; 4] {
     b
 }
 
+/// The basis-matrix kind of a curve evaluated by its own matrix (no lowering).
+pub fn matrix_kind(kind: KindName, tcb: &[Tcb]) -> Kind {
+    match kind {
+        KindName::Linear => Kind::Linear,
+        KindName::Quadratic => Kind::Quadratic,
+        KindName::QuadraticDerivatives => Kind::QuadraticDerivatives,
+        KindName::Hermite => Kind::Hermite,
+        KindName::Bezier => Kind::Bezier,
+        KindName::Bspline => Kind::Bspline,
+        _ => Kind::Cardinal(tcb.first().copied().unwrap_or_default()),
+    }
+}
+
+/// Segments of a curve of `kind` with `ends` and `n` points (assumes `n` passed validation):
+/// Lagrange `n−1` spans, natural `n−1` (closed `n`), the matrix kinds as [`Kind::segments`].
+pub fn segment_count(kind: KindName, ends: Ends, n: usize) -> usize {
+    match kind {
+        KindName::Lagrange => n.saturating_sub(1),
+        KindName::Natural if ends == Ends::Closed => n,
+        KindName::Natural => n.saturating_sub(1),
+        _ => matrix_kind(kind, &[]).segments(n, ends),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

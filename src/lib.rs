@@ -7,33 +7,45 @@
 
 #![deny(missing_docs)]
 
-pub mod anim;
-pub mod batch;
-pub mod bench;
-pub mod check;
-pub mod compare;
-pub mod cpu;
+// The rooms in the order the data flows; each imports only rooms above it in this list.
 pub mod error;
-pub mod gpu;
-pub mod io;
 pub mod kind;
 pub mod origin;
-pub mod output;
-pub mod plan;
-pub mod plot;
-pub mod scene;
+pub mod parallel;
 pub mod style;
 pub mod text;
+pub mod vertex;
 
-pub use batch::{Batch, Vertex};
-pub use cpu::Tessellation;
+pub mod scene;
+
+pub mod plan;
+pub mod lower;
+pub mod batch;
+pub mod cpu;
+
+pub mod random;
+pub mod view;
+
+pub mod compare;
+pub mod gpu;
+pub mod io;
+pub mod legend;
+pub mod output;
+
+pub mod anim;
+pub mod bench;
+pub mod plot;
+
+pub use batch::Batch;
 pub use error::{Error, SceneError};
 /// The glam this crate is built on (0.30): `Mat4` for [`gpu::FrameUniform::new`], `DVec3` for
 /// [`Curve`] points.
 pub use glam;
 pub use gpu::Gpu;
 pub use kind::{Ends, Kind, KindName};
-pub use scene::{Curve, Scene, ValidScene};
+pub use scene::{Curve, Scene};
+pub use vertex::{Tessellation, Vertex};
+pub use view::ValidScene;
 /// The wgpu this crate is built on (exactly 30.0.2): engines name `splinetess::wgpu` so that their
 /// device, textures and passes are the types the renderers take.
 pub use wgpu;

@@ -10,7 +10,6 @@
 //! arc lengths and Wang's sample counts are unchanged by the translation.
 
 use crate::kind::KindName;
-use crate::scene::Curve;
 use glam::DVec3;
 
 /// Every how many of a curve's points is a position: `quadratic-derivatives` gives
@@ -20,11 +19,6 @@ pub fn position_step(kind: KindName) -> usize {
         KindName::QuadraticDerivatives => 3,
         _ => 1,
     }
-}
-
-/// The origin of curve `c`: [`origin_of`] its positions (not its derivative entries).
-pub fn curve_origin(c: &Curve) -> DVec3 {
-    origin_of_every(&c.points, position_step(c.kind))
 }
 
 /// A curve keeps the scene origin while no coordinate exceeds `NEAR` times its extent: f32 then
@@ -68,13 +62,12 @@ pub fn origin_of_every(points: &[DVec3], step: usize) -> DVec3 {
     }
 }
 
-/// The points of `c` with its positions moved by `−origin` into `out` (cleared first), for
-/// evaluating a curve relative to its origin without allocating per curve.
-pub fn relative_into(c: &Curve, origin: DVec3, out: &mut Vec<DVec3>) {
-    let step = position_step(c.kind);
+/// `points` with every `step`-th (the positions) moved by `−origin` into `out` (cleared
+/// first), for evaluating a curve relative to its origin without allocating per curve.
+pub fn relative_into(points: &[DVec3], step: usize, origin: DVec3, out: &mut Vec<DVec3>) {
     out.clear();
     out.extend(
-        c.points
+        points
             .iter()
             .enumerate()
             .map(|(i, p)| if i % step == 0 { *p - origin } else { *p }),

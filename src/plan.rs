@@ -9,7 +9,7 @@
 //! segment parameter `u`.
 
 use crate::kind::{
-    control_array, tcb_weights, window_points, Basis, Ends, Kind, KindName, Tcb, HERMITE,
+    control_array, tcb_weights, window_points, Basis, Ends, KindName, HERMITE,
 };
 use crate::scene::{Curve, Sampling, Spacing};
 use glam::DVec3;
@@ -383,13 +383,13 @@ fn arc_frames(timing: &[[f64; 2]], step: f64) -> (Vec<SegmentSamples>, usize) {
 impl Plan {
     /// Lowers a validated curve, relative to its origin.
     pub fn new(c: &Curve) -> Plan {
-        let origin = crate::origin::curve_origin(c);
+        let origin = c.origin();
         if origin == DVec3::ZERO {
             return Plan::relative(c, origin);
         }
         // Every kind is translation-invariant: plan the curve moved to its origin.
         let mut moved = c.clone();
-        crate::origin::relative_into(c, origin, &mut moved.points);
+        c.relative_into(origin, &mut moved.points);
         Plan::relative(&moved, origin)
     }
 
@@ -489,7 +489,7 @@ impl Plan {
                 (form, control, segments, timing)
             }
             _ => {
-                let kind = matrix_kind(c.kind, &c.tcb);
+                let kind = crate::kind::matrix_kind(c.kind, &c.tcb);
                 (
                     Form::Cubic {
                         basis: kind.basis(),
@@ -539,34 +539,10 @@ impl Plan {
     }
 }
 
-/// The basis-matrix kind of a curve evaluated by its own matrix (no lowering).
-pub(crate) fn matrix_kind(kind: KindName, tcb: &[Tcb]) -> Kind {
-    match kind {
-        KindName::Linear => Kind::Linear,
-        KindName::Quadratic => Kind::Quadratic,
-        KindName::QuadraticDerivatives => Kind::QuadraticDerivatives,
-        KindName::Hermite => Kind::Hermite,
-        KindName::Bezier => Kind::Bezier,
-        KindName::Bspline => Kind::Bspline,
-        _ => Kind::Cardinal(tcb.first().copied().unwrap_or_default()),
-    }
-}
-
-/// Segments of a curve of `kind` with `ends` and `n` points (assumes `n` passed validation):
-/// Lagrange `n−1` spans, natural `n−1` (closed `n`), the matrix kinds as [`Kind::segments`].
-pub fn segment_count(kind: KindName, ends: Ends, n: usize) -> usize {
-    match kind {
-        KindName::Lagrange => n.saturating_sub(1),
-        KindName::Natural if ends == Ends::Closed => n,
-        KindName::Natural => n.saturating_sub(1),
-        _ => matrix_kind(kind, &[]).segments(n, ends),
-    }
-}
-
 /// Vertices curve `c` produces, cheaply for uniform sampling (no plan built).
 pub fn vertex_count(c: &Curve) -> usize {
     match c.sampling {
-        Sampling::PerSegment(s) => segment_count(c.kind, c.ends, c.points.len()) * s as usize + 1,
+        Sampling::PerSegment(s) => crate::kind::segment_count(c.kind, c.ends, c.points.len()) * s as usize + 1,
         Sampling::FrameStep(_) | Sampling::Tolerance(_) => Plan::new(c).vertex_count,
     }
 }

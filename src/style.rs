@@ -412,7 +412,7 @@ pub struct Marker {
 }
 
 /// The default speed range of these vertices: `[0, fastest]`, `None` for no vertices.
-pub fn speed_extent(extras: &[crate::batch::Extra]) -> Option<[f64; 2]> {
+pub fn speed_extent(extras: &[crate::vertex::Extra]) -> Option<[f64; 2]> {
     let hi = extras
         .iter()
         .map(|e| e.speed() as f64)

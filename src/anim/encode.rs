@@ -6,7 +6,7 @@ use super::frames::{render_over, Movers};
 use crate::error::Error;
 use crate::gpu::Gpu;
 use crate::output::{self, Destination};
-use crate::scene::ValidScene;
+use crate::view::ValidScene;
 use std::collections::HashMap;
 use std::io::Write;
 use std::path::PathBuf;

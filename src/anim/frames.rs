@@ -6,7 +6,8 @@
 use super::Motion;
 use crate::error::Error;
 use crate::gpu::{Gpu, COLOR_FORMAT};
-use crate::scene::{Mover, MoverShape, ValidScene};
+use crate::scene::{Mover, MoverShape};
+use crate::view::ValidScene;
 use bytemuck::{Pod, Zeroable};
 use glam::{DMat4, DVec2, DVec3, DVec4};
 
@@ -54,7 +55,7 @@ impl Movers {
             .collect();
         let view_proj = match &scene.camera {
             Some(cam) => {
-                let (centre, radius) = crate::scene::bounding_sphere(&scene.curves);
+                let (centre, radius) = crate::view::bounding_sphere(&scene.curves);
                 cam.view_projection(scene.width as f64 / scene.height as f64, centre, radius)
             }
             None => {

@@ -8,27 +8,12 @@
 //! output and the per-thread control arrays are reused between calls.
 
 use super::Tessellation;
-use crate::batch::Vertex;
+use crate::vertex::Vertex;
 use crate::kind::{control_array_into, Kind};
 use crate::plan::{self, Plan};
-use crate::scene::{Curve, Sampling, Spacing};
+use crate::lower::direct;
+use crate::scene::{Curve, Sampling};
 use glam::Vec4;
-
-/// The matrix kind and samples per segment of a curve the fast loop evaluates directly (kinds
-/// whose control values follow from the points, uniform samples, parameter spacing, no times);
-/// `None` for curves that need a lowering first (natural, per-point tcb, times, Lagrange,
-/// adaptive or frame sampling, arc-length spacing).
-pub(crate) fn direct(c: &Curve) -> Option<(Kind, u32)> {
-    use crate::kind::KindName as K;
-    let Sampling::PerSegment(s) = c.sampling else {
-        return None;
-    };
-    let lowered = matches!(c.kind, K::Lagrange | K::Natural) || c.tcb.len() > 1;
-    if lowered || c.times.is_some() || c.spacing != Spacing::Parameter || s == 0 {
-        return None;
-    }
-    Some((plan::matrix_kind(c.kind, &c.tcb), s))
-}
 
 /// `a_k = Σ_j B[k][j]·G_j` of segment `seg` in f32 (as the shader forms them) from the control
 /// values `g` (padded with zeros past the last window), the fourth lane the curve parameter's
@@ -96,7 +81,7 @@ fn run(
                 let points = if origins[c] == glam::DVec3::ZERO {
                     &curve.points
                 } else {
-                    crate::origin::relative_into(curve, origins[c], &mut moved);
+                    curve.relative_into(origins[c], &mut moved);
                     &moved
                 };
                 control_array_into(&kind, curve.ends, points, &curve.tangents, &mut control);
@@ -149,8 +134,8 @@ pub fn tessellate_fast_into(curves: &[Curve], threads: usize, out: &mut Tessella
         seg_base.push(segs);
         let n = plan::vertex_count(c) as u32;
         out.ranges.push(verts..verts + n);
-        out.origins.push(crate::origin::curve_origin(c));
-        segs += plan::segment_count(c.kind, c.ends, c.points.len());
+        out.origins.push(c.origin());
+        segs += crate::kind::segment_count(c.kind, c.ends, c.points.len());
         verts += n;
     }
     seg_base.push(segs);

@@ -3,12 +3,13 @@
 
 use super::stroke::{FrameUniform, StrokeRenderer};
 use super::{Gpu, GpuBatch};
-use crate::batch::Options;
+use crate::vertex::Options;
 use crate::cpu::{self, Evaluator};
 use crate::error::Error;
 use crate::kind::KindName;
 use crate::plan::Plan;
-use crate::scene::{Curve, ValidScene};
+use crate::scene::Curve;
+use crate::view::ValidScene;
 use crate::style::{speed_extent, Marker, Paint, StyleRecord};
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
@@ -302,7 +303,7 @@ pub fn scene_frame(scene: &ValidScene) -> FrameUniform {
     let o = camera_origin(scene);
     match &scene.camera {
         Some(cam) => {
-            let (centre, radius) = crate::scene::bounding_sphere(&scene.curves);
+            let (centre, radius) = crate::view::bounding_sphere(&scene.curves);
             let aspect = scene.width as f64 / scene.height as f64;
             let m = cam.view_projection(aspect, centre, radius);
             FrameUniform::relative_to(m, o, size, scene.antialias)
@@ -345,7 +346,7 @@ pub fn with_control_polygons(curves: &[Curve]) -> Vec<Curve> {
                 crate::kind::Ends::Closed => crate::kind::Ends::Closed,
                 _ => crate::kind::Ends::Open,
             };
-            let points: Vec<DVec3> = crate::scene::control_positions(c).copied().collect();
+            let points: Vec<DVec3> = crate::view::control_positions(c).copied().collect();
             if points.len() >= 2 {
                 let mut p = Curve::new(KindName::Linear, ends, points, vec![]);
                 p.sampling = crate::scene::Sampling::PerSegment(1);
@@ -381,7 +382,7 @@ impl Gpu {
         // (curve, byte offset in the staging buffer, vertices) of each curve to measure.
         let mut wanted = Vec::new();
         let mut bytes = 0u64;
-        let extra = std::mem::size_of::<crate::batch::Extra>() as u64;
+        let extra = std::mem::size_of::<crate::vertex::Extra>() as u64;
         for b in batches {
             for (i, r) in b.ranges.iter().enumerate() {
                 let c = b.first_curve + i;
@@ -411,7 +412,7 @@ impl Gpu {
                 }
             }
         })?;
-        let data: Vec<crate::batch::Extra> =
+        let data: Vec<crate::vertex::Extra> =
             bytemuck::pod_collect_to_vec(&self.map_read(&staging)?);
         for (c, _, r, at) in wanted {
             let first = (at / extra) as usize;

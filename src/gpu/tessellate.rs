@@ -2,8 +2,8 @@
 //! buffer.
 
 use super::Gpu;
-use crate::batch::{Batch, Extra, Options, Vertex, LENGTH_PIECES};
-use crate::cpu::Tessellation;
+use crate::batch::{Batch, LENGTH_PIECES};
+use crate::vertex::{Extra, Options, Tessellation, Vertex};
 use crate::error::Error;
 use crate::scene::Curve;
 use std::ops::Range;
@@ -676,7 +676,7 @@ impl Tessellator {
 /// Appends `src` to `dst`: one copy, on every thread when it is large (one core does not reach
 /// the memory's bandwidth), into `dst`'s spare capacity (nothing is zeroed first).
 fn extend_on_threads<T: Copy + Send + Sync>(dst: &mut Vec<T>, src: &[T]) {
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = crate::parallel::threads();
     if threads < 2 || std::mem::size_of_val(src) < 1 << 22 {
         dst.extend_from_slice(src);
         return;
@@ -709,8 +709,8 @@ impl Gpu {
     /// Packs curves into batches that fit this device's buffer-binding and dispatch limits
     /// (one batch unless the curves need more).
     pub fn pack(&self, curves: &[Curve], options: Options) -> Result<Vec<Batch>, Error> {
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let lowered = crate::batch::lower(curves, threads);
+        let threads = crate::parallel::threads();
+        let lowered = crate::lower::lower(curves, threads);
         let limits = self.device.limits();
         let max_binding = limits
             .max_storage_buffer_binding_size
@@ -831,7 +831,7 @@ impl Gpu {
     pub fn read_back_with(
         &self,
         mut batches: Vec<GpuBatch>,
-        mut f: impl FnMut(crate::io::Rows<'_>) -> Result<(), Error>,
+        mut f: impl FnMut(crate::vertex::Rows<'_>) -> Result<(), Error>,
     ) -> Result<(), Error> {
         self.resolve_ranges(&mut batches)?;
         let outputs: Vec<_> = batches
@@ -854,7 +854,7 @@ impl Gpu {
         for (vertices, extras, n, ranges, origins) in &outputs {
             self.read_with(vertices, n * 16, |vertices| {
                 let mut with = |extras: &[u8]| {
-                    f(crate::io::Rows {
+                    f(crate::vertex::Rows {
                         vertices: bytemuck::cast_slice(vertices),
                         extras: bytemuck::cast_slice(extras),
                         ranges,

@@ -1,6 +1,6 @@
 //! Every problem of a scene file at once, each with its place as a JSON path
 //! (`curves[2].points[3][1]`): what `splinetess check` prints, and what [`Scene::from_json`] and
-//! [`Scene::validate`] take their first error from (one code path).
+//! `Scene::validate` take their first error from (one code path).
 //!
 //! serde stops at the first error of a document, so the parser here reads the document into
 //! borrowed raw values first and deserialises each top-level field and each curve on its own:
@@ -13,13 +13,13 @@
 //! let text = r#"{"width": "big", "curves": [
 //!     {"kind": "linear", "points": [[0, 0], [1, "a"]]},
 //!     {"kind": "bspline", "points": [[0, 0], [1, 1]], "width": -1}]}"#;
-//! let problems = splinetess::check::check(text);
+//! let problems = splinetess::scene::check(text);
 //! let paths: Vec<&str> = problems.iter().map(|p| p.path.as_str()).collect();
 //! assert_eq!(paths, ["width", "curves[0].points[1][1]", "curves[1].points", "curves[1].width"]);
 //! ```
 
 use crate::error::{json_error, parse_scene_json, SceneError};
-use crate::scene::{CurveSpec, Scene};
+use super::{CurveSpec, Scene};
 use serde::de::{DeserializeOwned, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
 use serde_json::value::RawValue;
@@ -32,7 +32,7 @@ const MAX_PER_FIELD: usize = 16;
 pub struct Problem {
     /// JSON path of the value at fault (`curves[2].points[3][1]`); empty for the whole file.
     pub path: String,
-    /// The error, as [`Scene::from_json`] or [`Scene::validate`] would return it.
+    /// The error, as [`Scene::from_json`] or `Scene::validate` would return it.
     pub error: SceneError,
 }
 
@@ -74,7 +74,7 @@ impl std::fmt::Display for Problem {
 /// validation order; empty for a valid scene.
 pub fn check(text: &str) -> Vec<Problem> {
     match parse(text) {
-        Ok(scene) => scene.validate_all().err().unwrap_or_default(),
+        Ok(scene) => scene.to_model().err().unwrap_or_default(),
         Err(partial) => {
             let Partial {
                 scene,
@@ -82,7 +82,7 @@ pub fn check(text: &str) -> Vec<Problem> {
                 mut problems,
             } = *partial;
             if let Some(scene) = scene {
-                if let Err(more) = scene.validate_indexed(&indices) {
+                if let Err(more) = scene.to_model_indexed(&indices) {
                     problems.extend(more);
                 }
             }

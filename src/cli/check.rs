@@ -1,0 +1,49 @@
+//! `splinetess check`: every problem of scene files, without a GPU.
+
+use splinetess::Error;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+// The options of the subcommand; its description is the `Command` variant's doc comment.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scene JSON files.
+    #[arg(required = true)]
+    pub scenes: Vec<PathBuf>,
+}
+
+/// `splinetess check`: each file's problems on stdout, a count on stderr, exit 2 if any.
+pub fn run(args: Args) -> Result<ExitCode, Error> {
+    let scenes = &args.scenes;
+    let (mut problems, mut files) = (0, 0);
+    let mut out = std::io::stdout().lock();
+    for path in scenes {
+        let found: Vec<String> = match std::fs::read_to_string(path) {
+            Ok(text) => splinetess::scene::check(&text)
+                .iter()
+                .map(ToString::to_string)
+                .collect(),
+            Err(e) => vec![format!("cannot read: {e}")],
+        };
+        for p in &found {
+            use std::io::Write;
+            writeln!(out, "{}: {p}", path.display()).map_err(|source| Error::Write {
+                path: "standard output".into(),
+                source,
+            })?;
+        }
+        problems += found.len();
+        files += usize::from(!found.is_empty());
+    }
+    if problems == 0 {
+        return Ok(ExitCode::SUCCESS);
+    }
+    let s = |n: usize| if n == 1 { "" } else { "s" };
+    eprintln!(
+        "splinetess: error: {problems} problem{} in {files} of {} file{}",
+        s(problems),
+        scenes.len(),
+        s(scenes.len())
+    );
+    Ok(ExitCode::from(2))
+}

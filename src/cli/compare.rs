@@ -1,0 +1,76 @@
+//! `splinetess compare`: two images by the golden rule.
+
+use splinetess::compare::{self, MaxPixels, Tolerance};
+use splinetess::{io, Error};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+// The options of the subcommand; its description is the `Command` variant's doc comment.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The image to check.
+    pub actual: PathBuf,
+    /// The reference image.
+    pub reference: PathBuf,
+    /// Write the difference image here (pixels over the tolerance in red).
+    #[arg(long)]
+    pub diff: Option<PathBuf>,
+    #[command(flatten)]
+    pub tolerance: ToleranceArgs,
+}
+
+/// The golden rule's thresholds.
+#[derive(clap::Args)]
+pub struct ToleranceArgs {
+    /// Largest channel difference of a matching pixel, out of 255 [default: 16].
+    #[arg(long)]
+    pub max_channel_diff: Option<u8>,
+    /// Pixels allowed over it: a count (`40`) or a percentage of the reference's lit
+    /// (non-background) pixels (`0.2%`) [default: 0.2%].
+    #[arg(long, value_parser = MaxPixels::parse)]
+    pub max_pixels: Option<MaxPixels>,
+}
+
+impl ToleranceArgs {
+    pub fn tolerance(&self, background: Option<[u8; 4]>) -> Tolerance {
+        let golden = Tolerance::default();
+        Tolerance {
+            max_channel_diff: self.max_channel_diff.unwrap_or(golden.max_channel_diff),
+            max_pixels: self.max_pixels.unwrap_or(golden.max_pixels),
+            background,
+        }
+    }
+}
+
+/// Compares, prints the one line on stdout and writes the difference image on failure; the exit
+/// code: 0 within, 1 not.
+pub fn report(
+    actual: &image::RgbaImage,
+    reference: &image::RgbaImage,
+    names: (&Path, &Path),
+    tolerance: &Tolerance,
+    diff: Option<&Path>,
+) -> Result<ExitCode, Error> {
+    let c = compare::compare(actual, reference, tolerance)?;
+    let mut line = format!(
+        "{} vs {}: {}",
+        names.0.display(),
+        names.1.display(),
+        c.summary(tolerance)
+    );
+    if let Some(path) = diff.filter(|_| !c.passed) {
+        io::write_png(path, &c.difference)?;
+        line = format!("{line}; difference image: {}", path.display());
+    }
+    println!("{line}");
+    Ok(ExitCode::from(if c.passed { 0 } else { 1 }))
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> Result<ExitCode, Error> {
+    let Args { actual, reference, diff, tolerance } = args;
+    let a = compare::read_image(&actual)?;
+    let r = compare::read_image(&reference)?;
+    let names = (actual.as_path(), reference.as_path());
+    return report(&a, &r, names, &tolerance.tolerance(None), diff.as_deref());
+}

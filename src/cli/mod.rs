@@ -1,0 +1,12 @@
+//! The subcommands' bodies, one module each; `main.rs` parses and dispatches.
+
+pub mod animate;
+pub mod bench;
+pub mod check;
+pub mod compare;
+pub mod kinds;
+pub mod plot_basis;
+pub mod random_scene;
+pub mod render;
+pub mod stages;
+pub mod tessellate;

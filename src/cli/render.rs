@@ -1,0 +1,112 @@
+//! `splinetess render`: a scene to a PNG, optionally checked against a reference.
+
+use super::compare::{report, ToleranceArgs};
+use super::stages::{load_scene, write_render, Stages};
+use splinetess::compare;
+use splinetess::output::{Destination, Format};
+use splinetess::{io, legend, Error};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+// The options of the subcommand; its description is the `Command` variant's doc comment.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scene JSON file; omitted: the demo scene.
+    pub scene: Option<PathBuf>,
+    /// Output PNG (`-`: standard output).
+    #[arg(short, long, default_value = "splinetess.png")]
+    pub output: PathBuf,
+    /// Output format (only png), for names without the extension.
+    #[arg(long)]
+    pub format: Option<Format>,
+    /// Image width in pixels, instead of the scene's.
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height in pixels, instead of the scene's.
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Background colour (`#rrggbb` or `#rrggbbaa`), instead of the scene's.
+    #[arg(long)]
+    pub background: Option<String>,
+    #[command(flatten)]
+    pub expect: Expect,
+}
+
+/// `render --expect`: the reference and the comparison's thresholds.
+#[derive(clap::Args)]
+pub struct Expect {
+    /// Compare the rendered image with this reference PNG: exit 0 within the tolerance, 1 not
+    /// (then OUTPUT-difference.png is written beside the output).
+    #[arg(long, value_name = "REF.png")]
+    pub expect: Option<PathBuf>,
+    #[command(flatten)]
+    pub tolerance: ToleranceArgs,
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
+    let Args { scene, output, format, width, height, background, expect } = args;
+    let dest = Destination::new(&output);
+    Format::choose(&dest, format, &[Format::Png])?;
+    let thresholds = expect.tolerance.max_channel_diff.is_some()
+        || expect.tolerance.max_pixels.is_some();
+    if expect.expect.is_none() && thresholds {
+        return Err(Error::Usage(
+            "--max-channel-diff and --max-pixels need --expect REF.png".into(),
+        ));
+    }
+    if expect.expect.is_some() && dest.is_stream() {
+        return Err(Error::Usage(
+            "--expect needs a file output (-o out.png): the difference image is written \
+             beside it"
+                .into(),
+        ));
+    }
+    // Read before rendering: a bad reference fails fast, without a GPU.
+    let reference = expect
+        .expect
+        .as_deref()
+        .map(compare::read_image)
+        .transpose()?;
+    let stages = Stages {
+        verbose: verbose,
+    };
+    let gpu = stages.gpu_soon();
+    let mut spec = stages.run("parse", |_| load_scene(scene.as_deref()))?;
+    spec.width = width.or(spec.width);
+    spec.height = height.or(spec.height);
+    if let Some(b) = background {
+        spec.background = Some(splinetess::scene::ColorSpec::Hex(b));
+    }
+    let scene = stages.run("validate", |_| spec.validate())?;
+    if let Some(r) = &reference {
+        if r.dimensions() != (scene.width, scene.height) {
+            return Err(Error::ImageMismatch(format!(
+                "the scene renders {}×{} pixels, the reference {}×{}",
+                scene.width,
+                scene.height,
+                r.width(),
+                r.height()
+            )));
+        }
+    }
+    let gpu = gpu.wait()?;
+    let Some(reference) = reference else {
+        stages.run("render+write", |_| write_render(&gpu, &scene, &[], &dest))?;
+        if verbose {
+            eprintln!("wrote {}", dest.name());
+        }
+        return Ok(ExitCode::SUCCESS);
+    };
+    // The comparison needs the whole image: render, write it (kept either way), compare.
+    let image = stages.run("render", |_| legend::render(&gpu, &scene, &[]))?;
+    stages.run("write", |_| io::write_png(&output, &image))?;
+    let background = compare::background_pixel(scene.background);
+    let tolerance = expect.tolerance.tolerance(Some(background));
+    let names = (
+        output.as_path(),
+        expect.expect.as_deref().unwrap_or(&output),
+    );
+    let diff = compare::difference_path(&output);
+    return report(&image, &reference, names, &tolerance, Some(&diff));
+}

@@ -1,0 +1,169 @@
+//! Random scenes for tests and benchmarks: a small deterministic generator and random curves of
+//! every kind.
+
+use crate::kind::{Ends, KindName};
+use crate::scene::*;
+
+/// SplitMix64: a tiny deterministic generator for random scenes and tests (not cryptographic).
+#[derive(Debug, Clone)]
+pub struct Rng(u64);
+
+impl Rng {
+    /// A generator from a seed.
+    pub fn new(seed: u64) -> Rng {
+        Rng(seed)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[lo, hi)`.
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform integer in `lo..=hi`.
+    pub fn int(&mut self, lo: usize, hi: usize) -> usize {
+        lo + (self.next_u64() % (hi - lo + 1) as u64) as usize
+    }
+}
+
+/// Rounds to one decimal so that random scenes stay compact as JSON.
+fn r1(x: f64) -> f64 {
+    (x * 10.0).round() / 10.0
+}
+
+/// A random curve of `kind` around `centre` with the given spread, valid for that kind: random
+/// `ends`, point count, parameters, sampling and colour.
+pub fn random_curve(rng: &mut Rng, kind: KindName, centre: [f64; 2], spread: f64) -> CurveSpec {
+    let choices = kind.ends();
+    let ends = choices[rng.int(0, choices.len() - 1)];
+    let closed = ends == Ends::Closed;
+    let n = match kind {
+        KindName::Bezier if closed => 3 * rng.int(1, 3),
+        KindName::Bezier => 3 * rng.int(1, 3) + 1,
+        KindName::Quadratic if closed => 2 * rng.int(2, 4),
+        KindName::Quadratic => 2 * rng.int(1, 4) + 1,
+        KindName::QuadraticDerivatives => 3 * rng.int(1, 3),
+        KindName::Lagrange => rng.int(2, 9),
+        _ => {
+            let min = kind.min_points(ends);
+            rng.int(min, min + 4)
+        }
+    };
+    let vector =
+        |rng: &mut Rng, scale: f64| [r1(rng.range(-scale, scale)), r1(rng.range(-scale, scale))];
+    let points: Vec<Coords> = (0..n)
+        .map(|i| {
+            if kind == KindName::QuadraticDerivatives && i % 3 != 0 {
+                // First and second derivatives, not positions.
+                vector(rng, 2.0 * spread).into()
+            } else {
+                let v = vector(rng, spread);
+                [r1(centre[0] + v[0]), r1(centre[1] + v[1])].into()
+            }
+        })
+        .collect();
+    let mut spec = CurveSpec::new(kind, points);
+    spec.ends = Some(ends);
+    if kind == KindName::Hermite {
+        spec.tangents = Some((0..n).map(|_| vector(rng, 2.0 * spread).into()).collect());
+    }
+    if matches!(kind, KindName::Cardinal | KindName::KochanekBartels) {
+        spec.tension = Some(r1(rng.range(-0.5, 0.95)));
+        spec.bias = Some(r1(rng.range(-0.5, 0.5)));
+    }
+    if kind == KindName::KochanekBartels {
+        if rng.int(0, 1) == 0 {
+            spec.continuity = Some(r1(rng.range(-0.5, 0.5)));
+        } else {
+            spec.tension = None;
+            spec.bias = None;
+            spec.tcb = Some(
+                (0..n)
+                    .map(|_| {
+                        [
+                            r1(rng.range(-0.5, 0.9)),
+                            r1(rng.range(-0.5, 0.5)),
+                            r1(rng.range(-0.5, 0.5)),
+                        ]
+                    })
+                    .collect(),
+            );
+        }
+    }
+    if ends == Ends::Clamped {
+        spec.start_tangent = Some(vector(rng, 2.0 * spread).into());
+        spec.end_tangent = Some(vector(rng, 2.0 * spread).into());
+    }
+    if kind.takes_times() && rng.int(0, 2) == 0 {
+        let mut t = 0.0;
+        let count = if closed { n + 1 } else { n };
+        spec.times = Some(
+            (0..count)
+                .map(|_| {
+                    t += r1(rng.range(0.3, 3.0)).max(0.1);
+                    t
+                })
+                .collect(),
+        );
+    }
+    spec.samples_per_segment = Some(rng.int(2, 16) as u32);
+    spec.color = Some(ColorSpec::Hex(format!(
+        "#{:02x}{:02x}{:02x}",
+        rng.int(64, 255),
+        rng.int(64, 255),
+        rng.int(64, 255)
+    )));
+    spec
+}
+
+/// `n` random curves of mixed kinds and ends scattered over `[0, 100]²`, each at most
+/// `2 · max_spread` units wide, in an image of `size × size` pixels.
+pub fn random_scene(n: usize, seed: u64, max_spread: f64, size: u32) -> Scene {
+    let mut rng = Rng::new(seed);
+    let curves = (0..n)
+        .map(|_| {
+            let kind = KindName::ALL[rng.int(0, KindName::ALL.len() - 1)];
+            let centre = [rng.range(0.0, 100.0), rng.range(0.0, 100.0)];
+            let spread = rng.range(0.2 * max_spread, max_spread);
+            random_curve(&mut rng, kind, centre, spread)
+        })
+        .collect();
+    Scene {
+        width: Some(size),
+        height: Some(size),
+        background: None,
+        view: Some(ViewSpec {
+            min: [-5.0, -5.0],
+            max: [105.0, 105.0],
+        }),
+        curves,
+        ..Default::default()
+    }
+}
+
+/// `n` random curves of every kind and end condition, some with keyframe times, adaptive,
+/// frame or arc-length sampling.
+pub fn mixed_curves(n: usize, seed: u64) -> Vec<Curve> {
+    let mut curves = random_scene(n, seed, 4.0, 512)
+        .validate()
+        .unwrap()
+        .curves;
+    for (i, c) in curves.iter_mut().enumerate() {
+        match i % 23 {
+            3 => c.sampling = Sampling::Tolerance(0.05),
+            7 => c.sampling = Sampling::FrameStep(0.25),
+            11 => c.spacing = Spacing::ArcLength(Ease::InOut),
+            _ => {}
+        }
+    }
+    curves
+}
+

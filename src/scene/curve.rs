@@ -1,0 +1,508 @@
+//! Validation of one curve: its geometry (points, ends, parameters, sampling), colour and style.
+
+use super::validate::{finite, vec3};
+use super::*;
+use crate::error::SceneError;
+use crate::kind::{Ends, KindName, Tcb};
+use crate::style::{self, Paint, Style};
+
+impl CurveSpec {
+    /// Whether a scene samples this curve adaptively at [`DEFAULT_TOLERANCE_PX`]: it gives none
+    /// of `samples_per_segment`, `frame_step` and `tolerance`, its kind supports a tolerance
+    /// (all but Lagrange) and its spacing is by parameter.
+    pub fn default_sampling(&self) -> bool {
+        self.samples_per_segment.is_none()
+            && self.frame_step.is_none()
+            && self.tolerance.is_none()
+            && self.kind != KindName::Lagrange
+            && self.spacing.unwrap_or_default() == SpacingName::Parameter
+    }
+
+    /// Validates curve number `index` of a scene: the first of [`CurveSpec::validate_all`]'s
+    /// errors.
+    pub fn validate(&self, index: usize) -> Result<Curve, SceneError> {
+        self.validate_all(index)
+            .map_err(|mut errors| errors.swap_remove(0))
+    }
+
+    /// Validates curve number `index` of a scene, with the first error of each independent
+    /// part: the geometry (points, ends, parameters, sampling), the colour and the style.
+    pub fn validate_all(&self, index: usize) -> Result<Curve, Vec<SceneError>> {
+        let color = match &self.color {
+            Some(c) => parse_color(c).map_err(|why| SceneError::Color {
+                place: format!("curve {index}"),
+                why,
+            }),
+            None => Ok(PALETTE[index % PALETTE.len()]),
+        };
+        match (self.geometry(index), color, self.style(index)) {
+            (Ok(curve), Ok(color), Ok(style)) => Ok(Curve {
+                color,
+                style,
+                ..curve
+            }),
+            (g, c, s) => Err([g.err(), c.err(), s.err()].into_iter().flatten().collect()),
+        }
+    }
+
+    /// Everything of a curve but its colour and style (left at their defaults).
+    fn geometry(&self, index: usize) -> Result<Curve, SceneError> {
+        let curve = index;
+        let kind = self.kind;
+        let not_for = |field: &'static str| SceneError::FieldNotForKind { curve, field, kind };
+        let points = self
+            .points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| vec3(curve, "point", i, p))
+            .collect::<Result<Vec<_>, _>>()?;
+        let step = crate::origin::position_step(kind);
+        let positions = || points.iter().step_by(step);
+        let origin = crate::origin::origin_of_every(&points, step);
+        let extent = positions()
+            .map(|p| (*p - origin).abs().max_element())
+            .fold(0.0, f64::max);
+        if extent > MAX_COORDINATE {
+            return Err(SceneError::TooWide {
+                curve,
+                extent,
+                max: MAX_COORDINATE,
+            });
+        }
+        let n = points.len();
+        let ends = self.ends.unwrap_or(kind.ends()[0]);
+        if !kind.ends().contains(&ends) {
+            return Err(SceneError::EndsNotForKind {
+                curve,
+                ends,
+                kind,
+                valid: kind
+                    .ends()
+                    .iter()
+                    .map(|e| e.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+        }
+        let need = kind.min_points(ends);
+        if n < need {
+            return Err(SceneError::TooFewPoints {
+                curve,
+                kind,
+                ends,
+                points: n,
+                need,
+            });
+        }
+        let closed = ends == Ends::Closed;
+        let pattern = match kind {
+            KindName::Bezier if closed => Some((3, 0, "3k")),
+            KindName::Bezier => Some((3, 1, "3k+1")),
+            KindName::Quadratic if closed => Some((2, 0, "2k")),
+            KindName::Quadratic => Some((2, 1, "2k+1")),
+            KindName::QuadraticDerivatives => Some((
+                3,
+                0,
+                "3k (position, first and second derivative per segment)",
+            )),
+            _ => None,
+        };
+        if let Some((m, r, form)) = pattern {
+            if n % m != r {
+                return Err(SceneError::PointPattern {
+                    curve,
+                    kind,
+                    points: n,
+                    form,
+                });
+            }
+        }
+        if kind == KindName::Lagrange && n > MAX_LAGRANGE_POINTS {
+            return Err(SceneError::TooManyPoints {
+                curve,
+                kind,
+                points: n,
+                max: MAX_LAGRANGE_POINTS,
+            });
+        }
+        let tangents = match (&self.tangents, kind) {
+            (Some(t), KindName::Hermite) => {
+                if t.len() != n {
+                    return Err(SceneError::TangentCount {
+                        curve,
+                        tangents: t.len(),
+                        points: n,
+                    });
+                }
+                t.iter()
+                    .enumerate()
+                    .map(|(i, m)| vec3(curve, "tangent", i, m))
+                    .collect::<Result<Vec<_>, _>>()?
+            }
+            (None, KindName::Hermite) => return Err(SceneError::MissingTangents { curve }),
+            (Some(_), _) => return Err(not_for("tangents")),
+            (None, _) => Vec::new(),
+        };
+        let cardinal = matches!(kind, KindName::Cardinal | KindName::KochanekBartels);
+        let kb = kind == KindName::KochanekBartels;
+        for (field, given, ok) in [
+            ("tension", self.tension.is_some(), cardinal),
+            ("bias", self.bias.is_some(), cardinal),
+            ("continuity", self.continuity.is_some(), kb),
+            ("tcb", self.tcb.is_some(), kb),
+        ] {
+            if given && !ok {
+                return Err(not_for(field));
+            }
+        }
+        let tcb = if let Some(per_point) = &self.tcb {
+            if self.tension.is_some() || self.bias.is_some() || self.continuity.is_some() {
+                return Err(SceneError::Conflict {
+                    curve,
+                    a: "tcb",
+                    b: "tension/bias/continuity",
+                });
+            }
+            if per_point.len() != n {
+                return Err(SceneError::Count {
+                    curve,
+                    field: "tcb",
+                    given: per_point.len(),
+                    need: n,
+                });
+            }
+            per_point
+                .iter()
+                .enumerate()
+                .map(|(i, [t, b, c])| {
+                    Ok(Tcb {
+                        tension: finite(curve, "tcb", i, *t)?,
+                        bias: finite(curve, "tcb", i, *b)?,
+                        continuity: finite(curve, "tcb", i, *c)?,
+                    })
+                })
+                .collect::<Result<Vec<_>, SceneError>>()?
+        } else if cardinal || kind == KindName::CatmullRom {
+            vec![Tcb {
+                tension: finite(curve, "tension", 0, self.tension.unwrap_or(0.0))?,
+                bias: finite(curve, "bias", 0, self.bias.unwrap_or(0.0))?,
+                continuity: finite(curve, "continuity", 0, self.continuity.unwrap_or(0.0))?,
+            }]
+        } else {
+            vec![]
+        };
+        let end_tangents = match (&self.start_tangent, &self.end_tangent) {
+            (None, None) if ends == Ends::Clamped => {
+                return Err(SceneError::MissingEndTangents { curve })
+            }
+            (None, None) => None,
+            (Some(a), Some(b)) if ends == Ends::Clamped => Some([
+                vec3(curve, "start_tangent", 0, a)?,
+                vec3(curve, "end_tangent", 0, b)?,
+            ]),
+            (Some(_), Some(_)) | (Some(_), None) | (None, Some(_)) if ends != Ends::Clamped => {
+                return Err(SceneError::EndTangentsNeedClamped { curve })
+            }
+            _ => return Err(SceneError::MissingEndTangents { curve }),
+        };
+        let times = match &self.times {
+            None => None,
+            Some(_) if !kind.takes_times() => return Err(not_for("times")),
+            Some(t) => {
+                let need = if closed { n + 1 } else { n };
+                if t.len() != need {
+                    return Err(SceneError::Count {
+                        curve,
+                        field: "times",
+                        given: t.len(),
+                        need,
+                    });
+                }
+                for (i, x) in t.iter().enumerate() {
+                    finite(curve, "time", i, *x)?;
+                    if i > 0 && *x <= t[i - 1] {
+                        return Err(SceneError::TimesNotIncreasing {
+                            curve,
+                            index: i,
+                            value: *x,
+                            previous: t[i - 1],
+                        });
+                    }
+                }
+                Some(t.clone())
+            }
+        };
+        let given = [
+            ("samples_per_segment", self.samples_per_segment.is_some()),
+            ("frame_step", self.frame_step.is_some()),
+            ("tolerance", self.tolerance.is_some()),
+        ];
+        let chosen: Vec<&'static str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
+        if chosen.len() > 1 {
+            return Err(SceneError::Conflict {
+                curve,
+                a: chosen[0],
+                b: chosen[1],
+            });
+        }
+        if let Some(tol) = self.tolerance {
+            if !(tol.is_finite() && tol >= MIN_TOLERANCE_PX) {
+                return Err(SceneError::Tolerance {
+                    curve,
+                    value: tol,
+                    min: MIN_TOLERANCE_PX,
+                });
+            }
+            if kind == KindName::Lagrange {
+                return Err(not_for("tolerance"));
+            }
+        }
+        let sampling = match (self.samples_per_segment, self.frame_step) {
+            _ if self.tolerance.is_some() => {
+                // In pixels here; `Scene::validate` converts to scene units once the view is known.
+                Sampling::Tolerance(self.tolerance.unwrap_or(1.0))
+            }
+            (Some(_), Some(_)) => {
+                return Err(SceneError::Conflict {
+                    curve,
+                    a: "samples_per_segment",
+                    b: "frame_step",
+                })
+            }
+            (_, Some(step)) => {
+                if !(step.is_finite() && step > 0.0) {
+                    return Err(SceneError::FrameStep { curve, value: step });
+                }
+                let span = match &times {
+                    Some(t) => t[t.len() - 1] - t[0],
+                    None => crate::kind::segment_count(kind, ends, n) as f64,
+                };
+                let frames = span / step + 1.0;
+                if frames > MAX_FRAMES {
+                    return Err(SceneError::TooManyFrames {
+                        curve,
+                        frames,
+                        max: MAX_FRAMES,
+                        per: "curve",
+                    });
+                }
+                Sampling::FrameStep(step)
+            }
+            (s, None) => {
+                let samples = s.unwrap_or(DEFAULT_SAMPLES);
+                if samples == 0 || samples > MAX_SAMPLES {
+                    return Err(SceneError::Samples {
+                        curve,
+                        value: samples,
+                        max: MAX_SAMPLES,
+                    });
+                }
+                Sampling::PerSegment(samples)
+            }
+        };
+        let spacing = match (self.spacing.unwrap_or_default(), self.ease) {
+            (SpacingName::Parameter, Some(_)) => {
+                return Err(SceneError::Conflict {
+                    curve,
+                    a: "ease",
+                    b: "spacing \"parameter\" (ease needs spacing \"arc-length\")",
+                })
+            }
+            (SpacingName::Parameter, None) => Spacing::Parameter,
+            (SpacingName::ArcLength, _) if matches!(sampling, Sampling::Tolerance(_)) => {
+                return Err(SceneError::Conflict {
+                    curve,
+                    a: "spacing \"arc-length\"",
+                    b: "tolerance",
+                })
+            }
+            (SpacingName::ArcLength, e) => Spacing::ArcLength(e.unwrap_or_default()),
+        };
+        // Limits that keep one GPU invocation inside lavapipe's loop budget (LOOP_BUDGET).
+        let arc = matches!(spacing, Spacing::ArcLength(_));
+        if let Sampling::PerSegment(samples) = sampling {
+            let max = match (kind, arc) {
+                (KindName::Lagrange, _) => lagrange_max_samples(n, arc),
+                (_, true) => MAX_ARC_SAMPLES,
+                _ => MAX_SAMPLES,
+            };
+            if samples > max {
+                return Err(SceneError::SamplesForMode {
+                    curve,
+                    value: samples,
+                    max,
+                    mode: if kind == KindName::Lagrange {
+                        "this lagrange curve"
+                    } else {
+                        "arc-length spacing"
+                    },
+                });
+            }
+        }
+        if let Sampling::FrameStep(step) = sampling {
+            let longest = match &times {
+                Some(t) => t.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max),
+                None => 1.0,
+            };
+            let per_segment = longest / step + 1.0;
+            if per_segment > MAX_SAMPLES as f64 {
+                return Err(SceneError::TooManyFrames {
+                    curve,
+                    frames: per_segment,
+                    max: MAX_SAMPLES as f64,
+                    per: "segment",
+                });
+            }
+            if arc {
+                // The frames are shared out among the segments, each inverting the length.
+                let segments = crate::kind::segment_count(kind, ends, n).max(1);
+                let span = match &times {
+                    Some(t) => t[t.len() - 1] - t[0],
+                    None => segments as f64,
+                };
+                let per_segment = ((span / step).floor() + 1.0) / segments as f64;
+                if per_segment.ceil() > MAX_ARC_SAMPLES as f64 {
+                    return Err(SceneError::TooManyFrames {
+                        curve,
+                        frames: per_segment.ceil(),
+                        max: MAX_ARC_SAMPLES as f64,
+                        per: "segment with arc-length spacing",
+                    });
+                }
+            }
+        }
+        Ok(Curve {
+            kind,
+            ends,
+            points,
+            tangents,
+            tcb,
+            end_tangents,
+            times,
+            sampling,
+            spacing,
+            color: PALETTE[0],
+            style: Style::default(),
+        })
+    }
+
+    /// Width, joins, caps, paint and markers, each checked against its range.
+    fn style(&self, curve: usize) -> Result<Style, SceneError> {
+        let check = |field: &'static str, value: f64, ok: bool, range: String| {
+            if ok {
+                Ok(value)
+            } else {
+                Err(SceneError::StyleRange {
+                    curve,
+                    field,
+                    range,
+                    value,
+                })
+            }
+        };
+        let width = self.width.unwrap_or(style::DEFAULT_WIDTH);
+        let width = check(
+            "width",
+            width,
+            width > 0.0 && width <= style::MAX_WIDTH,
+            format!("in (0, {}] pixels", style::MAX_WIDTH),
+        )?;
+        let miter_limit = self.miter_limit.unwrap_or(style::DEFAULT_MITER_LIMIT);
+        let miter_limit = check(
+            "miter_limit",
+            miter_limit,
+            (1.0..=style::MAX_MITER_LIMIT).contains(&miter_limit),
+            format!("in [1, {}]", style::MAX_MITER_LIMIT),
+        )?;
+        let marker_size = self.marker_size.unwrap_or(style::DEFAULT_MARKER_SIZE);
+        let marker_size = check(
+            "marker_size",
+            marker_size,
+            marker_size > 0.0 && marker_size <= style::MAX_MARKER_SIZE,
+            format!("in (0, {}] pixels", style::MAX_MARKER_SIZE),
+        )?;
+        let paint = match (&self.gradient, self.color_by) {
+            (Some(_), Some(_)) => {
+                return Err(SceneError::Conflict {
+                    curve,
+                    a: "gradient",
+                    b: "`color_by`",
+                })
+            }
+            (Some(_), None) | (None, Some(_)) if self.color.is_some() => {
+                return Err(SceneError::Conflict {
+                    curve,
+                    a: "color",
+                    b: if self.gradient.is_some() {
+                        "`gradient`"
+                    } else {
+                        "`color_by`"
+                    },
+                })
+            }
+            (Some(stops), None) => {
+                if stops.len() != 2 {
+                    return Err(SceneError::Count {
+                        curve,
+                        field: "gradient",
+                        need: 2,
+                        given: stops.len(),
+                    });
+                }
+                let parse = |c: &ColorSpec| {
+                    parse_color(c).map_err(|why| SceneError::Color {
+                        place: format!("curve {curve} gradient"),
+                        why,
+                    })
+                };
+                Paint::Gradient {
+                    from: parse(&stops[0])?,
+                    to: parse(&stops[1])?,
+                }
+            }
+            (None, Some(ColorBy::Speed)) => {
+                if let Some([lo, hi]) = self.speed_range {
+                    if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
+                        return Err(SceneError::StyleRange {
+                            curve,
+                            field: "speed_range",
+                            range: "two finite speeds with 0 <= low < high".into(),
+                            value: hi,
+                        });
+                    }
+                }
+                Paint::Speed {
+                    map: self.colormap.unwrap_or_default(),
+                    range: self.speed_range,
+                }
+            }
+            (None, None) => Paint::Solid,
+        };
+        if !matches!(paint, Paint::Speed { .. }) {
+            let stray = if self.colormap.is_some() {
+                Some("colormap")
+            } else if self.speed_range.is_some() {
+                Some("speed_range")
+            } else {
+                None
+            };
+            if let Some(a) = stray {
+                return Err(SceneError::Conflict {
+                    curve,
+                    a,
+                    b: "a curve without `color_by: speed`",
+                });
+            }
+        }
+        Ok(Style {
+            width,
+            join: self.join.unwrap_or_default(),
+            cap: self.cap.unwrap_or_default(),
+            miter_limit,
+            paint,
+            markers: self.markers.unwrap_or_default(),
+            marker_size,
+            control_polygon: self.control_polygon.unwrap_or(false),
+        })
+    }
+}

@@ -1,0 +1,329 @@
+//! The serde types of a scene file, as written, and the JSON Schema derived from them.
+
+use super::*;
+use crate::kind::{Ends, KindName};
+use crate::style::{Camera, Cap, Colormap, Join, Markers};
+use serde::{Deserialize, Serialize};
+
+/// A colour: `"#rrggbb"`, `"#rrggbbaa"` or `[r, g, b]` / `[r, g, b, a]` floats in `[0, 1]`.
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[serde(untagged)]
+pub enum ColorSpec {
+    /// `#rrggbb` or `#rrggbbaa`.
+    Hex(String),
+    /// Floats in `[0, 1]`.
+    Floats(Vec<f64>),
+}
+
+/// By the JSON type, without serde's buffering of untagged enums (which copies every value
+/// before trying each variant).
+impl<'de> Deserialize<'de> for ColorSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<ColorSpec, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = ColorSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a colour (\"#rrggbb\", \"#rrggbbaa\" or an array of 3 or 4 numbers)")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<ColorSpec, E> {
+                Ok(ColorSpec::Hex(v.to_owned()))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<ColorSpec, A::Error> {
+                let mut v = Vec::with_capacity(4);
+                while let Some(x) = seq.next_element::<f64>()? {
+                    v.push(x);
+                }
+                Ok(ColorSpec::Floats(v))
+            }
+        }
+        d.deserialize_any(Visit)
+    }
+}
+
+/// The 2D view rectangle in scene units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ViewSpec {
+    /// Lower-left corner `[x, y]`.
+    pub min: [f64; 2],
+    /// Upper-right corner `[x, y]`.
+    pub max: [f64; 2],
+}
+
+/// Vertex spacing along a curve.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum SpacingName {
+    /// Equal steps of the curve parameter (the default).
+    #[default]
+    Parameter,
+    /// Equal steps of arc length.
+    ArcLength,
+}
+
+/// One curve as written in a scene file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CurveSpec {
+    /// The curve kind.
+    pub kind: KindName,
+    /// Control points, `[x, y]` or `[x, y, z]`.
+    pub points: Vec<Coords>,
+    /// Hermite only: one tangent per point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tangents: Option<Vec<Coords>>,
+    /// Cardinal and Kochanek-Bartels: tension `t` (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tension: Option<f64>,
+    /// Cardinal and Kochanek-Bartels: bias `b` (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bias: Option<f64>,
+    /// Kochanek-Bartels: continuity `c` (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub continuity: Option<f64>,
+    /// Kochanek-Bartels: `[t, b, c]` per point, replacing the per-curve values.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tcb: Option<Vec<[f64; 3]>>,
+    /// Natural with `ends: clamped`: the tangent at the first point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_tangent: Option<Coords>,
+    /// Natural with `ends: clamped`: the tangent at the last point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_tangent: Option<Coords>,
+    /// Keyframe time of each point, strictly increasing (closed curves: one more, the return to
+    /// the first point). Hermite, cardinal family and natural only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub times: Option<Vec<f64>>,
+    /// End condition (default: `open`; natural: `natural`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ends: Option<Ends>,
+    /// Samples per segment `S` (default in a scene: adaptive at [`DEFAULT_TOLERANCE_PX`], or 16
+    /// for Lagrange and arc-length spacing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub samples_per_segment: Option<u32>,
+    /// One vertex per frame of this length (in `times` units, or segments without times),
+    /// instead of `samples_per_segment`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame_step: Option<f64>,
+    /// Adaptive sampling instead of `samples_per_segment`: the largest distance between the curve
+    /// and its polyline, in pixels of the output image (Wang's formula per segment).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+    /// `parameter` (default) or `arc-length`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spacing: Option<SpacingName>,
+    /// Easing of arc-length spacing: `linear` (default) or `in-out`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ease: Option<Ease>,
+    /// Line colour (default: the palette, by curve index).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub color: Option<ColorSpec>,
+    /// Stroke width in pixels (default 1.5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub width: Option<f64>,
+    /// `miter`, `bevel` or `round` (default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub join: Option<Join>,
+    /// `butt`, `square` or `round` (default).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cap: Option<Cap>,
+    /// Miter limit (default 4): longer miters become bevels.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub miter_limit: Option<f64>,
+    /// Two colours: from the first vertex to the last, linear in the curve parameter.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gradient: Option<Vec<ColorSpec>>,
+    /// `speed`: colour by `|f′|` through `colormap`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub color_by: Option<ColorBy>,
+    /// Colour map for `color_by` (default `balanced`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub colormap: Option<Colormap>,
+    /// Speeds at the two ends of the colour map (default: 0 and the curve's fastest vertex).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_range: Option<[f64; 2]>,
+    /// `none` (default), `points` (rings at control points), `joints` (dots at segment joints)
+    /// or `both`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub markers: Option<Markers>,
+    /// Marker diameter in pixels (default 7).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub marker_size: Option<f64>,
+    /// Draw the control polygon beneath the curve (default false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control_polygon: Option<bool>,
+    /// An object moving along the curve in `splinetess animate` (ignored by `render`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mover: Option<MoverSpec>,
+    /// The curve's name in the legend (below the title, beside a swatch of its colour).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+}
+
+/// Mover size in pixels when the scene gives none.
+pub const DEFAULT_MOVER_SIZE: f64 = 12.0;
+/// Mover colour when the scene gives none.
+pub const DEFAULT_MOVER_COLOR: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
+
+/// What a mover looks like.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum MoverShape {
+    /// A filled disc `size` pixels across.
+    #[default]
+    Dot,
+    /// A triangle `size` pixels long pointing along the velocity, centred on its centroid.
+    Arrow,
+}
+
+/// A mover as written in a scene file: `{"shape": "arrow", "size": 12, "color": "#ffffff",
+/// "trail": 0.5, "ghosts": true}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MoverSpec {
+    /// `dot` (default) or `arrow`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shape: Option<MoverShape>,
+    /// Size in pixels (default 12): the dot's diameter, the arrow's length.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size: Option<f64>,
+    /// Colour (default white).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub color: Option<ColorSpec>,
+    /// Seconds (time units) of recent path drawn behind the mover, fading out.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trail: Option<f64>,
+    /// Draw the mover, faded, at every key time (default false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ghosts: Option<bool>,
+}
+
+/// What `color_by` colours a curve by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum ColorBy {
+    /// `|f′|`: with respect to u, or time when the curve has `times`.
+    Speed,
+}
+
+impl CurveSpec {
+    /// A curve of `kind` through `points` with every optional field unset.
+    pub fn new<P: Into<Coords>>(kind: KindName, points: impl IntoIterator<Item = P>) -> CurveSpec {
+        CurveSpec {
+            kind,
+            points: points.into_iter().map(Into::into).collect(),
+            tangents: None,
+            tension: None,
+            bias: None,
+            continuity: None,
+            tcb: None,
+            start_tangent: None,
+            end_tangent: None,
+            times: None,
+            ends: None,
+            samples_per_segment: None,
+            frame_step: None,
+            tolerance: None,
+            spacing: None,
+            ease: None,
+            color: None,
+            width: None,
+            join: None,
+            cap: None,
+            miter_limit: None,
+            gradient: None,
+            color_by: None,
+            colormap: None,
+            speed_range: None,
+            markers: None,
+            marker_size: None,
+            control_polygon: None,
+            mover: None,
+            label: None,
+        }
+    }
+}
+
+/// A scene as written in a JSON file.
+///
+/// ```
+/// let scene = splinetess::Scene::from_json(
+///     r##"{"width": 256, "height": 128, "curves": [
+///         {"kind": "catmull-rom", "points": [[0, 0], [1, 2], [3, 2], [4, 0]], "width": 3}]}"##,
+/// )?;
+/// let valid = scene.validate()?;
+/// assert_eq!((valid.width, valid.curves[0].style.width), (256, 3.0));
+/// assert!(splinetess::Scene::from_json(r#"{"curves": [], "widht": 1}"#).is_err());
+/// # Ok::<(), splinetess::SceneError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// The JSON Schema of the format, for editors (`splinetess schema` writes it); not read.
+    #[serde(rename = "$schema", default, skip_serializing_if = "Option::is_none")]
+    pub schema: Option<String>,
+    /// Image width in pixels, 1 to 16384 (default 512).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(range(min = 1, max = 16384))]
+    pub width: Option<u32>,
+    /// Image height in pixels, 1 to 16384 (default 512).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(range(min = 1, max = 16384))]
+    pub height: Option<u32>,
+    /// Background colour (default `#101018`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub background: Option<ColorSpec>,
+    /// View rectangle (default: bounding box of all points plus 5 %, aspect kept).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub view: Option<ViewSpec>,
+    /// A perspective camera for 3D trajectories (default: the orthographic `view` of x and y).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub camera: Option<Camera>,
+    /// Multisample anti-aliasing: 1 (default) or 4 samples per pixel, resolved before readback.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub msaa: Option<u32>,
+    /// Analytic anti-aliasing from the distance to the centre line (default true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub antialias: Option<bool>,
+    /// A title drawn centred at the top of the image.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub title: Option<String>,
+    /// The curves, drawn in order.
+    pub curves: Vec<CurveSpec>,
+}
+
+/// The JSON Schema (draft 2020-12) of the scene format, generated from [`Scene`]'s types: what
+/// `splinetess schema` prints and `scene.schema.json` holds.
+pub fn json_schema() -> String {
+    let mut schema = schemars::schema_for!(Scene);
+    schema.insert("title".into(), "splinetess scene".into());
+    let mut value = schema.to_value();
+    strip_examples(&mut value);
+    let mut text = serde_json::to_string_pretty(&value).unwrap_or_default();
+    text.push('\n');
+    text
+}
+
+/// Descriptions come from doc comments: without their Rust examples, which mean nothing to an
+/// editor's user.
+fn strip_examples(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(map) => {
+            if let Some(serde_json::Value::String(d)) = map.get_mut("description") {
+                if let Some(i) = d.find("\n\n```") {
+                    d.truncate(i);
+                }
+            }
+            map.values_mut().for_each(strip_examples);
+        }
+        serde_json::Value::Array(list) => list.iter_mut().for_each(strip_examples),
+        _ => {}
+    }
+}

@@ -1,0 +1,182 @@
+//! What validation yields: curves in the form the evaluators take, and the scene around them.
+
+use super::*;
+use crate::kind::{Ends, KindName, Tcb};
+use crate::style::{Camera, Style};
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// Easing of arc-length spacing over the whole curve.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum Ease {
+    /// Constant speed: `s = L·x`.
+    #[default]
+    Linear,
+    /// Smoothstep: `s = L·x²(3 − 2x)`, accelerating then decelerating.
+    InOut,
+}
+
+impl Ease {
+    /// The eased fraction of the length at fraction `x ∈ [0, 1]` of the vertices.
+    pub fn apply(self, x: f64) -> f64 {
+        match self {
+            Ease::Linear => x,
+            Ease::InOut => x * x * (3.0 - 2.0 * x),
+        }
+    }
+}
+
+/// A validated mover.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mover {
+    /// Index of its curve in the scene.
+    pub curve: usize,
+    /// Shape.
+    pub shape: MoverShape,
+    /// Size in pixels.
+    pub size: f64,
+    /// Straight RGBA.
+    pub color: [f32; 4],
+    /// Trail length in time units; 0 for none.
+    pub trail: f64,
+    /// Faded copies at the key times.
+    pub ghosts: bool,
+}
+
+/// Where a curve's vertices are placed along its parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Sampling {
+    /// `S` samples per segment.
+    PerSegment(u32),
+    /// One vertex per frame of this length.
+    FrameStep(f64),
+    /// Per segment, as many samples as Wang's formula needs for this tolerance in scene units:
+    /// `n = ⌈√(0.75·M / tol)⌉`, clamped to `1 ..= MAX_SAMPLES`.
+    Tolerance(f64),
+}
+
+/// Parameter or arc-length spacing of the vertices.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Spacing {
+    /// Equal parameter steps.
+    #[default]
+    Parameter,
+    /// Equal (eased) arc-length steps.
+    ArcLength(Ease),
+}
+
+/// A validated curve: what both tessellation paths consume.
+///
+/// ```
+/// use splinetess::{Curve, Ends, KindName};
+/// use glam::DVec3;
+/// // A Hermite segment from (0, 0) to (4, 0) leaving upwards and arriving downwards.
+/// let c = Curve::new(
+///     KindName::Hermite,
+///     Ends::Open,
+///     vec![DVec3::ZERO, DVec3::new(4.0, 0.0, 0.0)],
+///     vec![DVec3::new(4.0, 4.0, 0.0), DVec3::new(4.0, -4.0, 0.0)],
+/// );
+/// let t = splinetess::cpu::tessellate(&[c]);
+/// let mid = t.vertices[8].position; // u = 1/2
+/// assert!((mid[0] - 2.0).abs() < 1e-6 && (mid[1] - 1.0).abs() < 1e-6);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curve {
+    /// Kind.
+    pub kind: KindName,
+    /// End condition, supported by the kind.
+    pub ends: Ends,
+    /// Control points (z = 0 for 2D input), all finite.
+    pub points: Vec<DVec3>,
+    /// Hermite tangents (same length as `points`), empty for other kinds.
+    pub tangents: Vec<DVec3>,
+    /// Cardinal family: one entry for the whole curve, or one per point; empty otherwise.
+    pub tcb: Vec<Tcb>,
+    /// Natural with clamped ends: start and end tangents.
+    pub end_tangents: Option<[DVec3; 2]>,
+    /// Keyframe times (n entries, n+1 for closed curves), strictly increasing.
+    pub times: Option<Vec<f64>>,
+    /// Sample placement.
+    pub sampling: Sampling,
+    /// Spacing.
+    pub spacing: Spacing,
+    /// Straight (non-premultiplied) RGBA colour.
+    pub color: [f32; 4],
+    /// Width, joins, caps, paint and markers.
+    pub style: Style,
+}
+
+impl Curve {
+    /// A curve with default sampling (16 per segment), parameter spacing and the first palette
+    /// colour; tangents only for Hermite, tcb `(0, 0, 0)` for the cardinal family.
+    pub fn new(kind: KindName, ends: Ends, points: Vec<DVec3>, tangents: Vec<DVec3>) -> Curve {
+        let cardinal = matches!(
+            kind,
+            KindName::Cardinal | KindName::CatmullRom | KindName::KochanekBartels
+        );
+        Curve {
+            kind,
+            ends,
+            points,
+            tangents,
+            tcb: if cardinal {
+                vec![Tcb::default()]
+            } else {
+                vec![]
+            },
+            end_tangents: None,
+            times: None,
+            sampling: Sampling::PerSegment(DEFAULT_SAMPLES),
+            spacing: Spacing::Parameter,
+            color: PALETTE[0],
+            style: Style::default(),
+        }
+    }
+}
+
+impl Curve {
+    /// The curve's origin ([`crate::origin::origin_of`] its positions, not its derivative
+    /// entries): control values are evaluated relative to it.
+    pub fn origin(&self) -> DVec3 {
+        crate::origin::origin_of_every(&self.points, crate::origin::position_step(self.kind))
+    }
+
+    /// The curve's points with its positions moved by `−origin` into `out` (cleared first).
+    pub fn relative_into(&self, origin: DVec3, out: &mut Vec<DVec3>) {
+        let step = crate::origin::position_step(self.kind);
+        crate::origin::relative_into(&self.points, step, origin, out);
+    }
+}
+
+/// A scene whose every field is checked: the curves in the form the evaluators take, with
+/// tolerances still in pixels, and the view only if the scene gives one. `Scene::validate`
+/// (`crate::view`) frames it into a `ValidScene`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Background RGBA.
+    pub background: [f32; 4],
+    /// The view rectangle `(min, max)` the scene gives, in scene units.
+    pub view: Option<([f64; 2], [f64; 2])>,
+    /// The curves.
+    pub curves: Vec<Curve>,
+    /// The perspective camera, if any (then `view` is unused).
+    pub camera: Option<Camera>,
+    /// Samples per pixel: 1 or 4.
+    pub msaa: u32,
+    /// Analytic anti-aliasing.
+    pub antialias: bool,
+    /// The movers of the curves that have one, in curve order (`splinetess animate`).
+    pub movers: Vec<Mover>,
+    /// The title drawn at the top, if any (drawn by `crate::text`).
+    pub title: Option<String>,
+    /// Each curve's legend label, if any (same order as `curves`).
+    pub labels: Vec<Option<String>>,
+}

@@ -1,0 +1,295 @@
+//! Validation of a scene's own fields into a [`Model`]; each curve's checks are in [`super::curve`].
+
+use super::*;
+use crate::error::SceneError;
+use crate::style::{self, Camera};
+use glam::DVec3;
+
+impl MoverSpec {
+    /// Validates the mover of curve `curve`.
+    pub fn validate(&self, curve: usize) -> Result<Mover, SceneError> {
+        let range = |field: &'static str, value: f64, range: &str| SceneError::StyleRange {
+            curve,
+            field,
+            range: range.into(),
+            value,
+        };
+        let size = self.size.unwrap_or(DEFAULT_MOVER_SIZE);
+        if !(size > 0.0 && size <= style::MAX_MARKER_SIZE) {
+            let max = style::MAX_MARKER_SIZE;
+            return Err(range("mover.size", size, &format!("in (0, {max}] pixels")));
+        }
+        let trail = self.trail.unwrap_or(0.0);
+        if !(0.0..=MAX_COORDINATE).contains(&trail) {
+            let why = format!("a finite time span in [0, {MAX_COORDINATE:e}]");
+            return Err(range("mover.trail", trail, &why));
+        }
+        let color = match &self.color {
+            Some(c) => parse_color(c).map_err(|why| SceneError::Color {
+                place: format!("curve {curve} mover"),
+                why,
+            })?,
+            None => DEFAULT_MOVER_COLOR,
+        };
+        Ok(Mover {
+            curve,
+            shape: self.shape.unwrap_or_default(),
+            size,
+            color,
+            trail,
+            ghosts: self.ghosts.unwrap_or(false),
+        })
+    }
+}
+
+/// Fewest curves a validating thread takes: below that a thread costs more than it saves.
+const VALIDATE_RUN: usize = 4096;
+
+impl Scene {
+    /// Parses a scene from JSON text; errors carry line and column.
+    pub fn from_json(text: &str) -> Result<Scene, SceneError> {
+        check::parse(text).map_err(|partial| {
+            partial
+                .problems
+                .into_iter()
+                .next()
+                .map(|p| p.error)
+                .or_else(|| crate::error::parse_scene_json::<Scene>(text).err())
+                .unwrap_or(SceneError::NotAnObject { found: "invalid" })
+        })
+    }
+
+    /// Checks every field into a [`Model`], with every problem: each scene field's, and each
+    /// curve's first error of its geometry, its colour and its style (see [`check`]). The view
+    /// is as given and tolerances are in pixels; `Scene::validate` (`crate::view`) fits the view
+    /// and converts them.
+    pub fn to_model(&self) -> Result<Model, Vec<Problem>> {
+        let indices: Vec<usize> = (0..self.curves.len()).collect();
+        self.to_model_indexed(&indices)
+    }
+
+    /// Validation of a scene whose curve `k` is curve `indices[k]` of the file (the curves that
+    /// parsed of one with errors).
+    pub(crate) fn to_model_indexed(&self, indices: &[usize]) -> Result<Model, Vec<Problem>> {
+        let mut errors: Vec<SceneError> = Vec::new();
+        let width = self.width.unwrap_or(DEFAULT_WIDTH);
+        let height = self.height.unwrap_or(DEFAULT_HEIGHT);
+        for (name, v) in [("width", width), ("height", height)] {
+            if v == 0 || v > MAX_IMAGE_SIDE {
+                errors.push(SceneError::ImageSize {
+                    name,
+                    value: v,
+                    max: MAX_IMAGE_SIDE,
+                });
+            }
+        }
+        let background = match &self.background {
+            Some(c) => parse_color(c).unwrap_or_else(|why| {
+                errors.push(SceneError::Color {
+                    place: "background".into(),
+                    why,
+                });
+                DEFAULT_BACKGROUND
+            }),
+            None => DEFAULT_BACKGROUND,
+        };
+        if let Some(t) = &self.title {
+            if let Err(why) = check_text(t) {
+                errors.push(SceneError::Text {
+                    place: "title".into(),
+                    why,
+                });
+            }
+        }
+        // Runs of curves checked on every thread, their results joined in order.
+        let check = |(specs, indices): (&[CurveSpec], &[usize])| {
+            let (mut curves, mut errors) = (Vec::with_capacity(specs.len()), Vec::new());
+            for (c, &i) in specs.iter().zip(indices) {
+                match c.validate_all(i) {
+                    Ok(curve) => curves.push(curve),
+                    Err(e) => errors.extend(e),
+                }
+                if let Some(why) = c.label.as_deref().and_then(|l| check_text(l).err()) {
+                    errors.push(SceneError::Text {
+                        place: format!("curves[{i}].label"),
+                        why,
+                    });
+                }
+            }
+            (curves, errors)
+        };
+        let threads = crate::parallel::threads();
+        let per = self.curves.len().div_ceil(threads).max(VALIDATE_RUN);
+        let runs = self.curves.chunks(per).zip(indices.chunks(per)).collect();
+        let mut curves = Vec::with_capacity(self.curves.len());
+        for (run, run_errors) in crate::parallel::run_jobs(runs, check) {
+            curves.extend(run);
+            errors.extend(run_errors);
+        }
+        let msaa = self.msaa.unwrap_or(1);
+        if msaa != 1 && msaa != 4 {
+            errors.push(SceneError::Msaa(msaa));
+        }
+        if let Some(cam) = &self.camera {
+            if let Err(e) = check_camera(cam, self.view.is_some()) {
+                errors.push(e);
+            }
+        }
+        if let Some(v) = self.view {
+            let ok = v.min.iter().chain(&v.max).all(|x| x.is_finite())
+                && v.max[0] > v.min[0]
+                && v.max[1] > v.min[1];
+            if !ok {
+                errors.push(SceneError::View {
+                    min: v.min,
+                    max: v.max,
+                });
+            }
+        }
+        let mut movers = Vec::new();
+        for (c, &i) in self.curves.iter().zip(indices) {
+            match c.mover.as_ref().map(|m| m.validate(i)) {
+                Some(Ok(m)) => movers.push(m),
+                Some(Err(e)) => errors.push(e),
+                None => {}
+            }
+        }
+        if !errors.is_empty() {
+            return Err(errors
+                .into_iter()
+                .map(|error| Problem {
+                    path: check::path_of(&error),
+                    error,
+                })
+                .collect());
+        }
+        let mut curves = curves;
+        for (c, spec) in curves.iter_mut().zip(&self.curves) {
+            if spec.default_sampling() {
+                c.sampling = Sampling::Tolerance(DEFAULT_TOLERANCE_PX);
+            }
+        }
+        Ok(Model {
+            width,
+            height,
+            background,
+            view: self.view.map(|v| (v.min, v.max)),
+            curves,
+            camera: self.camera,
+            msaa,
+            antialias: self.antialias.unwrap_or(true),
+            movers,
+            title: self.title.clone(),
+            labels: self.curves.iter().map(|c| c.label.clone()).collect(),
+        })
+    }
+}
+
+/// Most characters of a title or label (one line of the image).
+pub const MAX_TEXT: usize = 200;
+
+/// A title or label is one line of at most [`MAX_TEXT`] characters.
+fn check_text(t: &str) -> Result<(), String> {
+    if t.chars().any(char::is_control) {
+        Err("must be one line without control characters".into())
+    } else if t.chars().count() > MAX_TEXT {
+        Err(format!(
+            "must be at most {MAX_TEXT} characters, got {}",
+            t.chars().count()
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+/// A camera needs finite vectors, an eye away from its target, an up direction not along the
+/// view direction, a field of view in `(0°, 180°)`, and no `view` beside it.
+fn check_camera(cam: &Camera, has_view: bool) -> Result<(), SceneError> {
+    let err = |why: &str| Err(SceneError::Camera(why.into()));
+    if has_view {
+        return err("`view` and `camera` exclude each other (the camera frames the image)");
+    }
+    let all = cam.eye.iter().chain(&cam.target).chain(&cam.up);
+    if !all.clone().all(|x| x.is_finite()) || !cam.fov_y.is_finite() {
+        return err("eye, target, up and fov_y must be finite");
+    }
+    if all.clone().any(|x| x.abs() > MAX_COORDINATE) {
+        return err(&format!("coordinates must be within ±{MAX_COORDINATE:e}"));
+    }
+    let dir = DVec3::from(cam.target) - DVec3::from(cam.eye);
+    let up = DVec3::from(cam.up);
+    if dir.length() == 0.0 {
+        return err("eye and target are the same point");
+    }
+    if up.length() == 0.0 {
+        return err("up must not be zero or parallel to the view direction; it is zero");
+    }
+    if dir.normalize().cross(up.normalize()).length() < 1e-6 {
+        let given = if cam.up == style::DEFAULT_UP {
+            " (`up` defaults to [0, 0, 1], so a camera looking straight along z needs one)"
+        } else {
+            ""
+        };
+        return err(&format!(
+            "up must not be zero or parallel to the view direction; up [{}, {}, {}] is parallel to it{given}: give an `up` across the view, e.g. [0, 1, 0]",
+            cam.up[0], cam.up[1], cam.up[2]
+        ));
+    }
+    if !(cam.fov_y > 0.0 && cam.fov_y < 180.0) {
+        return err(&format!(
+            "fov_y must be in (0, 180) degrees, got {}",
+            cam.fov_y
+        ));
+    }
+    Ok(())
+}
+
+/// serde_json appends " at line L column C"; the error type carries those separately.
+pub(super) fn vec3(curve: usize, what: &'static str, index: usize, v: &[f64]) -> Result<DVec3, SceneError> {
+    let p = match v {
+        [x, y] => DVec3::new(*x, *y, 0.0),
+        [x, y, z] => DVec3::new(*x, *y, *z),
+        _ => {
+            return Err(SceneError::Dimension {
+                curve,
+                what,
+                index,
+                len: v.len(),
+            })
+        }
+    };
+    for x in p.to_array() {
+        if what == "point" {
+            // World coordinates: only the curve's extent is bounded (see `MAX_COORDINATE`).
+            within(curve, what, index, x, MAX_WORLD_COORDINATE)?;
+        } else {
+            finite(curve, what, index, x)?;
+        }
+    }
+    Ok(p)
+}
+
+pub(super) fn finite(curve: usize, what: &'static str, index: usize, x: f64) -> Result<f64, SceneError> {
+    within(curve, what, index, x, MAX_COORDINATE)
+}
+
+pub(super) fn within(
+    curve: usize,
+    what: &'static str,
+    index: usize,
+    x: f64,
+    max: f64,
+) -> Result<f64, SceneError> {
+    if !x.is_finite() {
+        Err(SceneError::NotFinite { curve, what, index })
+    } else if x.abs() > max {
+        Err(SceneError::OutOfRange {
+            curve,
+            what,
+            index,
+            max,
+        })
+    } else {
+        Ok(x)
+    }
+}
