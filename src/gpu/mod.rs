@@ -1,17 +1,21 @@
 //! GPU side: adapter and device ([`Gpu`]), the compute pass ([`Tessellator`]), the line renderer
 //! ([`LineRenderer`]) and blocking helpers built on them.
 
+mod buffers;
+mod camera;
+mod readback;
 mod render;
 mod stroke;
 mod tessellate;
 
+pub use camera::{camera_origin, scene_frame, view_transform, FrameUniform, ViewUniform};
 pub(crate) use render::unpremultiply;
 pub use render::{
-    camera_origin, far_to_near, markers, scene_frame, speed_ranges, style_records, view_transform,
-    LineRenderer, ViewUniform, COLOR_FORMAT, DEPTH_FORMAT,
+    far_to_near, markers, speed_ranges, style_records, LineRenderer, COLOR_FORMAT, DEPTH_FORMAT,
 };
-pub use stroke::{Frame, FrameUniform, Markers, StrokeRenderer, Strokes};
-pub use tessellate::{GpuBatch, Tessellator, Variant};
+pub use stroke::{Frame, Markers, StrokeRenderer, Strokes};
+pub use buffers::{placements, GpuBatch};
+pub use tessellate::{Tessellator, Variant};
 
 use crate::error::Error;
 

@@ -1,7 +1,8 @@
 //! The hairline renderer (every curve one 1-px line strip, straight from the compute output) and
 //! the blocking offscreen render of a scene with strokes and markers, and its readback.
 
-use super::stroke::{FrameUniform, StrokeRenderer};
+use super::camera::{camera_origin, scene_frame, ViewUniform};
+use super::stroke::StrokeRenderer;
 use super::{Gpu, GpuBatch};
 use crate::vertex::Options;
 use crate::cpu::{self, Evaluator};
@@ -18,26 +19,6 @@ use glam::DVec3;
 pub const SHADER: &str = include_str!("../../shaders/lines.wgsl");
 /// Format of offscreen images: PNG bytes equal the colours given in the scene.
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
-
-/// The orthographic view, `clip.xy = position.xy · scale + offset` (`View` in WGSL).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct ViewUniform {
-    /// Scale per axis.
-    pub scale: [f32; 2],
-    /// Offset per axis.
-    pub offset: [f32; 2],
-}
-
-/// Maps the rectangle `[min, max]` onto clip space `[−1, 1]²` (y up).
-pub fn view_transform(min: [f64; 2], max: [f64; 2]) -> ViewUniform {
-    let sx = 2.0 / (max[0] - min[0]);
-    let sy = 2.0 / (max[1] - min[1]);
-    ViewUniform {
-        scale: [sx as f32, sy as f32],
-        offset: [(-1.0 - min[0] * sx) as f32, (-1.0 - min[1] * sy) as f32],
-    }
-}
 
 /// Line-strip pipeline for one colour target format: 1-px hairlines from the vertex buffer as
 /// plain vertex input, for targets whose adapters lack vertex-stage storage buffers.
@@ -278,43 +259,6 @@ pub fn markers(curves: &[Curve], camera: DVec3) -> Vec<Marker> {
         }
     }
     out
-}
-
-/// The camera origin of a scene's rendering: the camera's eye, or the centre of the 2D view.
-/// Everything is drawn relative to it ([`GpuBatch::place`]), so the vertex shaders see numbers
-/// of the view's size, wherever the scene lies.
-pub fn camera_origin(scene: &ValidScene) -> DVec3 {
-    match &scene.camera {
-        Some(cam) => DVec3::from(cam.eye),
-        None => {
-            let ((x0, y0), (x1, y1)) = (
-                (scene.view.0[0], scene.view.0[1]),
-                (scene.view.1[0], scene.view.1[1]),
-            );
-            DVec3::new(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.0)
-        }
-    }
-}
-
-/// The frame uniform of a validated scene: its camera, or the orthographic view, mapping
-/// positions relative to [`camera_origin`] (`P·V·T(origin)`, composed in f64).
-pub fn scene_frame(scene: &ValidScene) -> FrameUniform {
-    let size = [scene.width, scene.height];
-    let o = camera_origin(scene);
-    match &scene.camera {
-        Some(cam) => {
-            let (centre, radius) = crate::view::bounding_sphere(&scene.curves);
-            let aspect = scene.width as f64 / scene.height as f64;
-            let m = cam.view_projection(aspect, centre, radius);
-            FrameUniform::relative_to(m, o, size, scene.antialias)
-        }
-        None => FrameUniform::orthographic(
-            [scene.view.0[0] - o.x, scene.view.0[1] - o.y],
-            [scene.view.1[0] - o.x, scene.view.1[1] - o.y],
-            size,
-            scene.antialias,
-        ),
-    }
 }
 
 /// Most segments drawn in one render pass of [`Gpu::render`].

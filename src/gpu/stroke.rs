@@ -8,81 +8,12 @@
 
 use super::{buffer_with, GpuBatch};
 use crate::error::Error;
-use crate::style::{Colormap, Marker, StyleRecord};
+use super::camera::FrameUniform;
+use crate::style::{Marker, StyleRecord};
 use bytemuck::{Pod, Zeroable};
-use glam::Mat4;
 
 /// WGSL source of the stroke and marker stages.
 pub const SHADER: &str = include_str!("../../shaders/stroke.wgsl");
-
-/// Per-frame uniform (`Frame` in WGSL, 656 bytes): the camera and the image size.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct FrameUniform {
-    /// Scene to clip space, column-major (`P·V`, or the orthographic view).
-    pub view_proj: [[f32; 4]; 4],
-    /// Image size in pixels.
-    pub viewport: [f32; 2],
-    /// 1: analytic coverage; 0: hard edges.
-    pub antialias: u32,
-    /// Padding.
-    pub _pad: u32,
-    /// The colour maps' stops.
-    pub maps: [[f32; 4]; 36],
-}
-
-impl FrameUniform {
-    /// A frame with scene-to-clip matrix `view_proj` for an image of `size` pixels.
-    pub fn new(view_proj: Mat4, size: [u32; 2], antialias: bool) -> FrameUniform {
-        let mut maps = [[0.0; 4]; 36];
-        for map in Colormap::ALL {
-            let m = map.index() as usize;
-            for (s, stop) in map.stops().iter().enumerate() {
-                let [r, g, b] = stop.map(|c| crate::style::srgb_to_linear(c as f32 / 255.0));
-                maps[m * 9 + s] = [r, g, b, 1.0];
-            }
-        }
-        FrameUniform {
-            view_proj: view_proj.to_cols_array_2d(),
-            viewport: [size[0] as f32, size[1] as f32],
-            antialias: antialias as u32,
-            _pad: 0,
-            maps,
-        }
-    }
-
-    /// A frame whose `view_proj` maps positions relative to `camera_origin`: `P·V·T(origin)`
-    /// composed in f64, then rounded, so that its translation holds small numbers wherever the
-    /// scene lies. Pair it with [`crate::gpu::GpuBatch::place`] at the same origin (a floating
-    /// origin: the eye, or the view's centre).
-    pub fn relative_to(
-        view_proj: glam::DMat4,
-        camera_origin: glam::DVec3,
-        size: [u32; 2],
-        antialias: bool,
-    ) -> FrameUniform {
-        let m = view_proj * glam::DMat4::from_translation(camera_origin);
-        FrameUniform::new(m.as_mat4(), size, antialias)
-    }
-
-    /// The orthographic 2D view mapping the rectangle `[min, max]` of x and y onto the image
-    /// (y up); z is ignored (depth 0).
-    pub fn orthographic(
-        min: [f64; 2],
-        max: [f64; 2],
-        size: [u32; 2],
-        antialias: bool,
-    ) -> FrameUniform {
-        let v = super::render::view_transform(min, max);
-        let m = Mat4::from_cols_array_2d(&[
-            [v.scale[0], 0.0, 0.0, 0.0],
-            [0.0, v.scale[1], 0.0, 0.0],
-            [0.0; 4],
-            [v.offset[0], v.offset[1], 0.0, 1.0],
-        ]);
-        FrameUniform::new(m, size, antialias)
-    }
-}
 
 /// A frame uniform on the GPU and its bind group.
 pub struct Frame {
