@@ -1,9 +1,9 @@
 //! Output encodings: vertices as CSV or NumPy `.npy`, and PNG images, streamed into any writer
 //! (the CLI's writers come from [`crate::output`], which decides how a destination is replaced).
 
-use crate::vertex::{Extra, Rows, Tessellation, Vertex};
 use crate::error::Error;
 use crate::output::{self, Destination};
+use crate::vertex::{Extra, Rows, Tessellation, Vertex};
 use std::io::Write;
 use std::path::Path;
 
@@ -156,7 +156,6 @@ struct Row<'a> {
     v: &'a Vertex,
     extra: &'a Extra,
 }
-
 
 /// Calls `f` for the vertices `rows` (indices into `t.vertices`), in order; curve numbers start
 /// at `first_curve`.

@@ -110,11 +110,7 @@ pub fn render_rows(
 }
 
 /// [`Gpu::render`] with the scene's title and legend and `extra` labels.
-pub fn render(
-    gpu: &Gpu,
-    scene: &ValidScene,
-    extra: &[Label],
-) -> Result<RgbaImage, Error> {
+pub fn render(gpu: &Gpu, scene: &ValidScene, extra: &[Label]) -> Result<RgbaImage, Error> {
     let mut image = gpu.render(scene)?;
     let mut labels = extra.to_vec();
     labels.extend(scene_labels(scene));

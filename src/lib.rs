@@ -18,10 +18,10 @@ pub mod vertex;
 
 pub mod scene;
 
-pub mod plan;
-pub mod lower;
 pub mod batch;
 pub mod cpu;
+pub mod lower;
+pub mod plan;
 
 pub mod random;
 pub mod view;

@@ -88,7 +88,6 @@ impl Lowered {
             Lowered::Plan(p) => p.segments,
         }
     }
-
 }
 
 /// Lowers curves on `threads` threads, each writing its run straight into the result.
@@ -144,4 +143,3 @@ pub fn budget(vertices: u64, options: Options) -> Result<(), SceneError> {
     }
     Ok(())
 }
-

@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 /// on every call, which costs more than the work of a short curve.
 pub fn threads() -> usize {
     static THREADS: OnceLock<usize> = OnceLock::new();
-    *THREADS.get_or_init(|| crate::parallel::threads())
+    *THREADS.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
 /// `0..len` in at most `threads` consecutive runs of at least `min` (but for a shorter whole),

@@ -8,9 +8,7 @@
 //! `(p_i, v_i, p_{i+1}, w_{i+1})` per segment with the Hermite basis, tangents in units of the
 //! segment parameter `u`.
 
-use crate::kind::{
-    control_array, tcb_weights, window_points, Basis, Ends, KindName, HERMITE,
-};
+use crate::kind::{control_array, tcb_weights, window_points, Basis, Ends, KindName, HERMITE};
 use crate::scene::{Curve, Sampling, Spacing};
 use glam::DVec3;
 
@@ -542,7 +540,9 @@ impl Plan {
 /// Vertices curve `c` produces, cheaply for uniform sampling (no plan built).
 pub fn vertex_count(c: &Curve) -> usize {
     match c.sampling {
-        Sampling::PerSegment(s) => crate::kind::segment_count(c.kind, c.ends, c.points.len()) * s as usize + 1,
+        Sampling::PerSegment(s) => {
+            crate::kind::segment_count(c.kind, c.ends, c.points.len()) * s as usize + 1
+        }
         Sampling::FrameStep(_) | Sampling::Tolerance(_) => Plan::new(c).vertex_count,
     }
 }

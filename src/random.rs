@@ -152,10 +152,7 @@ pub fn random_scene(n: usize, seed: u64, max_spread: f64, size: u32) -> Scene {
 /// `n` random curves of every kind and end condition, some with keyframe times, adaptive,
 /// frame or arc-length sampling.
 pub fn mixed_curves(n: usize, seed: u64) -> Vec<Curve> {
-    let mut curves = random_scene(n, seed, 4.0, 512)
-        .validate()
-        .unwrap()
-        .curves;
+    let mut curves = random_scene(n, seed, 4.0, 512).validate().unwrap().curves;
     for (i, c) in curves.iter_mut().enumerate() {
         match i % 23 {
             3 => c.sampling = Sampling::Tolerance(0.05),
@@ -166,4 +163,3 @@ pub fn mixed_curves(n: usize, seed: u64) -> Vec<Curve> {
     }
     curves
 }
-

@@ -274,4 +274,3 @@ pub fn top_band(title: Option<&str>, labels: &[&str], width: u32) -> f32 {
         0.0
     }
 }
-

@@ -109,7 +109,6 @@ impl Tessellation {
     }
 }
 
-
 /// The vertices of consecutive curves, borrowed: a whole [`Tessellation`], or one GPU batch
 /// read where it lies (`Gpu::read_back_with`), with no copy in between.
 #[derive(Debug, Clone, Copy)]

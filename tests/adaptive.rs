@@ -6,10 +6,12 @@
 mod common;
 
 use glam::{DVec3, Vec3};
-use splinetess::cpu::{self, Evaluator, Tessellation};
+use splinetess::cpu::{self, Evaluator};
 use splinetess::kind::KindName;
 use splinetess::plan::Plan;
-use splinetess::scene::{Curve, Rng, Sampling};
+use splinetess::random::Rng;
+use splinetess::scene::{Curve, Sampling};
+use splinetess::Tessellation;
 
 use common::gpus;
 

@@ -2,8 +2,10 @@
 
 mod common;
 
-use splinetess::cpu::{self, Tessellation};
-use splinetess::scene::{Curve, Rng};
+use splinetess::cpu;
+use splinetess::random::Rng;
+use splinetess::scene::Curve;
+use splinetess::Tessellation;
 use splinetess::Vertex;
 
 /// Largest distance between corresponding vertices, and the extent (bounding-box diagonal) of
@@ -49,7 +51,7 @@ fn random_batches_of_every_kind_and_ends_agree() {
 #[test]
 fn mixed_batch_agrees() {
     let Some(gpu) = common::gpu() else { return };
-    let scene = splinetess::scene::random_scene(5000, 22, 4.0, 512)
+    let scene = splinetess::random::random_scene(5000, 22, 4.0, 512)
         .validate()
         .unwrap();
     let (worst, extent) = compare(
@@ -100,7 +102,7 @@ fn batch_beyond_one_dispatch_dimension() {
 fn random_full(rng: &mut Rng, kind: splinetess::KindName, ends: splinetess::Ends) -> Curve {
     use splinetess::scene::{Ease, SpacingName};
     loop {
-        let mut spec = splinetess::scene::random_curve(rng, kind, [0.0, 0.0], 30.0);
+        let mut spec = splinetess::random::random_curve(rng, kind, [0.0, 0.0], 30.0);
         if spec.ends != Some(ends) {
             continue;
         }
@@ -192,7 +194,7 @@ fn compare_extras(curves: &[Curve], g: &Tessellation, c: &Tessellation) -> (Wors
 #[test]
 fn derivatives_times_frames_and_arc_length_agree() {
     let Some(gpu) = common::gpu() else { return };
-    let options = splinetess::batch::Options { extras: true };
+    let options = splinetess::vertex::Options { extras: true };
     let mut rng = Rng::new(24);
     for (kind, ends) in common::kind_ends() {
         let curves: Vec<Curve> = (0..200)
@@ -255,7 +257,7 @@ fn a_million_curves_tessellate_in_chunks() {
 
 #[test]
 fn fast_cpu_path_matches_the_reference() {
-    let scene = splinetess::scene::random_scene(3000, 26, 4.0, 512)
+    let scene = splinetess::random::random_scene(3000, 26, 4.0, 512)
         .validate()
         .unwrap();
     let reference = cpu::tessellate(&scene.curves);
@@ -300,7 +302,7 @@ fn the_largest_segments_are_complete_in_every_mode() {
             .validate()
             .unwrap();
         for extras in [false, true] {
-            let options = splinetess::batch::Options { extras };
+            let options = splinetess::vertex::Options { extras };
             let g = gpu.tessellate_with(&scene.curves, options).unwrap();
             let c = cpu::tessellate_with(&scene.curves, options);
             let n = g.vertices.len().min(c.vertices.len());
@@ -387,7 +389,7 @@ fn fast_path_splits_one_long_curve_exactly() {
     let reference = cpu::tessellate(&curves);
     let one = cpu::tessellate_fast(&curves, 1);
     for threads in [2, 3, 7] {
-        let mut t = cpu::Tessellation::default();
+        let mut t = splinetess::Tessellation::default();
         // Reused output: a second call into the same buffers gives the same vertices.
         for _ in 0..2 {
             cpu::tessellate_fast_into(&curves, threads, &mut t);
@@ -453,8 +455,8 @@ fn kept_batches_and_threaded_readback_equal_a_fresh_tessellation() {
     let Some(gpu) = common::gpu() else { return };
     let a = bench_curves(splinetess::KindName::CatmullRom, 8, 20_000, 51);
     let b = bench_curves(splinetess::KindName::CatmullRom, 8, 20_000, 52);
-    let plain = splinetess::batch::Options::default();
-    let extras = splinetess::batch::Options { extras: true };
+    let plain = splinetess::vertex::Options::default();
+    let extras = splinetess::vertex::Options { extras: true };
     let mut t = Tessellation::default();
     for (curves, options) in [
         (&a, plain),
@@ -517,10 +519,10 @@ fn both_readback_paths_return_the_bytes() {
 /// scene (every kind, times, frames, adaptive, arc length).
 #[test]
 fn cpu_backend_with_length_tables_matches_the_reference() {
-    let scene = splinetess::scene::random_scene(1500, 27, 4.0, 512)
+    let scene = splinetess::random::random_scene(1500, 27, 4.0, 512)
         .validate()
         .unwrap();
-    let options = splinetess::batch::Options { extras: true };
+    let options = splinetess::vertex::Options { extras: true };
     let fast = cpu::try_tessellate_with(&scene.curves, options).unwrap();
     let reference = cpu::tessellate_with(&scene.curves, options);
     assert_eq!(fast.ranges, reference.ranges);
@@ -545,7 +547,7 @@ fn cpu_backend_with_length_tables_matches_the_reference() {
 #[test]
 fn curves_moved_in_place_tessellate_as_a_fresh_batch() {
     let Some(gpu) = common::gpu() else { return };
-    let scene = splinetess::scene::random_scene(600, 28, 4.0, 512)
+    let scene = splinetess::random::random_scene(600, 28, 4.0, 512)
         .validate()
         .unwrap();
     let original = scene.curves;

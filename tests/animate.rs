@@ -5,9 +5,10 @@ mod common;
 
 use glam::DVec3;
 use splinetess::anim::Motion;
-use splinetess::batch::Options;
 use splinetess::kind::KindName;
-use splinetess::scene::{random_curve, Ease, Rng, Sampling, Spacing};
+use splinetess::random::{random_curve, Rng};
+use splinetess::scene::{Ease, Sampling, Spacing};
+use splinetess::vertex::Options;
 use splinetess::{cpu, Curve};
 
 fn close(a: DVec3, b: [f32; 3], tol: f64, what: &str) {
@@ -19,7 +20,7 @@ fn close(a: DVec3, b: [f32; 3], tol: f64, what: &str) {
 }
 
 /// `a` against vertex `j` of curve `i` in scene coordinates.
-fn close_at(a: DVec3, t: &cpu::Tessellation, i: usize, j: usize, tol: f64, what: &str) {
+fn close_at(a: DVec3, t: &splinetess::Tessellation, i: usize, j: usize, tol: f64, what: &str) {
     let b = t.position(i, j);
     let d = (a - b).length();
     assert!(

@@ -5,10 +5,11 @@
 mod common;
 
 use glam::{DVec3, Vec3};
-use splinetess::batch::Options;
 use splinetess::cpu::{self, Evaluator};
 use splinetess::plan::Plan;
-use splinetess::scene::{Curve, Ease, Rng, Spacing};
+use splinetess::random::Rng;
+use splinetess::scene::{Curve, Ease, Spacing};
+use splinetess::vertex::Options;
 
 const DENSE: usize = 2048;
 

@@ -288,7 +288,7 @@ const BAD: &str = r##"{"width": "big", "msaa": 3,
 
 #[test]
 fn check_reports_every_problem_with_its_path() {
-    let problems = splinetess::check::check(BAD);
+    let problems = splinetess::scene::check(BAD);
     let got: Vec<(String, Option<usize>)> = problems
         .iter()
         .map(|p| {
@@ -449,6 +449,7 @@ fn every_golden_scene_validates_against_the_schema() {
 
 // Text in pictures.
 
+use splinetess::legend;
 use splinetess::text::{self, Align, Label, Overlay};
 
 #[test]
@@ -537,7 +538,7 @@ fn titles_and_labels_are_checked_and_listed() {
         .unwrap();
     assert_eq!(s.title.as_deref(), Some("T"));
     assert_eq!(s.labels, [Some("a".to_string()), None]);
-    let labels = text::scene_labels(&s);
+    let labels = legend::scene_labels(&s);
     // The title, the legend's panel, one swatch and one label.
     assert_eq!(labels.len(), 4);
     assert_eq!(labels[3].text, "a");
@@ -545,7 +546,7 @@ fn titles_and_labels_are_checked_and_listed() {
     let bad = format!(
         r#"{{"title": "two\nlines", "curves": [{{{line}, "label": "{long}"}}, {{{line}, "label": 3}}]}}"#
     );
-    let p = splinetess::check::check(&bad);
+    let p = splinetess::scene::check(&bad);
     let text: Vec<String> = p.iter().map(ToString::to_string).collect();
     assert_eq!(text.len(), 3, "{text:?}");
     assert!(text[0].starts_with("curves[1].label: invalid type: integer `3`, expected a string"));
@@ -575,7 +576,7 @@ fn the_automatic_view_leaves_the_title_and_legend_band_free() {
     assert!(band > 30.0, "{band}");
     // Every control point (the top one is the highest point drawn) lies below the band.
     for p in &scene.curves[0].points {
-        let (x, y) = text::to_pixels(&scene, p.x, p.y);
+        let (x, y) = legend::to_pixels(&scene, p.x, p.y);
         assert!(
             y > band && (0.0..320.0).contains(&x),
             "({x}, {y}) in the band"

@@ -665,7 +665,7 @@ fn a_large_csv_keeps_every_row_in_order() {
         .unwrap();
     let t = splinetess::cpu::try_tessellate_with(
         &valid.curves,
-        splinetess::batch::Options { extras: true },
+        splinetess::vertex::Options { extras: true },
     )
     .unwrap();
     assert!(t.vertices.len() > 200_000, "{}", t.vertices.len());

@@ -245,7 +245,7 @@ fn every_input_error_reads_the_same_through_the_cli() {
         let lib = msg(json);
         assert!(lib.contains(needle), "library: {lib:?} lacks {needle:?}");
         // `splinetess check` finds it too, first.
-        let all = splinetess::check::check(json);
+        let all = splinetess::scene::check(json);
         assert_eq!(all.first().map(|p| &p.error), Some(&err(json)), "{json}");
         let path = dir.join(format!("case-{i}.json"));
         std::fs::write(&path, json).unwrap();
@@ -391,7 +391,7 @@ fn unknown_names_suggest_the_nearest_known_one() {
 /// problems in file order, as curve-by-curve validation does, and keeps every good curve.
 #[test]
 fn a_large_scene_reports_its_problems_in_file_order() {
-    let mut scene = splinetess::scene::random_scene(12_000, 8, 4.0, 512);
+    let mut scene = splinetess::random::random_scene(12_000, 8, 4.0, 512);
     let good = scene.validate().unwrap();
     let bad = [11_999, 3, 6_001, 8_191, 8_192];
     for &i in &bad {
@@ -429,7 +429,7 @@ fn a_large_scene_reports_its_problems_in_file_order() {
     // The good curves are those of the unbroken scene.
     let (mut fixed, original) = (
         scene.clone(),
-        splinetess::scene::random_scene(12_000, 8, 4.0, 512),
+        splinetess::random::random_scene(12_000, 8, 4.0, 512),
     );
     for &i in &bad {
         fixed.curves[i] = original.curves[i].clone();

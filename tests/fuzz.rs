@@ -4,7 +4,7 @@
 //! for `SPLINETESS_FUZZ_SECONDS` (default 5; `.ci/run` sets 20) and fails on any panic, writing
 //! the input that caused it to `target/tmp/fuzz-crash.json`.
 
-use splinetess::scene::Rng;
+use splinetess::random::Rng;
 use std::time::{Duration, Instant};
 
 const NUMBERS: [&str; 12] = [
@@ -104,7 +104,7 @@ fn run(input: &[u8]) {
         return;
     }
     let _ = splinetess::Batch::from_plans(&valid.curves, &plans, Default::default());
-    let options = splinetess::batch::Options { extras: true };
+    let options = splinetess::vertex::Options { extras: true };
     let t = splinetess::cpu::tessellate_with(&valid.curves, options);
     assert_eq!(t.vertices.len(), vertices);
     let _ = splinetess::io::csv(&t);

@@ -66,7 +66,7 @@ fn check_scene(
     reference: &Path,
 ) -> Result<(), String> {
     let gpu = common::gpu().expect("checked by the caller");
-    let actual = splinetess::text::render(gpu, scene, labels).unwrap();
+    let actual = splinetess::legend::render(gpu, scene, labels).unwrap();
     if std::env::var_os("SPLINETESS_BLESS").is_some() {
         actual.save(reference).unwrap();
         eprintln!("blessed {}", reference.display());

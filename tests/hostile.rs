@@ -7,11 +7,11 @@ mod common;
 
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
-use splinetess::batch::Options;
 use splinetess::cpu;
 use splinetess::kind::{Ends, KindName};
 use splinetess::scene::{ColorBy, ColorSpec, CurveSpec, Ease, SpacingName};
 use splinetess::style::{Camera, Cap, Join, Markers};
+use splinetess::vertex::Options;
 
 fn coordinate() -> impl Strategy<Value = f64> {
     prop_oneof![
@@ -79,8 +79,8 @@ fn curve() -> impl Strategy<Value = CurveSpec> {
     )
         .prop_map(
             |(kind, seed, coords, broken, odd_point, tolerance, arc, ends, samples)| {
-                let mut rng = splinetess::scene::Rng::new(seed);
-                let mut c = splinetess::scene::random_curve(&mut rng, kind, [0.0, 0.0], 10.0);
+                let mut rng = splinetess::random::Rng::new(seed);
+                let mut c = splinetess::random::random_curve(&mut rng, kind, [0.0, 0.0], 10.0);
                 let first = c.points.first().map_or(vec![], |p| p.to_vec());
                 for (i, p) in c.points.iter_mut().enumerate() {
                     for x in p.iter_mut() {

@@ -22,7 +22,7 @@ fn a_100_mb_scene_renders_within_bounded_memory() {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("scene-100mb.json");
     // 5 000 polylines of 1 000 points: about 100 MB of JSON.
-    let mut rng = splinetess::scene::Rng::new(71);
+    let mut rng = splinetess::random::Rng::new(71);
     let mut f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
     write!(f, r#"{{"width": 256, "height": 256, "curves": ["#).unwrap();
     for c in 0..5000 {

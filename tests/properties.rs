@@ -6,11 +6,13 @@
 mod common;
 
 use glam::{DMat3, DVec3, Vec3};
-use splinetess::batch::Options;
-use splinetess::cpu::{self, Evaluator, Tessellation};
+use splinetess::cpu::{self, Evaluator};
 use splinetess::kind::{self, Ends, Kind, KindName, Tcb};
 use splinetess::plan::{Form, Plan};
-use splinetess::scene::{Curve, Rng, Sampling};
+use splinetess::random::Rng;
+use splinetess::scene::{Curve, Sampling};
+use splinetess::vertex::Options;
+use splinetess::Tessellation;
 
 type Tessellate = Box<dyn Fn(&[Curve], Options) -> Tessellation>;
 

@@ -65,7 +65,7 @@ fn a_zero_length_curve_draws_a_dot_with_round_caps_only_and_errors_nowhere() {
         assert_eq!(img.get_pixel(px, py).0, [255; 4], "no dot at ({x}, {y})");
     }
     let t = gpu
-        .tessellate_with(&scene.curves, splinetess::batch::Options { extras: true })
+        .tessellate_with(&scene.curves, splinetess::vertex::Options { extras: true })
         .unwrap();
     assert!(t
         .vertices
@@ -145,7 +145,7 @@ fn no_adapter_names_what_was_tried_and_how_to_install_lavapipe() {
 
 #[test]
 fn random_bytes_are_a_clear_error() {
-    let mut rng = splinetess::scene::Rng::new(61);
+    let mut rng = splinetess::random::Rng::new(61);
     let bytes: Vec<u8> = (0..4096).map(|_| rng.next_u64() as u8).collect();
     let path = tmp("noise.json");
     std::fs::write(&path, &bytes).unwrap();

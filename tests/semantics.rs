@@ -4,9 +4,11 @@
 mod common;
 
 use glam::DVec3;
-use splinetess::cpu::{self, Tessellation};
+use splinetess::cpu;
 use splinetess::kind::{self, Ends, Kind, KindName, Tcb};
-use splinetess::scene::{Curve, Rng};
+use splinetess::random::Rng;
+use splinetess::scene::Curve;
+use splinetess::Tessellation;
 
 fn v(p: [f32; 3]) -> DVec3 {
     DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)

@@ -1,9 +1,10 @@
 //! Every WGSL file parses and validates with naga (no GPU needed), and the structs the shaders
 //! declare have the layout of their Rust twins.
 
-use splinetess::batch::{CurveHeader, Extra, Params, SegmentSampling, Vertex};
+use splinetess::batch::{CurveHeader, Params, SegmentSampling};
 use splinetess::gpu::{FrameUniform, ViewUniform};
 use splinetess::style::StyleRecord;
+use splinetess::vertex::{Extra, Vertex};
 
 fn module(path: &std::path::Path) -> naga::Module {
     let text = std::fs::read_to_string(path).unwrap();

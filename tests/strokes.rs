@@ -355,7 +355,7 @@ fn coverage_is_the_distance_to_the_polyline_on_random_curves() {
     // polyline: computed here in f64 from the GPU's own vertices, for random B-splines over
     // increasing x, widths 1–6 px. (Tighter bends: `a_curve_folding_over_itself_blends_once`.)
     let Some(gpu) = common::gpu() else { return };
-    let mut rng = splinetess::scene::Rng::new(2027);
+    let mut rng = splinetess::random::Rng::new(2027);
     let mut worst = 0.0f64;
     let mut pixels = 0usize;
     for case in 0..16 {

@@ -6,10 +6,11 @@ mod common;
 
 use glam::DVec3;
 use image::RgbaImage;
-use splinetess::batch::Options;
 use splinetess::io::{write_csv, write_npy, Column};
 use splinetess::kind::KindName;
-use splinetess::scene::{Curve, Rng, Sampling, Spacing};
+use splinetess::random::Rng;
+use splinetess::scene::{Curve, Sampling, Spacing};
+use splinetess::vertex::Options;
 use splinetess::{cpu, Gpu, Scene, Tessellation};
 
 use common::gpus;
@@ -145,7 +146,7 @@ fn translated(offset: DVec3, seed: u64) -> (Vec<Curve>, Vec<Curve>) {
     let mut near = Vec::new();
     for kind in KindName::ALL {
         for _ in 0..3 {
-            let spec = splinetess::scene::random_curve(&mut rng, kind, [0.0, 0.0], 20.0);
+            let spec = splinetess::random::random_curve(&mut rng, kind, [0.0, 0.0], 20.0);
             near.push(spec);
         }
     }
@@ -247,9 +248,7 @@ fn translated_curves_tessellate_to_the_same_curves_plus_the_offset() {
     ] {
         let (near, far) = translated(offset, seed);
         // The far curves really are evaluated from an origin.
-        assert!(far
-            .iter()
-            .all(|c| splinetess::origin::curve_origin(c) != DVec3::ZERO));
+        assert!(far.iter().all(|c| c.origin() != DVec3::ZERO));
         let options = Options { extras: true };
         let reference = cpu::tessellate_with(&near, options);
         let b = cpu::tessellate_with(&far, options);

@@ -16,8 +16,8 @@ mod pack;
 mod update;
 
 pub use chunks::{chunks, chunks_lowered};
-pub use update::Changed;
 use pack::Source;
+pub use update::Changed;
 
 /// Header flag: a Lagrange curve, evaluated from each span's Chebyshev coefficients.
 pub const FLAG_LAGRANGE: u32 = 1;
@@ -241,6 +241,7 @@ impl Batch {
 
 #[cfg(test)]
 mod tests {
+    use super::update::check_then_write;
     use super::*;
     use crate::kind::{Ends, KindName};
     use glam::DVec3;

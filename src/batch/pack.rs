@@ -4,7 +4,11 @@
 use super::*;
 use crate::lower::MAX_OUTPUT_BYTES;
 
-pub(super) fn check_totals(vertices: u64, segments: u64, options: Options) -> Result<(), SceneError> {
+pub(super) fn check_totals(
+    vertices: u64,
+    segments: u64,
+    options: Options,
+) -> Result<(), SceneError> {
     let per_vertex = std::mem::size_of::<Vertex>() as u64
         + if options.extras {
             std::mem::size_of::<Extra>() as u64

@@ -30,15 +30,20 @@ pub struct Args {
 
 /// Runs the subcommand.
 pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
-    let Args { scene, output, format, fps, frames_dir, duration } = args;
+    let Args {
+        scene,
+        output,
+        format,
+        fps,
+        frames_dir,
+        duration,
+    } = args;
     let dest = Destination::new(&output);
     let container = match Format::choose(&dest, format, &[Format::Gif, Format::Png])? {
         Format::Gif => splinetess::anim::Container::Gif,
         _ => splinetess::anim::Container::Apng,
     };
-    let stages = Stages {
-        verbose: verbose,
-    };
+    let stages = Stages { verbose };
     let gpu = stages.gpu_soon();
     let scene = stages.scene(Some(&scene))?;
     let times = splinetess::anim::frame_times(&scene, fps, duration)?;

@@ -68,9 +68,14 @@ pub fn report(
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode, Error> {
-    let Args { actual, reference, diff, tolerance } = args;
+    let Args {
+        actual,
+        reference,
+        diff,
+        tolerance,
+    } = args;
     let a = compare::read_image(&actual)?;
     let r = compare::read_image(&reference)?;
     let names = (actual.as_path(), reference.as_path());
-    return report(&a, &r, names, &tolerance.tolerance(None), diff.as_deref());
+    report(&a, &r, names, &tolerance.tolerance(None), diff.as_deref())
 }

@@ -34,7 +34,15 @@ pub struct Args {
 
 /// Runs the subcommand.
 pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
-    let Args { kind, output, format, tension, bias, continuity, points } = args;
+    let Args {
+        kind,
+        output,
+        format,
+        tension,
+        bias,
+        continuity,
+        points,
+    } = args;
     let dest = Destination::new(&output);
     Format::choose(&dest, format, &[Format::Png])?;
     let tcb = basis_options(kind, tension, bias, continuity, points)?;

@@ -30,7 +30,14 @@ pub struct Args {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode, Error> {
-    let Args { curves, seed, spread, size, output, format } = args;
+    let Args {
+        curves,
+        seed,
+        spread,
+        size,
+        output,
+        format,
+    } = args;
     let dest = Destination::new(&output);
     Format::choose(&dest, format, &[Format::Json])?;
     let max = splinetess::scene::MAX_IMAGE_SIDE;
@@ -46,8 +53,7 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
     }
     let scene = splinetess::random::random_scene(curves, seed, spread, size);
     output::write(&dest, |w| {
-        serde_json::to_writer(&mut *w, &scene)
-            .map_err(|e| output::failed(std::io::Error::other(e)))
+        serde_json::to_writer(&mut *w, &scene).map_err(|e| output::failed(std::io::Error::other(e)))
     })?;
     Ok(ExitCode::SUCCESS)
 }

@@ -45,11 +45,19 @@ pub struct Expect {
 
 /// Runs the subcommand.
 pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
-    let Args { scene, output, format, width, height, background, expect } = args;
+    let Args {
+        scene,
+        output,
+        format,
+        width,
+        height,
+        background,
+        expect,
+    } = args;
     let dest = Destination::new(&output);
     Format::choose(&dest, format, &[Format::Png])?;
-    let thresholds = expect.tolerance.max_channel_diff.is_some()
-        || expect.tolerance.max_pixels.is_some();
+    let thresholds =
+        expect.tolerance.max_channel_diff.is_some() || expect.tolerance.max_pixels.is_some();
     if expect.expect.is_none() && thresholds {
         return Err(Error::Usage(
             "--max-channel-diff and --max-pixels need --expect REF.png".into(),
@@ -68,9 +76,7 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         .as_deref()
         .map(compare::read_image)
         .transpose()?;
-    let stages = Stages {
-        verbose: verbose,
-    };
+    let stages = Stages { verbose };
     let gpu = stages.gpu_soon();
     let mut spec = stages.run("parse", |_| load_scene(scene.as_deref()))?;
     spec.width = width.or(spec.width);
@@ -108,5 +114,5 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         expect.expect.as_deref().unwrap_or(&output),
     );
     let diff = compare::difference_path(&output);
-    return report(&image, &reference, names, &tolerance, Some(&diff));
+    report(&image, &reference, names, &tolerance, Some(&diff))
 }

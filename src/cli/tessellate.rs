@@ -39,16 +39,20 @@ pub struct Args {
 
 /// Runs the subcommand.
 pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
-    let Args { scene, output, format, columns, backend } = args;
+    let Args {
+        scene,
+        output,
+        format,
+        columns,
+        backend,
+    } = args;
     let dest = Destination::new(&output);
     let format = Format::choose(&dest, format, &[Format::Csv, Format::Npy])?;
     let columns = match columns {
         Some(list) => Column::parse_list(&list)?,
         None => Column::ALL.to_vec(),
     };
-    let stages = Stages {
-        verbose: verbose,
-    };
+    let stages = Stages { verbose };
     let gpu = (backend == Backend::Gpu).then(|| stages.gpu_soon());
     let scene = stages.scene(Some(&scene))?;
     let options = Options {
@@ -56,8 +60,7 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     };
     let rows = match backend {
         Backend::Cpu => {
-            let prepared =
-                stages.run("plan", |_| cpu::try_prepare(&scene.curves, options))?;
+            let prepared = stages.run("plan", |_| cpu::try_prepare(&scene.curves, options))?;
             let rows = prepared.vertex_count();
             // Chunks of curves tessellated and encoded on every thread, written here in
             // order as they come: the tessellation is never held whole.
@@ -99,8 +102,7 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
             let gpu = gpu.map_or_else(|| stages.gpu(), PendingGpu::wait)?;
             // Gpu::tessellate_with's steps, timed one by one; the file is written from
             // the batches' buffers where they lie, with no copy of the vertices.
-            let mut batches =
-                stages.run("pack+upload", |_| gpu.prepare(&scene.curves, options))?;
+            let mut batches = stages.run("pack+upload", |_| gpu.prepare(&scene.curves, options))?;
             // The batches hold all the file needs: the curves' memory goes back first.
             drop(scene);
             return_freed_memory();

@@ -8,11 +8,11 @@
 //! output and the per-thread control arrays are reused between calls.
 
 use super::Tessellation;
-use crate::vertex::Vertex;
 use crate::kind::{control_array_into, Kind};
-use crate::plan::{self, Plan};
 use crate::lower::direct;
+use crate::plan::{self, Plan};
 use crate::scene::{Curve, Sampling};
+use crate::vertex::Vertex;
 use glam::Vec4;
 
 /// `a_k = Σ_j B[k][j]·G_j` of segment `seg` in f32 (as the shader forms them) from the control

@@ -7,9 +7,9 @@
 //! tables; [`fast`]: the SIMD path of direct curves; [`stream`]: chunks of a large output on
 //! every thread, in order.
 
-use crate::vertex::{Options, Tessellation, Vertex};
 use crate::plan::{Form, Plan, Samples};
 use crate::scene::{Curve, Spacing};
+use crate::vertex::{Options, Tessellation, Vertex};
 
 mod fast;
 mod reference;
@@ -19,8 +19,8 @@ mod tables;
 pub use fast::tessellate_fast_into;
 pub use reference::{Evaluator, Point};
 pub use stream::{try_prepare, Part, Prepared};
-use tables::{tessellate_plan_by, ArcRule};
 pub use tables::tessellate_plan;
+use tables::{tessellate_plan_by, ArcRule};
 
 /// Tessellates every curve on the CPU, positions only.
 pub fn tessellate(curves: &[Curve]) -> Tessellation {
@@ -214,6 +214,7 @@ pub fn tessellate_fast(curves: &[Curve], threads: usize) -> Tessellation {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec3;
 
     /// The chunks of [`Prepared::stream`], in the order the sink gets them, are the CPU
     /// backend's tessellation cut at curve boundaries, each numbered by its first curve.

@@ -26,9 +26,9 @@ pub struct Evaluator<'a> {
 /// `[a₁, 2a₂, 3a₃]` of a cubic, or the Newton coefficients of a Lagrange curve (non-empty).
 #[derive(Clone, Copy)]
 pub(super) struct Velocity<'e> {
-    a: [DVec3; 3],
-    newton: &'e [DVec3],
-    seg: f64,
+    pub(super) a: [DVec3; 3],
+    pub(super) newton: &'e [DVec3],
+    pub(super) seg: f64,
 }
 
 impl Velocity<'_> {
@@ -72,12 +72,12 @@ impl Velocity<'_> {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn halves_avx2(&self, a: f64, b: f64) -> f64 {
+    pub(super) fn halves_avx2(&self, a: f64, b: f64) -> f64 {
         self.halves_lanes(a, b)
     }
 
     #[inline(always)]
-    fn halves_lanes(&self, a: f64, b: f64) -> f64 {
+    pub(super) fn halves_lanes(&self, a: f64, b: f64) -> f64 {
         let m = 0.5 * (a + b);
         let half = 0.5 * (m - a);
         let (ca, cb) = (0.5 * (a + m), 0.5 * (m + b));

@@ -74,7 +74,13 @@ pub(super) struct Lengths {
 impl Lengths {
     /// The tables of `plan`'s segments on `threads` threads (in runs of consecutive segments,
     /// the same values as on one), then their running sum.
-    pub(super) fn of(plan: &Plan, e: &Evaluator, opt: Options, rule: ArcRule, threads: usize) -> Lengths {
+    pub(super) fn of(
+        plan: &Plan,
+        e: &Evaluator,
+        opt: Options,
+        rule: ArcRule,
+        threads: usize,
+    ) -> Lengths {
         let want_lengths = opt.extras || matches!(plan.spacing, Spacing::ArcLength(_));
         if !want_lengths {
             return Lengths::default();

@@ -131,4 +131,3 @@ pub fn scene_frame(scene: &ValidScene) -> FrameUniform {
         ),
     }
 }
-

@@ -8,13 +8,13 @@ mod render;
 mod stroke;
 mod tessellate;
 
+pub use buffers::{placements, GpuBatch};
 pub use camera::{camera_origin, scene_frame, view_transform, FrameUniform, ViewUniform};
 pub(crate) use render::unpremultiply;
 pub use render::{
     far_to_near, markers, speed_ranges, style_records, LineRenderer, COLOR_FORMAT, DEPTH_FORMAT,
 };
 pub use stroke::{Frame, Markers, StrokeRenderer, Strokes};
-pub use buffers::{placements, GpuBatch};
 pub use tessellate::{Tessellator, Variant};
 
 use crate::error::Error;

@@ -4,15 +4,14 @@
 use super::camera::{camera_origin, scene_frame, ViewUniform};
 use super::stroke::StrokeRenderer;
 use super::{Gpu, GpuBatch};
-use crate::vertex::Options;
 use crate::cpu::{self, Evaluator};
 use crate::error::Error;
 use crate::kind::KindName;
 use crate::plan::Plan;
 use crate::scene::Curve;
-use crate::view::ValidScene;
 use crate::style::{speed_extent, Marker, Paint, StyleRecord};
-use bytemuck::{Pod, Zeroable};
+use crate::vertex::Options;
+use crate::view::ValidScene;
 use glam::DVec3;
 
 /// WGSL source of the line stage.

@@ -6,11 +6,10 @@
 //! segment owns a pixel), so adapters need `DownlevelFlags::VERTEX_STORAGE | FRAGMENT_STORAGE`
 //! (every Vulkan, Metal and DX12 adapter, and GL 4.3+; not WebGL2).
 
+use super::camera::FrameUniform;
 use super::{buffer_with, GpuBatch};
 use crate::error::Error;
-use super::camera::FrameUniform;
 use crate::style::{Marker, StyleRecord};
-use bytemuck::{Pod, Zeroable};
 
 /// WGSL source of the stroke and marker stages.
 pub const SHADER: &str = include_str!("../../shaders/stroke.wgsl");

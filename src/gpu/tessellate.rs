@@ -203,7 +203,11 @@ impl Tessellator {
     }
 
     /// The pipelines of `variant`, compiled on first use.
-    pub(super) fn pipelines(&self, device: &wgpu::Device, variant: Variant) -> std::sync::Arc<Pipelines> {
+    pub(super) fn pipelines(
+        &self,
+        device: &wgpu::Device,
+        variant: Variant,
+    ) -> std::sync::Arc<Pipelines> {
         let made = super::cached(&self.variants, variant, || {
             let constants = [
                 ("CURVE_FLAGS", variant.curve_flags as f64),

@@ -18,8 +18,8 @@
 //! assert_eq!(paths, ["width", "curves[0].points[1][1]", "curves[1].points", "curves[1].width"]);
 //! ```
 
-use crate::error::{json_error, parse_scene_json, SceneError};
 use super::{CurveSpec, Scene};
+use crate::error::{json_error, parse_scene_json, SceneError};
 use serde::de::{DeserializeOwned, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
 use serde_json::value::RawValue;

@@ -144,6 +144,9 @@ impl schemars::JsonSchema for Coords {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::SceneError;
+    use crate::kind::KindName;
+    use crate::scene::CurveSpec;
 
     /// Coordinates of every count parse to what was written and serialise back to it; only two
     /// or three validate, and the error names the count that was given.

@@ -163,7 +163,6 @@ impl Scene {
                 })
                 .collect());
         }
-        let mut curves = curves;
         for (c, spec) in curves.iter_mut().zip(&self.curves) {
             if spec.default_sampling() {
                 c.sampling = Sampling::Tolerance(DEFAULT_TOLERANCE_PX);
@@ -245,7 +244,12 @@ fn check_camera(cam: &Camera, has_view: bool) -> Result<(), SceneError> {
 }
 
 /// serde_json appends " at line L column C"; the error type carries those separately.
-pub(super) fn vec3(curve: usize, what: &'static str, index: usize, v: &[f64]) -> Result<DVec3, SceneError> {
+pub(super) fn vec3(
+    curve: usize,
+    what: &'static str,
+    index: usize,
+    v: &[f64],
+) -> Result<DVec3, SceneError> {
     let p = match v {
         [x, y] => DVec3::new(*x, *y, 0.0),
         [x, y, z] => DVec3::new(*x, *y, *z),
@@ -269,7 +273,12 @@ pub(super) fn vec3(curve: usize, what: &'static str, index: usize, v: &[f64]) ->
     Ok(p)
 }
 
-pub(super) fn finite(curve: usize, what: &'static str, index: usize, x: f64) -> Result<f64, SceneError> {
+pub(super) fn finite(
+    curve: usize,
+    what: &'static str,
+    index: usize,
+    x: f64,
+) -> Result<f64, SceneError> {
     within(curve, what, index, x, MAX_COORDINATE)
 }
 

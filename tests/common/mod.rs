@@ -2,7 +2,8 @@
 #![allow(dead_code)]
 
 use splinetess::kind::{Ends, KindName};
-use splinetess::scene::{random_curve, Curve, Rng};
+use splinetess::random::{random_curve, Rng};
+use splinetess::scene::Curve;
 use splinetess::Gpu;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
