@@ -1,16 +1,84 @@
-//! Shared test helpers: one GPU per test binary, random curves, image comparison.
+//! Shared test helpers: the binary, temporary files, goldens, one-line errors, scenes, image
+//! decoding and comparison, one GPU per test binary, random curves.
 #![allow(dead_code)]
 
+use image::{AnimationDecoder, Frame, RgbaImage};
 use splinetess::kind::{Ends, KindName};
 use splinetess::scene::{random_curve, Curve, Rng};
-use splinetess::Gpu;
+use splinetess::{Gpu, Scene, ValidScene};
+use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
+// ---- The binary ----
+
 /// The `splinetess` binary of this build.
 pub fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_splinetess"))
+}
+
+/// Runs the binary with `args` and waits for its output.
+pub fn run<S: AsRef<OsStr>>(args: impl IntoIterator<Item = S>) -> Output {
+    bin().args(args).output().unwrap()
+}
+
+/// A command's standard output as text.
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).to_string()
+}
+
+/// A command's standard error as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// Whether a line of standard error is a driver's, not ours (Mesa's `XDG_RUNTIME_DIR` warning).
+fn is_driver_line(line: &str) -> bool {
+    line.contains("XDG_RUNTIME_DIR")
+}
+
+/// A command's standard error without the drivers' lines, its lines joined by `\n`.
+pub fn stderr_clean(o: &Output) -> String {
+    stderr(o)
+        .lines()
+        .filter(|l| !is_driver_line(l))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Asserts exit `code` and a single `splinetess: error:` line containing `needle`.
+pub fn assert_error(o: &Output, code: i32, needle: &str) {
+    let e = stderr(o);
+    assert_eq!(o.status.code(), Some(code), "stderr: {e}");
+    let lines: Vec<&str> = e.lines().filter(|l| !is_driver_line(l)).collect();
+    assert_eq!(lines.len(), 1, "expected one line, got: {e}");
+    assert!(lines[0].starts_with("splinetess: error: "), "{e}");
+    assert!(lines[0].contains(needle), "{e}");
+}
+
+/// The `splinetess: error:` lines of standard error (drivers may print their own lines).
+pub fn error_lines(o: &Output) -> Vec<String> {
+    stderr(o)
+        .lines()
+        .filter(|l| l.starts_with("splinetess: error:"))
+        .map(str::to_string)
+        .collect()
+}
+
+// ---- Files ----
+
+/// This test binary's own folder of the target's temporary directory, `target/tmp/NAME/`
+/// (NAME: the test file's), created.
+pub fn tmp_dir() -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(env!("CARGO_CRATE_NAME"));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `name` in this test binary's temporary folder ([`tmp_dir`]).
+pub fn tmp(name: &str) -> PathBuf {
+    tmp_dir().join(name)
 }
 
 /// `name` in this test binary's own folder `dir` of the target's temporary directory.
@@ -20,30 +88,125 @@ pub fn tmp_in(dir: &str, name: &str) -> PathBuf {
     dir.join(name)
 }
 
+/// A fresh, empty folder `name` in this test binary's temporary folder: one test's own.
+pub fn fresh_dir(name: &str) -> PathBuf {
+    let d = tmp(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A file of the repository, by its path from the root.
+pub fn repo_file(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
 /// A file of `golden/`.
 pub fn golden(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("golden")
-        .join(name)
+    repo_file("golden").join(name)
 }
 
-/// A command's standard error as text.
-pub fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
-
-/// Asserts exit `code` and a single `splinetess: error:` line containing `needle`.
-pub fn assert_error(o: &Output, code: i32, needle: &str) {
-    let e = stderr(o);
-    assert_eq!(o.status.code(), Some(code), "stderr: {e}");
-    let lines: Vec<&str> = e
-        .lines()
-        .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
+/// Every scene (`.json`) of `golden/`, sorted.
+pub fn golden_scenes() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(repo_file("golden"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
         .collect();
-    assert_eq!(lines.len(), 1, "expected one line, got: {e}");
-    assert!(lines[0].starts_with("splinetess: error: "), "{e}");
-    assert!(lines[0].contains(needle), "{e}");
+    v.sort();
+    v
 }
+
+// ---- Scenes ----
+
+/// A scene from its JSON text, validated.
+pub fn scene(json: &str) -> ValidScene {
+    Scene::from_json(json).unwrap().validate().unwrap()
+}
+
+/// A scene file, read and validated.
+pub fn load(path: &Path) -> ValidScene {
+    scene(&std::fs::read_to_string(path).unwrap())
+}
+
+/// A scene's background as an 8-bit pixel.
+pub fn background(scene: &ValidScene) -> [u8; 4] {
+    scene.background.map(|c| (c * 255.0).round() as u8)
+}
+
+// ---- Images ----
+
+/// An image file (a PNG) decoded as RGBA.
+pub fn read_png(path: &Path) -> RgbaImage {
+    image::open(path).unwrap().to_rgba8()
+}
+
+/// Every frame of a GIF.
+pub fn gif_frames(bytes: &[u8]) -> Vec<Frame> {
+    let decoder = image::codecs::gif::GifDecoder::new(std::io::Cursor::new(bytes)).unwrap();
+    decoder.into_frames().collect::<Result<_, _>>().unwrap()
+}
+
+/// Every frame of an APNG.
+pub fn apng_frames(bytes: &[u8]) -> Vec<Frame> {
+    let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(bytes)).unwrap();
+    decoder
+        .apng()
+        .unwrap()
+        .into_frames()
+        .collect::<Result<_, _>>()
+        .unwrap()
+}
+
+/// How many pixels differ from the background `bg`.
+pub fn lit(img: &RgbaImage, bg: [u8; 4]) -> usize {
+    img.pixels().filter(|p| p.0 != bg).count()
+}
+
+/// Pixels whose channels differ by more than 16/255: the golden rule, computed here on its own.
+pub fn pixels_over(a: &RgbaImage, b: &RgbaImage) -> Vec<(u32, u32)> {
+    a.enumerate_pixels()
+        .filter(|(x, y, p)| {
+            let q = b.get_pixel(*x, *y);
+            p.0.iter().zip(q.0).any(|(u, v)| u.abs_diff(v) > 16)
+        })
+        .map(|(x, y, _)| (x, y))
+        .collect()
+}
+
+/// The golden rule of `tests/golden.rs`: pixels of `actual` with a channel more than 16/255 from
+/// `expected`'s, at most 0.2 % of `expected`'s pixels that differ from the `background`. Returns
+/// (pixels over, allowed).
+pub fn golden_rule(
+    actual: &RgbaImage,
+    expected: &RgbaImage,
+    background: [u8; 4],
+) -> (usize, usize) {
+    let over = actual
+        .pixels()
+        .zip(expected.pixels())
+        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(u, v)| u.abs_diff(v) > 16))
+        .count();
+    let lit = lit(expected, background);
+    (over, (lit as f64 * 0.002).ceil() as usize)
+}
+
+/// The mean over `a`'s pixels of the largest colour-channel difference from `b`, in 1/255.
+pub fn mean_error(a: &RgbaImage, b: &RgbaImage) -> f64 {
+    let err: u64 = a
+        .pixels()
+        .zip(b.pixels())
+        .map(|(p, q)| {
+            (0..3)
+                .map(|i| p.0[i].abs_diff(q.0[i]) as u64)
+                .max()
+                .unwrap()
+        })
+        .sum();
+    err as f64 / (a.width() * a.height()) as f64
+}
+
+// ---- The GPU and random curves ----
 
 /// The test binary's GPU. Without an adapter: a panic when `CI` is set (GPU tests must run
 /// there), otherwise a loud skip.
@@ -63,6 +226,20 @@ pub fn gpu() -> Option<&'static Gpu> {
         }
     })
     .as_ref()
+}
+
+/// A device of its own on `adapter` with `features` and `limits`.
+pub fn request_device(
+    adapter: &wgpu::Adapter,
+    features: wgpu::Features,
+    limits: wgpu::Limits,
+) -> (wgpu::Device, wgpu::Queue) {
+    pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        required_features: features,
+        required_limits: limits,
+        ..Default::default()
+    }))
+    .unwrap()
 }
 
 /// The test GPU (Vulkan, `name` "gpu") and, when present, the GL backend too ("gl").
