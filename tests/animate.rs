@@ -214,23 +214,9 @@ fn movers_hold_still_outside_the_span() {
 
 // ---- Movers on the GPU and the `animate` command ----
 
-use common::{assert_error, bin, golden};
-use image::{AnimationDecoder, RgbaImage};
+use common::{assert_error, golden, run, scene, stderr, tmp};
+use image::RgbaImage;
 use splinetess::{anim, Scene, ValidScene};
-use std::path::PathBuf;
-use std::process::Output;
-
-fn tmp(name: &str) -> PathBuf {
-    common::tmp_in("animate", name)
-}
-
-fn scene(json: &str) -> ValidScene {
-    Scene::from_json(json).unwrap().validate().unwrap()
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().unwrap()
-}
 
 /// Frames of `scene` at `times` as images.
 fn frames(scene: &ValidScene, times: &[f64]) -> Vec<RgbaImage> {
@@ -335,14 +321,14 @@ fn gif_and_apng_have_every_frame_with_its_delay_and_loop() {
         return;
     }
     let scene_path = golden("anim.json");
-    let s = scene(&std::fs::read_to_string(&scene_path).unwrap());
+    let s = common::load(&scene_path);
     let n = anim::frame_times(&s, 30, None).unwrap().len();
     assert_eq!(n, 91, "3 s at 30 fps, both ends");
     let dir = tmp("frames");
     let _ = std::fs::remove_dir_all(&dir);
     let (gif, png) = (tmp("anim.gif"), tmp("anim.png"));
     for out in [&gif, &png] {
-        let o = run(&[
+        let o = run([
             "animate",
             scene_path.to_str().unwrap(),
             "-o",
@@ -350,25 +336,15 @@ fn gif_and_apng_have_every_frame_with_its_delay_and_loop() {
             "--frames-dir",
             dir.to_str().unwrap(),
         ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(o.status.success(), "{}", stderr(&o));
     }
     let files: Vec<RgbaImage> = (0..n)
-        .map(|k| {
-            image::open(dir.join(format!("frame_{k:05}.png")))
-                .unwrap()
-                .to_rgba8()
-        })
+        .map(|k| common::read_png(&dir.join(format!("frame_{k:05}.png"))))
         .collect();
     assert!(!dir.join(format!("frame_{n:05}.png")).exists());
     // APNG: full colour, every frame equal to its file, 1/30 s each, looping forever.
     let bytes = std::fs::read(&png).unwrap();
-    let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(&bytes)).unwrap();
-    let apng: Vec<image::Frame> = decoder
-        .apng()
-        .unwrap()
-        .into_frames()
-        .collect::<Result<_, _>>()
-        .unwrap();
+    let apng = common::apng_frames(&bytes);
     assert_eq!(apng.len(), n);
     for (k, f) in apng.iter().enumerate() {
         let (num, den) = f.delay().numer_denom_ms();
@@ -386,8 +362,7 @@ fn gif_and_apng_have_every_frame_with_its_delay_and_loop() {
     );
     // GIF: the same frames through a 256-colour palette, delays adding up to n/30 s.
     let bytes = std::fs::read(&gif).unwrap();
-    let decoder = image::codecs::gif::GifDecoder::new(std::io::Cursor::new(&bytes)).unwrap();
-    let frames: Vec<image::Frame> = decoder.into_frames().collect::<Result<_, _>>().unwrap();
+    let frames = common::gif_frames(&bytes);
     assert_eq!(frames.len(), n);
     let (mut total, mut worst_mean) = (0, 0.0f64);
     for (k, f) in frames.iter().enumerate() {
@@ -397,17 +372,7 @@ fn gif_and_apng_have_every_frame_with_its_delay_and_loop() {
         total += ms;
         // The palette keeps every pixel near its colour.
         let (a, b) = (f.buffer(), &files[k]);
-        let err: u64 = a
-            .pixels()
-            .zip(b.pixels())
-            .map(|(p, q)| {
-                (0..3)
-                    .map(|i| p.0[i].abs_diff(q.0[i]) as u64)
-                    .max()
-                    .unwrap()
-            })
-            .sum();
-        let mean = err as f64 / (a.width() * a.height()) as f64;
+        let mean = common::mean_error(a, b);
         assert!(mean < 1.0, "GIF frame {k}: mean error {mean}/255");
         let worst = a
             .pixels()
@@ -442,7 +407,7 @@ fn reruns_write_the_same_bytes() {
         let outs: Vec<Vec<u8>> = (0..2)
             .map(|i| {
                 let out = tmp(&format!("rerun{i}.{ext}"));
-                let o = run(&[
+                let o = run([
                     "animate",
                     scene_path.to_str().unwrap(),
                     "-o",
@@ -450,7 +415,7 @@ fn reruns_write_the_same_bytes() {
                     "--fps",
                     "12",
                 ]);
-                assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+                assert!(o.status.success(), "{}", stderr(&o));
                 std::fs::read(out).unwrap()
             })
             .collect();
@@ -473,22 +438,22 @@ fn animate_refuses_bad_input_with_one_line() {
     let out = out.to_str().unwrap();
     std::fs::write(out, b"keep me").unwrap();
     assert_error(
-        &run(&["animate", no_movers.to_str().unwrap(), "-o", out]),
+        &run(["animate", no_movers.to_str().unwrap(), "-o", out]),
         2,
         "no curve of the scene has a `mover`",
     );
     assert_error(
-        &run(&["animate", scene, "-o", out, "--fps", "0"]),
+        &run(["animate", scene, "-o", out, "--fps", "0"]),
         2,
         "--fps must be in 1..=240",
     );
     assert_error(
-        &run(&["animate", scene, "-o", out, "--duration", "-1"]),
+        &run(["animate", scene, "-o", out, "--duration", "-1"]),
         2,
         "--duration must be a positive",
     );
     assert_error(
-        &run(&[
+        &run([
             "animate",
             scene,
             "-o",
@@ -502,7 +467,7 @@ fn animate_refuses_bad_input_with_one_line() {
         "at most 100000",
     );
     assert_error(
-        &run(&["animate", scene, "-o", "out.mp4"]),
+        &run(["animate", scene, "-o", "out.mp4"]),
         2,
         "unknown output extension `.mp4`",
     );
@@ -519,7 +484,7 @@ fn animate_refuses_bad_input_with_one_line() {
         );
         std::fs::write(&bad, text).unwrap();
         assert_error(
-            &run(&["animate", bad.to_str().unwrap(), "-o", out]),
+            &run(["animate", bad.to_str().unwrap(), "-o", out]),
             2,
             needle,
         );
@@ -539,7 +504,7 @@ fn a_failed_write_is_a_runtime_error_and_leaves_nothing() {
     let scene = golden("anim.json");
     let scene = scene.to_str().unwrap();
     for ext in ["gif", "png"] {
-        let o = run(&["animate", scene, "-o", "/dev/full", "--format", ext]);
+        let o = run(["animate", scene, "-o", "/dev/full", "--format", ext]);
         assert_error(&o, 3, "No space left on device");
     }
     // A frames folder that cannot be made.
@@ -548,7 +513,7 @@ fn a_failed_write_is_a_runtime_error_and_leaves_nothing() {
     let out = tmp("blocked.gif");
     let _ = std::fs::remove_file(&out);
     let dir = blocker.join("frames");
-    let o = run(&[
+    let o = run([
         "animate",
         scene,
         "-o",
@@ -563,17 +528,10 @@ fn a_failed_write_is_a_runtime_error_and_leaves_nothing() {
     );
 }
 
-/// Pixels of `actual` with a channel more than 16/255 from `expected`'s, against 0.2 % of the
-/// pixels that differ from the background: the golden tests' rule.
+/// The golden tests' rule ([`common::golden_rule`]) between frames of the same size.
 fn unmatched(actual: &RgbaImage, expected: &RgbaImage, background: [u8; 4]) -> (usize, usize) {
     assert_eq!(actual.dimensions(), expected.dimensions());
-    let bad = actual
-        .pixels()
-        .zip(expected.pixels())
-        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(a, b)| a.abs_diff(b) > 16))
-        .count();
-    let lit = expected.pixels().filter(|p| p.0 != background).count();
-    (bad, (lit as f64 * 0.002).ceil() as usize)
+    common::golden_rule(actual, expected, background)
 }
 
 /// The golden animation's first, middle and last frames match `golden/anim_{first,middle,last}.png`
@@ -583,19 +541,19 @@ fn golden_animation_frames_match_their_references() {
     if common::gpu().is_none() {
         return;
     }
-    let s = scene(&std::fs::read_to_string(golden("anim.json")).unwrap());
+    let s = common::load(&golden("anim.json"));
     let times = anim::frame_times(&s, 30, None).unwrap();
     let n = times.len();
     let picked = [0, n / 2, n - 1];
     let got = frames(&s, &picked.map(|k| times[k]));
-    let bg = s.background.map(|c| (c * 255.0).round() as u8);
+    let bg = common::background(&s);
     for (img, name) in got.iter().zip(["first", "middle", "last"]) {
         let reference = golden(&format!("anim_{name}.png"));
         if std::env::var_os("SPLINETESS_BLESS").is_some() {
             img.save(&reference).unwrap();
             continue;
         }
-        let expected = image::open(&reference).unwrap().to_rgba8();
+        let expected = common::read_png(&reference);
         let (bad, allowed) = unmatched(img, &expected, bg);
         if bad > allowed {
             img.save(tmp(&format!("anim_{name}-actual.png"))).unwrap();
@@ -607,26 +565,14 @@ fn golden_animation_frames_match_their_references() {
     }
     // The README's GIF: every frame, the picked ones within the palette's error.
     let bytes = std::fs::read(golden("anim.gif")).unwrap();
-    let decoder = image::codecs::gif::GifDecoder::new(std::io::Cursor::new(bytes)).unwrap();
-    let gif: Vec<image::Frame> = decoder.into_frames().collect::<Result<_, _>>().unwrap();
+    let gif = common::gif_frames(&bytes);
     assert_eq!(
         gif.len(),
         n,
         "golden/anim.gif is `animate golden/anim.json -o golden/anim.gif`"
     );
     for (k, img) in picked.iter().zip(&got) {
-        let err: u64 = gif[*k]
-            .buffer()
-            .pixels()
-            .zip(img.pixels())
-            .map(|(p, q)| {
-                (0..3)
-                    .map(|i| p.0[i].abs_diff(q.0[i]) as u64)
-                    .max()
-                    .unwrap()
-            })
-            .sum();
-        let mean = err as f64 / (img.width() * img.height()) as f64;
+        let mean = common::mean_error(gif[*k].buffer(), img);
         assert!(
             mean < 1.0,
             "golden/anim.gif frame {k}: mean error {mean}/255"
@@ -640,12 +586,12 @@ fn frame_comparison_catches_a_moved_mover() {
     if common::gpu().is_none() {
         return;
     }
-    let s = scene(&std::fs::read_to_string(golden("anim.json")).unwrap());
+    let s = common::load(&golden("anim.json"));
     let times = anim::frame_times(&s, 30, None).unwrap();
     let mid = times[times.len() / 2];
     // Two pixels of this view, in time: the keyed mover's speed there is about 40 px/s.
     let got = frames(&s, &[mid, mid + 0.05]);
-    let bg = s.background.map(|c| (c * 255.0).round() as u8);
+    let bg = common::background(&s);
     let (bad, allowed) = unmatched(&got[1], &got[0], bg);
     assert!(bad > allowed, "{bad} unmatched, allowed {allowed}");
 }
