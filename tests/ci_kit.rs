@@ -2,30 +2,8 @@
 
 mod common;
 
-use common::{bin, golden};
-use std::path::{Path, PathBuf};
-use std::process::Output;
-
-fn tmp(name: &str) -> PathBuf {
-    common::tmp_in("ci_kit", name)
-}
-
-/// Runs the binary with `args`.
-fn run<S: AsRef<std::ffi::OsStr>>(args: impl IntoIterator<Item = S>) -> Output {
-    bin().args(args).output().unwrap()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).to_string()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr)
-        .lines()
-        .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
-        .collect::<Vec<_>>()
-        .join("\n")
-}
+use common::{bin, golden, read_png, run, stderr_clean, stdout, tmp};
+use std::path::PathBuf;
 
 /// A 64 × 64 picture of one horizontal 1-px line at pixel row `row` (as a file).
 fn line_image(name: &str, row: u32) -> PathBuf {
@@ -36,17 +14,6 @@ fn line_image(name: &str, row: u32) -> PathBuf {
     let path = tmp(name);
     img.save(&path).unwrap();
     path
-}
-
-/// Pixels whose channels differ by more than 16/255: the golden rule, computed here on its own.
-fn over(a: &image::RgbaImage, b: &image::RgbaImage) -> Vec<(u32, u32)> {
-    a.enumerate_pixels()
-        .filter(|(x, y, p)| {
-            let q = b.get_pixel(*x, *y);
-            p.0.iter().zip(q.0).any(|(u, v)| u.abs_diff(v) > 16)
-        })
-        .map(|(x, y, _)| (x, y))
-        .collect()
 }
 
 fn red(img: &image::RgbaImage) -> Vec<(u32, u32)> {
@@ -71,7 +38,7 @@ fn compare_exit_codes_and_difference_image() {
         "--diff".as_ref(),
         diff.as_os_str(),
     ]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr_clean(&o));
     let line = stdout(&o);
     assert_eq!(line.lines().count(), 1, "{line}");
     assert!(line.contains("0 of 4096 pixels over 16/255"), "{line}");
@@ -88,7 +55,7 @@ fn compare_exit_codes_and_difference_image() {
         "--diff".as_ref(),
         diff.as_os_str(),
     ]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr_clean(&o));
     let line = stdout(&o);
     // 56 pixels left row 20 and 56 arrived in row 21; 56 lit pixels allow ⌈0.112⌉ = 1.
     assert!(line.contains("112 of 4096 pixels over 16/255"), "{line}");
@@ -97,7 +64,7 @@ fn compare_exit_codes_and_difference_image() {
         line.contains("worst difference 239/255: NOT within"),
         "{line}"
     );
-    let d = image::open(&diff).unwrap().to_rgba8();
+    let d = read_png(&diff);
     let mut expected: Vec<(u32, u32)> = (4..60).flat_map(|x| [(x, 20), (x, 21)]).collect();
     expected.sort_by_key(|&(x, y)| (y, x));
     assert_eq!(red(&d), expected);
@@ -131,7 +98,7 @@ fn compare_refuses_other_sizes_and_non_images() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(
-        stderr(&o),
+        stderr_clean(&o),
         "splinetess: error: cannot compare: the image is 64×64 pixels, the reference 768×512"
     );
     let o = run([
@@ -141,10 +108,10 @@ fn compare_refuses_other_sizes_and_non_images() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).starts_with("splinetess: error: reading ")
-            && stderr(&o).contains("demo.json: not a PNG image"),
+        stderr_clean(&o).starts_with("splinetess: error: reading ")
+            && stderr_clean(&o).contains("demo.json: not a PNG image"),
         "{}",
-        stderr(&o)
+        stderr_clean(&o)
     );
     let o = run([
         "compare".as_ref(),
@@ -152,7 +119,11 @@ fn compare_refuses_other_sizes_and_non_images() {
         tmp("no-such.png").as_os_str(),
     ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("no-such.png"), "{}", stderr(&o));
+    assert!(
+        stderr_clean(&o).contains("no-such.png"),
+        "{}",
+        stderr_clean(&o)
+    );
     for value in ["2x", "101%", "-1"] {
         let o = run([
             "compare".as_ref(),
@@ -161,7 +132,7 @@ fn compare_refuses_other_sizes_and_non_images() {
             "--max-pixels".as_ref(),
             value.as_ref(),
         ]);
-        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert_eq!(o.status.code(), Some(2), "{}", stderr_clean(&o));
     }
 }
 
@@ -181,7 +152,7 @@ fn render_expect_refuses_bad_references_before_rendering() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(
-        stderr(&o),
+        stderr_clean(&o),
         "splinetess: error: cannot compare: the scene renders 768×512 pixels, the reference 640×360"
     );
     assert!(!out.exists());
@@ -191,14 +162,22 @@ fn render_expect_refuses_bad_references_before_rendering() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("need --expect"), "{}", stderr(&o));
+    assert!(
+        stderr_clean(&o).contains("need --expect"),
+        "{}",
+        stderr_clean(&o)
+    );
     let o = bin()
         .args(["render", "-o", "-", "--expect"])
         .arg(golden("demo.png"))
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("needs a file output"), "{}", stderr(&o));
+    assert!(
+        stderr_clean(&o).contains("needs a file output"),
+        "{}",
+        stderr_clean(&o)
+    );
 }
 
 /// `compare_kinds` with its view written out (so that moving a curve moves nothing else), and
@@ -237,7 +216,13 @@ fn render_expect_passes_the_golden_and_fails_a_moved_curve() {
         .arg(&reference)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}{}",
+        stdout(&o),
+        stderr_clean(&o)
+    );
     assert!(stdout(&o).contains(": within"), "{}", stdout(&o));
     assert!(!tmp("kinds-same-difference.png").exists());
 
@@ -254,16 +239,22 @@ fn render_expect_passes_the_golden_and_fails_a_moved_curve() {
         .arg(&reference)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}{}",
+        stdout(&o),
+        stderr_clean(&o)
+    );
     let line = stdout(&o);
     assert_eq!(line.lines().count(), 1, "{line}");
     assert!(line.contains("NOT within"), "{line}");
     assert!(line.contains("kinds-moved-difference.png"), "{line}");
     // The output is kept, and the difference image marks exactly the pixels over 16/255.
-    let actual = image::open(&out).unwrap().to_rgba8();
-    let expected = image::open(&reference).unwrap().to_rgba8();
-    let d = image::open(&diff).unwrap().to_rgba8();
-    let moved_pixels = over(&actual, &expected);
+    let actual = read_png(&out);
+    let expected = read_png(&reference);
+    let d = read_png(&diff);
+    let moved_pixels = common::pixels_over(&actual, &expected);
     assert!(moved_pixels.len() > 100, "{} moved", moved_pixels.len());
     let mut marked = red(&d);
     marked.sort_by_key(|&(x, y)| (y, x));
@@ -366,30 +357,30 @@ fn check_command_lists_problems_and_exits_2() {
         lines[13].starts_with(&format!("{}: cannot read: ", missing.display())),
         "{out}"
     );
-    assert_eq!(stderr(&o), "splinetess: error: 14 problems in 2 of 3 files");
+    assert_eq!(
+        stderr_clean(&o),
+        "splinetess: error: 14 problems in 2 of 3 files"
+    );
 }
 
 #[test]
 fn check_accepts_every_golden_scene_silently() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
     let mut args = vec![std::ffi::OsString::from("check")];
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().is_some_and(|x| x == "json") {
-            args.push(p.into_os_string());
-        }
-    }
+    args.extend(
+        common::golden_scenes()
+            .into_iter()
+            .map(PathBuf::into_os_string),
+    );
     assert!(args.len() > 20);
     let o = run(args);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert_eq!((stdout(&o).as_str(), stderr(&o).as_str()), ("", ""));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr_clean(&o));
+    assert_eq!((stdout(&o).as_str(), stderr_clean(&o).as_str()), ("", ""));
     // Without a file: an argument error.
     assert_eq!(run(["check"]).status.code(), Some(2));
 }
 
 fn committed_schema() -> String {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scene.schema.json");
-    std::fs::read_to_string(path).unwrap_or_default()
+    std::fs::read_to_string(common::repo_file("scene.schema.json")).unwrap_or_default()
 }
 
 #[test]
@@ -411,13 +402,8 @@ fn the_committed_schema_is_current() {
 fn every_golden_scene_validates_against_the_schema() {
     let schema: serde_json::Value = serde_json::from_str(&committed_schema()).unwrap();
     let validator = jsonschema::validator_for(&schema).unwrap();
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
     let mut checked = 0;
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().is_none_or(|x| x != "json") {
-            continue;
-        }
+    for p in common::golden_scenes() {
         let scene: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
         let errors: Vec<String> = validator
