@@ -2,13 +2,8 @@
 
 mod common;
 
-use common::{assert_error, bin, golden, stderr};
-use std::path::{Path, PathBuf};
-use std::process::Output;
-
-fn tmp(name: &str) -> PathBuf {
-    common::tmp_in("cli", name)
-}
+use common::{assert_error, bin, golden, read_png, run, stderr, tmp};
+use std::path::Path;
 
 #[test]
 fn render_without_scene_writes_the_demo() {
@@ -19,10 +14,10 @@ fn render_without_scene_writes_the_demo() {
     let _ = std::fs::remove_file(&out);
     let o = bin().args(["render", "-o"]).arg(&out).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    let img = image::open(&out).unwrap().to_rgba8();
+    let img = read_png(&out);
     assert_eq!(img.dimensions(), (768, 512));
     let bg = img.get_pixel(0, 0).0;
-    let lit = img.pixels().filter(|p| p.0 != bg).count();
+    let lit = common::lit(&img, bg);
     assert!(lit > 5000, "only {lit} pixels drawn");
 }
 
@@ -432,11 +427,6 @@ fn has_stage_lines(e: &str, stages: &[&str]) {
     }
 }
 
-/// Runs the binary with `args` (no GPU is opened before these errors).
-fn run_args(args: &[&str]) -> Output {
-    bin().args(args).output().unwrap()
-}
-
 #[test]
 fn plot_basis_refuses_options_that_mean_nothing() {
     let out = tmp("never-basis.png");
@@ -470,25 +460,25 @@ fn plot_basis_refuses_options_that_mean_nothing() {
     ] {
         let mut args = args;
         args.extend(["-o", o]);
-        assert_error(&run_args(&args), 2, needle);
+        assert_error(&run(&args), 2, needle);
     }
     assert!(!out.exists());
 }
 
 #[test]
 fn argument_errors_are_one_line() {
-    let o = run_args(&["render", "--no-such-flag"]);
+    let o = run(["render", "--no-such-flag"]);
     assert_error(&o, 2, "unexpected argument '--no-such-flag' found");
-    let o = run_args(&["render", "--outptu", "x.png"]);
+    let o = run(["render", "--outptu", "x.png"]);
     assert_error(&o, 2, "a similar argument exists: '--output'");
-    let o = run_args(&["tessellate"]);
+    let o = run(["tessellate"]);
     assert_error(&o, 2, "required arguments were not provided");
-    let o = run_args(&["render", "--width", "wide"]);
+    let o = run(["render", "--width", "wide"]);
     assert_error(&o, 2, "invalid value 'wide' for '--width <WIDTH>'");
     // Help is not an error.
-    let o = run_args(&["render", "--help"]);
+    let o = run(["render", "--help"]);
     assert_eq!(o.status.code(), Some(0));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("--output"));
+    assert!(common::stdout(&o).contains("--output"));
     // A misspelt scene field gets a suggestion through the CLI too.
     let bad = tmp("typo.json");
     std::fs::write(
@@ -534,22 +524,22 @@ fn random_scene_refuses_what_render_would_reject() {
     let _ = std::fs::remove_file(&out);
     let o = out.to_str().unwrap();
     assert_error(
-        &run_args(&["random-scene", "--size", "0", "-o", o]),
+        &run(["random-scene", "--size", "0", "-o", o]),
         2,
         "--size must be in 1..=16384",
     );
     assert_error(
-        &run_args(&["random-scene", "--size", "100000", "-o", o]),
+        &run(["random-scene", "--size", "100000", "-o", o]),
         2,
         "got 100000",
     );
     assert_error(
-        &run_args(&["random-scene", "--spread", "-1", "-o", o]),
+        &run(["random-scene", "--spread", "-1", "-o", o]),
         2,
         "--spread must be a positive number, got -1",
     );
     assert!(!out.exists());
-    let o2 = run_args(&[
+    let o2 = run([
         "random-scene",
         "--curves",
         "5",
@@ -587,7 +577,7 @@ fn render_overrides_size_and_background() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    let img = image::open(&out).unwrap().to_rgba8();
+    let img = read_png(&out);
     assert_eq!(img.dimensions(), (100, 60));
     assert_eq!(img.get_pixel(0, 0).0, [255, 0, 0, 255]);
     let o = bin()
@@ -600,7 +590,7 @@ fn render_overrides_size_and_background() {
 
 #[test]
 fn kinds_lists_ends_and_point_rules() {
-    let o = run_args(&["kinds"]);
+    let o = run(["kinds"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8(o.stdout).unwrap();
     let rows: Vec<Vec<String>> = text
@@ -647,7 +637,7 @@ fn kinds_lists_ends_and_point_rules() {
 fn a_large_csv_keeps_every_row_in_order() {
     // 10 000 curves: about 300 000 rows, several groups of 32 768-row chunks per thread.
     let scene = tmp("large-order.json");
-    let o = run_args(&[
+    let o = run([
         "random-scene",
         "--curves",
         "10000",

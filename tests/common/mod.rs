@@ -81,13 +81,6 @@ pub fn tmp(name: &str) -> PathBuf {
     tmp_dir().join(name)
 }
 
-/// `name` in this test binary's own folder `dir` of the target's temporary directory.
-pub fn tmp_in(dir: &str, name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
 /// A fresh, empty folder `name` in this test binary's temporary folder: one test's own.
 pub fn fresh_dir(name: &str) -> PathBuf {
     let d = tmp(name);
