@@ -1,5 +1,7 @@
 //! Bad scenes give a typed error with a message that names the problem.
 
+mod common;
+
 use splinetess::{Scene, SceneError};
 
 fn err(json: &str) -> SceneError {
@@ -239,25 +241,23 @@ fn every_input_error_reads_the_same_through_the_cli() {
         (format!(r#"{{"camera": {{"eye": [0,0,5], "target": [0,0,0], "up": [0,1,0]}}, "view": {{"min": [0,0], "max": [1,1]}}, "curves": [{{{line}}}]}}"#), "`view` and `camera` exclude each other"),
         (format!(r#"{{"camera": {{"eye": [0,0,5], "target": [0,0,0], "lookat": [0,1,0]}}, "curves": [{{{line}}}]}}"#), "unknown field `lookat`"),
     ];
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("errors");
-    std::fs::create_dir_all(&dir).unwrap();
     for (i, (json, needle)) in cases.iter().enumerate() {
         let lib = msg(json);
         assert!(lib.contains(needle), "library: {lib:?} lacks {needle:?}");
         // `splinetess check` finds it too, first.
         let all = splinetess::check::check(json);
         assert_eq!(all.first().map(|p| &p.error), Some(&err(json)), "{json}");
-        let path = dir.join(format!("case-{i}.json"));
+        let path = common::tmp(&format!("case-{i}.json"));
         std::fs::write(&path, json).unwrap();
-        let out = dir.join(format!("case-{i}.png"));
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_splinetess"))
+        let out = common::tmp(&format!("case-{i}.png"));
+        let o = common::bin()
             .arg("render")
             .arg(&path)
             .arg("-o")
             .arg(&out)
             .output()
             .unwrap();
-        let stderr = String::from_utf8_lossy(&o.stderr);
+        let stderr = common::stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{json}: {stderr}");
         assert_eq!(
             stderr.trim_end(),

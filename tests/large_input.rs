@@ -3,7 +3,6 @@
 mod common;
 
 use std::io::Write;
-use std::process::Command;
 
 /// Peak resident memory of a running process, from /proc (Linux), in bytes.
 fn peak_rss(pid: u32) -> Option<u64> {
@@ -18,9 +17,7 @@ fn a_100_mb_scene_renders_within_bounded_memory() {
     if common::gpu().is_none() {
         return;
     }
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("large");
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("scene-100mb.json");
+    let path = common::tmp("scene-100mb.json");
     // 5 000 polylines of 1 000 points: about 100 MB of JSON.
     let mut rng = splinetess::scene::Rng::new(71);
     let mut f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
@@ -52,8 +49,8 @@ fn a_100_mb_scene_renders_within_bounded_memory() {
     let size = std::fs::metadata(&path).unwrap().len();
     assert!(size >= 100_000_000, "{size} bytes");
 
-    let out = dir.join("scene-100mb.png");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_splinetess"))
+    let out = common::tmp("scene-100mb.png");
+    let mut child = common::bin()
         .arg("render")
         .arg(&path)
         .arg("-o")
@@ -72,11 +69,11 @@ fn a_100_mb_scene_renders_within_bounded_memory() {
         std::thread::sleep(std::time::Duration::from_millis(20));
     };
     assert!(status.success(), "render of the 100 MB scene failed");
-    let img = image::open(&out).unwrap().to_rgba8();
+    let img = common::read_png(&out);
     assert_eq!(img.dimensions(), (256, 256));
     // 5 million random segments cover the picture inside the 5 % margin (232² ≈ 54 000 pixels).
     let bg = [16, 16, 24, 255];
-    assert!(img.pixels().filter(|p| p.0 != bg).count() > 50_000);
+    assert!(common::lit(&img, bg) > 50_000);
     eprintln!("100 MB scene: peak resident memory {} MB", peak >> 20);
     assert!(peak < 3 << 30, "peak resident memory {peak} bytes");
     std::fs::remove_file(&path).unwrap();

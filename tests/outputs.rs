@@ -3,23 +3,13 @@
 
 mod common;
 
-use common::{bin, golden, stderr};
+use common::{bin, fresh_dir, golden, stderr};
 
 use std::io::Read;
 use std::os::unix::fs::{FileTypeExt, MetadataExt, PermissionsExt};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-/// A fresh, empty directory for one test.
-fn dir(test: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("outputs")
-        .join(test);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// `tessellate --backend cpu` of a golden scene into `out` (no GPU needed).
 fn tessellate(out: &Path) -> Output {
@@ -58,7 +48,7 @@ fn leftovers(d: &Path, prefix: &str) -> Vec<String> {
 
 #[test]
 fn a_symlink_is_kept_and_its_target_replaced() {
-    let d = dir("symlink");
+    let d = fresh_dir("symlink");
     let expected = reference_csv(&d);
     std::fs::create_dir(d.join("sub")).unwrap();
     std::fs::write(d.join("real.csv"), "old").unwrap();
@@ -115,7 +105,7 @@ fn unblock_on_failure(o: &Output, fifo: &Path) {
 
 #[test]
 fn a_fifo_with_a_reader_receives_the_exact_bytes() {
-    let d = dir("fifo");
+    let d = fresh_dir("fifo");
     let expected = reference_csv(&d);
     let fifo = d.join("pipe.csv");
     run("mkfifo", &[fifo.to_str().unwrap()]);
@@ -150,7 +140,7 @@ fn a_full_device_stays_a_device_and_the_run_exits_3() {
         eprintln!("\n*** SKIPPING: mknod needs root ***\n");
         return;
     }
-    let d = dir("device");
+    let d = fresh_dir("device");
     let full = d.join("full");
     // A private node of /dev/full's kind (character device 1, 7), never the real one.
     run("mknod", &[full.to_str().unwrap(), "c", "1", "7"]);
@@ -169,7 +159,7 @@ fn a_full_device_stays_a_device_and_the_run_exits_3() {
 
 #[test]
 fn stdout_gets_the_same_bytes_as_a_file_and_nothing_else() {
-    let d = dir("stdout");
+    let d = fresh_dir("stdout");
     let expected = reference_csv(&d);
     let o = tessellate(Path::new("-"));
     assert!(o.status.success(), "{}", stderr(&o));
@@ -210,7 +200,7 @@ fn a_rendered_png_on_stdout_equals_the_file() {
     if common::gpu().is_none() {
         return;
     }
-    let d = dir("stdout_png");
+    let d = fresh_dir("stdout_png");
     let file = d.join("demo.png");
     let o = bin().args(["render", "-o"]).arg(&file).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
@@ -250,7 +240,7 @@ fn wait_for_temporary(d: &Path, name: &str, child: &mut std::process::Child) -> 
 #[test]
 fn a_killed_run_leaves_the_old_file_intact() {
     use std::os::unix::process::ExitStatusExt;
-    let d = dir("killed");
+    let d = fresh_dir("killed");
     let out = d.join("scene.json");
     std::fs::write(&out, "precious").unwrap();
 
@@ -288,7 +278,7 @@ fn a_killed_run_leaves_the_old_file_intact() {
 /// the old file as it was; left alone, it replaces it with the whole file.
 #[test]
 fn a_killed_streaming_tessellate_leaves_the_old_file_intact() {
-    let d = dir("killed-tessellate");
+    let d = fresh_dir("killed-tessellate");
     let scene = d.join("big.json");
     let o = bin()
         .args(["random-scene", "--curves", "60000", "-o"])
@@ -324,7 +314,7 @@ fn a_killed_streaming_tessellate_leaves_the_old_file_intact() {
 
 #[test]
 fn outputs_are_chosen_by_extension_and_unknown_ones_refused() {
-    let d = dir("extensions");
+    let d = fresh_dir("extensions");
     for (name, needle) in [
         ("x.jpg", "unknown output extension `.jpg`"),
         ("noext", "no extension to tell the format by"),
@@ -374,7 +364,7 @@ fn a_big_image_is_read_back_in_bands_without_seams() {
     }
     // 8192 px wide: 32 KiB a row, so the 32 MiB bands hold 1024 rows and 1100 rows take two.
     let (w, h) = (8192u32, 1100u32);
-    let d = dir("bands");
+    let d = fresh_dir("bands");
     let scene = d.join("diagonal.json");
     std::fs::write(
         &scene,
@@ -395,7 +385,7 @@ fn a_big_image_is_read_back_in_bands_without_seams() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    let img = image::open(&out).unwrap().to_rgba8();
+    let img = common::read_png(&out);
     assert_eq!(img.dimensions(), (w, h));
     // Each row's lit pixels are centred on the diagonal: a band copied to the wrong rows, or a
     // row with its padding left in, moves the centre by far more than a pixel.

@@ -3,22 +3,8 @@
 
 mod common;
 
+use common::{bin, lit, stderr, tmp};
 use splinetess::Scene;
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_splinetess"))
-}
-
-fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("robustness");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn lit(img: &image::RgbaImage, bg: [u8; 4]) -> usize {
-    img.pixels().filter(|p| p.0 != bg).count()
-}
 
 #[test]
 fn an_empty_scene_renders_the_background() {
@@ -99,7 +85,7 @@ fn rendering_and_tessellating_twice_give_identical_bytes() {
     if common::gpu().is_none() {
         return;
     }
-    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/random_10k.json");
+    let scene = common::golden("random_10k.json");
     let mut outputs = Vec::new();
     for i in 0..2 {
         let png = tmp(&format!("twice-{i}.png"));
@@ -136,7 +122,7 @@ fn no_adapter_names_what_was_tried_and_how_to_install_lavapipe() {
         .arg(tmp("never.png"))
         .output()
         .unwrap();
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = stderr(&o);
     assert_eq!(o.status.code(), Some(3), "{e}");
     assert!(e.contains("no GPU adapter found (tried: Vulkan"), "{e}");
     assert!(e.contains("apt-get install mesa-vulkan-drivers"), "{e}");
@@ -156,7 +142,7 @@ fn random_bytes_are_a_clear_error() {
         .arg(tmp("noise.png"))
         .output()
         .unwrap();
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{e}");
     assert!(e.starts_with("splinetess: error: "), "{e}");
     assert!(
@@ -191,7 +177,7 @@ fn a_batch_over_the_output_budget_is_rejected_up_front() {
             .arg(tmp("budget.csv"))
             .output()
             .unwrap();
-        let e = String::from_utf8_lossy(&o.stderr);
+        let e = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{backend}: {e}");
         assert!(
             e.contains("above the budget of 4294967296 bytes"),
