@@ -3,23 +3,11 @@
 
 mod common;
 
-use std::process::{Command, Output};
+use common::{bin, error_lines, stderr, stdout};
+use std::process::Output;
 
 fn bench(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_splinetess"))
-        .arg("bench")
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-/// The `splinetess: error:` lines of stderr (drivers may print their own lines).
-fn errors(o: &Output) -> Vec<String> {
-    String::from_utf8_lossy(&o.stderr)
-        .lines()
-        .filter(|l| l.starts_with("splinetess: error:"))
-        .map(str::to_string)
-        .collect()
+    bin().arg("bench").args(args).output().unwrap()
 }
 
 #[test]
@@ -43,12 +31,8 @@ fn json_rows_cover_floors_kernels_and_cpu_paths_with_floor_fractions() {
         ];
         args.extend_from_slice(extra);
         let o = bench(&args);
-        assert!(
-            o.status.success(),
-            "{extra:?}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        let rows: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        let rows: Vec<serde_json::Value> = stdout(&o)
             .lines()
             .map(|l| serde_json::from_str(l).unwrap())
             .collect();
@@ -101,7 +85,7 @@ fn options_that_cannot_be_honoured_are_refused() {
     for (args, needle) in cases {
         let o = bench(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");
-        let e = errors(&o);
+        let e = error_lines(&o);
         assert_eq!(e.len(), 1, "{args:?}: {e:?}");
         assert!(e[0].contains(needle), "{args:?}: {e:?}");
     }
@@ -112,10 +96,7 @@ fn options_that_cannot_be_honoured_are_refused() {
     ] {
         let o = bench(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");
-        assert!(
-            String::from_utf8_lossy(&o.stderr).contains(needle),
-            "{args:?}"
-        );
+        assert!(stderr(&o).contains(needle), "{args:?}");
     }
 }
 
@@ -125,8 +106,8 @@ fn frames_mode_reports_host_and_frame_times() {
         return;
     }
     let o = bench(&["--frames", "--curves", "40", "--runs", "2", "--json"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let rows: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows: Vec<serde_json::Value> = stdout(&o)
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
@@ -156,7 +137,7 @@ fn a_long_run_into_a_pipe_prints_no_progress() {
     }
     // About 3 s on lavapipe: before the fix, "bench: gpu run i/n" appeared after the first.
     let o = bench(&["--curves", "20000", "--runs", "40", "--no-cpu"]);
-    assert!(o.status.success(), "{}", common::stderr(&o));
-    let e = common::stderr(&o);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
     assert!(!e.contains('\r') && !e.contains("bench:"), "{e:?}");
 }
