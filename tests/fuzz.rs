@@ -4,6 +4,8 @@
 //! for `SPLINETESS_FUZZ_SECONDS` (default 5; `.ci/run` sets 20) and fails on any panic, writing
 //! the input that caused it to `target/tmp/fuzz-crash.json`.
 
+mod common;
+
 use splinetess::scene::Rng;
 use std::time::{Duration, Instant};
 
@@ -23,11 +25,8 @@ const NUMBERS: [&str; 12] = [
 ];
 
 fn seeds() -> Vec<Vec<u8>> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
-    let mut v: Vec<Vec<u8>> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+    let mut v: Vec<Vec<u8>> = common::golden_scenes()
+        .into_iter()
         .map(|p| std::fs::read(p).unwrap())
         .filter(|b| b.len() < 100_000)
         .collect();

@@ -15,7 +15,7 @@ mod common;
 
 use image::RgbaImage;
 use splinetess::compare::{self, Tolerance};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The golden rule against the scene's background: [`splinetess::compare`]'s defaults.
 fn golden_rule(background: [f32; 4]) -> Tolerance {
@@ -23,25 +23,6 @@ fn golden_rule(background: [f32; 4]) -> Tolerance {
         background: Some(compare::background_pixel(background)),
         ..Tolerance::default()
     }
-}
-
-fn scenes() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "json"))
-        .collect();
-    v.sort();
-    v
-}
-
-fn load(scene_path: &Path) -> splinetess::ValidScene {
-    let text = std::fs::read_to_string(scene_path).unwrap();
-    splinetess::Scene::from_json(&text)
-        .unwrap()
-        .validate()
-        .unwrap()
 }
 
 fn check(scene_path: &Path) -> Result<(), String> {
@@ -52,7 +33,7 @@ fn check(scene_path: &Path) -> Result<(), String> {
         .to_string();
     check_scene(
         &name,
-        &load(scene_path),
+        &common::load(scene_path),
         &[],
         &scene_path.with_extension("png"),
     )
@@ -88,8 +69,7 @@ fn check_scene(
         eprintln!("{name}: {}", c.summary(&rule));
         return Ok(());
     }
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("golden");
-    std::fs::create_dir_all(&out).unwrap();
+    let out = common::tmp_dir();
     actual.save(out.join(format!("{name}-actual.png"))).unwrap();
     c.difference
         .save(out.join(format!("{name}-difference.png")))
@@ -106,7 +86,7 @@ fn golden_scenes_match_their_references() {
     if common::gpu().is_none() {
         return;
     }
-    let scenes = scenes();
+    let scenes = common::golden_scenes();
     for required in [
         "hermite_magnitude",
         "hermite_direction",
@@ -130,7 +110,6 @@ fn plot_basis_matches_its_references() {
         return;
     }
     use splinetess::kind::{KindName, Tcb};
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
     let mut failures = Vec::new();
     for kind in [
         KindName::Hermite,
@@ -143,7 +122,7 @@ fn plot_basis_matches_its_references() {
         let name = format!("basis-{kind}");
         let figure = splinetess::plot::basis_figure(kind, Tcb::default(), 4, 640, 400);
         let scene = figure.scene.validate().unwrap();
-        let reference = dir.join(format!("{name}.png"));
+        let reference = common::golden(&format!("{name}.png"));
         if let Err(e) = check_scene(&name, &scene, &figure.labels, &reference) {
             failures.push(e);
         }
@@ -186,9 +165,9 @@ fn comparison_catches_a_moved_curve() {
 #[test]
 fn comparison_catches_a_missing_curve() {
     let Some(gpu) = common::gpu() else { return };
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("golden/compare_kinds.json");
-    let expected = image::open(path.with_extension("png")).unwrap().to_rgba8();
-    let mut scene = load(&path);
+    let path = common::golden("compare_kinds.json");
+    let expected = common::read_png(&path.with_extension("png"));
+    let mut scene = common::load(&path);
     // Each curve of the figure on its own must be missed.
     for drop in 0..scene.curves.len() {
         let mut fewer = scene.clone();

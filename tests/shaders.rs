@@ -1,6 +1,8 @@
 //! Every WGSL file parses and validates with naga (no GPU needed), and the structs the shaders
 //! declare have the layout of their Rust twins.
 
+mod common;
+
 use splinetess::batch::{CurveHeader, Extra, Params, SegmentSampling, Vertex};
 use splinetess::gpu::{FrameUniform, ViewUniform};
 use splinetess::style::StyleRecord;
@@ -22,7 +24,7 @@ fn module(path: &std::path::Path) -> naga::Module {
 
 #[test]
 fn every_shader_validates() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    let dir = common::repo_file("shaders");
     let mut count = 0;
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
@@ -66,7 +68,7 @@ macro_rules! same_layout {
 
 #[test]
 fn rust_structs_match_wgsl_layouts() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    let root = common::repo_file("shaders");
     let tess = module(&root.join("tessellate.wgsl"));
     same_layout!(
         tess,
