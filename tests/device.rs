@@ -10,12 +10,7 @@ fn device_requirements_are_stated_and_checked() {
     let Some(gpu) = common::gpu() else { return };
     let adapter = &gpu.adapter;
     let request = |limits: wgpu::Limits| {
-        pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            required_features: StrokeRenderer::required_features(adapter),
-            required_limits: limits,
-            ..Default::default()
-        }))
-        .unwrap()
+        common::request_device(adapter, StrokeRenderer::required_features(adapter), limits)
     };
     // What the functions ask for is enough, with and without multisampling.
     let flags = adapter.get_downlevel_capabilities().flags;
@@ -48,12 +43,7 @@ fn the_tessellator_states_and_checks_its_requirements_too() {
     let Some(gpu) = common::gpu() else { return };
     let adapter = &gpu.adapter;
     let request = |limits: wgpu::Limits| {
-        pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            required_features: gpu::required_features(adapter),
-            required_limits: limits,
-            ..Default::default()
-        }))
-        .unwrap()
+        common::request_device(adapter, gpu::required_features(adapter), limits)
     };
     // The library-wide requirements are enough for both pipelines, and they tessellate.
     let flags = adapter.get_downlevel_capabilities().flags;

@@ -10,8 +10,7 @@ use splinetess::Scene;
 
 fn render(json: &str) -> Option<image::RgbaImage> {
     let gpu = common::gpu()?;
-    let scene = Scene::from_json(json).unwrap().validate().unwrap();
-    Some(gpu.render(&scene).unwrap())
+    Some(gpu.render(&common::scene(json)).unwrap())
 }
 
 /// A 64 × 64 scene, one unit per pixel, black background, with these curves.
@@ -375,7 +374,7 @@ fn coverage_is_the_distance_to_the_polyline_on_random_curves() {
             pts.join(", "),
             rng.int(2, 24)
         );
-        let scene = Scene::from_json(&json).unwrap().validate().unwrap();
+        let scene = common::scene(&json);
         let (img, distance) = render_with_distance(gpu, &scene);
         let hw = width.max(1.0) / 2.0;
         for (x, y, p) in img.enumerate_pixels() {
@@ -405,7 +404,7 @@ fn union_error(gpu: &splinetess::Gpu, curve: &str, width: f64, alpha: f64) -> (f
             "view": {{"min": [0, 0], "max": [96, 96]}}, "curves": [
             {{{curve}, "width": {width}, "color": [1, 1, 1, {alpha}]}}]}}"##
     );
-    let scene = Scene::from_json(&json).unwrap().validate().unwrap();
+    let scene = common::scene(&json);
     let (img, distance) = render_with_distance(gpu, &scene);
     let hw = width / 2.0;
     let mut worst = (0.0, String::new());
@@ -534,7 +533,7 @@ fn the_automatic_view_fits_the_drawn_curve_with_its_width() {
                 {{"kind": "hermite", "points": [[0, 0], [4, 0]], "tangents": [[0, 30], [0, 30]],
                   "color": "#ffffff", {extra}}}]}}"##
         );
-        let scene = Scene::from_json(&json).unwrap().validate().unwrap();
+        let scene = common::scene(&json);
         let img = gpu.render(&scene).unwrap();
         let (w, h) = img.dimensions();
         let border = img
@@ -760,7 +759,7 @@ fn draw_on(
 fn check_colours(scene: &str, lines: bool, rows: [usize; 2]) {
     use splinetess::style::{linear_to_srgb, srgb_to_linear};
     let Some(gpu) = common::gpu() else { return };
-    let scene = Scene::from_json(scene).unwrap().validate().unwrap();
+    let scene = common::scene(scene);
     let orange = [1.0, 0x88 as f32 / 255.0, 0.0];
     let bg = [
         0x20 as f32 / 255.0,

@@ -12,23 +12,11 @@ use splinetess::kind::KindName;
 use splinetess::scene::{Curve, Rng, Sampling, Spacing};
 use splinetess::{cpu, Gpu, Scene, Tessellation};
 
-use common::gpus;
-
-/// The golden rule of `tests/golden.rs`: pixels whose channels differ by more than 16/255, at
-/// most 0.2 % of the reference's lit pixels. Returns (pixels over, allowed).
-fn golden_rule(a: &RgbaImage, b: &RgbaImage, background: [u8; 4]) -> (u64, u64) {
-    let over = a
-        .pixels()
-        .zip(b.pixels())
-        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(u, v)| u.abs_diff(v) > 16))
-        .count() as u64;
-    let lit = b.pixels().filter(|p| p.0 != background).count() as u64;
-    (over, (lit as f64 * 0.002).ceil() as u64)
-}
+use common::{golden_rule, gpus};
 
 fn render(gpu: &Gpu, json: &str) -> (RgbaImage, [u8; 4]) {
-    let scene = Scene::from_json(json).unwrap().validate().unwrap();
-    let bg = scene.background.map(|c| (c * 255.0).round() as u8);
+    let scene = common::scene(json);
+    let bg = common::background(&scene);
     (gpu.render(&scene).unwrap(), bg)
 }
 
