@@ -4,9 +4,9 @@
 mod common;
 
 use splinetess::batch::{CurveHeader, Params, SegmentSampling};
-use splinetess::vertex::{Extra, Vertex};
 use splinetess::gpu::{FrameUniform, ViewUniform};
 use splinetess::style::StyleRecord;
+use splinetess::vertex::{Extra, Vertex};
 
 fn module(path: &std::path::Path) -> naga::Module {
     let text = std::fs::read_to_string(path).unwrap();

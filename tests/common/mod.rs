@@ -4,8 +4,8 @@
 
 use image::{AnimationDecoder, Frame, RgbaImage};
 use splinetess::kind::{Ends, KindName};
-use splinetess::scene::Curve;
 use splinetess::random::{random_curve, Rng};
+use splinetess::scene::Curve;
 use splinetess::{Gpu, Scene, ValidScene};
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
