@@ -4,7 +4,9 @@
 //! for `SPLINETESS_FUZZ_SECONDS` (default 5; `.ci/run` sets 20) and fails on any panic, writing
 //! the input that caused it to `target/tmp/fuzz-crash.json`.
 
-use splinetess::scene::Rng;
+mod common;
+
+use splinetess::random::Rng;
 use std::time::{Duration, Instant};
 
 const NUMBERS: [&str; 12] = [
@@ -23,11 +25,8 @@ const NUMBERS: [&str; 12] = [
 ];
 
 fn seeds() -> Vec<Vec<u8>> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
-    let mut v: Vec<Vec<u8>> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+    let mut v: Vec<Vec<u8>> = common::golden_scenes()
+        .into_iter()
         .map(|p| std::fs::read(p).unwrap())
         .filter(|b| b.len() < 100_000)
         .collect();
@@ -104,7 +103,7 @@ fn run(input: &[u8]) {
         return;
     }
     let _ = splinetess::Batch::from_plans(&valid.curves, &plans, Default::default());
-    let options = splinetess::batch::Options { extras: true };
+    let options = splinetess::vertex::Options { extras: true };
     let t = splinetess::cpu::tessellate_with(&valid.curves, options);
     assert_eq!(t.vertices.len(), vertices);
     let _ = splinetess::io::csv(&t);

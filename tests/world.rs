@@ -6,29 +6,18 @@ mod common;
 
 use glam::DVec3;
 use image::RgbaImage;
-use splinetess::batch::Options;
 use splinetess::io::{write_csv, write_npy, Column};
 use splinetess::kind::KindName;
-use splinetess::scene::{Curve, Rng, Sampling, Spacing};
+use splinetess::random::Rng;
+use splinetess::scene::{Curve, Sampling, Spacing};
+use splinetess::vertex::Options;
 use splinetess::{cpu, Gpu, Scene, Tessellation};
 
-use common::gpus;
-
-/// The golden rule of `tests/golden.rs`: pixels whose channels differ by more than 16/255, at
-/// most 0.2 % of the reference's lit pixels. Returns (pixels over, allowed).
-fn golden_rule(a: &RgbaImage, b: &RgbaImage, background: [u8; 4]) -> (u64, u64) {
-    let over = a
-        .pixels()
-        .zip(b.pixels())
-        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(u, v)| u.abs_diff(v) > 16))
-        .count() as u64;
-    let lit = b.pixels().filter(|p| p.0 != background).count() as u64;
-    (over, (lit as f64 * 0.002).ceil() as u64)
-}
+use common::{golden_rule, gpus};
 
 fn render(gpu: &Gpu, json: &str) -> (RgbaImage, [u8; 4]) {
-    let scene = Scene::from_json(json).unwrap().validate().unwrap();
-    let bg = scene.background.map(|c| (c * 255.0).round() as u8);
+    let scene = common::scene(json);
+    let bg = common::background(&scene);
     (gpu.render(&scene).unwrap(), bg)
 }
 
@@ -145,7 +134,7 @@ fn translated(offset: DVec3, seed: u64) -> (Vec<Curve>, Vec<Curve>) {
     let mut near = Vec::new();
     for kind in KindName::ALL {
         for _ in 0..3 {
-            let spec = splinetess::scene::random_curve(&mut rng, kind, [0.0, 0.0], 20.0);
+            let spec = splinetess::random::random_curve(&mut rng, kind, [0.0, 0.0], 20.0);
             near.push(spec);
         }
     }
@@ -247,9 +236,7 @@ fn translated_curves_tessellate_to_the_same_curves_plus_the_offset() {
     ] {
         let (near, far) = translated(offset, seed);
         // The far curves really are evaluated from an origin.
-        assert!(far
-            .iter()
-            .all(|c| splinetess::origin::curve_origin(c) != DVec3::ZERO));
+        assert!(far.iter().all(|c| c.origin() != DVec3::ZERO));
         let options = Options { extras: true };
         let reference = cpu::tessellate_with(&near, options);
         let b = cpu::tessellate_with(&far, options);
