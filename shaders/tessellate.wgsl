@@ -825,10 +825,11 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
         }
         return;
     }
-    let inv_s = f32(samples);
+    let step = 1.0 / f32(samples);
     for (var k = 0u; k < count; k++) {
-        // k/S by division keeps u = 1 exact at the end of the segment.
-        var u = f32(k) / inv_s;
+        // The common case's samples, u = k·(1/S), and u = 1 exactly at the curve's end: a file
+        // with derivatives holds the very positions and parameters of one without.
+        var u = select(f32(k) * step, 1.0, k == samples);
         if has(h, FRAMES) {
             u = u0 + f32(k) * du;
         }
@@ -836,6 +837,11 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
         if want_s {
             s = s0 + local_length(h, seg, t, g, u);
         }
-        emit(h, seg, u, first + k, horner(c, u), s);
+        var e = horner(c, u);
+        if k == samples && !has(h, FRAMES) && !has(h, TIMED) {
+            // The final vertex summed as the common case sums it.
+            e.p = c.a0 + c.a1 + c.a2 + c.a3;
+        }
+        emit(h, seg, u, first + k, e, s);
     }
 }

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{assert_error, bin, golden, read_png, run, stderr, tmp};
+use common::{assert_error, bin, golden, read_npy, read_png, run, stderr, tmp};
 use std::path::Path;
 
 #[test]
@@ -171,27 +171,6 @@ fn an_unknown_backend_is_bad_input_and_an_unwritable_output_a_runtime_error() {
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", stderr(&o));
-    }
-}
-
-/// A `.npy` file read back by hand: the header's dictionary text and the raw records.
-struct Npy {
-    dict: String,
-    data: Vec<u8>,
-}
-
-fn read_npy(path: &Path) -> Npy {
-    let bytes = std::fs::read(path).unwrap();
-    assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00", "magic and version 1.0");
-    let len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
-    assert_eq!((10 + len) % 64, 0, "header padded to 64 bytes");
-    let dict = std::str::from_utf8(&bytes[10..10 + len])
-        .unwrap()
-        .to_string();
-    assert!(dict.ends_with('\n'));
-    Npy {
-        dict,
-        data: bytes[10 + len..].to_vec(),
     }
 }
 

@@ -7,7 +7,7 @@ use super::{Gpu, GpuBatch};
 use crate::batch::Batch;
 use crate::error::Error;
 use crate::scene::Curve;
-use crate::vertex::{Options, Tessellation};
+use crate::vertex::{Extra, Options, Rows, Tessellation};
 
 /// Appends `src` to `dst`: one copy, on every thread when it is large (one core does not reach
 /// the memory's bandwidth), into `dst`'s spare capacity (nothing is zeroed first).
@@ -145,12 +145,12 @@ impl Gpu {
             let n = b.vertex_count as u64;
             let base = t.vertices.len() as u32;
             self.read_with(&b.vertices, n * 16, |bytes| {
-                extend_on_threads(&mut t.vertices, bytemuck::cast_slice(bytes))
-            })?;
+                records(bytes).map(|v| extend_on_threads(&mut t.vertices, v))
+            })??;
             if let Some(e) = &b.extras {
                 self.read_with(e, n * 32, |bytes| {
-                    extend_on_threads(&mut t.extras, bytemuck::cast_slice(bytes))
-                })?;
+                    records(bytes).map(|x| extend_on_threads(&mut t.extras, x))
+                })??;
             }
             t.ranges
                 .extend(b.ranges.iter().map(|r| r.start + base..r.end + base));
@@ -167,7 +167,7 @@ impl Gpu {
     pub fn read_back_with(
         &self,
         mut batches: Vec<GpuBatch>,
-        mut f: impl FnMut(crate::vertex::Rows<'_>) -> Result<(), Error>,
+        mut f: impl FnMut(Rows<'_>) -> Result<(), Error>,
     ) -> Result<(), Error> {
         self.resolve_ranges(&mut batches)?;
         let outputs: Vec<_> = batches
@@ -189,18 +189,20 @@ impl Gpu {
             .collect();
         for (vertices, extras, n, ranges, origins) in &outputs {
             self.read_with(vertices, n * 16, |vertices| {
-                let mut with = |extras: &[u8]| {
-                    f(crate::vertex::Rows {
-                        vertices: bytemuck::cast_slice(vertices),
-                        extras: bytemuck::cast_slice(extras),
+                let vertices = records(vertices)?;
+                let mut rows = |extras: &[Extra]| {
+                    f(Rows {
+                        vertices,
+                        extras,
                         ranges,
                         origins,
                         first_vertex: 0,
                     })
                 };
                 match extras {
-                    Some(e) => self.read_with(e, n * 32, with)?,
-                    None => with(&[]),
+                    Some(e) => self.read_with(e, n * 32, |e| records(e).and_then(&mut rows))?,
+                    // Positions only: no extras buffer, and no bytes to cast.
+                    None => rows(&[]),
                 }
             })??;
         }
@@ -299,4 +301,14 @@ impl Gpu {
         kept.0.clear();
         kept.1.clear();
     }
+}
+
+/// Read-back bytes as records. An empty range has no address to align (`&[]`, or a batch
+/// without vertices), so it is no records rather than a cast that fails; a mapped range starts
+/// aligned to `wgpu::MAP_ALIGNMENT`, more than any record needs.
+fn records<T: bytemuck::Pod>(bytes: &[u8]) -> Result<&[T], Error> {
+    if bytes.is_empty() {
+        return Ok(&[]);
+    }
+    bytemuck::try_cast_slice(bytes).map_err(|e| Error::Gpu(format!("reading back records: {e}")))
 }

@@ -277,3 +277,26 @@ pub fn samples(c: &Curve) -> usize {
         other => panic!("not uniform: {other:?}"),
     }
 }
+
+/// A `.npy` file read back by hand: the header's dictionary text and the raw records.
+pub struct Npy {
+    /// The header's dictionary, as written.
+    pub dict: String,
+    /// The records.
+    pub data: Vec<u8>,
+}
+
+pub fn read_npy(path: &Path) -> Npy {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00", "magic and version 1.0");
+    let len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    assert_eq!((10 + len) % 64, 0, "header padded to 64 bytes");
+    let dict = std::str::from_utf8(&bytes[10..10 + len])
+        .unwrap()
+        .to_string();
+    assert!(dict.ends_with('\n'));
+    Npy {
+        dict,
+        data: bytes[10 + len..].to_vec(),
+    }
+}
