@@ -5,6 +5,7 @@ mod cli;
 
 use clap::{error::ErrorKind, Parser, Subcommand};
 use splinetess::{bench, output, Error};
+use std::io::IsTerminal;
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -57,11 +58,11 @@ fn run(command: Command, verbose: bool) -> Result<ExitCode, Error> {
         Command::Animate(args) => cli::animate::run(args, verbose),
         Command::Check(args) => cli::check::run(args),
         Command::Kinds => {
-            print!("{}", cli::kinds::kinds_table());
+            output::print(&cli::kinds::kinds_table())?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Schema => {
-            print!("{}", splinetess::scene::json_schema());
+            output::print(&splinetess::scene::json_schema())?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench(args) => cli::bench::run(args, verbose),
@@ -130,11 +131,21 @@ fn main() -> ExitCode {
     quiet_mesa();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
+        Err(e) if !e.use_stderr() && !std::io::stdout().is_terminal() => {
+            // --help and --version into a pipe or a file, which may fail like any output.
+            return match output::print(&e.render().to_string()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(err) => {
+                    eprintln!("splinetess: error: {err}");
+                    ExitCode::from(3)
+                }
+            };
+        }
         Err(e)
             if !e.use_stderr()
                 || e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand =>
         {
-            // --help, --version, and a bare command: clap's own text.
+            // On a terminal, and a bare command: clap's own text and colours.
             e.exit()
         }
         Err(e) => {

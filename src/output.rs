@@ -192,6 +192,29 @@ impl Write for Sink<'_> {
     }
 }
 
+/// Writes `text` to standard output and flushes it: a closed pipe or a full device is an error
+/// (the CLI's exit 3 and one line), never a panic as `print!` would give.
+pub fn print(text: &str) -> Result<(), Error> {
+    let mut out = io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(|source| Error::Write {
+            path: "standard output".into(),
+            source,
+        })
+}
+
+/// Whether `a` and `b` name one existing file, by identity (device and inode), so that
+/// symlinks, `./` and other spellings of the same file count: an output that is one of the
+/// command's inputs would destroy it.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
+}
+
 /// An I/O error inside a [`write()`] closure (the destination's name is filled in by [`write()`]).
 pub fn failed(source: io::Error) -> Error {
     Error::Write {

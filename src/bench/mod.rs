@@ -374,10 +374,10 @@ pub fn run(gpu: &Gpu, args: &BenchArgs) -> Result<Vec<Measurement>, Error> {
         cfg.curves = args.curves.unwrap_or(10_000);
         let rows = bench_frames(gpu, &cfg)?;
         if !args.json {
-            print_header();
+            print_header()?;
         }
         for m in &rows {
-            print_row(m, args.json);
+            print_row(m, args.json)?;
         }
         return Ok(rows);
     }
@@ -387,7 +387,7 @@ pub fn run(gpu: &Gpu, args: &BenchArgs) -> Result<Vec<Measurement>, Error> {
         vec![cfg.curves]
     };
     if !args.json {
-        print_header();
+        print_header()?;
     }
     let mut all = Vec::new();
     for n in sizes {
@@ -397,38 +397,41 @@ pub fn run(gpu: &Gpu, args: &BenchArgs) -> Result<Vec<Measurement>, Error> {
         };
         let rows = measure_all(gpu, &cfg, args.cpu_runs, args.no_cpu)?;
         for m in &rows {
-            print_row(m, args.json);
+            print_row(m, args.json)?;
         }
         all.extend(rows);
     }
     Ok(all)
 }
 
-fn print_header() {
-    println!(
-        "{:>19} {:>8} {:>9} {:>9} {:>9} {:>6} {:>6} {:>8} {:>7} {:>8}  timer/device",
-        "path",
-        "curves",
-        "vertices",
-        "ms",
-        "Mverts/s",
-        "GB/s",
-        "floor",
-        "pack ms",
-        "upload",
-        "readback",
-    );
+fn print_header() -> Result<(), Error> {
+    crate::output::print(&format!(
+        "{}\n",
+        format_args!(
+            "{:>19} {:>8} {:>9} {:>9} {:>9} {:>6} {:>6} {:>8} {:>7} {:>8}  timer/device",
+            "path",
+            "curves",
+            "vertices",
+            "ms",
+            "Mverts/s",
+            "GB/s",
+            "floor",
+            "pack ms",
+            "upload",
+            "readback",
+        )
+    ))
 }
 
 /// One row of the table, or one JSON line.
-fn print_row(m: &Measurement, json: bool) {
+fn print_row(m: &Measurement, json: bool) -> Result<(), Error> {
     if json {
-        println!("{}", serde_json::to_string(m).unwrap_or_default());
-        return;
+        let line = serde_json::to_string(m).unwrap_or_default();
+        return crate::output::print(&format!("{line}\n"));
     }
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.2}"));
-    println!(
-        "{:>19} {:>8} {:>9} {:>9.3} {:>9.1} {:>6.2} {:>6} {:>8} {:>7} {:>8}  {} {}",
+    crate::output::print(&format!(
+        "{:>19} {:>8} {:>9} {:>9.3} {:>9.1} {:>6.2} {:>6} {:>8} {:>7} {:>8}  {} {}\n",
         m.path,
         m.curves,
         m.vertices,
@@ -441,5 +444,5 @@ fn print_row(m: &Measurement, json: bool) {
         opt(m.readback_ms),
         m.timer,
         m.device
-    );
+    ))
 }

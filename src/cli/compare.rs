@@ -1,7 +1,7 @@
 //! `splinetess compare`: two images by the golden rule.
 
 use splinetess::compare::{self, MaxPixels, Tolerance};
-use splinetess::{io, Error};
+use splinetess::{io, output, Error};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -62,7 +62,7 @@ pub fn report(
         io::write_png(path, &c.difference)?;
         line = format!("{line}; difference image: {}", path.display());
     }
-    println!("{line}");
+    output::print(&format!("{line}\n"))?;
     Ok(ExitCode::from(if c.passed { 0 } else { 1 }))
 }
 
@@ -74,6 +74,16 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
         diff,
         tolerance,
     } = args;
+    if let Some(d) = diff.as_deref() {
+        for (input, what) in [(&actual, "image to check"), (&reference, "reference")] {
+            if output::same_file(d, input) {
+                return Err(Error::Usage(format!(
+                    "--diff {} is the {what}: the difference image would replace it",
+                    d.display()
+                )));
+            }
+        }
+    }
     let a = compare::read_image(&actual)?;
     let r = compare::read_image(&reference)?;
     let names = (actual.as_path(), reference.as_path());

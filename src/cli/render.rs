@@ -3,7 +3,7 @@
 use super::compare::{report, ToleranceArgs};
 use super::stages::{load_scene, write_render, Stages};
 use splinetess::compare;
-use splinetess::output::{Destination, Format};
+use splinetess::output::{self, Destination, Format};
 use splinetess::{io, legend, Error};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -69,6 +69,19 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
              beside it"
                 .into(),
         ));
+    }
+    if let Some(r) = expect.expect.as_deref() {
+        // The render and its difference image are written beside each other: neither may be
+        // the reference it is checked against, or a failed check would replace it.
+        let diff = compare::difference_path(&output);
+        for (path, what) in [(&output, "output"), (&diff, "difference image")] {
+            if output::same_file(path, r) {
+                return Err(Error::Usage(format!(
+                    "the {what} {} is the reference of --expect: the render would replace it",
+                    path.display()
+                )));
+            }
+        }
     }
     // Read before rendering: a bad reference fails fast, without a GPU.
     let reference = expect
