@@ -117,6 +117,7 @@ pub(crate) fn parse(text: &str) -> Result<Scene, Box<Partial>> {
             }],
         })
     };
+    let src = Source::new(text);
     let fields = match serde_json::from_str::<Fields>(text) {
         Ok(f) => f.0,
         // Not an object, or not JSON: one error, the old way.
@@ -138,7 +139,7 @@ pub(crate) fn parse(text: &str) -> Result<Scene, Box<Partial>> {
         };
         have_curves = true;
         for (i, c) in curves.iter().enumerate() {
-            match parse_curve(text, c, &format!("curves[{i}]")) {
+            match parse_curve(&src, c, &format!("curves[{i}]")) {
                 Ok(spec) => {
                     scene.curves.push(spec);
                     indices.push(i);
@@ -157,7 +158,7 @@ pub(crate) fn parse(text: &str) -> Result<Scene, Box<Partial>> {
         });
         doc.field(text, key, raw);
         doc.lit("}");
-        match doc.parse::<Scene>(text, "") {
+        match doc.parse::<Scene>(&src, "") {
             Ok(one) => merge_top(&mut scene, one),
             Err(p) => problems.push(p),
         }
@@ -176,7 +177,7 @@ pub(crate) fn parse(text: &str) -> Result<Scene, Box<Partial>> {
             |e| json_error(&e, String::new()),
         );
         if let SceneError::Json { line, column, .. } = &mut error {
-            (*line, *column) = line_column(text, text.trim_end().len());
+            (*line, *column) = src.line_column(text.trim_end().len());
         }
         problems.push(Problem {
             path: String::new(),
@@ -233,11 +234,11 @@ fn sort(problems: &mut [Problem]) {
 }
 
 /// One curve, or its first error of each field.
-fn parse_curve(text: &str, raw: &RawValue, path: &str) -> Result<CurveSpec, Vec<Problem>> {
+fn parse_curve(src: &Source, raw: &RawValue, path: &str) -> Result<CurveSpec, Vec<Problem>> {
     let whole = {
         let mut doc = Doc::default();
-        doc.raw(text, raw);
-        doc.parse::<CurveSpec>(text, path)
+        doc.raw(src.text, raw);
+        doc.parse::<CurveSpec>(src, path)
     };
     let whole = match whole {
         Ok(c) => return Ok(c),
@@ -248,7 +249,7 @@ fn parse_curve(text: &str, raw: &RawValue, path: &str) -> Result<CurveSpec, Vec<
     };
     let mut problems = Vec::new();
     for (key, value) in &fields.0 {
-        problems.extend(field_problems(text, path, key, value));
+        problems.extend(field_problems(src, path, key, value));
     }
     if problems.is_empty() {
         // A missing `kind` or `points`, a duplicate field.
@@ -259,7 +260,7 @@ fn parse_curve(text: &str, raw: &RawValue, path: &str) -> Result<CurveSpec, Vec<
 
 /// The errors of one field of a curve: tried alone beside placeholder `kind` and `points`; an
 /// array field element by element, dropping each bad element and trying again.
-fn field_problems(text: &str, path: &str, key: &str, value: &RawValue) -> Vec<Problem> {
+fn field_problems(src: &Source, path: &str, key: &str, value: &RawValue) -> Vec<Problem> {
     let build = |elements: Option<&[&RawValue]>| {
         let mut doc = Doc::default();
         doc.lit("{");
@@ -270,7 +271,7 @@ fn field_problems(text: &str, path: &str, key: &str, value: &RawValue) -> Vec<Pr
             doc.lit(r#""points":[],"#);
         }
         match elements {
-            None => doc.field(text, key, value),
+            None => doc.field(src.text, key, value),
             Some(list) => {
                 doc.lit(&serde_json::to_string(key).unwrap_or_default());
                 doc.lit(":[");
@@ -278,7 +279,7 @@ fn field_problems(text: &str, path: &str, key: &str, value: &RawValue) -> Vec<Pr
                     if i > 0 {
                         doc.lit(",");
                     }
-                    doc.raw(text, e);
+                    doc.raw(src.text, e);
                 }
                 doc.lit("]");
             }
@@ -286,7 +287,7 @@ fn field_problems(text: &str, path: &str, key: &str, value: &RawValue) -> Vec<Pr
         doc.lit("}");
         doc
     };
-    let first = match build(None).parse::<CurveSpec>(text, path) {
+    let first = match build(None).parse::<CurveSpec>(src, path) {
         Ok(_) => return vec![],
         Err(p) => p,
     };
@@ -297,7 +298,7 @@ fn field_problems(text: &str, path: &str, key: &str, value: &RawValue) -> Vec<Pr
     let mut found = Vec::new();
     let prefix = format!("{}[", join(path, key));
     while found.len() < MAX_PER_FIELD {
-        let p = match build(Some(&elements)).parse::<CurveSpec>(text, path) {
+        let p = match build(Some(&elements)).parse::<CurveSpec>(src, path) {
             Ok(_) => break,
             Err(p) => p,
         };
@@ -374,7 +375,7 @@ impl Doc {
 
     /// Deserialises the document; an error carries its path below `path` and its line and
     /// column in the file.
-    fn parse<T: DeserializeOwned>(&self, file: &str, path: &str) -> Result<T, Problem> {
+    fn parse<T: DeserializeOwned>(&self, file: &Source, path: &str) -> Result<T, Problem> {
         let mut de = serde_json::Deserializer::from_str(&self.text);
         let (inner, e) = match serde_path_to_error::deserialize::<_, T>(&mut de) {
             Ok(v) => return Ok(v),
@@ -390,7 +391,7 @@ impl Doc {
         let mut error = json_error(&e, full.clone());
         if let SceneError::Json { line, column, .. } = &mut error {
             let at = self.file_offset(offset_of(&self.text, e.line(), e.column()));
-            (*line, *column) = line_column(file, at);
+            (*line, *column) = file.line_column(at);
         }
         Err(Problem { path: full, error })
     }
@@ -421,15 +422,26 @@ fn offset_of(text: &str, line: usize, column: usize) -> usize {
     (start + column.saturating_sub(1)).min(text.len())
 }
 
-/// The 1-based line and column of byte offset `at` in `text`, as serde_json counts them.
-fn line_column(text: &str, at: usize) -> (usize, usize) {
-    let before = &text.as_bytes()[..at.min(text.len())];
-    let line = 1 + before.iter().filter(|&&b| b == b'\n').count();
-    let start = before
-        .iter()
-        .rposition(|&b| b == b'\n')
-        .map_or(0, |i| i + 1);
-    (line, at - start + 1)
+/// The scene file with the byte offset of each line's start, found once: every problem's line
+/// and column is then a binary search, so a file of many bad curves is checked in linear time.
+struct Source<'a> {
+    text: &'a str,
+    line_starts: Vec<usize>,
+}
+
+impl<'a> Source<'a> {
+    fn new(text: &'a str) -> Source<'a> {
+        let breaks = text.bytes().enumerate().filter(|&(_, b)| b == b'\n');
+        let line_starts = std::iter::once(0).chain(breaks.map(|(i, _)| i + 1)).collect();
+        Source { text, line_starts }
+    }
+
+    /// The 1-based line and column of byte offset `at`, as serde_json counts them.
+    fn line_column(&self, at: usize) -> (usize, usize) {
+        let at = at.min(self.text.len());
+        let line = self.line_starts.partition_point(|&s| s <= at);
+        (line, at - self.line_starts[line - 1] + 1)
+    }
 }
 
 /// An object's fields in the file's order, each value a slice of the file.
