@@ -432,7 +432,9 @@ struct Source<'a> {
 impl<'a> Source<'a> {
     fn new(text: &'a str) -> Source<'a> {
         let breaks = text.bytes().enumerate().filter(|&(_, b)| b == b'\n');
-        let line_starts = std::iter::once(0).chain(breaks.map(|(i, _)| i + 1)).collect();
+        let line_starts = std::iter::once(0)
+            .chain(breaks.map(|(i, _)| i + 1))
+            .collect();
         Source { text, line_starts }
     }
 
