@@ -188,17 +188,8 @@ fn tessellate_to(scene: &Path, out: &Path, extra: &[&str]) {
 
 #[test]
 fn npy_holds_the_csv_values_with_named_fields() {
-    let scene = tmp("npy-scene.json");
-    let o = bin()
-        .args(["random-scene", "--curves", "40", "--seed", "5", "-o"])
-        .arg(&scene)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
-    let mut backends = vec!["cpu"];
-    if common::gpu().is_some() {
-        backends.push("gpu");
-    }
+    let scene = common::random_scene_file("npy-scene.json", 40, 5);
+    let backends = common::backends();
     for backend in backends {
         let (csv, npy) = (tmp("v.csv"), tmp("v.npy"));
         tessellate_to(&scene, &csv, &["--backend", backend]);

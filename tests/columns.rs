@@ -66,17 +66,8 @@ fn subsets() -> Vec<Vec<&'static str>> {
 
 #[test]
 fn every_column_subset_holds_the_full_files_values() {
-    let scene = tmp("columns-scene.json");
-    let o = bin()
-        .args(["random-scene", "--curves", "30", "--seed", "11", "-o"])
-        .arg(&scene)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
-    let mut backends = vec!["cpu"];
-    if common::gpu().is_some() {
-        backends.push("gpu");
-    }
+    let scene = common::random_scene_file("columns-scene.json", 30, 11);
+    let backends = common::backends();
     for backend in backends {
         let (full_csv, full_npy) = (tmp("columns-full.csv"), tmp("columns-full.npy"));
         tessellate(&scene, &full_csv, backend, None);

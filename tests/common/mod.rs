@@ -300,3 +300,29 @@ pub fn read_npy(path: &Path) -> Npy {
         data: bytes[10 + len..].to_vec(),
     }
 }
+
+/// A scene of `curves` random curves (`splinetess random-scene`) written to `name` in this test
+/// binary's folder.
+pub fn random_scene_file(name: &str, curves: usize, seed: u64) -> PathBuf {
+    let scene = tmp(name);
+    let o = run([
+        "random-scene".to_string(),
+        "--curves".into(),
+        curves.to_string(),
+        "--seed".into(),
+        seed.to_string(),
+        "-o".into(),
+        scene.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    scene
+}
+
+/// The tessellation backends this machine can run: `cpu`, and `gpu` where there is an adapter.
+pub fn backends() -> Vec<&'static str> {
+    let mut backends = vec!["cpu"];
+    if gpu().is_some() {
+        backends.push("gpu");
+    }
+    backends
+}
