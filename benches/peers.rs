@@ -37,6 +37,7 @@ fn row(path: &str, cfg: &BenchConfig, vertices: usize, ms: f64, device: &str) ->
     Measurement {
         path: path.into(),
         kind: cfg.kind.to_string(),
+        alpha: cfg.alpha,
         curves: cfg.curves,
         vertices,
         ms,

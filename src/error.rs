@@ -200,6 +200,22 @@ pub enum SceneError {
         /// Kind.
         kind: KindName,
     },
+    /// An `alpha` outside `[0, 1]` (or not a number).
+    #[error("curve {curve}: alpha must be a number in [0, 1] (0 uniform, 0.5 centripetal, 1 chordal), got {value}")]
+    Alpha {
+        /// Curve index.
+        curve: usize,
+        /// Value given.
+        value: f64,
+    },
+    /// `alpha` on a kind whose tangents do not come from knot spacings.
+    #[error("curve {curve}: `alpha` does not apply to kind {kind}, which has no knot spacing (alpha sets the knot intervals |p_{{j+1}} − p_j|^α of catmull-rom, cardinal and kochanek-bartels)")]
+    AlphaNotForKind {
+        /// Curve index.
+        curve: usize,
+        /// Kind.
+        kind: KindName,
+    },
     /// An end condition the kind does not have.
     #[error("curve {curve}: ends '{}' does not apply to kind {kind} (valid: {valid})", ends.as_str())]
     EndsNotForKind {
@@ -321,6 +337,74 @@ pub enum SceneError {
     },
 }
 
+/// A file of another tool (GPX, glTF, CSV, GeoJSON) that cannot become a scene: the user's
+/// input, exit code 2. `path` is the file as named.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum ImportError {
+    /// The file does not parse as its format.
+    #[error("{path}: not a valid {format} file: {why}")]
+    Syntax {
+        /// The file.
+        path: String,
+        /// "GPX", "glTF", "CSV", "GeoJSON".
+        format: &'static str,
+        /// The parser's reason.
+        why: String,
+    },
+    /// Nothing in the file becomes a curve.
+    #[error("{path}: {what}")]
+    Empty {
+        /// The file.
+        path: String,
+        /// What is missing, in words ("no track or route with two or more points").
+        what: String,
+    },
+    /// A column the table needs is not in its header.
+    #[error(
+        "{path}: no column `{name}` for {role} (the header has: {found}); name it with --{flag}"
+    )]
+    MissingColumn {
+        /// The file.
+        path: String,
+        /// x, y, z, t or id.
+        role: &'static str,
+        /// The name looked for (or the names, `x`/`lon`/…).
+        name: String,
+        /// The header's names.
+        found: String,
+        /// The flag that names it.
+        flag: &'static str,
+    },
+    /// A latitude or longitude out of range (or not a number).
+    #[error("{path}: {place}: {what} {value}° is outside [{min}, {max}]")]
+    Degrees {
+        /// The file.
+        path: String,
+        /// Where (row, feature, point).
+        place: String,
+        /// "latitude" or "longitude".
+        what: &'static str,
+        /// The value.
+        value: f64,
+        /// Smallest accepted.
+        min: f64,
+        /// Largest accepted.
+        max: f64,
+    },
+    /// Anything else wrong at one place of the file: a value that is not a number, times
+    /// that go back, a glTF channel whose counts do not match.
+    #[error("{path}: {place}: {why}")]
+    At {
+        /// The file.
+        path: String,
+        /// Where, in the format's terms (`row 12, column lat`, `animations[0].channels[1]`).
+        place: String,
+        /// What is wrong.
+        why: String,
+    },
+}
+
 /// Any failure of the library.
 #[derive(Debug, Error)]
 #[non_exhaustive]
@@ -328,6 +412,9 @@ pub enum Error {
     /// Bad input.
     #[error(transparent)]
     Scene(#[from] SceneError),
+    /// A file of another tool that cannot become a scene.
+    #[error(transparent)]
+    Import(#[from] ImportError),
     /// No adapter could be created.
     #[error("no GPU adapter found (tried: {tried}); on Debian/Ubuntu install lavapipe with `apt-get install mesa-vulkan-drivers`")]
     NoAdapter {
@@ -389,6 +476,7 @@ impl Error {
         matches!(
             self,
             Error::Scene(_)
+                | Error::Import(_)
                 | Error::Read { .. }
                 | Error::Usage(_)
                 | Error::Decode { .. }

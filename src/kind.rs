@@ -123,11 +123,13 @@ impl KindName {
         }
     }
 
-    /// Whether `times` (non-uniform keyframe times) apply: the interpolating cubic kinds.
+    /// Whether `times` (non-uniform keyframe times) apply: the interpolating cubic kinds and
+    /// `linear` (a polyline keyed in time, each segment at constant velocity).
     pub fn takes_times(self) -> bool {
         matches!(
             self,
-            KindName::Hermite
+            KindName::Linear
+                | KindName::Hermite
                 | KindName::Cardinal
                 | KindName::CatmullRom
                 | KindName::KochanekBartels

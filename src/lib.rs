@@ -12,17 +12,21 @@ pub mod error;
 pub mod kind;
 pub mod origin;
 pub mod parallel;
+pub mod raster;
 pub mod style;
 pub mod text;
 pub mod vertex;
 
 pub mod scene;
 
+pub mod import;
+
 pub mod batch;
 pub mod cpu;
 pub mod lower;
 pub mod plan;
 
+pub mod picture;
 pub mod random;
 pub mod view;
 
@@ -37,7 +41,7 @@ pub mod bench;
 pub mod plot;
 
 pub use batch::Batch;
-pub use error::{Error, SceneError};
+pub use error::{Error, ImportError, SceneError};
 /// The glam this crate is built on (0.30): `Mat4` for [`gpu::FrameUniform::new`], `DVec3` for
 /// [`Curve`] points.
 pub use glam;

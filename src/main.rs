@@ -39,6 +39,9 @@ enum Command {
     /// Validate scene files without a GPU: every problem, one per line on stdout as
     /// `FILE: PATH: message`; exit 2 if any, 0 and nothing printed when all are valid.
     Check(cli::check::Args),
+    /// Write the scene JSON that a GPX, glTF, CSV or GeoJSON file becomes (standard output by
+    /// default); render, tessellate, animate and check read these files directly too.
+    Import(cli::import::Args),
     /// Print the JSON Schema (draft 2020-12) of the scene format.
     Schema,
     /// List the curve kinds with their end conditions and the points each needs.
@@ -57,6 +60,7 @@ fn run(command: Command, verbose: bool) -> Result<ExitCode, Error> {
         Command::PlotBasis(args) => cli::plot_basis::run(args, verbose),
         Command::Animate(args) => cli::animate::run(args, verbose),
         Command::Check(args) => cli::check::run(args),
+        Command::Import(args) => cli::import::run(args),
         Command::Kinds => {
             output::print(&cli::kinds::kinds_table())?;
             Ok(ExitCode::SUCCESS)

@@ -4,11 +4,11 @@
 //! everything but the arithmetic, which the agreement tests compare.
 //!
 //! Kinds with a global solve (natural) or per-joint parameters (Kochanek-Bartels `tcb` per point,
-//! any `times`) are lowered to *per-segment Hermite data*: four control values
-//! `(p_i, v_i, p_{i+1}, w_{i+1})` per segment with the Hermite basis, tangents in units of the
-//! segment parameter `u`.
+//! any `times`, a non-uniform knot spacing `alpha`) are lowered to *per-segment Hermite data*:
+//! four control values `(p_i, v_i, p_{i+1}, w_{i+1})` per segment with the Hermite basis,
+//! tangents in units of the segment parameter `u`.
 
-use crate::kind::{control_array, tcb_weights, window_points, Basis, Ends, KindName, HERMITE};
+use crate::kind::{control_array, tcb_weights, window_points, Basis, Ends, KindName, Tcb, HERMITE};
 use crate::scene::{Curve, Sampling, Spacing};
 use glam::DVec3;
 
@@ -178,11 +178,6 @@ impl Plan {
     }
 }
 
-/// Window of four consecutive values, one per segment, with the curve's `ends`.
-fn windows<T: Copy>(items: &[T], segments: usize) -> impl Iterator<Item = [T; 4]> + '_ {
-    (0..segments).map(move |i| [items[i], items[i + 1], items[i + 2], items[i + 3]])
-}
-
 /// Keyframe times of the window chain, extended like [`window_points`]: phantom times
 /// `2t_0 − t_1`, `2t_{n−1} − t_{n−2}` for `extend`; for `closed`, `times` has n+1 entries (the
 /// last is the return to `p_0`) and the period `P = t_n − t_0` wraps the neighbours.
@@ -204,6 +199,62 @@ fn window_times(times: &[f64], ends: Ends) -> Vec<f64> {
         }
         _ => times.to_vec(),
     }
+}
+
+/// Share of the mean chord below which a chord counts as this long in [`knot_spacings`].
+pub const MIN_CHORD: f64 = 1e-6;
+
+/// Knot intervals `Δ_j` of a window chain `w` (the points with `extend`'s phantoms or `closed`'s
+/// wrapped neighbours) for the exponent `alpha`: `Δ_j = max(|w_{j+1} − w_j|, ε·L̄)^α` with
+/// `L̄` the mean chord of the chain and `ε` = [`MIN_CHORD`]. `α = 0` gives the uniform
+/// `Δ_j = 1`, `½` centripetal, `1` chordal. The floor is the rule for coincident points: a
+/// zero chord counts as `ε·L̄` long, so no interval is zero and no tangent NaN (the curve stands
+/// still across such a segment). Where the floor is zero (every point the same, or a chain so
+/// small that `ε·L̄` underflows), the intervals are uniform.
+pub fn knot_spacings(w: &[DVec3], alpha: f64) -> Vec<f64> {
+    let chords: Vec<f64> = w.windows(2).map(|p| (p[1] - p[0]).length()).collect();
+    let mean = chords.iter().sum::<f64>() / chords.len().max(1) as f64;
+    let floor = MIN_CHORD * mean;
+    if alpha == 0.0 || floor.powf(alpha) <= 0.0 {
+        return vec![1.0; chords.len()];
+    }
+    chords.iter().map(|c| c.max(floor).powf(alpha)).collect()
+}
+
+/// Hermite data `(p_1, v_1, p_2, w_2)` of the cardinal-family segment `p_1 → p_2` of the window
+/// `g = (p_0, p_1, p_2, p_3)`, with knot intervals `k = (Δ_0, Δ_1, Δ_2)` ([`knot_spacings`]),
+/// the intervals `h` the tangents are scaled to (the keys' `t_{j+1} − t_j` with `times`, else
+/// `h = k`), and the tension, bias and continuity of the joints at `p_1` (`start`) and `p_2`
+/// (`end`), whose weights `A, B` and `C, D` are [`tcb_weights`]':
+///
+/// ```text
+/// v_1 = (A·(Δ_1/Δ_0)·(p_1 − p_0) + B·(Δ_0/Δ_1)·(p_2 − p_1)) · 2h_1/(h_0 + h_1)
+/// w_2 = (C·(Δ_2/Δ_1)·(p_2 − p_1) + D·(Δ_1/Δ_2)·(p_3 − p_2)) · 2h_1/(h_1 + h_2)
+/// ```
+///
+/// Uniform knots (`Δ = 1`, α = 0) give the lecture's tangents `A(p_1 − p_0) + B(p_2 − p_1)`,
+/// scaled by Kochanek–Bartels' adjustment for uneven keys. With `h = Δ` and `t = b = c = 0`,
+/// `v_1 = Δ_1·m_1` where `m_1 = (Δ_1·s_0 + Δ_0·s_1)/(Δ_0 + Δ_1)`, `s_j = (p_{j+1} − p_j)/Δ_j`, is
+/// the derivative at `t_1` of the Barry–Goldman cubic on the knots `t_{j+1} = t_j + Δ_j` (so
+/// the segment is that cubic, reparametrised to `u = (t − t_1)/Δ_1`); tension, bias and
+/// continuity weight the two chord slopes as in the uniform case (the non-uniform
+/// Kochanek–Bartels tangent `(1−t)((1+b)(1∓c)·Δ_1·s_0 + (1−b)(1±c)·Δ_0·s_1)/(Δ_0 + Δ_1)`),
+/// and each tangent is scaled by its own segment's interval `Δ_1`. With `times` the velocity
+/// `dp/dt` at a joint is the same from both sides (C¹ in time when `c = 0`), and keys spaced as
+/// the knots give the Barry–Goldman curve in time.
+pub fn knot_segment(g: [DVec3; 4], k: [f64; 3], h: [f64; 3], start: Tcb, end: Tcb) -> [DVec3; 4] {
+    let [a, b, _, _] = tcb_weights(start);
+    let [_, _, c, d] = tcb_weights(end);
+    let [k0, k1, k2] = k;
+    let out = a * (k1 / k0) * (g[1] - g[0]) + b * (k0 / k1) * (g[2] - g[1]);
+    let inc = c * (k2 / k1) * (g[2] - g[1]) + d * (k1 / k2) * (g[3] - g[2]);
+    let [h0, h1, h2] = h;
+    [
+        g[1],
+        out * (2.0 * h1 / (h0 + h1)),
+        g[2],
+        inc * (2.0 * h1 / (h1 + h2)),
+    ]
 }
 
 /// Per-segment Hermite control array `(p_i, v_i, p_{i+1}, w_{i+1})`, stride 4.
@@ -427,6 +478,22 @@ impl Plan {
                 });
                 (form, control, segments, timing)
             }
+            KindName::Linear if times.is_some() => {
+                // Each segment `p_i → p_{i+1}` as the Hermite cubic whose tangents (in u) are
+                // both the chord: `p(u) = p_i + u·(p_{i+1} − p_i)` exactly, `u = (t − t_i)/h_i`.
+                let t = times.unwrap_or_default();
+                let segments = if c.ends == Ends::Closed { n } else { n - 1 };
+                let segs: Vec<[DVec3; 4]> = (0..segments)
+                    .map(|i| {
+                        let (a, b) = (c.points[i], c.points[(i + 1) % n]);
+                        [a, b - a, b, b - a]
+                    })
+                    .collect();
+                let (form, control) = hermite_segments(&segs);
+                let timing: Vec<[f64; 2]> =
+                    (0..segments).map(|i| [t[i], t[i + 1] - t[i]]).collect();
+                (form, control, segments, Some(timing))
+            }
             KindName::Hermite if times.is_some() => {
                 let t = times.unwrap_or_default();
                 let segments = if c.ends == Ends::Closed { n } else { n - 1 };
@@ -448,38 +515,30 @@ impl Plan {
                 (form, control, segments, Some(timing))
             }
             KindName::Cardinal | KindName::CatmullRom | KindName::KochanekBartels
-                if times.is_some() || c.tcb.len() > 1 =>
+                if times.is_some() || c.tcb.len() > 1 || c.alpha != 0.0 =>
             {
                 let w = window_points(&c.points, c.ends);
                 let segments = w.len() - 3;
-                let tau = match times {
-                    Some(t) => window_times(t, c.ends),
-                    None => (0..w.len()).map(|i| i as f64).collect(),
+                let knots = knot_spacings(&w, c.alpha);
+                let tau = times.map(|t| window_times(t, c.ends));
+                // Intervals that the tangents are scaled to: the keys', else the knots'.
+                let spans: Vec<f64> = match &tau {
+                    Some(t) => t.windows(2).map(|t| t[1] - t[0]).collect(),
+                    None => knots.clone(),
                 };
                 // Segment i runs from point j0 = i (+1 when open) to the next point.
                 let offset = usize::from(c.ends == Ends::Open);
                 let tcb = |j: usize| c.tcb[if c.tcb.len() > 1 { j % n } else { 0 }];
-                let segs: Vec<[DVec3; 4]> = windows(&w, segments)
-                    .zip(windows(&tau, segments))
-                    .enumerate()
-                    .map(|(i, (g, t))| {
-                        let [a, b, _, _] = tcb_weights(tcb(i + offset));
-                        let [_, _, cc, d] = tcb_weights(tcb(i + offset + 1));
-                        let out = a * (g[1] - g[0]) + b * (g[2] - g[1]);
-                        let inc = cc * (g[2] - g[1]) + d * (g[3] - g[2]);
-                        // Kochanek–Bartels' adjustment for uneven key spacing: scale each
-                        // tangent by 2Δ_i / (Δ_neighbour + Δ_i), so that velocity stays C¹.
-                        let (h0, h1, h2) = (t[1] - t[0], t[2] - t[1], t[3] - t[2]);
-                        [
-                            g[1],
-                            out * (2.0 * h1 / (h0 + h1)),
-                            g[2],
-                            inc * (2.0 * h1 / (h1 + h2)),
-                        ]
+                let segs: Vec<[DVec3; 4]> = (0..segments)
+                    .map(|i| {
+                        let g = [w[i], w[i + 1], w[i + 2], w[i + 3]];
+                        let k = [knots[i], knots[i + 1], knots[i + 2]];
+                        let h = [spans[i], spans[i + 1], spans[i + 2]];
+                        knot_segment(g, k, h, tcb(i + offset), tcb(i + offset + 1))
                     })
                     .collect();
                 let (form, control) = hermite_segments(&segs);
-                let timing = times.map(|_| {
+                let timing = tau.map(|tau| {
                     (0..segments)
                         .map(|i| [tau[i + 1], tau[i + 2] - tau[i + 1]])
                         .collect()

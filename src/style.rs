@@ -56,6 +56,29 @@ pub enum Cap {
     Round,
 }
 
+/// Which windings of a fill's contours are inside.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum FillRule {
+    /// Any winding but zero (the default; strokes always use it).
+    #[default]
+    Nonzero,
+    /// Odd windings: contours inside contours make holes whichever way they run.
+    Evenodd,
+}
+
+/// The fill of a curve: the inside of its polyline (closed by a straight line from its last
+/// vertex to its first), drawn under its stroke.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fill {
+    /// Straight sRGB RGBA.
+    pub color: [f32; 4],
+    /// The rule.
+    pub rule: FillRule,
+}
+
 /// A named colour map for colour by speed.
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
@@ -242,6 +265,14 @@ pub struct Style {
     pub marker_size: f64,
     /// Draw the control polygon (a 1-px line through the control points, beneath the curve).
     pub control_polygon: bool,
+    /// The fill, if any.
+    pub fill: Option<Fill>,
+    /// Curves with the same group are filled as one shape (their contours together, by the
+    /// rule): the group's fill, rule and place in the painting order are those of its first
+    /// curve with a fill.
+    pub fill_group: Option<i64>,
+    /// Draw the stroke (false: `stroke: "none"`, a fill alone).
+    pub stroke: bool,
 }
 
 /// Colour of control polygons.
@@ -263,6 +294,9 @@ impl Default for Style {
             markers: Markers::None,
             marker_size: DEFAULT_MARKER_SIZE,
             control_polygon: false,
+            fill: None,
+            fill_group: None,
+            stroke: true,
         }
     }
 }

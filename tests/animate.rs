@@ -39,12 +39,15 @@ fn timed(rng: &mut Rng, kind: KindName) -> Option<Curve> {
     if !kind.takes_times() {
         return None;
     }
-    loop {
+    // Random curves of some kinds that take times never have them (linear: random scenes
+    // stay as they were before linear took times).
+    for _ in 0..200 {
         let spec = random_curve(rng, kind, [0.0, 0.0], 50.0);
         if spec.times.is_some() {
             return Some(spec.validate(0).expect("random curves are valid"));
         }
     }
+    None
 }
 
 #[test]

@@ -71,7 +71,7 @@ fn json_rows_cover_floors_kernels_and_cpu_paths_with_floor_fractions() {
 
 #[test]
 fn options_that_cannot_be_honoured_are_refused() {
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 8] = [
         (&["--curves", "0"], "--curves must be at least 1"),
         (&["--runs", "0"], "--runs"),
         (&["--kind", "bezier", "--points", "8"], "3k+1 points"),
@@ -81,6 +81,11 @@ fn options_that_cannot_be_honoured_are_refused() {
             "3k points",
         ),
         (&["--samples", "0"], "--samples must be 1 to"),
+        (
+            &["--kind", "bspline", "--alpha", "0.5"],
+            "--alpha applies to catmull-rom, cardinal and kochanek-bartels",
+        ),
+        (&["--alpha", "1.5"], "--alpha must be in [0, 1]"),
     ];
     for (args, needle) in cases {
         let o = bench(args);
@@ -98,6 +103,47 @@ fn options_that_cannot_be_honoured_are_refused() {
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(stderr(&o).contains(needle), "{args:?}");
     }
+}
+
+/// `--alpha`: the knot-spaced batch, and the same points with uniform knots in the same run.
+#[test]
+fn alpha_rows_stand_beside_uniform_rows() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let o = bench(&[
+        "--curves",
+        "300",
+        "--runs",
+        "2",
+        "--cpu-runs",
+        "1",
+        "--json",
+        "--alpha",
+        "0.5",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows: Vec<serde_json::Value> = stdout(&o)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let alpha = |path: &str| {
+        let r = rows.iter().find(|r| r["path"] == path);
+        r.unwrap_or_else(|| panic!("no {path}"))["alpha"].as_f64()
+    };
+    for (path, want) in [
+        ("gpu", 0.5),
+        ("gpu-uniform", 0.0),
+        ("gpu-e2e", 0.5),
+        ("gpu-e2e-uniform", 0.0),
+        ("cpu-fast-1", 0.5),
+        ("cpu-fast-1-uniform", 0.0),
+    ] {
+        assert_eq!(alpha(path), Some(want), "{path}");
+    }
+    let n = rows[0]["vertices"].as_u64();
+    assert!(rows.iter().all(|r| r["vertices"].as_u64() == n));
+    assert!(rows.iter().all(|r| r["floor_fraction"].as_f64().is_some()));
 }
 
 #[test]

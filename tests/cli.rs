@@ -570,7 +570,8 @@ fn kinds_lists_ends_and_point_rules() {
             vec![
                 l[..22].trim().to_string(),
                 l[23..31].trim().to_string(),
-                l[32..].to_string(),
+                l.get(32..59).unwrap_or(&l[32..]).trim().to_string(),
+                l.get(60..).unwrap_or("").to_string(),
             ]
         })
         .collect();
@@ -595,6 +596,17 @@ fn kinds_lists_ends_and_point_rules() {
     assert_eq!(find("lagrange", "open"), "2 to 24 (default)");
     assert_eq!(find("quadratic", "open"), "2k+1, at least 3 (default)");
     assert_eq!(find("linear", "closed"), "at least 3");
+    let params = |kind: &str| {
+        let row = rows.iter().find(|r| r[0] == kind).unwrap();
+        row[3].clone()
+    };
+    assert_eq!(
+        params("catmull-rom"),
+        "alpha (0 uniform, 0.5 centripetal, 1 chordal)"
+    );
+    assert_eq!(params("cardinal"), "tension, bias, alpha");
+    assert!(params("kochanek-bartels").ends_with("alpha"));
+    assert_eq!(params("bspline"), "");
     // Every kind, each of its end conditions once.
     for kind in splinetess::KindName::ALL {
         for ends in kind.ends() {

@@ -18,7 +18,9 @@ fn a_100_mb_scene_renders_within_bounded_memory() {
         return;
     }
     let path = common::tmp("scene-100mb.json");
-    // 5 000 polylines of 1 000 points: about 100 MB of JSON.
+    // 5 000 random walks of 1 000 points, steps of about a pixel: about 100 MB of JSON. (Long
+    // random segments crossing the whole picture a thousand times per curve would time the
+    // scan converter, which costs 16 crossings per pixel of every edge's height, not memory.)
     let mut rng = splinetess::random::Rng::new(71);
     let mut f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
     write!(f, r#"{{"width": 256, "height": 256, "curves": ["#).unwrap();
@@ -31,15 +33,12 @@ fn a_100_mb_scene_renders_within_bounded_memory() {
             r#"{{"kind": "linear", "samples_per_segment": 1, "points": ["#
         )
         .unwrap();
+        let (mut x, mut y) = (rng.range(0.0, 1000.0), rng.range(0.0, 1000.0));
         for p in 0..1000 {
             let sep = if p > 0 { "," } else { "" };
-            write!(
-                f,
-                "{sep}[{:.6},{:.6}]",
-                rng.range(0.0, 1000.0),
-                rng.range(0.0, 1000.0)
-            )
-            .unwrap();
+            write!(f, "{sep}[{x:.6},{y:.6}]").unwrap();
+            x = (x + rng.range(-4.0, 4.0)).clamp(0.0, 1000.0);
+            y = (y + rng.range(-4.0, 4.0)).clamp(0.0, 1000.0);
         }
         write!(f, "]}}").unwrap();
     }
@@ -71,7 +70,7 @@ fn a_100_mb_scene_renders_within_bounded_memory() {
     assert!(status.success(), "render of the 100 MB scene failed");
     let img = common::read_png(&out);
     assert_eq!(img.dimensions(), (256, 256));
-    // 5 million random segments cover the picture inside the 5 % margin (232² ≈ 54 000 pixels).
+    // 5 000 walks cover most of the picture inside the 5 % margin (232² ≈ 54 000 pixels).
     let bg = [16, 16, 24, 255];
     assert!(common::lit(&img, bg) > 50_000);
     eprintln!("100 MB scene: peak resident memory {} MB", peak >> 20);

@@ -42,6 +42,8 @@ pub struct BenchConfig {
     pub seed: u64,
     /// Derivatives and arc length too (48 bytes per vertex instead of 16).
     pub extras: bool,
+    /// Knot-spacing exponent of cardinal-family curves (0: uniform).
+    pub alpha: f64,
 }
 
 impl Default for BenchConfig {
@@ -56,6 +58,7 @@ impl Default for BenchConfig {
             warmup: 3,
             seed: 1,
             extras: false,
+            alpha: 0.0,
         }
     }
 }
@@ -84,6 +87,8 @@ pub struct Measurement {
     pub path: String,
     /// Kind measured.
     pub kind: String,
+    /// Its knot-spacing exponent (`--alpha`; 0 uniform).
+    pub alpha: f64,
     /// Curves.
     pub curves: usize,
     /// Vertices produced per run.
@@ -138,6 +143,9 @@ pub fn random_curves(cfg: &BenchConfig) -> Result<Vec<Curve>, Error> {
                 spec.ends = Some(Ends::Natural);
             }
             spec.samples_per_segment = Some(cfg.samples);
+            if cfg.alpha != 0.0 {
+                spec.alpha = Some(cfg.alpha);
+            }
             Ok(spec.validate(i)?)
         })
         .collect()
@@ -192,6 +200,7 @@ fn finish(path: String, cfg: &BenchConfig, vertices: usize, ms: f64) -> Measurem
     Measurement {
         path,
         kind: cfg.kind.to_string(),
+        alpha: cfg.alpha,
         curves: cfg.curves,
         vertices,
         ms,
@@ -251,6 +260,11 @@ pub struct BenchArgs {
     /// time per frame and the frame time at 1920 × 1080 (line strips, strokes, strokes + MSAA 4).
     #[arg(long, conflicts_with_all = ["sweep", "derivatives"])]
     pub frames: bool,
+    /// Knot spacing of catmull-rom, cardinal and kochanek-bartels curves (0.5 centripetal, 1
+    /// chordal); the same points with uniform knots are measured in the same run beside them
+    /// (rows ending in `-uniform`).
+    #[arg(long, conflicts_with = "frames")]
+    pub alpha: Option<f64>,
 }
 
 impl BenchArgs {
@@ -292,7 +306,24 @@ impl BenchArgs {
                 self.kind
             ));
         }
+        let cardinal = matches!(
+            self.kind,
+            KindName::CatmullRom | KindName::Cardinal | KindName::KochanekBartels
+        );
+        let alpha = match self.alpha {
+            Some(_) if !cardinal => {
+                return usage(format!(
+                    "bench: --alpha applies to catmull-rom, cardinal and kochanek-bartels, not --kind {}",
+                    self.kind
+                ))
+            }
+            Some(a) if !(0.0..=1.0).contains(&a) => {
+                return usage(format!("bench: --alpha must be in [0, 1], not {a}"))
+            }
+            a => a.unwrap_or(0.0),
+        };
         Ok(BenchConfig {
+            alpha,
             curves: self.curves.unwrap_or(BenchConfig::default().curves),
             points: n,
             samples: self.samples,
@@ -326,14 +357,31 @@ pub fn measure_all(
         cfg,
         Some(crate::gpu::Variant::GENERAL),
     )?);
-    rows.push(bench_gpu_e2e(
-        gpu,
-        &set,
-        &BenchConfig {
-            runs: cpu_runs,
-            ..cfg.clone()
-        },
-    )?);
+    let e2e = BenchConfig {
+        runs: cpu_runs,
+        ..cfg.clone()
+    };
+    rows.push(bench_gpu_e2e(gpu, &set, &e2e)?);
+    // With `--alpha`, the same points with uniform knots beside the kernel and end to end.
+    let uniform: Vec<Curve> = set
+        .iter()
+        .map(|c| Curve {
+            alpha: 0.0,
+            ..c.clone()
+        })
+        .collect();
+    let flat = |c: &BenchConfig| BenchConfig {
+        alpha: 0.0,
+        ..c.clone()
+    };
+    let renamed = |mut m: Measurement| {
+        m.path.push_str("-uniform");
+        m
+    };
+    if cfg.alpha != 0.0 {
+        rows.push(renamed(bench_gpu(gpu, &uniform, &flat(cfg))?));
+        rows.push(renamed(bench_gpu_e2e(gpu, &uniform, &flat(&e2e))?));
+    }
     if !no_cpu {
         let threads = crate::parallel::threads();
         let cpu_cfg = BenchConfig {
@@ -358,6 +406,12 @@ pub fn measure_all(
             for fast in [false, true] {
                 for &t in &counts {
                     rows.extend(bench_cpu(&set, t, fast, &cpu_cfg));
+                }
+            }
+            if cfg.alpha != 0.0 {
+                for &t in &counts {
+                    let m = bench_cpu(&uniform, t, true, &flat(&cpu_cfg));
+                    rows.extend(m.into_iter().map(renamed));
                 }
             }
         }

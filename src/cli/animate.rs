@@ -1,5 +1,6 @@
 //! `splinetess animate`: the movers of a scene's curves as a GIF or APNG.
 
+use super::import::ImportArgs;
 use super::stages::Stages;
 use splinetess::output::{Destination, Format};
 use splinetess::Error;
@@ -11,6 +12,8 @@ use std::process::ExitCode;
 pub struct Args {
     /// Scene JSON file (curves with a `mover`).
     pub scene: PathBuf,
+    #[command(flatten)]
+    pub import: ImportArgs,
     /// Output, `.gif` or `.png` (`-`: standard output).
     #[arg(short, long)]
     pub output: PathBuf,
@@ -32,6 +35,7 @@ pub struct Args {
 pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     let Args {
         scene,
+        import,
         output,
         format,
         fps,
@@ -45,7 +49,7 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     };
     let stages = Stages { verbose };
     let gpu = stages.gpu_soon();
-    let scene = stages.scene(Some(&scene))?;
+    let scene = stages.scene(Some(&scene), &import)?;
     let times = splinetess::anim::frame_times(&scene, fps, duration)?;
     let gpu = gpu.wait()?;
     let frames = times.len();

@@ -1,5 +1,6 @@
 //! `splinetess check`: every problem of scene files, without a GPU.
 
+use super::import::ImportArgs;
 use splinetess::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -10,6 +11,8 @@ pub struct Args {
     /// Scene JSON files.
     #[arg(required = true)]
     pub scenes: Vec<PathBuf>,
+    #[command(flatten)]
+    pub import: ImportArgs,
 }
 
 /// `splinetess check`: each file's problems on stdout, a count on stderr, exit 2 if any.
@@ -18,12 +21,32 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
     let (mut problems, mut files) = (0, 0);
     let mut out = std::io::stdout().lock();
     for path in scenes {
-        let found: Vec<String> = match std::fs::read_to_string(path) {
-            Ok(text) => splinetess::scene::check(&text)
-                .iter()
-                .map(ToString::to_string)
-                .collect(),
-            Err(e) => vec![format!("cannot read: {e}")],
+        let found: Vec<String> = if args.import.imports(path) {
+            // An imported file: the importer's one error, else the scene's problems.
+            match args.import.load(path) {
+                Ok(Some(scene)) => scene
+                    .to_model()
+                    .err()
+                    .unwrap_or_default()
+                    .iter()
+                    .map(ToString::to_string)
+                    .collect(),
+                Ok(None) => vec![],
+                Err(e) if e.is_input() => {
+                    let line = e.to_string();
+                    let prefix = format!("{}: ", path.display());
+                    vec![line.strip_prefix(&prefix).unwrap_or(&line).to_string()]
+                }
+                Err(e) => return Err(e),
+            }
+        } else {
+            match std::fs::read_to_string(path) {
+                Ok(text) => splinetess::scene::check(&text)
+                    .iter()
+                    .map(ToString::to_string)
+                    .collect(),
+                Err(e) => vec![format!("cannot read: {e}")],
+            }
         };
         for p in &found {
             use std::io::Write;

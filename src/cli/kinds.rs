@@ -17,18 +17,35 @@ fn point_rule(kind: KindName, ends: Ends) -> String {
     }
 }
 
-/// `splinetess kinds`: one line per kind and end condition (the kind's default first).
+/// The fields that shape a kind besides its points and `ends`.
+fn parameters(kind: KindName) -> &'static str {
+    match kind {
+        KindName::Hermite => "tangents",
+        KindName::CatmullRom => "alpha (0 uniform, 0.5 centripetal, 1 chordal)",
+        KindName::Cardinal => "tension, bias, alpha",
+        KindName::KochanekBartels => "tension, bias, continuity or tcb, alpha",
+        KindName::Natural => "start_tangent, end_tangent (clamped)",
+        _ => "",
+    }
+}
+
+/// `splinetess kinds`: one line per kind and end condition (the kind's default first), the
+/// kind's parameters on its first line.
 pub fn kinds_table() -> String {
-    let mut out = format!("{:<22} {:<8} {}\n", "kind", "ends", "points");
+    let mut out = format!(
+        "{:<22} {:<8} {:<27} {}\n",
+        "kind", "ends", "points", "parameters"
+    );
     for kind in KindName::ALL {
         for (i, &ends) in kind.ends().iter().enumerate() {
-            let name = if i == 0 { kind.as_str() } else { "" };
-            let default = if i == 0 { " (default)" } else { "" };
-            out.push_str(&format!(
-                "{name:<22} {:<8} {}{default}\n",
-                ends.as_str(),
-                point_rule(kind, ends)
-            ));
+            let (name, default, params) = match i {
+                0 => (kind.as_str(), " (default)", parameters(kind)),
+                _ => ("", "", ""),
+            };
+            let points = format!("{}{default}", point_rule(kind, ends));
+            let line = format!("{name:<22} {:<8} {points:<27} {params}", ends.as_str());
+            out.push_str(line.trim_end());
+            out.push('\n');
         }
     }
     out

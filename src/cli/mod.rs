@@ -4,6 +4,7 @@ pub mod animate;
 pub mod bench;
 pub mod check;
 pub mod compare;
+pub mod import;
 pub mod kinds;
 pub mod plot_basis;
 pub mod random_scene;

@@ -1,6 +1,7 @@
 //! `splinetess render`: a scene to a PNG, optionally checked against a reference.
 
 use super::compare::{report, ToleranceArgs};
+use super::import::ImportArgs;
 use super::stages::{load_scene, write_render, Stages};
 use splinetess::compare;
 use splinetess::output::{self, Destination, Format};
@@ -13,6 +14,8 @@ use std::process::ExitCode;
 pub struct Args {
     /// Scene JSON file; omitted: the demo scene.
     pub scene: Option<PathBuf>,
+    #[command(flatten)]
+    pub import: ImportArgs,
     /// Output PNG (`-`: standard output).
     #[arg(short, long, default_value = "splinetess.png")]
     pub output: PathBuf,
@@ -47,6 +50,7 @@ pub struct Expect {
 pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     let Args {
         scene,
+        import,
         output,
         format,
         width,
@@ -91,7 +95,7 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         .transpose()?;
     let stages = Stages { verbose };
     let gpu = stages.gpu_soon();
-    let mut spec = stages.run("parse", |_| load_scene(scene.as_deref()))?;
+    let mut spec = stages.run("parse", |_| load_scene(scene.as_deref(), &import))?;
     spec.width = width.or(spec.width);
     spec.height = height.or(spec.height);
     if let Some(b) = background {

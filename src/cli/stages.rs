@@ -1,6 +1,7 @@
 //! What the subcommands share: their stages timed and shown, the GPU opened beside parsing, the
 //! scene loaded, a render streamed to its destination.
 
+use super::import::ImportArgs;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use splinetess::output::{self, Destination};
 use splinetess::{io, legend, text, Error, Gpu, Scene, ValidScene};
@@ -30,8 +31,8 @@ impl Stages {
         out
     }
 
-    pub fn scene(&self, path: Option<&Path>) -> Result<ValidScene, Error> {
-        let scene = self.run("parse", |_| load_scene(path))?;
+    pub fn scene(&self, path: Option<&Path>, import: &ImportArgs) -> Result<ValidScene, Error> {
+        let scene = self.run("parse", |_| load_scene(path, import))?;
         Ok(self.run("validate", |_| scene.validate())?)
     }
 
@@ -107,7 +108,14 @@ fn spinner(name: &str) -> (ProgressBar, Option<std::sync::mpsc::Sender<()>>) {
     (bar, Some(tx))
 }
 
-pub fn load_scene(path: Option<&Path>) -> Result<Scene, Error> {
+/// The scene of `path` (none: the demo): a file of another tool imported (by `import`'s
+/// flags), else the scene JSON.
+pub fn load_scene(path: Option<&Path>, import: &ImportArgs) -> Result<Scene, Error> {
+    if let Some(p) = path {
+        if let Some(scene) = import.load(p)? {
+            return Ok(scene);
+        }
+    }
     let text = match path {
         Some(p) => std::fs::read_to_string(p).map_err(|source| Error::Read {
             path: p.display().to_string(),

@@ -1,5 +1,6 @@
 //! `splinetess tessellate`: a scene's vertices to CSV or `.npy`, on the GPU or the CPU.
 
+use super::import::ImportArgs;
 use super::stages::{PendingGpu, Stages};
 use clap::ValueEnum;
 use indicatif::ProgressStyle;
@@ -23,6 +24,8 @@ pub enum Backend {
 pub struct Args {
     /// Scene JSON file.
     pub scene: PathBuf,
+    #[command(flatten)]
+    pub import: ImportArgs,
     /// Output file, `.csv` or `.npy` (`-`: standard output).
     #[arg(short, long)]
     pub output: PathBuf,
@@ -41,6 +44,7 @@ pub struct Args {
 pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     let Args {
         scene,
+        import,
         output,
         format,
         columns,
@@ -54,7 +58,7 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     };
     let stages = Stages { verbose };
     let gpu = (backend == Backend::Gpu).then(|| stages.gpu_soon());
-    let scene = stages.scene(Some(&scene))?;
+    let scene = stages.scene(Some(&scene), &import)?;
     let options = Options {
         extras: columns.iter().any(|c| c.is_extra()),
     };

@@ -3,6 +3,7 @@
 
 mod buffers;
 mod camera;
+mod composite;
 mod readback;
 mod render;
 mod stroke;
@@ -10,6 +11,7 @@ mod tessellate;
 
 pub use buffers::{placements, GpuBatch};
 pub use camera::{camera_origin, scene_frame, view_transform, FrameUniform, ViewUniform};
+pub use composite::{GpuStrips, StripRenderer};
 pub(crate) use render::unpremultiply;
 pub use render::{
     far_to_near, markers, speed_ranges, style_records, LineRenderer, COLOR_FORMAT, DEPTH_FORMAT,

@@ -1,13 +1,11 @@
 //! The hairline renderer (every curve one 1-px line strip, straight from the compute output) and
 //! the blocking offscreen render of a scene with strokes and markers, and its readback.
 
-use super::camera::{camera_origin, scene_frame, ViewUniform};
+use super::camera::ViewUniform;
 use super::stroke::StrokeRenderer;
 use super::{Gpu, GpuBatch};
-use crate::cpu::{self, Evaluator};
+use crate::cpu;
 use crate::error::Error;
-use crate::kind::KindName;
-use crate::plan::Plan;
 use crate::scene::Curve;
 use crate::style::{speed_extent, Marker, Paint, StyleRecord};
 use crate::vertex::Options;
@@ -207,166 +205,24 @@ pub fn style_records(curves: &[Curve], speeds: &[[f64; 2]], batch: &GpuBatch) ->
 /// the curve's colour, dots 60 % of the way to white so they show on the stroke. Positions are
 /// relative to `camera` (subtracted in f64), as the frame's `view_proj` expects.
 pub fn markers(curves: &[Curve], camera: DVec3) -> Vec<Marker> {
-    let mut out = Vec::new();
-    let marker = |p: DVec3, radius: f64, color: [f32; 4], ring: f64| Marker {
-        position: (p - camera).as_vec3().to_array(),
-        radius: radius as f32,
-        color,
-        ring: ring as f32,
-        _pad: [0.0; 3],
-    };
-    for c in curves {
-        let m = c.style.markers;
-        let size = c.style.marker_size;
-        let color = match c.style.paint {
-            Paint::Gradient { from, .. } => from,
-            _ => c.color,
-        };
-        if m.joints() && !c.points.is_empty() {
-            let plan = Plan::new(c);
-            let eval = Evaluator::new(&plan);
-            let light = [0, 1, 2, 3].map(|k| {
-                if k == 3 {
-                    color[3]
-                } else {
-                    color[k] + (1.0 - color[k]) * 0.6
-                }
-            });
-            for seg in 0..plan.segments {
-                let p = plan.origin + eval.eval(seg, 0.0).p;
-                out.push(marker(p, size * 0.3, light, 0.0));
-            }
-            // A closed curve's last joint is its first.
-            if plan.segments > 0 && c.ends != crate::kind::Ends::Closed {
-                out.push(marker(
-                    plan.origin + eval.eval(plan.segments - 1, 1.0).p,
-                    size * 0.3,
-                    light,
-                    0.0,
-                ));
-            }
-        }
-        if m.points() {
-            let step = if c.kind == KindName::QuadraticDerivatives {
-                3
-            } else {
-                1
-            };
-            for p in c.points.iter().step_by(step) {
-                out.push(marker(*p, size * 0.5, color, (size * 0.2).max(1.2)));
-            }
-        }
-    }
-    out
+    crate::picture::markers(curves)
+        .into_iter()
+        .map(|m| Marker {
+            position: (m.position - camera).as_vec3().to_array(),
+            radius: m.radius as f32,
+            color: m.color,
+            ring: m.ring as f32,
+            _pad: [0.0; 3],
+        })
+        .collect()
 }
 
-/// Most segments drawn in one render pass of [`Gpu::render`].
-pub const PASS_SEGMENTS: u64 = 1 << 18;
-
-/// The curves in painter's order for a camera: farthest first, by the distance from the eye to
-/// the centroid of their control points (stable, so equal distances keep the scene's order).
-/// Depth testing still decides crossings; the order makes translucent curves and anti-aliased
-/// rims blend over what lies behind them.
-pub fn far_to_near(curves: &[Curve], camera: &crate::style::Camera) -> Vec<Curve> {
-    let eye = DVec3::from(camera.eye);
-    let distance = |c: &Curve| {
-        let n = c.points.len().max(1) as f64;
-        (c.points.iter().sum::<DVec3>() / n - eye).length()
-    };
-    let mut keyed: Vec<(f64, &Curve)> = curves.iter().map(|c| (distance(c), c)).collect();
-    keyed.sort_by(|a, b| b.0.total_cmp(&a.0));
-    keyed.into_iter().map(|(_, c)| c.clone()).collect()
-}
-
-/// The curves as drawn: each one with `control_polygon` preceded by its control polygon, a
-/// 1-px linear curve through its control positions (closed with it), in
-/// [`crate::style::CONTROL_POLYGON_COLOR`].
-pub fn with_control_polygons(curves: &[Curve]) -> Vec<Curve> {
-    let mut out = Vec::with_capacity(curves.len());
-    for c in curves {
-        if c.style.control_polygon {
-            let ends = match c.ends {
-                crate::kind::Ends::Closed => crate::kind::Ends::Closed,
-                _ => crate::kind::Ends::Open,
-            };
-            let points: Vec<DVec3> = crate::view::control_positions(c).copied().collect();
-            if points.len() >= 2 {
-                let mut p = Curve::new(KindName::Linear, ends, points, vec![]);
-                p.sampling = crate::scene::Sampling::PerSegment(1);
-                p.color = crate::style::CONTROL_POLYGON_COLOR;
-                p.style.width = 1.0;
-                out.push(p);
-            }
-        }
-        out.push(c.clone());
-    }
-    out
-}
+pub use crate::picture::far_to_near;
 
 /// Depth format of 3D scenes.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 impl Gpu {
-    /// Speeds at the ends of each curve's colour map: `speed_range` where given, else the
-    /// 0 and the fastest vertex read back from the tessellated batches' derivatives (the
-    /// values the shader colours with); `[0, 1]` for curves not coloured by speed.
-    fn measured_speed_ranges(
-        &self,
-        curves: &[Curve],
-        batches: &[GpuBatch],
-    ) -> Result<Vec<[f64; 2]>, Error> {
-        let mut out: Vec<[f64; 2]> = curves
-            .iter()
-            .map(|c| match c.style.paint {
-                Paint::Speed { range: Some(r), .. } => r,
-                _ => [0.0, 1.0],
-            })
-            .collect();
-        // (curve, byte offset in the staging buffer, vertices) of each curve to measure.
-        let mut wanted = Vec::new();
-        let mut bytes = 0u64;
-        let extra = std::mem::size_of::<crate::vertex::Extra>() as u64;
-        for b in batches {
-            for (i, r) in b.ranges.iter().enumerate() {
-                let c = b.first_curve + i;
-                if matches!(curves[c].style.paint, Paint::Speed { range: None, .. }) {
-                    wanted.push((c, b, r.clone(), bytes));
-                    bytes += (r.end - r.start) as u64 * extra;
-                }
-            }
-        }
-        if bytes == 0 {
-            return Ok(out);
-        }
-        let staging = super::new_buffer(
-            &self.device,
-            &wgpu::BufferDescriptor {
-                label: Some("speed readback"),
-                size: bytes,
-                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                mapped_at_creation: false,
-            },
-        );
-        self.submit_checked(|enc| {
-            for (_, b, r, at) in &wanted {
-                if let Some(extras) = &b.extras {
-                    let len = (r.end - r.start) as u64 * extra;
-                    enc.copy_buffer_to_buffer(extras, r.start as u64 * extra, &staging, *at, len);
-                }
-            }
-        })?;
-        let data: Vec<crate::vertex::Extra> =
-            bytemuck::pod_collect_to_vec(&self.map_read(&staging)?);
-        for (c, _, r, at) in wanted {
-            let first = (at / extra) as usize;
-            let n = (r.end - r.start) as usize;
-            if let Some(r) = speed_extent(&data[first..first + n]) {
-                out[c] = r;
-            }
-        }
-        Ok(out)
-    }
-
     /// Tessellates and renders a scene offscreen and reads the image back (straight alpha).
     pub fn render(&self, scene: &ValidScene) -> Result<image::RgbaImage, Error> {
         let (width, height) = (scene.width, scene.height);
@@ -387,8 +243,40 @@ impl Gpu {
         scene: &ValidScene,
         sink: &mut dyn FnMut(&[u8]) -> Result<(), Error>,
     ) -> Result<(), Error> {
+        if !self.composites_on_gpu() {
+            // Composited on the CPU: band by band straight into the sink, no texture at all
+            // (a lost device is still an error: this is the GPU's render).
+            self.wait()?;
+            let picture = crate::picture::paint(scene)?;
+            let stride = scene.width as u64 * 4;
+            let band =
+                (READBACK_BAND_BYTES / stride.max(1)).clamp(1, u64::from(scene.height)) as u32;
+            let mut rows = Vec::new();
+            for y in (0..scene.height).step_by(band as usize) {
+                let end = (y + band).min(scene.height);
+                rows.clear();
+                for _ in 0..(end - y) as usize * scene.width as usize {
+                    rows.extend_from_slice(&picture.background);
+                }
+                picture.composite_rows(y..end, &mut rows);
+                unpremultiply(&mut rows);
+                sink(&rows)?;
+            }
+            return Ok(());
+        }
         let texture = self.render_target(scene)?;
         self.read_rows(&texture, sink)
+    }
+
+    /// Whether pictures are composited by the GPU: on real GPUs; on the CPU for CPU adapters
+    /// (lavapipe, llvmpipe), which do it faster on the CPU itself (BENCHMARKS.md).
+    /// `SPLINETESS_COMPOSITE=gpu|cpu` overrides, for measuring.
+    fn composites_on_gpu(&self) -> bool {
+        match std::env::var("SPLINETESS_COMPOSITE").as_deref() {
+            Ok("gpu") => true,
+            Ok("cpu") => false,
+            _ => self.adapter.get_info().device_type != wgpu::DeviceType::Cpu,
+        }
     }
 
     /// Tessellates and renders a scene into a new single-sampled [`COLOR_FORMAT`] texture
@@ -404,210 +292,84 @@ impl Gpu {
                 max,
             }));
         }
-        let caps = self.adapter.get_downlevel_capabilities();
-        let storage = StrokeRenderer::required_downlevel_flags(1);
-        if !caps.flags.contains(storage) {
-            return Err(Error::Gpu(format!(
-                "adapter {:?} cannot read storage buffers in vertex and fragment shaders, which strokes need",
-                self.adapter.get_info().name
-            )));
-        }
-        let samples = scene.msaa;
-        if samples > 1
-            && !caps
-                .flags
-                .contains(wgpu::DownlevelFlags::MULTISAMPLED_SHADING)
-        {
-            return Err(Error::Gpu(format!(
-                "adapter {:?} cannot shade per sample, which msaa needs",
-                self.adapter.get_info().name
-            )));
-        }
-        let depth = scene.camera.map(|_| DEPTH_FORMAT);
-        for format in std::iter::once(COLOR_FORMAT).chain(depth) {
-            let flags = self.adapter.get_texture_format_features(format).flags;
-            if !flags.sample_count_supported(samples) {
-                return Err(Error::Gpu(format!(
-                    "the adapter cannot render {format:?} with {samples} samples per pixel"
-                )));
-            }
-        }
-        // Copies of the curves only when some add a control polygon.
-        let polygons = scene.curves.iter().any(|c| c.style.control_polygon);
-        let drawn = polygons.then(|| with_control_polygons(&scene.curves));
-        let drawn = drawn.as_deref().unwrap_or(&scene.curves);
-        let sorted;
-        let curves = match &scene.camera {
-            Some(cam) => {
-                sorted = far_to_near(drawn, cam);
-                &sorted
-            }
-            None => drawn,
+        self.picture_target(scene)
+    }
+
+    /// The scene drawn by [`crate::picture::paint`] and composited: by the GPU's
+    /// [`super::StripRenderer`], or on the CPU and uploaded (pictures with depth, or strips
+    /// beyond one storage binding).
+    fn picture_target(&self, scene: &ValidScene) -> Result<wgpu::Texture, Error> {
+        let picture = crate::picture::paint(scene)?;
+        let size = wgpu::Extent3d {
+            width: scene.width,
+            height: scene.height,
+            depth_or_array_layers: 1,
         };
-        let extras = curves
-            .iter()
-            .any(|c| matches!(c.style.paint, Paint::Speed { .. }));
-        let mut batches = self.prepare(curves, Options { extras })?;
-        let adaptive = batches.iter().any(|b| b.offsets.is_some());
-        let measure_speeds = curves
-            .iter()
-            .any(|c| matches!(c.style.paint, Paint::Speed { range: None, .. }));
-        // Adaptive curves: the GPU places the vertices, and draws need the resulting ranges;
-        // speed ranges come from the GPU's derivatives. Either needs the compute pass first.
-        let tessellated = adaptive || measure_speeds;
-        if tessellated {
-            self.submit_checked(|enc| {
-                for b in &batches {
-                    self.tessellator.encode(enc, b);
-                }
-            })?;
-        }
-        if adaptive {
-            self.resolve_ranges(&mut batches)?;
-        }
-        let speeds = self.measured_speed_ranges(curves, &batches)?;
-        let origin = camera_origin(scene);
-        for b in &mut batches {
-            b.place(&self.queue, origin);
-        }
-        let renderer = self.stroke_renderer(COLOR_FORMAT, samples, depth)?;
-        let frame = renderer.frame(&self.device, &scene_frame(scene))?;
-        let strokes = batches
-            .iter()
-            .map(|b| renderer.strokes(&self.device, b, &style_records(curves, &speeds, b)))
-            .collect::<Result<Vec<_>, _>>()?;
-        let markers = renderer.markers(&self.device, &markers(curves, origin))?;
-        let texture_with = |label, format, samples, usage| {
-            self.checked(|| {
-                self.device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some(label),
-                    size: wgpu::Extent3d {
-                        width,
-                        height,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: samples,
-                    dimension: wgpu::TextureDimension::D2,
-                    format,
-                    usage,
-                    view_formats: &[],
-                })
+        let texture = self.checked(|| {
+            self.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("target"),
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: COLOR_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
             })
-        };
-        let texture = texture_with(
-            "target",
-            COLOR_FORMAT,
-            1,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        )?;
-        let target = texture.create_view(&Default::default());
-        let multisampled = match samples {
-            1 => None,
-            _ => Some(
-                texture_with(
-                    "multisampled target",
-                    COLOR_FORMAT,
-                    samples,
-                    wgpu::TextureUsages::RENDER_ATTACHMENT,
-                )?
-                .create_view(&Default::default()),
-            ),
-        };
-        let depth_view = match depth {
-            Some(format) => Some(
-                texture_with(
-                    "depth",
-                    format,
-                    samples,
-                    wgpu::TextureUsages::RENDER_ATTACHMENT,
-                )?
-                .create_view(&Default::default()),
-            ),
-            None => None,
-        };
-        // The target holds premultiplied colours.
-        let [r, g, b, a] = scene.background.map(f64::from);
-        let clear = wgpu::Color {
-            r: r * a,
-            g: g * a,
-            b: b * a,
-            a,
-        };
-        // Render passes of at most PASS_SEGMENTS segments: lavapipe bins a whole pass before it
-        // rasterizes (about 470 bytes per segment quad), so one pass for millions of segments
-        // would need gigabytes.
-        let mut passes: Vec<Vec<(usize, std::ops::Range<usize>)>> = vec![vec![]];
-        let mut in_pass = 0u64;
-        for (b, s) in strokes.iter().enumerate() {
-            let mut start = 0;
-            for (i, n) in StrokeRenderer::segments(s).enumerate() {
-                if in_pass + n as u64 > PASS_SEGMENTS && in_pass > 0 {
-                    if let Some(p) = passes.last_mut() {
-                        p.push((b, start..i));
-                    }
-                    passes.push(vec![]);
-                    start = i;
-                    in_pass = 0;
-                }
-                in_pass += n as u64;
-            }
-            if let Some(p) = passes.last_mut() {
-                p.push((b, start..usize::MAX));
-            }
-        }
-        self.submit_checked(|enc| {
-            if !tessellated {
-                for b in &batches {
-                    self.tessellator.encode(enc, b);
-                }
-            }
-            let last = passes.len() - 1;
-            for (k, draws) in passes.iter().enumerate() {
-                let (view, resolve_target) = match &multisampled {
-                    Some(ms) => (ms, (k == last).then_some(&target)),
-                    None => (&target, None),
-                };
-                let load = match k {
-                    0 => wgpu::LoadOp::Clear(clear),
-                    _ => wgpu::LoadOp::Load,
-                };
+        })?;
+        let binding = self.device.limits().max_storage_buffer_binding_size;
+        let fits = [
+            picture.strips.len() as u64 * 20,
+            picture.alphas.len() as u64,
+            picture.colors.len() as u64 * 4,
+        ]
+        .iter()
+        .all(|&b| b <= binding);
+        let gpu = self.composites_on_gpu();
+        if gpu && fits && picture.depths.is_empty() {
+            let renderer = super::StripRenderer::new(&self.device, COLOR_FORMAT, 1, None);
+            let strips = renderer.upload(&self.device, &picture)?;
+            let view = texture.create_view(&Default::default());
+            let [r, g, b, a] = picture.background.map(|c| f64::from(c) / 255.0);
+            self.submit_checked(|enc| {
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("strokes"),
+                    label: Some("composite"),
                     color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view,
+                        view: &view,
                         depth_slice: None,
-                        resolve_target,
+                        resolve_target: None,
                         ops: wgpu::Operations {
-                            load,
+                            load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
                             store: wgpu::StoreOp::Store,
                         },
                     })],
-                    depth_stencil_attachment: depth_view.as_ref().map(|view| {
-                        wgpu::RenderPassDepthStencilAttachment {
-                            view,
-                            depth_ops: Some(wgpu::Operations {
-                                load: match k {
-                                    0 => wgpu::LoadOp::Clear(1.0),
-                                    _ => wgpu::LoadOp::Load,
-                                },
-                                store: wgpu::StoreOp::Store,
-                            }),
-                            stencil_ops: None,
-                        }
-                    }),
+                    depth_stencil_attachment: None,
                     timestamp_writes: None,
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
-                for (b, curves) in draws {
-                    renderer.draw_curves(&mut pass, &frame, &strokes[*b], curves.clone());
-                }
-                if k == last {
-                    renderer.draw_markers(&mut pass, &frame, &markers);
-                }
-            }
-        })?;
+                renderer.draw(&mut pass, &strips);
+            })?;
+            return Ok(texture);
+        }
+        let pixels = picture.composite();
+        self.queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            &pixels,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(scene.width * 4),
+                rows_per_image: Some(scene.height),
+            },
+            size,
+        );
         Ok(texture)
     }
 

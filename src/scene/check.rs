@@ -490,6 +490,8 @@ fn curve_of(e: &SceneError) -> Option<usize> {
         | TangentCount { curve, .. }
         | MissingTangents { curve }
         | FieldNotForKind { curve, .. }
+        | Alpha { curve, .. }
+        | AlphaNotForKind { curve, .. }
         | EndsNotForKind { curve, .. }
         | Samples { curve, .. }
         | SamplesForMode { curve, .. }
@@ -535,6 +537,7 @@ pub fn path_of(e: &SceneError) -> String {
         TangentCount { .. } => field("tangents"),
         MissingTangents { curve } => format!("curves[{curve}]"),
         FieldNotForKind { field: f, .. } => field(f),
+        Alpha { .. } | AlphaNotForKind { .. } => field("alpha"),
         EndsNotForKind { .. } => field("ends"),
         Samples { .. } | SamplesForMode { .. } => field("samples_per_segment"),
         StyleRange { field: f, .. } => field(f),

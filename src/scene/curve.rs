@@ -191,6 +191,14 @@ impl CurveSpec {
         } else {
             vec![]
         };
+        let alpha = match self.alpha {
+            None => 0.0,
+            Some(_) if !(cardinal || kind == KindName::CatmullRom) => {
+                return Err(SceneError::AlphaNotForKind { curve, kind })
+            }
+            Some(a) if (0.0..=1.0).contains(&a) => a,
+            Some(value) => return Err(SceneError::Alpha { curve, value }),
+        };
         let end_tangents = match (&self.start_tangent, &self.end_tangent) {
             (None, None) if ends == Ends::Clamped => {
                 return Err(SceneError::MissingEndTangents { curve })
@@ -377,6 +385,7 @@ impl CurveSpec {
             points,
             tangents,
             tcb,
+            alpha,
             end_tangents,
             times,
             sampling,
@@ -494,6 +503,35 @@ impl CurveSpec {
                 });
             }
         }
+        let fill = match &self.fill {
+            Some(c) => Some(crate::style::Fill {
+                color: parse_color(c).map_err(|why| SceneError::Color {
+                    place: format!("curve {curve} fill"),
+                    why,
+                })?,
+                rule: self.fill_rule.unwrap_or_default(),
+            }),
+            None => {
+                // A group member may leave its fill to the group.
+                let stray = if self.fill_group.is_some() {
+                    None
+                } else if self.fill_rule.is_some() {
+                    Some("fill_rule")
+                } else if self.stroke.is_some() {
+                    Some("stroke")
+                } else {
+                    None
+                };
+                if let Some(a) = stray {
+                    return Err(SceneError::Conflict {
+                        curve,
+                        a,
+                        b: "a curve without `fill` or `fill_group`",
+                    });
+                }
+                None
+            }
+        };
         Ok(Style {
             width,
             join: self.join.unwrap_or_default(),
@@ -503,6 +541,9 @@ impl CurveSpec {
             markers: self.markers.unwrap_or_default(),
             marker_size,
             control_polygon: self.control_polygon.unwrap_or(false),
+            fill,
+            fill_group: self.fill_group,
+            stroke: self.stroke.is_none(),
         })
     }
 }

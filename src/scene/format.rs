@@ -89,6 +89,12 @@ pub struct CurveSpec {
     /// Kochanek-Bartels: `[t, b, c]` per point, replacing the per-curve values.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tcb: Option<Vec<[f64; 3]>>,
+    /// Catmull-Rom, cardinal and Kochanek-Bartels: the knot-spacing exponent α in [0, 1], knot
+    /// intervals `|p_{j+1} − p_j|^α`: 0 uniform (default), 0.5 centripetal (no cusps or
+    /// self-intersections within a segment), 1 chordal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(range(min = 0, max = 1))]
+    pub alpha: Option<f64>,
     /// Natural with `ends: clamped`: the tangent at the first point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_tangent: Option<Coords>,
@@ -96,7 +102,7 @@ pub struct CurveSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_tangent: Option<Coords>,
     /// Keyframe time of each point, strictly increasing (closed curves: one more, the return to
-    /// the first point). Hermite, cardinal family and natural only.
+    /// the first point). Linear, hermite, cardinal family and natural only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub times: Option<Vec<f64>>,
     /// End condition (default: `open`; natural: `natural`).
@@ -163,6 +169,21 @@ pub struct CurveSpec {
     /// The curve's name in the legend (below the title, beside a swatch of its colour).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub label: Option<String>,
+    /// Fill colour: the inside of the curve (an open curve is closed by a straight line from
+    /// its last vertex to its first), drawn under its stroke (default: no fill).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fill: Option<ColorSpec>,
+    /// `nonzero` (default) or `evenodd`: which windings of the fill's contours are inside.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fill_rule: Option<crate::style::FillRule>,
+    /// Curves with the same group (any integer) are filled together as one shape, so that a
+    /// glyph's contours or an SVG path's subpaths make holes by the rule; the group's fill,
+    /// rule and place in the painting order are its first curve's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fill_group: Option<i64>,
+    /// `none`: no stroke (a fill alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stroke: Option<StrokeSpec>,
 }
 
 /// Mover size in pixels when the scene gives none.
@@ -224,6 +245,7 @@ impl CurveSpec {
             bias: None,
             continuity: None,
             tcb: None,
+            alpha: None,
             start_tangent: None,
             end_tangent: None,
             times: None,
@@ -247,8 +269,20 @@ impl CurveSpec {
             control_polygon: None,
             mover: None,
             label: None,
+            fill: None,
+            fill_rule: None,
+            fill_group: None,
+            stroke: None,
         }
     }
+}
+
+/// A curve's `stroke`: only `none` (a fill alone) for now.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum StrokeSpec {
+    /// No stroke.
+    None,
 }
 
 /// A scene as written in a JSON file.

@@ -96,6 +96,10 @@ pub struct Curve {
     pub tangents: Vec<DVec3>,
     /// Cardinal family: one entry for the whole curve, or one per point; empty otherwise.
     pub tcb: Vec<Tcb>,
+    /// Cardinal family: the knot-spacing exponent `α ∈ [0, 1]` (knot intervals
+    /// `Δ_j = |p_{j+1} − p_j|^α`, see [`crate::plan::knot_spacings`]): 0 uniform (the lecture's,
+    /// the default), ½ centripetal, 1 chordal. 0 for every other kind.
+    pub alpha: f64,
     /// Natural with clamped ends: start and end tangents.
     pub end_tangents: Option<[DVec3; 2]>,
     /// Keyframe times (n entries, n+1 for closed curves), strictly increasing.
@@ -128,6 +132,7 @@ impl Curve {
             } else {
                 vec![]
             },
+            alpha: 0.0,
             end_tangents: None,
             times: None,
             sampling: Sampling::PerSegment(DEFAULT_SAMPLES),

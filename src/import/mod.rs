@@ -1,0 +1,321 @@
+//! Files of other tools into scenes: every importer yields a [`Scene`], the one model, so that
+//! `splinetess import` writes what `render`, `tessellate`, `animate` and `check` read.
+//!
+//! - [`geo`]: WGS84 latitude/longitude/height to metres in a local east-north-up frame;
+//! - [`gpx`]: GPS tracks, routes and waypoints;
+//! - [`gltf`]: glTF 2.0 animation channels on node translations;
+//! - [`csv`]: point tables, one curve per id;
+//! - [`geojson`]: `LineString` and `MultiLineString` features.
+
+pub mod csv;
+pub mod geo;
+pub mod geojson;
+pub mod gltf;
+pub mod gpx;
+
+use crate::error::{Error, ImportError};
+use crate::kind::{Ends, KindName};
+use crate::scene::{Coords, CurveSpec, MoverSpec, Scene};
+use std::path::Path;
+
+/// The formats `import` reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// GPS Exchange Format (`.gpx`).
+    Gpx,
+    /// glTF 2.0 (`.gltf` with its buffers, or `.glb`).
+    Gltf,
+    /// A table of points (`.csv`).
+    Csv,
+    /// GeoJSON (`.geojson`).
+    Geojson,
+}
+
+impl Format {
+    /// Every format with its name.
+    pub const ALL: [(Format, &'static str); 4] = [
+        (Format::Gpx, "gpx"),
+        (Format::Gltf, "gltf"),
+        (Format::Csv, "csv"),
+        (Format::Geojson, "geojson"),
+    ];
+
+    /// The format a file's extension names (`.gpx`, `.gltf`, `.glb`, `.csv`, `.geojson`, any
+    /// case); `None` for anything else, a scene's `.json` included.
+    pub fn of_path(path: &Path) -> Option<Format> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "gpx" => Some(Format::Gpx),
+            "gltf" | "glb" => Some(Format::Gltf),
+            "csv" => Some(Format::Csv),
+            "geojson" => Some(Format::Geojson),
+            _ => None,
+        }
+    }
+
+    /// The format's name, as `--from` takes it.
+    pub fn name(self) -> &'static str {
+        Format::ALL
+            .iter()
+            .find(|(f, _)| *f == self)
+            .map_or("", |(_, n)| n)
+    }
+}
+
+impl std::str::FromStr for Format {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Format, String> {
+        Format::ALL
+            .iter()
+            .find(|(_, n)| n.eq_ignore_ascii_case(s))
+            .map(|(f, _)| *f)
+            .ok_or_else(|| {
+                format!("unknown format `{s}` (expected one of gpx, gltf, csv, geojson)")
+            })
+    }
+}
+
+/// The columns of a point table, by header name; `None`: found by common names
+/// ([`csv::DEFAULT_NAMES`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Columns {
+    /// The curve each row belongs to.
+    pub id: Option<String>,
+    /// x, or longitude in degrees.
+    pub x: Option<String>,
+    /// y, or latitude in degrees.
+    pub y: Option<String>,
+    /// z, or height in metres.
+    pub z: Option<String>,
+    /// Time: seconds, or ISO 8601 date-times.
+    pub t: Option<String>,
+}
+
+/// How a file becomes a scene. The defaults are the README's (*Importing data*).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Options {
+    /// Curve kind of point data (GPX, CSV, GeoJSON); default catmull-rom.
+    pub kind: Option<KindName>,
+    /// Knot spacing of the cardinal family; default 0.5 (centripetal).
+    pub alpha: Option<f64>,
+    /// `samples_per_segment` of every curve; default the scene's (adaptive, 0.1 px).
+    pub samples: Option<u32>,
+    /// Stroke width in pixels; default the scene's (1.5).
+    pub line_width: Option<f64>,
+    /// The local frame's tangent point `[latitude, longitude]` in degrees; default the file's
+    /// first point.
+    pub origin: Option<[f64; 2]>,
+    /// Drop heights: points `[east, north]`.
+    pub flat: bool,
+    /// Times divided by this; default 1.
+    pub speedup: Option<f64>,
+    /// Leave the files' times out (no `times`, no movers).
+    pub no_times: bool,
+    /// No mover on curves with times.
+    pub no_mover: bool,
+    /// GPX: no waypoint markers.
+    pub no_waypoints: bool,
+    /// Point tables: columns by name.
+    pub columns: Columns,
+    /// Point tables: x and y are longitude and latitude in degrees (also when the header's
+    /// names say so: `lon`, `lat`, …).
+    pub geographic: bool,
+}
+
+/// Knot spacing of imported point data when `--alpha` is not given: centripetal.
+pub const DEFAULT_ALPHA: f64 = 0.5;
+
+impl Options {
+    /// The options that make sense on their own (a speedup above 0, an origin on the globe).
+    pub fn check(&self) -> Result<(), Error> {
+        if let Some(s) = self.speedup {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(Error::Usage(format!(
+                    "--speedup must be a positive number, got {s}"
+                )));
+            }
+        }
+        if let Some(a) = self.alpha {
+            if !(0.0..=1.0).contains(&a) {
+                return Err(Error::Usage(format!("--alpha must be in [0, 1], got {a}")));
+            }
+            if !matches!(
+                self.kind(),
+                KindName::CatmullRom | KindName::Cardinal | KindName::KochanekBartels
+            ) {
+                return Err(Error::Usage(format!(
+                    "--alpha applies to catmull-rom, cardinal and kochanek-bartels, not {}",
+                    self.kind()
+                )));
+            }
+        }
+        if let Some([lat, lon]) = self.origin {
+            geo::check_degrees(lat, lon).map_err(|(what, value, max)| {
+                Error::Usage(format!(
+                    "--origin: {what} {value}° is outside [{}, {max}]",
+                    -max
+                ))
+            })?;
+        }
+        Ok(())
+    }
+
+    /// The kind of point data.
+    pub fn kind(&self) -> KindName {
+        self.kind.unwrap_or(KindName::CatmullRom)
+    }
+
+    /// A curve through `points` by these options: the kind with its knot spacing, `ends:
+    /// extend` where the kind has it (the curve reaches both end points), the times (divided
+    /// by the speedup) where the kind takes them, with a mover.
+    pub fn curve(
+        &self,
+        points: Vec<Coords>,
+        times: Option<Vec<f64>>,
+        label: Option<String>,
+    ) -> CurveSpec {
+        let kind = self.kind();
+        let mut c = CurveSpec::new(kind, Vec::<Coords>::new());
+        c.points = points;
+        if matches!(
+            kind,
+            KindName::CatmullRom | KindName::Cardinal | KindName::KochanekBartels
+        ) {
+            c.alpha = Some(self.alpha.unwrap_or(DEFAULT_ALPHA));
+        }
+        if kind.ends().contains(&Ends::Extend) {
+            c.ends = Some(Ends::Extend);
+        }
+        c.times = times.filter(|_| kind.takes_times() && !self.no_times);
+        self.finish(&mut c);
+        c.label = label;
+        c
+    }
+
+    /// Applies what every imported curve shares: speedup of its times, samples, width, mover.
+    pub fn finish(&self, c: &mut CurveSpec) {
+        if self.no_times {
+            c.times = None;
+        }
+        if let (Some(t), Some(s)) = (c.times.as_mut(), self.speedup) {
+            t.iter_mut().for_each(|x| *x /= s);
+        }
+        c.samples_per_segment = self.samples;
+        c.width = self.line_width;
+        if c.times.is_some() && !self.no_mover {
+            c.mover = Some(MoverSpec {
+                shape: None,
+                size: None,
+                color: None,
+                trail: None,
+                ghosts: None,
+            });
+        }
+    }
+}
+
+/// Reads `path` as `format` (by default: its extension's) into a scene.
+pub fn import(path: &Path, format: Option<Format>, options: &Options) -> Result<Scene, Error> {
+    options.check()?;
+    let name = path.display().to_string();
+    let Some(format) = format.or_else(|| Format::of_path(path)) else {
+        return Err(Error::Usage(format!(
+            "{name}: not a file import reads by its extension (.gpx, .gltf, .glb, .csv, \
+             .geojson); name the format with --from"
+        )));
+    };
+    let read_err = |source| Error::Read {
+        path: name.clone(),
+        source,
+    };
+    match format {
+        Format::Gpx => {
+            let file = std::fs::File::open(path).map_err(read_err)?;
+            gpx::read(std::io::BufReader::new(file), &name, options)
+        }
+        Format::Gltf => gltf::read(path, options),
+        Format::Csv => {
+            let file = std::fs::File::open(path).map_err(read_err)?;
+            csv::read(file, &name, options)
+        }
+        Format::Geojson => {
+            let text = std::fs::read_to_string(path).map_err(read_err)?;
+            geojson::read(&text, &name, options)
+        }
+    }
+}
+
+/// Times of the points of a run where some have one: each untimed point between two timed ones
+/// gets the time linear in the distance along the run between them,
+/// `t_j = t_a + (t_b − t_a)·(s_j − s_a)/(s_b − s_a)` (`s` the cumulative chord length; evenly
+/// spaced in index where `s_b = s_a`). Untimed points before the first or after the last
+/// timed point are an error (`Err(index)`): there is nothing to interpolate between.
+pub fn fill_times(points: &[Coords], times: &[Option<f64>]) -> Result<Vec<f64>, usize> {
+    let mut s = Vec::with_capacity(points.len());
+    let mut total = 0.0;
+    for (i, p) in points.iter().enumerate() {
+        if i > 0 {
+            total += distance(&points[i - 1], p);
+        }
+        s.push(total);
+    }
+    let timed: Vec<usize> = (0..times.len()).filter(|&i| times[i].is_some()).collect();
+    let (Some(&first), Some(&last)) = (timed.first(), timed.last()) else {
+        return Err(0);
+    };
+    if first > 0 {
+        return Err(0);
+    }
+    if last + 1 < times.len() {
+        return Err(last + 1);
+    }
+    let mut out: Vec<f64> = times.iter().map(|t| t.unwrap_or(0.0)).collect();
+    for w in timed.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let (ta, tb) = (out[a], out[b]);
+        for j in a + 1..b {
+            let x = if s[b] > s[a] {
+                (s[j] - s[a]) / (s[b] - s[a])
+            } else {
+                (j - a) as f64 / (b - a) as f64
+            };
+            out[j] = ta + (tb - ta) * x;
+        }
+    }
+    Ok(out)
+}
+
+/// The Euclidean distance of two points of 2 or 3 coordinates.
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The first index where `times` does not increase, with a sentence for the error.
+pub fn not_increasing(times: &[f64]) -> Option<(usize, String)> {
+    (1..times.len())
+        .find(|&i| times[i] <= times[i - 1])
+        .map(|i| {
+            (
+                i,
+                format!(
+                    "its time {} s is not after the previous point's {} s (times must increase \
+                 along a curve; --no-times imports the geometry alone)",
+                    times[i],
+                    times[i - 1]
+                ),
+            )
+        })
+}
+
+/// An [`ImportError::At`].
+pub(crate) fn at(path: &str, place: impl Into<String>, why: impl Into<String>) -> Error {
+    Error::Import(ImportError::At {
+        path: path.to_string(),
+        place: place.into(),
+        why: why.into(),
+    })
+}
