@@ -1,9 +1,11 @@
 //! A scene's title and legend drawn over its render: the title centred at the top, the curves'
-//! `label`s in rows below it, each beside a swatch of its curve's colour, in the band that
-//! [`top_band`] reserves and the default view leaves free of curves.
+//! `label`s in rows below it, each beside a swatch of its curve's paint (a solid colour, or the
+//! gradient or speed colour map along the swatch), in the band that [`top_band`] reserves and
+//! the default view leaves free of curves.
 
 use crate::gpu::Gpu;
-use crate::style::Paint;
+use crate::scene::Curve;
+use crate::style::{linear_to_srgb, srgb_to_linear, Paint};
 use crate::text::*;
 use crate::view::ValidScene;
 use crate::Error;
@@ -17,18 +19,22 @@ pub fn scene_labels(scene: &ValidScene) -> Vec<Label> {
     let w = scene.width as f32;
     let mut out = Vec::new();
     let mut top = PAD;
-    if let Some(t) = scene.title.as_deref().filter(|t| !t.is_empty()) {
-        out.push(Label::text(
-            t,
-            w / 2.0,
-            top + TITLE_SIZE / 2.0,
-            TITLE_SIZE,
-            ink,
-            Align::Center,
-        ));
-        top += TITLE_SIZE;
+    if let Some(t) = scene.title.as_deref().filter(|t| !t.trim().is_empty()) {
+        let layout = title_layout(t, scene.width);
+        for line in &layout.lines {
+            out.push(Label::text(
+                line,
+                w / 2.0,
+                top + layout.size / 2.0,
+                layout.size,
+                ink,
+                Align::Center,
+            ));
+            top += layout.size * 1.2;
+        }
+        top -= layout.size * 0.2;
     }
-    let (names, colours) = legend_entries(scene);
+    let (names, curves) = legend_entries(scene);
     if names.is_empty() {
         return out;
     }
@@ -43,9 +49,9 @@ pub fn scene_labels(scene: &ValidScene) -> Vec<Label> {
         rows as f32 * ROW,
         panel,
     ));
-    for ((name, colour), (x, row)) in names.iter().zip(colours).zip(place) {
+    for ((name, curve), (x, row)) in names.iter().zip(curves).zip(place) {
         let y = top + ROW * (row as f32 + 0.5);
-        out.push(Label::rect(x, y, SWATCH, 3.0, colour));
+        out.extend(swatch(curve, x, y));
         out.push(Label::text(
             name,
             x + SWATCH + PAD,
@@ -58,20 +64,48 @@ pub fn scene_labels(scene: &ValidScene) -> Vec<Label> {
     out
 }
 
-/// The labelled curves' labels and swatch colours (a gradient's first colour).
-fn legend_entries(scene: &ValidScene) -> (Vec<&str>, Vec<[f32; 4]>) {
+/// The labelled curves' labels and curves.
+fn legend_entries(scene: &ValidScene) -> (Vec<&str>, Vec<&Curve>) {
     scene
         .curves
         .iter()
         .zip(&scene.labels)
-        .filter_map(|(c, l)| {
-            let colour = match c.style.paint {
-                Paint::Gradient { from, .. } => from,
-                Paint::Solid | Paint::Speed { .. } => c.color,
-            };
-            l.as_deref().map(|l| (l, colour))
-        })
+        .filter_map(|(c, l)| l.as_deref().map(|l| (l, c)))
         .unzip()
+}
+
+/// A curve's swatch, [`SWATCH`] pixels wide with its left edge at `x`: one rectangle of a solid
+/// colour, or one a pixel wide per column for a paint that varies, sampled at the column's
+/// centre `f = (i + ½) / SWATCH` of the paint's range: a gradient from `from` to `to` in linear
+/// light (as the curve is drawn), a speed map from its slow end to its fast end.
+pub fn swatch(curve: &Curve, x: f32, y: f32) -> Vec<Label> {
+    let columns = SWATCH as usize;
+    let at = |f: f32| -> [f32; 4] {
+        match curve.style.paint {
+            Paint::Solid => curve.color,
+            Paint::Gradient { from, to } => std::array::from_fn(|k| {
+                if k == 3 {
+                    from[3] + (to[3] - from[3]) * f
+                } else {
+                    let (a, b) = (srgb_to_linear(from[k]), srgb_to_linear(to[k]));
+                    linear_to_srgb(a + (b - a) * f)
+                }
+            }),
+            Paint::Speed { map, .. } => {
+                let rgb = map.sample(f as f64);
+                [rgb[0], rgb[1], rgb[2], curve.color[3]]
+            }
+        }
+    };
+    match curve.style.paint {
+        Paint::Solid => vec![Label::rect(x, y, SWATCH, 3.0, curve.color)],
+        _ => (0..columns)
+            .map(|i| {
+                let f = (i as f32 + 0.5) / columns as f32;
+                Label::rect(x + i as f32, y, 1.0, 3.0, at(f))
+            })
+            .collect(),
+    }
 }
 
 /// Pixel coordinates of the scene point `(x, y)` in a 2D scene's image (`view` onto the image,

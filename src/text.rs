@@ -96,6 +96,37 @@ pub fn text_width(text: &str, size: f32) -> f32 {
     w
 }
 
+/// Why `c` cannot be drawn by [`Overlay`], which places one glyph of the bundled face per
+/// character, left to right, without shaping: `None` when it can.
+fn undrawable_char(c: char) -> Option<&'static str> {
+    let u = c as u32;
+    let format = matches!(u, 0xAD | 0x034F | 0x061C | 0x115F | 0x1160 | 0x180E
+        | 0x200B..=0x200F | 0x2028..=0x202E | 0x2060..=0x206F | 0xFEFF | 0xFFF9..=0xFFFB);
+    let combining = matches!(u, 0x0300..=0x036F | 0x0483..=0x0489 | 0x1AB0..=0x1AFF
+        | 0x1DC0..=0x1DFF | 0x20D0..=0x20FF | 0xFE00..=0xFE0F | 0xFE20..=0xFE2F);
+    let right_to_left = matches!(u, 0x0590..=0x08FF | 0xFB1D..=0xFDFF | 0xFE70..=0xFEFC
+        | 0x10800..=0x10FFF | 0x1E800..=0x1EFFF);
+    if c.is_control() || format {
+        Some("an invisible control or format character")
+    } else if combining {
+        Some("a combining mark, which needs text shaping")
+    } else if right_to_left {
+        Some("in a right-to-left script, which needs text shaping")
+    } else if font().is_some_and(|f| f.glyph_id(c).0 == 0) {
+        Some("not in the bundled font (DejaVu Sans Mono)")
+    } else {
+        None
+    }
+}
+
+/// The first character of `text` that [`Overlay`] cannot draw as it is meant to look, as
+/// `U+XXXX is …` (the character itself is not echoed: it may be invisible or reorder the
+/// line it is printed in).
+pub fn undrawable(text: &str) -> Option<String> {
+    text.chars()
+        .find_map(|c| undrawable_char(c).map(|why| format!("U+{:04X} is {why}", c as u32)))
+}
+
 /// Rasterised labels: coverage per pixel, blended into an image or into bands of its rows.
 #[derive(Debug, Clone, Default)]
 pub struct Overlay {
@@ -257,13 +288,92 @@ pub fn legend_rows(labels: &[&str], width: f32) -> (Vec<(f32, usize)>, usize) {
     (place, rows.len())
 }
 
+/// The smallest size a title shrinks to before it wraps onto more lines, in pixels.
+pub const TITLE_MIN_SIZE: f32 = 11.0;
+
+/// A title laid out to fit an image's width: its lines and their em size.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TitleLayout {
+    /// The lines, top to bottom.
+    pub lines: Vec<String>,
+    /// Em size of every line, in pixels.
+    pub size: f32,
+    /// Whether some line still overflows the width (a word too long for it): drawn cut at
+    /// the image's edges; `check` warns.
+    pub overflows: bool,
+}
+
+/// Words of `text` greedily wrapped into lines no wider than `room` at `size` (a word wider
+/// than `room` stands on a line of its own).
+fn wrap(text: &str, size: f32, room: f32) -> Vec<String> {
+    let mut lines: Vec<String> = vec![];
+    for word in text.split_whitespace() {
+        match lines.last_mut() {
+            Some(line) if text_width(&format!("{line} {word}"), size) <= room => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
+}
+
+/// The title of an image `width` pixels wide: on one line at [`TITLE_SIZE`] when it fits
+/// within the width less [`PAD`] either side; else wrapped onto two lines, shrinking from
+/// [`TITLE_SIZE`] to [`TITLE_MIN_SIZE`] until the lines fit; else wrapped at
+/// [`TITLE_MIN_SIZE`] onto as many lines as it takes.
+pub fn title_layout(title: &str, width: u32) -> TitleLayout {
+    let room = width as f32 - 2.0 * PAD;
+    let fits = |lines: &[String], size: f32| lines.iter().all(|l| text_width(l, size) <= room);
+    let one = vec![title.trim().to_string()];
+    if fits(&one, TITLE_SIZE) {
+        return TitleLayout {
+            lines: one,
+            size: TITLE_SIZE,
+            overflows: false,
+        };
+    }
+    let mut size = TITLE_SIZE;
+    while size >= TITLE_MIN_SIZE {
+        let lines = wrap(title, size, room);
+        if lines.len() <= 2 && fits(&lines, size) {
+            return TitleLayout {
+                lines,
+                size,
+                overflows: false,
+            };
+        }
+        size -= 1.0;
+    }
+    let lines = wrap(title, TITLE_MIN_SIZE, room);
+    let overflows = !fits(&lines, TITLE_MIN_SIZE);
+    TitleLayout {
+        lines,
+        size: TITLE_MIN_SIZE,
+        overflows,
+    }
+}
+
+/// The height a title's lines take: `size` each and a fifth of it between them.
+pub fn title_height(layout: &TitleLayout) -> f32 {
+    let n = layout.lines.len() as f32;
+    n * layout.size + (n - 1.0).max(0.0) * layout.size * 0.2
+}
+
+/// Whether a legend entry of `label` fits an image `width` pixels wide (its swatch and text
+/// within the width less [`PAD`] either side); one that does not is drawn cut at the edge.
+pub fn legend_label_fits(label: &str, width: u32) -> bool {
+    SWATCH + PAD + text_width(label, TEXT_SIZE) <= width as f32 - 2.0 * PAD
+}
+
 /// The height of the band at the top of an image `width` pixels wide that a title and a legend
 /// of `labels` take (0 with neither): an automatic view leaves it free of curves, and plots put
 /// their frame below it.
 pub fn top_band(title: Option<&str>, labels: &[&str], width: u32) -> f32 {
     let mut h = 0.0;
-    if title.is_some_and(|t| !t.is_empty()) {
-        h += PAD + TITLE_SIZE;
+    if let Some(t) = title.filter(|t| !t.trim().is_empty()) {
+        h += PAD + title_height(&title_layout(t, width));
     }
     if !labels.is_empty() {
         h += PAD + legend_rows(labels, width as f32).1 as f32 * ROW;
@@ -273,4 +383,27 @@ pub fn top_band(title: Option<&str>, labels: &[&str], width: u32) -> f32 {
     } else {
         0.0
     }
+}
+
+/// What of a title and legend labels cannot fit an image `width` pixels wide, one line each
+/// (`check`'s warnings): a title that overflows even wrapped at [`TITLE_MIN_SIZE`], and legend
+/// entries wider than the image. Such text is drawn cut at the image's edges.
+pub fn fit_warnings(title: Option<&str>, labels: &[(usize, &str)], width: u32) -> Vec<String> {
+    let mut out = vec![];
+    if let Some(t) = title.filter(|t| !t.trim().is_empty()) {
+        if title_layout(t, width).overflows {
+            out.push(format!(
+                "title: a word is wider than {width} px even at {TITLE_MIN_SIZE} px: it is cut \
+                 at the edges"
+            ));
+        }
+    }
+    for &(i, l) in labels {
+        if !legend_label_fits(l, width) {
+            out.push(format!(
+                "curves[{i}].label: wider than {width} px with its swatch: it is cut at the edge"
+            ));
+        }
+    }
+    out
 }

@@ -2,19 +2,8 @@
 
 mod common;
 
-use common::{bin, golden, read_png, run, stderr_clean, stdout, tmp};
+use common::{bin, golden, line_image, read_png, run, stderr_clean, stdout, tmp};
 use std::path::PathBuf;
-
-/// A 64 × 64 picture of one horizontal 1-px line at pixel row `row` (as a file).
-fn line_image(name: &str, row: u32) -> PathBuf {
-    let mut img = image::RgbaImage::from_pixel(64, 64, image::Rgba([16, 16, 24, 255]));
-    for x in 4..60 {
-        img.put_pixel(x, row, image::Rgba([255, 136, 0, 255]));
-    }
-    let path = tmp(name);
-    img.save(&path).unwrap();
-    path
-}
 
 fn red(img: &image::RgbaImage) -> Vec<(u32, u32)> {
     img.enumerate_pixels()

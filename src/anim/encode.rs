@@ -5,7 +5,9 @@
 use super::frames::{render_over, Movers};
 use crate::error::Error;
 use crate::gpu::Gpu;
+use crate::legend::scene_labels;
 use crate::output::{self, Destination};
+use crate::text::Overlay;
 use crate::view::ValidScene;
 use std::collections::HashMap;
 use std::io::Write;
@@ -69,6 +71,11 @@ pub fn gif_delay(k: usize, fps: u32) -> u16 {
     (at(k + 1) - at(k)).min(u16::MAX as u64) as u16
 }
 
+/// Frames rendered ahead, beside the paths' picture, to choose a GIF's palette from.
+const PALETTE_FRAMES: usize = 8;
+/// At most this many bytes of them.
+const PALETTE_SAMPLE_BYTES: usize = 256 << 20;
+
 /// A GIF palette and the nearest-colour lookup into it.
 pub struct Palette {
     colors: Vec<[u8; 3]>,
@@ -76,17 +83,27 @@ pub struct Palette {
 }
 
 impl Palette {
-    /// 256 colours for a scene whose paths look like `background` (RGBA rows): the background
-    /// colour and each mover colour exactly, each mover colour at 1/4, 1/2 and 3/4 over the
-    /// background (anti-aliased rims, ghosts, trails), and the rest chosen from the paths'
-    /// picture by NeuQuant.
+    /// 256 colours for a scene whose paths and some frames look like `background` (RGBA rows,
+    /// one picture or several after each other): the background
+    /// colour and each mover colour exactly; each mover colour over the background at the
+    /// ghosts' opacity and at `levels` opacities evenly spaced up to 1 (anti-aliased rims and
+    /// the trails' fading ramp, which would otherwise snap to the nearest path colour and
+    /// tint), `levels` = 120 / movers within 4 … 24 so that these take at most half the
+    /// palette; and the rest chosen from the pictures by NeuQuant.
     pub fn for_scene(scene: &ValidScene, background: &[u8]) -> Palette {
         let byte = |c: f32| (c.clamp(0.0, 1.0) * 255.0).round() as u8;
         let bg = scene.background.map(byte);
         let mut exact: Vec<[u8; 3]> = vec![[bg[0], bg[1], bg[2]]];
+        let levels = (120 / scene.movers.len().max(1)).clamp(4, 24);
+        let opacities: Vec<f32> = (1..=levels)
+            .rev()
+            .map(|k| k as f32 / levels as f32)
+            .chain([super::frames::GHOST_ALPHA])
+            .collect();
         for m in &scene.movers {
-            for f in [1.0, 0.75, 0.5, 0.25] {
+            for &f in &opacities {
                 let c: [u8; 3] = std::array::from_fn(|i| {
+                    let f = f as f64;
                     let v = m.color[i] as f64 * f + scene.background[i] as f64 * (1.0 - f);
                     (v.clamp(0.0, 1.0) * 255.0).round() as u8
                 });
@@ -174,11 +191,27 @@ pub fn write_animation(gpu: &Gpu, scene: &ValidScene, request: &Request) -> Resu
         })?;
     }
     let background = gpu.render_target(scene)?;
+    // The title and legend, drawn over every frame as `render` draws them over the picture.
+    let overlay = Overlay::new(&scene_labels(scene), width, height);
     let palette = match request.container {
         Container::Gif => {
             let mut pixels = Vec::with_capacity(width as usize * height as usize * 4);
             gpu.read_rows(&background, &mut |rows| {
                 pixels.extend_from_slice(rows);
+                Ok(())
+            })?;
+            overlay.apply_rows(&mut pixels, width, 0);
+            // A few frames beside the paths, so that the colours movers, ghosts and trails
+            // make over the paths are in the sample the palette is chosen from.
+            let frame = pixels.len().max(1);
+            let count = (PALETTE_SAMPLE_BYTES / frame).clamp(1, PALETTE_FRAMES);
+            let n = request.times.len();
+            let picks: Vec<f64> = (0..count.min(n))
+                .map(|i| request.times[(2 * i + 1) * n / (2 * count.min(n))])
+                .collect();
+            render_over(gpu, scene, &background, &picks, &mut |mut f| {
+                overlay.apply_rows(&mut f, width, 0);
+                pixels.extend_from_slice(&f);
                 Ok(())
             })?;
             Some(Palette::for_scene(scene, &pixels))
@@ -200,7 +233,8 @@ pub fn write_animation(gpu: &Gpu, scene: &ValidScene, request: &Request) -> Resu
             result
         });
         let mut stopped = false;
-        let mut send = |pixels: Vec<u8>| {
+        let mut send = |mut pixels: Vec<u8>| {
+            overlay.apply_rows(&mut pixels, width, 0);
             tx.send(pixels).map_err(|_| {
                 stopped = true;
                 Error::Gpu("the encoder stopped".into())

@@ -1,6 +1,7 @@
 //! `splinetess check`: every problem of scene files, without a GPU.
 
 use super::import::ImportArgs;
+use super::junit;
 use splinetess::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -13,6 +14,9 @@ pub struct Args {
     pub scenes: Vec<PathBuf>,
     #[command(flatten)]
     pub import: ImportArgs,
+    /// Write a JUnit XML report here: one test case per scene, its problems as the failure.
+    #[arg(long, value_name = "FILE.xml")]
+    pub junit: Option<PathBuf>,
 }
 
 /// `splinetess check`: each file's problems on stdout, a count on stderr, exit 2 if any.
@@ -20,7 +24,11 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
     let scenes = &args.scenes;
     let (mut problems, mut files) = (0, 0);
     let mut out = std::io::stdout().lock();
+    let inputs: Vec<&std::path::Path> = scenes.iter().map(PathBuf::as_path).collect();
+    junit::refuse_inputs(args.junit.as_deref(), &inputs)?;
+    let mut cases = vec![];
     for path in scenes {
+        let start = std::time::Instant::now();
         let found: Vec<String> = if args.import.imports(path) {
             // An imported file: the importer's one error, else the scene's problems.
             match args.import.load(path) {
@@ -41,10 +49,16 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
             }
         } else {
             match std::fs::read_to_string(path) {
-                Ok(text) => splinetess::scene::check(&text)
-                    .iter()
-                    .map(ToString::to_string)
-                    .collect(),
+                Ok(text) => {
+                    let found: Vec<String> = splinetess::scene::check(&text)
+                        .iter()
+                        .map(ToString::to_string)
+                        .collect();
+                    if found.is_empty() {
+                        warn_text(path, &text);
+                    }
+                    found
+                }
                 Err(e) => vec![format!("cannot read: {e}")],
             }
         };
@@ -57,6 +71,12 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
         }
         problems += found.len();
         files += usize::from(!found.is_empty());
+        if args.junit.is_some() {
+            cases.push(junit::Case::new(path, found, None, start.elapsed()));
+        }
+    }
+    if let Some(j) = &args.junit {
+        junit::write(j, "splinetess check", &cases)?;
     }
     if problems == 0 {
         return Ok(ExitCode::SUCCESS);
@@ -69,4 +89,22 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
         s(scenes.len())
     );
     Ok(ExitCode::from(2))
+}
+
+/// Warns on standard error of text that a valid scene cannot fit into its image (drawn cut at
+/// the edges): a warning, not a problem, so the exit code is unchanged.
+fn warn_text(path: &std::path::Path, text: &str) {
+    let Ok(scene) = splinetess::Scene::from_json(text) else {
+        return;
+    };
+    let width = scene.width.unwrap_or(splinetess::scene::DEFAULT_WIDTH);
+    let labels: Vec<(usize, &str)> = scene
+        .curves
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| c.label.as_deref().map(|l| (i, l)))
+        .collect();
+    for w in splinetess::text::fit_warnings(scene.title.as_deref(), &labels, width) {
+        eprintln!("splinetess: warning: {}: {w}", path.display());
+    }
 }

@@ -1,5 +1,6 @@
 //! `splinetess compare`: two images by the golden rule.
 
+use super::junit;
 use splinetess::compare::{self, MaxPixels, Tolerance};
 use splinetess::{io, output, Error};
 use std::path::{Path, PathBuf};
@@ -17,6 +18,9 @@ pub struct Args {
     pub diff: Option<PathBuf>,
     #[command(flatten)]
     pub tolerance: ToleranceArgs,
+    /// Write a JUnit XML report here: one test case, the comparison's line as its failure.
+    #[arg(long, value_name = "FILE.xml")]
+    pub junit: Option<PathBuf>,
 }
 
 /// The golden rule's thresholds.
@@ -42,14 +46,15 @@ impl ToleranceArgs {
     }
 }
 
-/// Compares, prints the one line on stdout and writes the difference image on failure; the exit
-/// code: 0 within, 1 not.
+/// Compares, prints the one line on stdout, writes the difference image on failure and the
+/// JUnit report (`junit`: the report's path and suite) if asked; the exit code: 0 within, 1 not.
 pub fn report(
     actual: &image::RgbaImage,
     reference: &image::RgbaImage,
     names: (&Path, &Path),
     tolerance: &Tolerance,
     diff: Option<&Path>,
+    junit: Option<(&Path, &str, std::time::Instant)>,
 ) -> Result<ExitCode, Error> {
     let c = compare::compare(actual, reference, tolerance)?;
     let mut line = format!(
@@ -62,6 +67,16 @@ pub fn report(
         io::write_png(path, &c.difference)?;
         line = format!("{line}; difference image: {}", path.display());
     }
+    if let Some((path, suite, start)) = junit {
+        let written = diff.filter(|_| !c.passed);
+        let case = junit::Case::new(
+            names.0,
+            if c.passed { vec![] } else { vec![line.clone()] },
+            written.map(|d| format!("difference image: {}", d.display())),
+            start.elapsed(),
+        );
+        junit::write(path, suite, &[case])?;
+    }
     output::print(&format!("{line}\n"))?;
     Ok(ExitCode::from(if c.passed { 0 } else { 1 }))
 }
@@ -73,7 +88,9 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
         reference,
         diff,
         tolerance,
+        junit,
     } = args;
+    let start = std::time::Instant::now();
     if let Some(d) = diff.as_deref() {
         for (input, what) in [(&actual, "image to check"), (&reference, "reference")] {
             if output::same_file(d, input) {
@@ -84,8 +101,17 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
             }
         }
     }
+    junit::refuse_inputs(junit.as_deref(), &[&actual, &reference])?;
     let a = compare::read_image(&actual)?;
     let r = compare::read_image(&reference)?;
     let names = (actual.as_path(), reference.as_path());
-    report(&a, &r, names, &tolerance.tolerance(None), diff.as_deref())
+    let junit = junit.as_deref().map(|j| (j, "splinetess compare", start));
+    report(
+        &a,
+        &r,
+        names,
+        &tolerance.tolerance(None),
+        diff.as_deref(),
+        junit,
+    )
 }

@@ -5,6 +5,7 @@ pub mod bench;
 pub mod check;
 pub mod compare;
 pub mod import;
+pub mod junit;
 pub mod kinds;
 pub mod plot_basis;
 pub mod random_scene;

@@ -30,6 +30,12 @@ pub struct Args {
     /// Nodes of the Lagrange and natural cardinal functions, 2 to 24 (default 4).
     #[arg(long)]
     pub points: Option<usize>,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 640)]
+    pub width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 400)]
+    pub height: u32,
 }
 
 /// Runs the subcommand.
@@ -42,12 +48,19 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         bias,
         continuity,
         points,
+        width,
+        height,
     } = args;
     let dest = Destination::new(&output);
     Format::choose(&dest, format, &[Format::Png])?;
     let tcb = basis_options(kind, tension, bias, continuity, points)?;
     let points = points.unwrap_or(4);
-    let figure = splinetess::plot::basis_figure(kind, tcb, points, 640, 400);
+    if width < 240 || height < 180 {
+        return Err(Error::Usage(format!(
+            "--width {width} --height {height}: the plot's axes need at least 240×180 pixels"
+        )));
+    }
+    let figure = splinetess::plot::basis_figure(kind, tcb, points, width, height);
     let scene = figure.scene.validate()?;
     write_render(&open_gpu(verbose)?, &scene, &figure.labels, &dest)?;
     Ok(ExitCode::SUCCESS)

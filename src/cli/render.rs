@@ -2,6 +2,7 @@
 
 use super::compare::{report, ToleranceArgs};
 use super::import::ImportArgs;
+use super::junit;
 use super::stages::{load_scene, write_render, Stages};
 use splinetess::compare;
 use splinetess::output::{self, Destination, Format};
@@ -44,6 +45,9 @@ pub struct Expect {
     pub expect: Option<PathBuf>,
     #[command(flatten)]
     pub tolerance: ToleranceArgs,
+    /// Write a JUnit XML report of the comparison here (one test case; needs --expect).
+    #[arg(long, value_name = "FILE.xml")]
+    pub junit: Option<PathBuf>,
 }
 
 /// Runs the subcommand.
@@ -62,6 +66,10 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     Format::choose(&dest, format, &[Format::Png])?;
     let thresholds =
         expect.tolerance.max_channel_diff.is_some() || expect.tolerance.max_pixels.is_some();
+    let start = std::time::Instant::now();
+    if expect.expect.is_none() && expect.junit.is_some() {
+        return Err(Error::Usage("--junit needs --expect REF.png".into()));
+    }
     if expect.expect.is_none() && thresholds {
         return Err(Error::Usage(
             "--max-channel-diff and --max-pixels need --expect REF.png".into(),
@@ -86,6 +94,12 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
                 )));
             }
         }
+    }
+    if let Some(r) = expect.expect.as_deref() {
+        let diff = compare::difference_path(&output);
+        let mut inputs = vec![r, output.as_path(), diff.as_path()];
+        inputs.extend(scene.as_deref());
+        junit::refuse_inputs(expect.junit.as_deref(), &inputs)?;
     }
     // Read before rendering: a bad reference fails fast, without a GPU.
     let reference = expect
@@ -131,5 +145,9 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         expect.expect.as_deref().unwrap_or(&output),
     );
     let diff = compare::difference_path(&output);
-    report(&image, &reference, names, &tolerance, Some(&diff))
+    let junit = expect
+        .junit
+        .as_deref()
+        .map(|j| (j, "splinetess render --expect", start));
+    report(&image, &reference, names, &tolerance, Some(&diff), junit)
 }

@@ -187,10 +187,14 @@ impl Scene {
 /// Most characters of a title or label (one line of the image).
 pub const MAX_TEXT: usize = 200;
 
-/// A title or label is one line of at most [`MAX_TEXT`] characters.
+/// A title or label is one line of at most [`MAX_TEXT`] characters that the bundled font draws
+/// (no invisible format characters, combining marks or right-to-left scripts: text is drawn a
+/// glyph per character without shaping).
 fn check_text(t: &str) -> Result<(), String> {
     if t.chars().any(char::is_control) {
         Err("must be one line without control characters".into())
+    } else if let Some(why) = crate::text::undrawable(t) {
+        Err(format!("cannot be drawn: {why}"))
     } else if t.chars().count() > MAX_TEXT {
         Err(format!(
             "must be at most {MAX_TEXT} characters, got {}",

@@ -152,6 +152,17 @@ pub fn apng_frames(bytes: &[u8]) -> Vec<Frame> {
         .unwrap()
 }
 
+/// A 64 × 64 picture of one horizontal 1-px line at pixel row `row` (as a file).
+pub fn line_image(name: &str, row: u32) -> PathBuf {
+    let mut img = image::RgbaImage::from_pixel(64, 64, image::Rgba([16, 16, 24, 255]));
+    for x in 4..60 {
+        img.put_pixel(x, row, image::Rgba([255, 136, 0, 255]));
+    }
+    let path = tmp(name);
+    img.save(&path).unwrap();
+    path
+}
+
 /// How many pixels differ from the background `bg`.
 pub fn lit(img: &RgbaImage, bg: [u8; 4]) -> usize {
     img.pixels().filter(|p| p.0 != bg).count()
