@@ -8,7 +8,9 @@ use crate::error::Error;
 use crate::kind::{Ends, KindName};
 use crate::plan::Plan;
 use crate::raster::coverage::lerp_at;
-use crate::raster::{self, Along, Edge, FillRule, Rasterizer, Run, StrokeStyle};
+use crate::raster::{
+    self, arc_lengths, outline_reach, Along, Edge, FillRule, Polyline, Rasterizer, Run, StrokeStyle,
+};
 use crate::scene::Curve;
 use crate::style::{linear_to_srgb, speed_extent, srgb_to_linear, Paint};
 use crate::vertex::Options;
@@ -352,6 +354,10 @@ enum ShapePaint {
         depth: Option<Vec<f32>>,
         /// A closed curve's period in vertices, else 0.
         period: f32,
+        /// Arc length in pixels to each vertex.
+        arc: Vec<f32>,
+        /// How far the outline reaches from the polyline, in pixels.
+        reach: f32,
     },
 }
 
@@ -407,10 +413,17 @@ impl Part {
                 colors,
                 depth,
                 period,
+                arc,
+                reach,
             } => {
+                let line = Polyline {
+                    period: *period,
+                    arc,
+                    reach: *reach,
+                };
                 let order = match depth {
-                    Some(d) => Along::Front(d, *period),
-                    None => Along::Latest(*period),
+                    Some(d) => Along::Front(d, line),
+                    None => Along::Latest(line),
                 };
                 let mut sink = |run: Run| {
                     self.strips.push(Strip {
@@ -759,6 +772,8 @@ fn curve_shapes(
                 } else {
                     0.0
                 },
+                arc: arc_lengths(&points[run.clone()]),
+                reach: outline_reach(&style),
             },
         };
         out(Shape {

@@ -242,3 +242,38 @@ fn check_names_fill_mistakes() {
         assert!(text.contains(field), "{curve}: {text}");
     }
 }
+
+/// Pixels that differ by more than 40/255 from both their upper and lower neighbours while
+/// those two agree (within 10/255): one-pixel horizontal streaks across a wide stroke.
+fn streaks(img: &RgbaImage) -> usize {
+    let d = |p: &image::Rgba<u8>, q: &image::Rgba<u8>| {
+        (0..3).map(|i| p.0[i].abs_diff(q.0[i])).max().unwrap()
+    };
+    let mut n = 0;
+    for y in 1..img.height() - 1 {
+        for x in 0..img.width() {
+            let (a, b, c) = (
+                img.get_pixel(x, y - 1),
+                img.get_pixel(x, y),
+                img.get_pixel(x, y + 1),
+            );
+            if d(a, c) <= 10 && d(b, a) > 40 && d(b, c) > 40 {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+#[test]
+fn where_a_gradient_curve_crosses_itself_each_pixel_shows_one_pass() {
+    // The trefoil knot through a camera, a gradient along it: where it passes in front of
+    // itself, the crossings of two passes on a sample line were paired as one piece and the
+    // places between them (other parts of the curve) streaked across: 93 such pixels.
+    let json = std::fs::read_to_string(golden("knot.json")).unwrap();
+    let Some(img) = render("knot-streaks", &json) else {
+        return;
+    };
+    let n = streaks(&img);
+    assert!(n <= 4, "{n} pixels of horizontal streaks");
+}

@@ -27,24 +27,70 @@ fn inside(rule: FillRule, winding: i32) -> bool {
     }
 }
 
+/// The polyline a shape's places along refer to: what tells the two sides of one pass apart
+/// from two passes that meet.
+#[derive(Debug, Clone, Copy)]
+pub struct Polyline<'a> {
+    /// A closed polyline's period in vertices, else 0.
+    pub period: f32,
+    /// Arc length in pixels from the first vertex to each vertex.
+    pub arc: &'a [f32],
+    /// How far from the polyline its outline reaches, in pixels (half the stroke width, or
+    /// the miter's reach).
+    pub reach: f32,
+}
+
+impl Polyline<'_> {
+    /// Whether a piece `d` pixels long between the places `t0` and `t1` can be of one pass:
+    /// the arc between them is at most `d + 2·reach + 2` pixels (a band, a join or a cap, or
+    /// a dense run of them). Farther apart along the curve than across the image, the two
+    /// crossings are of two passes that meet, and the places between them mean nothing.
+    fn one_pass(&self, t0: f32, t1: f32, d: f32) -> bool {
+        let arc = (lerp_at(self.arc, t1) - lerp_at(self.arc, t0)).abs();
+        let arc = match (self.period > 0.0, self.arc.last()) {
+            (true, Some(&total)) => arc.min(total - arc),
+            _ => arc,
+        };
+        arc <= d + 2.0 * self.reach + 2.0
+    }
+}
+
 /// Whether runs say where along the polyline their pixels lie, and which place is in front
 /// where a shape overlaps itself.
 #[derive(Debug, Clone, Copy)]
 pub enum Along<'a> {
     /// Coverage alone.
     No,
-    /// The place latest along the polyline (as a pen drawing it would leave); a closed
-    /// polyline gives its period in vertices (else 0).
-    Latest(f32),
-    /// The place nearest the eye: the depth of each vertex, smaller in front; and the period.
-    Front(&'a [f32], f32),
+    /// The place latest along the polyline (as a pen drawing it would leave).
+    Latest(Polyline<'a>),
+    /// The place nearest the eye: the depth of each vertex, smaller in front.
+    Front(&'a [f32], Polyline<'a>),
 }
 
 impl Along<'_> {
     fn period(&self) -> f32 {
+        self.polyline().map_or(0.0, |p| p.period)
+    }
+
+    fn polyline(&self) -> Option<&Polyline<'_>> {
         match self {
-            Along::No => 0.0,
-            Along::Latest(p) | Along::Front(_, p) => *p,
+            Along::No => None,
+            Along::Latest(p) | Along::Front(_, p) => Some(p),
+        }
+    }
+
+    /// The place of a pixel at `x` of a piece from `(x0, t0)` to `(x1, t1)`: linear between
+    /// the ends for one pass, else the nearer end's (its own pass).
+    #[inline]
+    fn place(&self, x: f32, (x0, t0): (f32, f32), (x1, t1): (f32, f32)) -> f32 {
+        let one = self.polyline().is_none_or(|p| p.one_pass(t0, t1, x1 - x0));
+        if one {
+            let slope = if x1 > x0 { (t1 - t0) / (x1 - x0) } else { 0.0 };
+            t0 + (x - x0) * slope
+        } else if x - x0 <= x1 - x {
+            t0
+        } else {
+            t1
         }
     }
 
@@ -314,17 +360,16 @@ impl Rasterizer {
     /// Adds the coverage of a span of the union, pixel by pixel; its pixels lie, failing a
     /// better-known place ([`Rasterizer::pair`]), between `t0` at `x0` and `t1` at `x1`.
     #[allow(clippy::too_many_arguments)]
-    fn add_along(&mut self, x0: f32, x1: f32, t0: f32, t1: f32, weight: f32, _order: &Along) {
+    fn add_along(&mut self, x0: f32, x1: f32, t0: f32, t1: f32, weight: f32, order: &Along) {
         let w = self.width as usize;
         let (i0, i1) = (x0 as usize, (x1 as usize).min(w - 1));
-        let slope = (t1 - t0) / (x1 - x0);
         for i in i0..=i1 {
             let (a, b) = ((i as f32).max(x0), ((i + 1) as f32).min(x1));
             if b > a {
                 self.along_weight[i] += weight * (b - a);
                 if self.along_priority[i] == f32::NEG_INFINITY {
                     self.along_priority[i] = f32::MIN;
-                    self.along_best[i] = t0 + (0.5 * (a + b) - x0) * slope;
+                    self.along_best[i] = order.place(0.5 * (a + b), (x0, t0), (x1, t1));
                 }
             }
         }
@@ -332,8 +377,8 @@ impl Rasterizer {
 
     /// Pairs the crossings of one sample line into the pieces they bound: a crossing closes
     /// the open one of the other direction nearest to it along the polyline (the other side of
-    /// its band, join or cap; passes of a curve that cross lie far apart along it), else opens
-    /// a piece. Each closed piece offers
+    /// its band, join or cap) that can be of the same pass ([`Polyline`]: passes of a curve
+    /// that cross lie far apart along it), else opens a piece. Each closed piece offers
     /// its places to the pixels it spans, and each pixel keeps the one `order` puts in front:
     /// where a curve crosses itself, the pass in front, not a blend of both.
     fn pair(&mut self, x: f32, t: f32, down: bool, order: &Along) {
@@ -347,9 +392,12 @@ impl Rasterizer {
                 gap
             }
         };
-        for (k, &(_, to, d)) in self.open.iter().enumerate() {
+        let line = order.polyline();
+        for (k, &(xo, to, d)) in self.open.iter().enumerate() {
             let gap = gap_to(to);
-            if d != down && best.is_none_or(|(_, g)| gap < g) {
+            // Two passes that meet are not the sides of one piece.
+            let near = line.is_none_or(|l| l.one_pass(to, t, (x - xo).abs()));
+            if d != down && near && best.is_none_or(|(_, g)| gap < g) {
                 best = Some((k, gap));
             }
         }
@@ -369,11 +417,10 @@ impl Rasterizer {
         };
         let w = self.width as usize;
         let (i0, i1) = (x0 as usize, (x1 as usize).min(w - 1));
-        let slope = if x1 > x0 { (t1 - t0) / (x1 - x0) } else { 0.0 };
         for i in i0..=i1 {
             let (a, b) = ((i as f32).max(x0), ((i + 1) as f32).min(x1));
             if b >= a {
-                let mut t = t0 + (0.5 * (a + b) - x0) * slope;
+                let mut t = order.place(0.5 * (a + b), (x0, t0), (x1, t1));
                 if t < 0.0 && period > 0.0 {
                     t += period;
                 }

@@ -5,8 +5,8 @@
 pub mod coverage;
 pub mod outline;
 
-pub use coverage::{Along, FillRule, Rasterizer, Run, SUBROWS};
-pub use outline::{contour, stroke, Edge, StrokeStyle};
+pub use coverage::{Along, FillRule, Polyline, Rasterizer, Run, SUBROWS};
+pub use outline::{arc_lengths, contour, outline_reach, stroke, Edge, StrokeStyle};
 
 #[cfg(test)]
 mod tests {

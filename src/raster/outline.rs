@@ -135,6 +135,36 @@ fn arc(c: P, r: f64, a0: f64, a1: f64, pts: &mut Vec<P>) {
     }
 }
 
+/// Arc length in pixels from the first point to each point of a polyline.
+pub fn arc_lengths(points: &[[f64; 2]]) -> Vec<f32> {
+    let mut total = 0.0f64;
+    let mut out = Vec::with_capacity(points.len());
+    for (k, p) in points.iter().enumerate() {
+        if k > 0 {
+            let q = points[k - 1];
+            total += (p[0] - q[0]).hypot(p[1] - q[1]);
+        }
+        out.push(total as f32);
+    }
+    out
+}
+
+/// How far a stroke's outline reaches from its polyline: half the width, times the miter
+/// limit with miter joins and √2 with square caps.
+pub fn outline_reach(style: &StrokeStyle) -> f32 {
+    let miter = if style.join == Join::Miter {
+        style.miter_limit.max(1.0)
+    } else {
+        1.0
+    };
+    let cap = if style.cap == Cap::Square {
+        std::f64::consts::SQRT_2
+    } else {
+        1.0
+    };
+    (0.5 * style.width * miter.max(cap)) as f32
+}
+
 /// Appends the outline edges of `points` stroked with `style` to `out`. Consecutive points
 /// closer than 1e-6 px are one point; a polyline of one point is a dot with round caps, else
 /// nothing.
