@@ -197,18 +197,45 @@ fn most_frequent(image: &RgbaImage) -> [u8; 4] {
 }
 
 /// Reads a PNG (or any format the build decodes) as RGBA: [`Error::Read`] when the file cannot
-/// be read, [`Error::Decode`] when it is not an image.
+/// be read, [`Error::Decode`] when it is not an image or is larger than the largest render
+/// ([`MAX_IMAGE_SIDE`](crate::scene::MAX_IMAGE_SIDE) on each side), whose pixels are decoded
+/// whatever their count: every render of the tool can be a reference.
 pub fn read_image(path: &Path) -> Result<RgbaImage, Error> {
+    let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|source| Error::Read {
-        path: path.display().to_string(),
+        path: name.clone(),
         source,
     })?;
-    image::load_from_memory(&bytes)
-        .map(|i| i.to_rgba8())
-        .map_err(|e| Error::Decode {
-            path: path.display().to_string(),
-            why: e.to_string(),
-        })
+    let decode = |why: String| Error::Decode {
+        path: name.clone(),
+        why,
+    };
+    let reader = || {
+        image::ImageReader::new(std::io::Cursor::new(&bytes[..]))
+            .with_guessed_format()
+            .map_err(|e| decode(e.to_string()))
+    };
+    let (w, h) = reader()?
+        .into_dimensions()
+        .map_err(|e| decode(e.to_string()))?;
+    let side = crate::scene::MAX_IMAGE_SIDE;
+    if w > side || h > side {
+        return Err(decode(format!(
+            "{w}×{h} pixels is too large (the largest render is {side}×{side})"
+        )));
+    }
+    // The decoder's own limit (512 MiB) is below a 16384² render's 1 GiB: room for the largest
+    // image at 16 bits per channel, the widest a PNG has, and nothing beyond.
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(side);
+    limits.max_image_height = Some(side);
+    limits.max_alloc = Some(u64::from(side) * u64::from(side) * 8 + (64 << 20));
+    let mut reader = reader()?;
+    reader.limits(limits);
+    reader
+        .decode()
+        .map(image::DynamicImage::into_rgba8)
+        .map_err(|e| decode(e.to_string()))
 }
 
 /// `out.png` → `out-difference.png`, beside it.

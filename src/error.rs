@@ -37,7 +37,7 @@ pub enum SceneError {
         len: usize,
     },
     /// NaN or infinity in a coordinate or parameter.
-    #[error("curve {curve}: {what} {index} is not finite")]
+    #[error("curve {curve}: {} is not finite", place(.what, *.index))]
     NotFinite {
         /// Curve index.
         curve: usize,
@@ -47,14 +47,16 @@ pub enum SceneError {
         index: usize,
     },
     /// A value too large for the GPU's f32 arithmetic.
-    #[error("curve {curve}: {what} {index} is beyond ±{max:e} (the GPU computes in f32)")]
+    #[error("curve {curve}: {} is {}, beyond ±{max:e} (the GPU computes in f32)", place(.what, *.index), Num(*.value))]
     OutOfRange {
         /// Curve index.
         curve: usize,
         /// What holds the value.
         what: &'static str,
-        /// Index within the curve.
+        /// Index within the curve (of a list: points, tangents, times, tcb).
         index: usize,
+        /// The value given.
+        value: f64,
         /// Largest magnitude accepted.
         max: f64,
     },
@@ -119,7 +121,7 @@ pub enum SceneError {
         b: &'static str,
     },
     /// Keyframe times that do not increase.
-    #[error("curve {curve}: times must be strictly increasing, but times[{index}] = {value} is not above times[{}] = {previous}", index - 1)]
+    #[error("curve {curve}: times must be strictly increasing, but times[{index}] = {} is not above times[{}] = {}", Num(*.value), index - 1, Num(*.previous))]
     TimesNotIncreasing {
         /// Curve index.
         curve: usize,
@@ -143,7 +145,7 @@ pub enum SceneError {
         curve: usize,
     },
     /// A `tolerance` that is not a number of at least the minimum.
-    #[error("curve {curve}: tolerance must be a number of at least {min} pixels, got {value}")]
+    #[error("curve {curve}: tolerance must be a number of at least {min} pixels, got {}", Num(*.value))]
     Tolerance {
         /// Curve index.
         curve: usize,
@@ -153,7 +155,7 @@ pub enum SceneError {
         min: f64,
     },
     /// A `frame_step` that is not a positive number.
-    #[error("curve {curve}: frame_step must be a positive number, got {value}")]
+    #[error("curve {curve}: frame_step must be a positive number, got {}", Num(*.value))]
     FrameStep {
         /// Curve index.
         curve: usize,
@@ -201,7 +203,7 @@ pub enum SceneError {
         kind: KindName,
     },
     /// An `alpha` outside `[0, 1]` (or not a number).
-    #[error("curve {curve}: alpha must be a number in [0, 1] (0 uniform, 0.5 centripetal, 1 chordal), got {value}")]
+    #[error("curve {curve}: alpha must be a number in [0, 1] (0 uniform, 0.5 centripetal, 1 chordal), got {}", Num(*.value))]
     Alpha {
         /// Curve index.
         curve: usize,
@@ -279,7 +281,7 @@ pub enum SceneError {
         max: u32,
     },
     /// A view rectangle that is empty or not finite.
-    #[error("view must have finite min < max on both axes, got min {min:?} max {max:?}")]
+    #[error("view must have finite min < max on both axes, got min [{}, {}] max [{}, {}]", Num(.min[0]), Num(.min[1]), Num(.max[0]), Num(.max[1]))]
     View {
         /// Given minimum.
         min: [f64; 2],
@@ -287,7 +289,7 @@ pub enum SceneError {
         max: [f64; 2],
     },
     /// A style number out of its range (width, miter limit, marker size, speed range).
-    #[error("curve {curve}: {field} must be {range}, got {value}")]
+    #[error("curve {curve}: {field} must be {range}, got {}", Num(*.value))]
     StyleRange {
         /// Curve index.
         curve: usize,
@@ -377,7 +379,7 @@ pub enum ImportError {
         flag: &'static str,
     },
     /// A latitude or longitude out of range (or not a number).
-    #[error("{path}: {place}: {what} {value}° is outside [{min}, {max}]")]
+    #[error("{path}: {place}: {what} {}° is outside [{min}, {max}]", Num(*.value))]
     Degrees {
         /// The file.
         path: String,
@@ -485,6 +487,121 @@ impl Error {
     }
 }
 
+/// A number as a message shows it: `{}` for everyday magnitudes, `{:e}` beyond them (`1e308`,
+/// not its 309 digits).
+#[derive(Debug, Clone, Copy)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let a = self.0.abs();
+        if a.is_finite() && a != 0.0 && !(1e-4..1e16).contains(&a) {
+            write!(f, "{:e}", self.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
+}
+
+/// `what` of an [`SceneError::OutOfRange`] with its index where it is one of a list
+/// (`tangent 3`), alone where it is a single value (`tension`).
+fn place(what: &str, index: usize) -> String {
+    match what {
+        "point" | "tangent" | "time" | "tcb" => format!("{what} {index}"),
+        _ => what.to_string(),
+    }
+}
+
+/// Most characters of a value from the input that a message shows ([`shown`]).
+pub const MAX_SHOWN: usize = 80;
+
+/// Whether `c` must not reach a terminal as it is: control characters (escapes, newlines) and
+/// the bidirectional overrides and isolates, which reorder what follows them on the line.
+fn is_unsafe(c: char) -> bool {
+    c.is_control()
+        || matches!(c, '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')
+}
+
+fn push_safe(out: &mut String, c: char) {
+    if is_unsafe(c) {
+        out.extend(c.escape_default());
+    } else {
+        out.push(c);
+    }
+}
+
+/// A value from the input as a message shows it: unsafe characters escaped (`\n`, `\u{1b}`),
+/// at most [`MAX_SHOWN`] characters of it, then `…`.
+pub fn shown(value: &str) -> String {
+    let mut out = String::new();
+    for (n, c) in value.chars().enumerate() {
+        if n == MAX_SHOWN {
+            out.push('…');
+            break;
+        }
+        push_safe(&mut out, c);
+    }
+    out
+}
+
+/// A string from the input in double quotes as Rust's `{:?}` writes it (control characters
+/// escaped), at most [`MAX_SHOWN`] characters of it, then `…`.
+pub fn quoted(value: &str) -> String {
+    let mut cut: String = value.chars().take(MAX_SHOWN).collect();
+    if cut.len() < value.len() {
+        cut.push('…');
+    }
+    format!("{cut:?}")
+}
+
+/// A message as one line of a terminal or log: unsafe characters escaped (a file name with a
+/// newline cannot forge a second line), every quoted value (between backticks or double quotes)
+/// cut to [`MAX_SHOWN`] characters.
+pub fn one_line(text: &str) -> String {
+    let mut out = String::with_capacity(text.len().min(1 << 16));
+    let mut rest = text;
+    while let Some(i) = rest.find(['`', '"']) {
+        text_safe(&mut out, &rest[..i]);
+        let quote = rest[i..].chars().next().unwrap_or('`');
+        let after = &rest[i + 1..];
+        let end = quoted_end(after, quote);
+        out.push(quote);
+        let inner = &after[..end];
+        if inner.chars().nth(MAX_SHOWN).is_some() {
+            out.push_str(&shown(inner));
+        } else {
+            text_safe(&mut out, inner);
+        }
+        match after[end..].chars().next() {
+            Some(q) => {
+                out.push(q);
+                rest = &after[end + q.len_utf8()..];
+            }
+            None => rest = "",
+        }
+    }
+    text_safe(&mut out, rest);
+    out
+}
+
+fn text_safe(out: &mut String, s: &str) {
+    s.chars().for_each(|c| push_safe(out, c));
+}
+
+/// Where the quotation opened by `quote` ends in `s` (a double quote may be escaped inside, as
+/// Rust's `{:?}` writes strings); `s.len()` when it does not.
+fn quoted_end(s: &str, quote: char) -> usize {
+    let mut escaped = false;
+    for (i, c) in s.char_indices() {
+        match c {
+            '\\' if quote == '"' => escaped = !escaped,
+            c if c == quote && !escaped => return i,
+            _ => escaped = false,
+        }
+    }
+    s.len()
+}
+
 /// Parses a scene, mapping serde's errors to messages that name the field (`curves[2].points`),
 /// say JSON's words (array, object) and suggest the nearest known name for an unknown one.
 pub(crate) fn parse_scene_json<T: serde::de::DeserializeOwned>(
@@ -520,7 +637,9 @@ pub(crate) fn parse_scene_json<T: serde::de::DeserializeOwned>(
 /// serde's error `e` at JSON path `path` as [`SceneError::Json`]: JSON's words, the nearest known
 /// name for an unknown one, the path before the message.
 pub(crate) fn json_error(e: &serde_json::Error, path: String) -> SceneError {
-    let mut message = json_words(&strip_position(&e.to_string()));
+    // Cut first: an unknown `kind` of 50 MB is shown as its first 80 characters, and nothing
+    // below walks the rest.
+    let mut message = json_words(&one_line(&strip_position(&e.to_string())));
     if let Some(s) = suggestion(&message) {
         message = match message.split_once(", expected one of ") {
             Some((head, known)) => format!("{head}; did you mean `{s}`? (expected one of {known})"),
@@ -528,6 +647,12 @@ pub(crate) fn json_error(e: &serde_json::Error, path: String) -> SceneError {
         };
     }
     if path != "." && !path.is_empty() {
+        // A path holds the file's own names too (an unknown field's).
+        let path = if path.chars().nth(2 * MAX_SHOWN).is_some() {
+            shown(&path)
+        } else {
+            one_line(&path)
+        };
         message = format!("{path}: {message}");
     }
     SceneError::Json {
@@ -553,8 +678,16 @@ fn json_words(msg: &str) -> String {
         .replace("invalid type: map", "invalid type: object")
         .replace("expected f64", "expected a number")
         .replace("expected f32", "expected a number")
-        .replace("expected u32", "expected a whole number ≥ 0")
-        .replace("expected u64", "expected a whole number ≥ 0");
+        .replace(
+            "expected u32",
+            "expected a whole number from 0 to 4294967295",
+        )
+        .replace(
+            "expected u64",
+            "expected a whole number from 0 to 18446744073709551615",
+        )
+        .replace("expected i64", "expected a whole number")
+        .replace("expected u8", "expected a whole number from 0 to 255");
     while let Some(i) = out.find("struct ") {
         let rest = &out[i + 7..];
         let end = rest

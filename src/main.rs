@@ -4,6 +4,7 @@
 mod cli;
 
 use clap::{error::ErrorKind, Parser, Subcommand};
+use splinetess::error::one_line;
 use splinetess::{bench, output, Error};
 use std::io::IsTerminal;
 use std::process::ExitCode;
@@ -87,11 +88,13 @@ fn no_adapter_hint(command: &Command) -> &'static str {
 /// argument, how to pass a value that starts with `-`), without the usage block.
 fn argument_error(e: &clap::Error) -> String {
     let text = e.render().to_string();
-    let mut lines = text
+    let lines = text
         .lines()
         .map(str::trim)
         .filter(|l| !l.is_empty())
         .take_while(|l| !l.starts_with("Usage:"));
+    // clap's closing "For more information, try '--help'." is what `(see --help)` says.
+    let mut lines = lines.filter(|l| !l.starts_with("For more information"));
     let first = lines.next().unwrap_or("bad arguments");
     let mut msg = first.strip_prefix("error: ").unwrap_or(first).to_string();
     let (mut listed, mut tips) = (Vec::new(), Vec::new());
@@ -105,9 +108,28 @@ fn argument_error(e: &clap::Error) -> String {
         msg = format!("{msg} {}", listed.join(", "));
     }
     for tip in tips {
-        msg = format!("{msg}; {tip}");
+        msg = format!("{msg}; {}", option_value_tip(tip));
     }
-    msg + " (see --help)"
+    splinetess::error::one_line(&(msg + " (see --help)"))
+}
+
+/// clap's tip for a value that starts with `-` (`to pass '-1' as a value, use '-- -1'`) holds
+/// for positional arguments only: after an option, the way is `--option=-1`.
+fn option_value_tip(tip: &str) -> String {
+    let value = tip
+        .strip_prefix("to pass '")
+        .and_then(|rest| rest.split_once("' as a value"))
+        .map(|(v, _)| v);
+    let args: Vec<String> = std::env::args().collect();
+    let option = value.and_then(|v| {
+        let at = args.iter().position(|a| a == v)?;
+        let before = args.get(at.checked_sub(1)?)?;
+        (before.starts_with("--") && before.len() > 2 && !before.contains('=')).then_some(before)
+    });
+    match (value, option) {
+        (Some(v), Some(o)) => format!("to pass '{v}' as the value of {o}, write {o}={v}"),
+        _ => tip.to_string(),
+    }
 }
 
 /// Mesa's drivers print `error: XDG_RUNTIME_DIR is invalid or not set` while probing when the
@@ -128,6 +150,52 @@ fn quiet_mesa() {
             std::env::set_var("XDG_RUNTIME_DIR", &dir);
         }
     }
+}
+
+/// The system's allocator, except that an allocation it cannot satisfy ends the process as a
+/// machine failure: one line, exit 3, the temporary files of unfinished outputs removed (Rust's
+/// own handler aborts, leaving them behind). A failed allocation anywhere, the data path's
+/// large buffers above all, so never gives a partial output file.
+struct Allocator;
+
+// SAFETY: every call is the system allocator's with the same arguments; a null result ends
+// the process instead of being returned.
+unsafe impl std::alloc::GlobalAlloc for Allocator {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        checked(std::alloc::System.alloc(layout), layout.size())
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: std::alloc::Layout) -> *mut u8 {
+        checked(std::alloc::System.alloc_zeroed(layout), layout.size())
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, size: usize) -> *mut u8 {
+        checked(std::alloc::System.realloc(ptr, layout, size), size)
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        std::alloc::System.dealloc(ptr, layout)
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Allocator = Allocator;
+
+/// `p`, unless it is null: then the process ends, saying how much could not be had (written
+/// without allocating: there is no memory).
+fn checked(p: *mut u8, size: usize) -> *mut u8 {
+    if p.is_null() {
+        use std::io::Write;
+        let mut digits = itoa::Buffer::new();
+        let mb = digits.format(size.div_ceil(1 << 20));
+        let mut err = std::io::stderr().lock();
+        let _ = err.write_all(b"splinetess: error: out of memory (");
+        let _ = err.write_all(mb.as_bytes());
+        let _ = err.write_all(b" MB more could not be allocated)\n");
+        output::remove_temporaries_now();
+        std::process::exit(3);
+    }
+    p
 }
 
 fn main() -> ExitCode {
@@ -161,11 +229,11 @@ fn main() -> ExitCode {
     match output::remove_temporaries_on_signals().and_then(|()| run(cli.command, cli.verbose)) {
         Ok(code) => code,
         Err(e @ Error::NoAdapter { .. }) => {
-            eprintln!("splinetess: error: {e}{hint}");
+            eprintln!("splinetess: error: {}", one_line(&format!("{e}{hint}")));
             ExitCode::from(3)
         }
         Err(e) => {
-            eprintln!("splinetess: error: {e}");
+            eprintln!("splinetess: error: {}", one_line(&e.to_string()));
             // 2: the input is wrong (like clap's usage errors); 3: the machine failed.
             ExitCode::from(if e.is_input() { 2 } else { 3 })
         }

@@ -104,6 +104,9 @@ impl Format {
         asked: Option<Format>,
         allowed: &[Format],
     ) -> Result<Format, Error> {
+        if matches!(dest, Destination::Path(p) if p.is_dir()) {
+            return Err(is_a_directory(dest));
+        }
         let names = allowed.iter().map(|f| f.name()).collect::<Vec<_>>();
         let list = names.join(", ");
         let ext = match dest {
@@ -232,25 +235,74 @@ fn pending() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
         .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
-/// Starts a thread that, on SIGINT, SIGTERM or SIGHUP, removes the temporary files being written
-/// and then ends the process as the signal would have (for programs that write with [`write()`];
-/// a library embedding this crate decides its own signal handling).
+/// A hidden folder `.NAME.XXXXXX` in `parent` for files written before they are moved into
+/// place (`animate --frames-dir`); until [`forget_temporary`], the signal handler removes it
+/// with what it holds, and dropping it removes it too.
+pub fn temporary_dir(parent: &Path, name: &str) -> io::Result<tempfile::TempDir> {
+    let mut files = pending();
+    let dir = tempfile::Builder::new()
+        .prefix(&temporary_prefix(name))
+        .tempdir_in(parent)
+        .map_err(without_path)?;
+    files.push(dir.path().to_path_buf());
+    Ok(dir)
+}
+
+/// Takes a [`temporary_dir`] off the signal handler's list.
+pub fn forget_temporary(path: &Path) {
+    pending().retain(|p| p != path);
+}
+
+/// Removes a temporary file or folder.
+fn remove_temporary(path: &Path) {
+    if std::fs::remove_file(path).is_err() {
+        let _ = std::fs::remove_dir_all(path);
+    }
+}
+
+/// Removes the temporary files being written, now, without waiting for their writers (for a
+/// process about to end: out of memory). Nothing is removed while another thread holds the list.
+pub fn remove_temporaries_now() {
+    if let Ok(files) = PENDING.try_lock() {
+        files.iter().for_each(|f| remove_temporary(f));
+    }
+}
+
+/// The signals whose default action ends the process and that a process can catch: each of
+/// them removes the temporary files first (SIGKILL and SIGSTOP cannot be caught; SIGSEGV, SIGBUS,
+/// SIGILL and SIGFPE are the program's own faults, SIGPIPE is ignored by Rust programs).
+pub const CLEANED_SIGNALS: [i32; 10] = {
+    use signal_hook::consts::*;
+    [
+        SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGXFSZ, SIGXCPU, SIGVTALRM,
+    ]
+};
+
+/// Starts a thread that, on any of [`CLEANED_SIGNALS`] (Ctrl-C, SIGTERM, SIGHUP, …), removes the
+/// temporary files being written and then ends the process as the signal would have (for
+/// programs that write with [`write()`]; a library embedding this crate decides its own signal
+/// handling).
 pub fn remove_temporaries_on_signals() -> Result<(), Error> {
-    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
-    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])
+    let mut signals = signal_hook::iterator::Signals::new(CLEANED_SIGNALS)
         .map_err(|e| Error::Gpu(format!("installing signal handlers: {e}")))?;
     std::thread::spawn(move || {
         if let Some(sig) = signals.forever().next() {
             // Held to the end, so no temporary file is renamed after this point.
             let files = pending();
-            for f in files.iter() {
-                let _ = std::fs::remove_file(f);
-            }
+            files.iter().for_each(|f| remove_temporary(f));
             let _ = signal_hook::low_level::emulate_default_handler(sig);
             std::process::exit(128 + sig);
         }
     });
     Ok(())
+}
+
+/// An output named by a directory: the user's naming, exit 2.
+fn is_a_directory(dest: &Destination) -> Error {
+    Error::Usage(format!(
+        "{} is a directory: name a file (in it or elsewhere)",
+        dest.name()
+    ))
 }
 
 fn is_special(t: &std::fs::FileType) -> bool {
@@ -295,7 +347,7 @@ pub fn write(
         Destination::Path(path) => {
             let real = resolve_links(path).map_err(err)?;
             match std::fs::metadata(&real) {
-                Ok(m) if m.is_dir() => Err(err(io::Error::other("it is a directory"))),
+                Ok(m) if m.is_dir() => Err(is_a_directory(dest)),
                 Ok(m) if m.file_type().is_socket() => {
                     let s = std::os::unix::net::UnixStream::connect(&real).map_err(err)?;
                     stream(&mut BufWriter::with_capacity(1 << 16, s), produce, &name)
@@ -307,7 +359,7 @@ pub fn write(
                         .map_err(err)?;
                     stream(&mut BufWriter::with_capacity(1 << 16, f), produce, &name)
                 }
-                Ok(m) => replace(&real, Some(m.permissions().mode() & 0o7777), produce, &name),
+                Ok(m) => replace(&real, Some(&m), produce, &name),
                 Err(e) if e.kind() == io::ErrorKind::NotFound => {
                     replace(&real, None, produce, &name)
                 }
@@ -342,10 +394,54 @@ fn stream<W: Write>(
     }
 }
 
+/// Bytes of a file name: the temporary file's (`.NAME.XXXXXX.tmp`) must fit too.
+const NAME_MAX: usize = 255;
+
+/// `.NAME.`, NAME cut (at a character boundary) so that the temporary file's name, 12 bytes
+/// longer, fits in [`NAME_MAX`]: any name the target may have, its temporary file may have.
+fn temporary_prefix(name: &str) -> String {
+    let mut end = name.len().min(NAME_MAX - 12);
+    while !name.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!(".{}.", &name[..end])
+}
+
+/// tempfile's error names the temporary file (`… at path "/dir/.x.png.XXXXXX.tmp"`), which
+/// means nothing to the user (the message names the output): the system's error alone.
+fn without_path(e: io::Error) -> io::Error {
+    let text = e.to_string();
+    match text.split_once(" at path ") {
+        Some((head, _)) => io::Error::new(e.kind(), head.to_string()),
+        None => e,
+    }
+}
+
+/// Gives the temporary file `file` the owner and group of the file `old` it replaces where the
+/// process may (root may; an owner may keep a group of theirs), and returns the mode it may
+/// keep: without set-user-ID if the owner was not kept, without set-group-ID if the group was
+/// not, so a replaced file never carries them to a new owner.
+fn keep_owner(file: &std::fs::File, old: &std::fs::Metadata) -> u32 {
+    use std::os::unix::fs::{fchown, MetadataExt};
+    let _ = fchown(file, Some(old.uid()), Some(old.gid()))
+        .or_else(|_| fchown(file, None, Some(old.gid())));
+    let (owner, group) = file.metadata().map_or((false, false), |m| {
+        (m.uid() == old.uid(), m.gid() == old.gid())
+    });
+    let mut mode = old.permissions().mode() & 0o7777;
+    if !owner {
+        mode &= !0o4000;
+    }
+    if !group {
+        mode &= !0o2000;
+    }
+    mode
+}
+
 /// The atomic replacement of the regular file (or new path) `real`.
 fn replace(
     real: &Path,
-    mode: Option<u32>,
+    old: Option<&std::fs::Metadata>,
     produce: impl FnOnce(&mut Sink<'_>) -> Result<(), Error>,
     name: &str,
 ) -> Result<(), Error> {
@@ -360,16 +456,18 @@ fn replace(
     let file_name = real
         .file_name()
         .ok_or_else(|| err(io::Error::other("not a file name")))?;
-    let prefix = format!(".{}.", file_name.to_string_lossy());
+    let prefix = temporary_prefix(&file_name.to_string_lossy());
     let tmp = {
         // Registered before the file exists, so a signal never leaves it behind.
         let mut files = pending();
         let tmp = tempfile::Builder::new()
             .prefix(&prefix)
             .suffix(".tmp")
-            .permissions(std::fs::Permissions::from_mode(mode.unwrap_or(0o666)))
+            .permissions(std::fs::Permissions::from_mode(
+                old.map_or(0o666, |m| m.permissions().mode() & 0o777),
+            ))
             .tempfile_in(dir)
-            .map_err(err)?;
+            .map_err(|e| err(without_path(e)))?;
         files.push(tmp.path().to_path_buf());
         tmp
     };
@@ -378,8 +476,10 @@ fn replace(
         let mut w = BufWriter::with_capacity(1 << 16, tmp.as_file());
         stream(&mut w, produce, name)?;
         drop(w);
-        if let Some(mode) = mode {
-            // The umask narrowed the mode at creation; a replaced file keeps its own.
+        if let Some(old) = old {
+            // The umask narrowed the mode at creation; a replaced file keeps its own, and its
+            // owner where it may.
+            let mode = keep_owner(tmp.as_file(), old);
             tmp.as_file()
                 .set_permissions(std::fs::Permissions::from_mode(mode))
                 .map_err(err)?;

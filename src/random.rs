@@ -128,15 +128,25 @@ pub fn random_curve(rng: &mut Rng, kind: KindName, centre: [f64; 2], spread: f64
 /// `n` random curves of mixed kinds and ends scattered over `[0, 100]²`, each at most
 /// `2 · max_spread` units wide, in an image of `size × size` pixels.
 pub fn random_scene(n: usize, seed: u64, max_spread: f64, size: u32) -> Scene {
+    Scene {
+        curves: random_curves(n, seed, max_spread).collect(),
+        ..random_frame(size)
+    }
+}
+
+/// The curves of [`random_scene`], one at a time (a writer need not hold them all).
+pub fn random_curves(n: usize, seed: u64, max_spread: f64) -> impl Iterator<Item = CurveSpec> {
     let mut rng = Rng::new(seed);
-    let curves = (0..n)
-        .map(|_| {
-            let kind = KindName::ALL[rng.int(0, KindName::ALL.len() - 1)];
-            let centre = [rng.range(0.0, 100.0), rng.range(0.0, 100.0)];
-            let spread = rng.range(0.2 * max_spread, max_spread);
-            random_curve(&mut rng, kind, centre, spread)
-        })
-        .collect();
+    (0..n).map(move |_| {
+        let kind = KindName::ALL[rng.int(0, KindName::ALL.len() - 1)];
+        let centre = [rng.range(0.0, 100.0), rng.range(0.0, 100.0)];
+        let spread = rng.range(0.2 * max_spread, max_spread);
+        random_curve(&mut rng, kind, centre, spread)
+    })
+}
+
+/// [`random_scene`] without its curves: the image size and the view of the field.
+pub fn random_frame(size: u32) -> Scene {
     Scene {
         width: Some(size),
         height: Some(size),
@@ -145,10 +155,17 @@ pub fn random_scene(n: usize, seed: u64, max_spread: f64, size: u32) -> Scene {
             min: [-5.0, -5.0],
             max: [105.0, 105.0],
         }),
-        curves,
         ..Default::default()
     }
 }
+
+/// Largest `max_spread` of [`random_scene`] whose scenes are valid: tangents and derivatives
+/// reach twice the spread, and must stay within [`MAX_COORDINATE`] (with room for rounding).
+pub const MAX_SPREAD: f64 = MAX_COORDINATE / 10.0;
+
+/// Most curves `splinetess random-scene` writes: about 1.3 GB of JSON, already more than the
+/// other commands hold comfortably in memory (a scene is parsed whole).
+pub const MAX_CURVES: usize = 10_000_000;
 
 /// `n` random curves of every kind and end condition, some with keyframe times, adaptive,
 /// frame or arc-length sampling.

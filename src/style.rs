@@ -312,8 +312,10 @@ impl Default for Style {
 /// // The target lands in the image centre, between the near and far planes.
 /// assert!(c.x.abs() < 1e-12 && c.y.abs() < 1e-12 && (0.0..1.0).contains(&(c.z / c.w)));
 /// ```
+// Serialize and Deserialize call the derived code through `scene::format`'s objects-only
+// visitor, as for every object of the scene format.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(remote = "Self", deny_unknown_fields)]
 pub struct Camera {
     /// Eye position.
     pub eye: [f64; 3],

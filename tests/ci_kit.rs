@@ -321,7 +321,7 @@ fn check_reports_every_problem_with_its_path() {
     );
     assert_eq!(
         text[11],
-        "curves[4].tangents[1]: tangent 1 is beyond ±1e18 (the GPU computes in f32)"
+        "curves[4].tangents[1]: tangent 1 is 1e300, beyond ±1e18 (the GPU computes in f32)"
     );
     // One code path: loading and validating report the first of these.
     let first = splinetess::Scene::from_json(BAD).unwrap_err();

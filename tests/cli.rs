@@ -506,7 +506,7 @@ fn random_scene_refuses_what_render_would_reject() {
     assert_error(
         &run(["random-scene", "--spread", "-1", "-o", o]),
         2,
-        "--spread must be a positive number, got -1",
+        "--spread must be a positive number of at most 1e17, got -1",
     );
     assert!(!out.exists());
     let o2 = run([

@@ -210,7 +210,7 @@ fn every_input_error_reads_the_same_through_the_cli() {
         (r#"{"curves": [{"kind": "bezier", "points": [[0,0],[1,1],[2,2],[3,3],[4,4]]}]}"#.into(), "3k+1 points, got 5"),
         (r#"{"curves": [{"kind": "natural", "points": [[0,0],[1,1],[2,2]], "times": [0, 2, 1]}]}"#.into(), "strictly increasing"),
         (r#"{"curves": [{"kind": "natural", "points": [[0,0],[1,1],[2,2]], "times": [0, 1]}]}"#.into(), "`times` needs 3 entries, got 2"),
-        (r#"{"curves": [{"kind": "linear", "points": [[0,0],[1,1e301]]}]}"#.into(), "point 1 is beyond"),
+        (r#"{"curves": [{"kind": "linear", "points": [[0,0],[1,1e301]]}]}"#.into(), "point 1 is 1e301, beyond"),
         (r#"{"curves": [{"kind": "linear", "points": [[0,0],[1,1e300]]}]}"#.into(), "curve 0: its points span 1e300 around their centre, more than the 1e18"),
         (format!(r#"{{"curves": [{{{line}, "samples_per_segment": 0}}]}}"#), "samples_per_segment must be in 1..=4096, got 0"),
         (format!(r#"{{"curves": [{{{line}, "samples_per_segment": 9999}}]}}"#), "got 9999"),

@@ -77,7 +77,7 @@ fn coordinates_beyond_f32_arithmetic_are_rejected() {
         .validate()
         .unwrap_err()
         .to_string();
-    assert!(m.contains("tension 0 is beyond"), "{m}");
+    assert!(m.contains("tension is -1e40, beyond"), "{m}");
 }
 
 #[test]

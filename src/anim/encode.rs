@@ -63,7 +63,7 @@ pub fn frame_times(scene: &ValidScene, fps: u32, duration: Option<f64>) -> Resul
 }
 
 /// Delay of GIF frame `k` in hundredths of a second: the rounded frame boundaries, so that the
-/// delays add up to the animation's length (30 fps: 3, 3, 4, 3, 3, 4, …).
+/// delays add up to the animation's length (30 fps: 3, 4, 3, 3, 4, 3, …).
 pub fn gif_delay(k: usize, fps: u32) -> u16 {
     let at = |k: usize| (k as f64 * 100.0 / fps as f64).round() as u64;
     (at(k + 1) - at(k)).min(u16::MAX as u64) as u16

@@ -322,9 +322,24 @@ impl BenchArgs {
             }
             a => a.unwrap_or(0.0),
         };
+        let curves = self.curves.unwrap_or(BenchConfig::default().curves);
+        // Checked before any curve exists: at most (points − 1) segments of samples + 1
+        // vertices each, against the output budget both backends keep.
+        let per_vertex: u128 = if self.derivatives { 48 } else { 16 };
+        let vertices = curves as u128 * (n.max(2) - 1) as u128 * (u128::from(self.samples) + 1);
+        let budget = crate::lower::MAX_OUTPUT_BYTES;
+        if vertices * per_vertex > u128::from(budget) {
+            return usage(format!(
+                "bench: {curves} curves of {n} points at {} samples per segment make up to \
+                 {vertices} vertices ({} bytes), above the output budget of {budget} bytes: \
+                 fewer --curves, --points or --samples",
+                self.samples,
+                vertices * per_vertex
+            ));
+        }
         Ok(BenchConfig {
             alpha,
-            curves: self.curves.unwrap_or(BenchConfig::default().curves),
+            curves,
             points: n,
             samples: self.samples,
             kind: self.kind,

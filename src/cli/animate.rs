@@ -2,9 +2,9 @@
 
 use super::import::ImportArgs;
 use super::stages::Stages;
-use splinetess::output::{Destination, Format};
+use splinetess::output::{self, Destination, Format};
 use splinetess::Error;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 // The options of the subcommand; its description is the `Command` variant's doc comment.
@@ -53,18 +53,104 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     let times = splinetess::anim::frame_times(&scene, fps, duration)?;
     let gpu = gpu.wait()?;
     let frames = times.len();
+    // The frames are written into a hidden folder beside DIR and moved in once the animation
+    // is whole: a failed or interrupted run leaves DIR as it was.
+    let staging = frames_dir.as_deref().map(FramesStaging::new).transpose()?;
     let request = splinetess::anim::Request {
         fps,
         times,
         output: dest,
         container,
-        frames_dir,
+        frames_dir: staging.as_ref().map(|s| s.dir.path().to_path_buf()),
     };
     stages.run("render+encode", |_| {
         splinetess::anim::write_animation(&gpu, &scene, &request)
     })?;
+    if let Some(s) = staging {
+        s.commit(frames)?;
+    }
     if verbose {
         eprintln!("wrote {frames} frames to {}", request.output.name());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The hidden folder `.DIR.XXXXXX` beside `--frames-dir DIR` that a run's frames are written
+/// into, removed with what it holds when dropped (and by the signal handler).
+struct FramesStaging {
+    target: PathBuf,
+    dir: tempfile::TempDir,
+}
+
+impl FramesStaging {
+    fn new(target: &Path) -> Result<FramesStaging, Error> {
+        let failed = |source| Error::Write {
+            path: target.display().to_string(),
+            source,
+        };
+        std::fs::create_dir_all(target).map_err(failed)?;
+        let name = target
+            .canonicalize()
+            .map_err(failed)?
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let parent = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        // In DIR's parent, so each frame moves in by a rename (one filesystem).
+        let dir = output::temporary_dir(parent, &name).map_err(failed)?;
+        Ok(FramesStaging {
+            target: target.to_path_buf(),
+            dir,
+        })
+    }
+
+    /// Moves the `frames` frames into the folder and removes the frames of earlier runs that
+    /// this one has not (`frame_NNNNN.png` from `frames` on); other files are left alone.
+    fn commit(self, frames: usize) -> Result<(), Error> {
+        let failed = |source| Error::Write {
+            path: self.target.display().to_string(),
+            source,
+        };
+        for k in 0..frames {
+            let name = frame_name(k);
+            std::fs::rename(self.dir.path().join(&name), self.target.join(&name))
+                .map_err(failed)?;
+        }
+        for entry in std::fs::read_dir(&self.target).map_err(failed)? {
+            let entry = entry.map_err(failed)?;
+            let stale = entry
+                .file_name()
+                .to_str()
+                .and_then(frame_index)
+                .is_some_and(|k| k >= frames);
+            if stale {
+                std::fs::remove_file(entry.path()).map_err(failed)?;
+            }
+        }
+        output::forget_temporary(self.dir.path());
+        Ok(())
+    }
+}
+
+impl Drop for FramesStaging {
+    fn drop(&mut self) {
+        output::forget_temporary(self.dir.path());
+    }
+}
+
+/// `frame_00042.png`, as `anim` names frame 42.
+fn frame_name(k: usize) -> String {
+    format!("frame_{k:05}.png")
+}
+
+/// The frame number of a name `anim` gives frames (`frame_` then five or more digits).
+fn frame_index(name: &str) -> Option<usize> {
+    let digits = name.strip_prefix("frame_")?.strip_suffix(".png")?;
+    if digits.len() < 5 || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    digits.parse().ok()
 }

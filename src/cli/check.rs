@@ -40,17 +40,21 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
                 Err(e) => return Err(e),
             }
         } else {
-            match std::fs::read_to_string(path) {
+            match super::stages::read_scene_text(path) {
                 Ok(text) => splinetess::scene::check(&text)
                     .iter()
                     .map(ToString::to_string)
                     .collect(),
-                Err(e) => vec![format!("cannot read: {e}")],
+                Err(Error::Read { source, .. }) => vec![format!("cannot read: {source}")],
+                Err(e) => return Err(e),
             }
         };
+        let name = super::stages::input_name(path);
         for p in &found {
             use std::io::Write;
-            writeln!(out, "{}: {p}", path.display()).map_err(|source| Error::Write {
+            // Escaped: neither a file name nor a value of the scene can forge a line.
+            let line = splinetess::error::one_line(&format!("{name}: {p}"));
+            writeln!(out, "{line}").map_err(|source| Error::Write {
                 path: "standard output".into(),
                 source,
             })?;

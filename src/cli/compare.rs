@@ -1,6 +1,7 @@
 //! `splinetess compare`: two images by the golden rule.
 
 use splinetess::compare::{self, MaxPixels, Tolerance};
+use splinetess::output::{Destination, Format};
 use splinetess::{io, output, Error};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -52,17 +53,34 @@ pub fn report(
     diff: Option<&Path>,
 ) -> Result<ExitCode, Error> {
     let c = compare::compare(actual, reference, tolerance)?;
-    let mut line = format!(
+    let line = format!(
         "{} vs {}: {}",
         names.0.display(),
         names.1.display(),
         c.summary(tolerance)
     );
-    if let Some(path) = diff.filter(|_| !c.passed) {
-        io::write_png(path, &c.difference)?;
-        line = format!("{line}; difference image: {}", path.display());
+    // The line goes to standard error when the difference image takes standard output.
+    let to_stdout = diff.is_none_or(|d| Destination::new(d) != Destination::Stdout);
+    let say = |line: String| {
+        let line = splinetess::error::one_line(&line) + "\n";
+        if to_stdout {
+            output::print(&line)
+        } else {
+            eprint!("{line}");
+            Ok(())
+        }
+    };
+    match diff.filter(|_| !c.passed) {
+        Some(path) => match io::write_png(path, &c.difference) {
+            Ok(()) => say(format!("{line}; difference image: {}", path.display()))?,
+            Err(e) => {
+                // The comparison's result stands whatever became of its picture.
+                say(line)?;
+                return Err(e);
+            }
+        },
+        None => say(line)?,
     }
-    output::print(&format!("{line}\n"))?;
     Ok(ExitCode::from(if c.passed { 0 } else { 1 }))
 }
 
@@ -75,6 +93,8 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
         tolerance,
     } = args;
     if let Some(d) = diff.as_deref() {
+        // A difference image is a PNG whatever its name: `d.jpg` would lie.
+        Format::choose(&Destination::new(d), None, &[Format::Png])?;
         for (input, what) in [(&actual, "image to check"), (&reference, "reference")] {
             if output::same_file(d, input) {
                 return Err(Error::Usage(format!(

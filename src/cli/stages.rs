@@ -117,13 +117,32 @@ pub fn load_scene(path: Option<&Path>, import: &ImportArgs) -> Result<Scene, Err
         }
     }
     let text = match path {
-        Some(p) => std::fs::read_to_string(p).map_err(|source| Error::Read {
-            path: p.display().to_string(),
-            source,
-        })?,
+        Some(p) => read_scene_text(p)?,
         None => DEMO_SCENE.to_string(),
     };
     Ok(Scene::from_json(&text)?)
+}
+
+/// The text of the scene file `path`; `-` is standard input, as for every Unix tool.
+pub fn read_scene_text(path: &Path) -> Result<String, Error> {
+    let read = if path.as_os_str() == "-" {
+        std::io::read_to_string(std::io::stdin().lock())
+    } else {
+        std::fs::read_to_string(path)
+    };
+    read.map_err(|source| Error::Read {
+        path: input_name(path),
+        source,
+    })
+}
+
+/// An input file's name in messages: `standard input` for `-`.
+pub fn input_name(path: &Path) -> String {
+    if path.as_os_str() == "-" {
+        "standard input".into()
+    } else {
+        path.display().to_string()
+    }
 }
 
 pub fn open_gpu(verbose: bool) -> Result<Gpu, Error> {

@@ -79,12 +79,17 @@ pub fn required_downlevel_flags(sample_count: u32) -> wgpu::DownlevelFlags {
 
 /// Backends that [`Gpu::new`] may pick, from `SPLINETESS_BACKEND` (`vulkan`, `gl`) or both.
 fn requested_backends() -> Result<Vec<wgpu::Backends>, Error> {
-    match std::env::var("SPLINETESS_BACKEND").ok().as_deref() {
+    // Any case: `Vulkan` and `GL` as the adapter line spells them.
+    let asked = std::env::var("SPLINETESS_BACKEND")
+        .ok()
+        .map(|v| v.to_ascii_lowercase());
+    match asked.as_deref() {
         None | Some("") | Some("auto") => Ok(vec![wgpu::Backends::VULKAN, wgpu::Backends::GL]),
         Some("vulkan") => Ok(vec![wgpu::Backends::VULKAN]),
         Some("gl") => Ok(vec![wgpu::Backends::GL]),
-        Some(other) => Err(Error::Usage(format!(
-            "SPLINETESS_BACKEND={other:?}: expected vulkan, gl or auto"
+        Some(_) => Err(Error::Usage(format!(
+            "SPLINETESS_BACKEND={}: expected vulkan, gl or auto (any case)",
+            crate::error::quoted(&std::env::var("SPLINETESS_BACKEND").unwrap_or_default())
         ))),
     }
 }

@@ -102,6 +102,8 @@ pub(crate) struct Partial {
 
 /// Parses `text`: the scene, or what parsed of it and every syntax and type error.
 pub(crate) fn parse(text: &str) -> Result<Scene, Box<Partial>> {
+    // A byte-order mark, as editors on Windows write: JSON allows a parser to ignore it.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     // The fast parse first; the field-by-field one only to explain a failure.
     let whole = match serde_json::from_str::<Scene>(text) {
         Ok(s) => return Ok(s),
@@ -194,10 +196,37 @@ pub(crate) fn parse(text: &str) -> Result<Scene, Box<Partial>> {
 
 /// serde's error for the whole document, explained by [`parse_scene_json`].
 fn first_error<T: DeserializeOwned>(text: &str, e: serde_json::Error) -> SceneError {
-    match parse_scene_json::<T>(text) {
+    let (line, column) = (e.line(), e.column());
+    let error = match parse_scene_json::<T>(text) {
         Err(e) => e,
         Ok(_) => json_error(&e, String::new()),
+    };
+    name_expected(error, text, line, column)
+}
+
+/// serde_json says only "expected value" when a field whose value is a name (`kind`, `ends`,
+/// `join`, …) holds a number, an array, a boolean or null. In a document that is valid JSON
+/// that is what it means: say what the field holds, and that a name is expected.
+fn name_expected(mut error: SceneError, doc: &str, line: usize, column: usize) -> SceneError {
+    if let SceneError::Json { message, .. } = &mut error {
+        let Some(head) = message.strip_suffix("expected value") else {
+            return error;
+        };
+        if serde_json::from_str::<serde::de::IgnoredAny>(doc).is_err() {
+            return error;
+        }
+        let at = offset_of(doc, line, column).saturating_sub(1);
+        let found = doc[at..].trim_start_matches(|c: char| c.is_whitespace() || c == ':');
+        let found = match found.chars().next() {
+            Some('[') => "an array",
+            Some('t' | 'f') => "a boolean",
+            Some('n') => "null",
+            Some('{') => "an object",
+            _ => "a number",
+        };
+        *message = format!("{head}invalid type: {found}, expected a name (a string)");
     }
+    error
 }
 
 /// Copies the top-level fields that `one` sets into `scene`.
@@ -388,7 +417,12 @@ impl Doc {
             (false, false) if inner.starts_with('[') => format!("{path}{inner}"),
             (false, false) => format!("{path}.{inner}"),
         };
-        let mut error = json_error(&e, full.clone());
+        let mut error = name_expected(
+            json_error(&e, full.clone()),
+            &self.text,
+            e.line(),
+            e.column(),
+        );
         if let SceneError::Json { line, column, .. } = &mut error {
             let at = self.file_offset(offset_of(&self.text, e.line(), e.column()));
             (*line, *column) = file.line_column(at);

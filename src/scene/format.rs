@@ -45,7 +45,7 @@ impl<'de> Deserialize<'de> for ColorSpec {
 
 /// The 2D view rectangle in scene units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(remote = "Self", deny_unknown_fields)]
 pub struct ViewSpec {
     /// Lower-left corner `[x, y]`.
     pub min: [f64; 2],
@@ -68,7 +68,7 @@ pub enum SpacingName {
 
 /// One curve as written in a scene file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(remote = "Self", deny_unknown_fields)]
 pub struct CurveSpec {
     /// The curve kind.
     pub kind: KindName,
@@ -207,7 +207,7 @@ pub enum MoverShape {
 /// A mover as written in a scene file: `{"shape": "arrow", "size": 12, "color": "#ffffff",
 /// "trail": 0.5, "ghosts": true}`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(remote = "Self", deny_unknown_fields)]
 pub struct MoverSpec {
     /// `dot` (default) or `arrow`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -298,7 +298,7 @@ pub enum StrokeSpec {
 /// # Ok::<(), splinetess::SceneError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
+#[serde(remote = "Self", deny_unknown_fields)]
 pub struct Scene {
     /// The JSON Schema of the format, for editors (`splinetess schema` writes it); not read.
     #[serde(rename = "$schema", default, skip_serializing_if = "Option::is_none")]
@@ -332,6 +332,39 @@ pub struct Scene {
     /// The curves, drawn in order.
     pub curves: Vec<CurveSpec>,
 }
+
+/// The objects of the format as JSON objects only, as the schema has them: serde's derived
+/// `Deserialize` of a struct also takes an array of its fields in order (`"view": [[0, 0], [2,
+/// 2]]`), a second language no schema describes. Each type derives its serde code as inherent
+/// functions (`#[serde(remote = "Self")]`); the traits here call them, through a visitor that
+/// accepts a map alone.
+macro_rules! objects_only {
+    ($($t:ty),*) => {$(
+        impl Serialize for $t {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                <$t>::serialize(self, s)
+            }
+        }
+
+        impl<'de> Deserialize<'de> for $t {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<$t, D::Error> {
+                struct Object;
+                impl<'de> serde::de::Visitor<'de> for Object {
+                    type Value = $t;
+                    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                        f.write_str("an object")
+                    }
+                    fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<$t, A::Error> {
+                        <$t>::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    }
+                }
+                d.deserialize_map(Object)
+            }
+        }
+    )*};
+}
+
+objects_only!(Scene, CurveSpec, ViewSpec, MoverSpec, Camera);
 
 /// The JSON Schema (draft 2020-12) of the scene format, generated from [`Scene`]'s types: what
 /// `splinetess schema` prints and `scene.schema.json` holds.

@@ -296,6 +296,7 @@ pub(super) fn within(
             curve,
             what,
             index,
+            value: x,
             max,
         })
     } else {
