@@ -198,9 +198,34 @@ fn checked(p: *mut u8, size: usize) -> *mut u8 {
     p
 }
 
+/// Starting a thread fails when memory is short (its stack cannot be mapped), and std panics
+/// then: that panic is the machine's failure, as a failed allocation is, and ends the process
+/// the same way. Every other panic keeps Rust's report.
+fn threads_failing_for_memory() {
+    let report = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if let Some(why) = message.strip_prefix("failed to spawn thread") {
+            eprintln!(
+                "splinetess: error: out of memory (a thread could not be started{})",
+                one_line(why)
+            );
+            output::remove_temporaries_now();
+            std::process::exit(3);
+        }
+        report(info)
+    }));
+}
+
 fn main() -> ExitCode {
     // Before any thread exists: the environment is only safe to change then.
     quiet_mesa();
+    threads_failing_for_memory();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) if !e.use_stderr() && !std::io::stdout().is_terminal() => {

@@ -228,12 +228,12 @@ fn running_out_of_memory_is_one_line_exit_3_and_no_output() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = tmp("oom.csv");
     std::fs::write(&out, "the old file\n").unwrap();
-    // 300 MB of address space: the binary starts and reads the scene, the tessellation's
+    // 250 MB of address space: the binary starts and reads the scene, the tessellation's
     // buffers do not fit.
     let o = std::process::Command::new("sh")
         .arg("-c")
         .arg(format!(
-            "ulimit -v 300000 && exec \"$0\" tessellate --backend cpu {} -o {}",
+            "ulimit -v 250000 && exec \"$0\" tessellate --backend cpu {} -o {}",
             scene.display(),
             out.display()
         ))
@@ -715,4 +715,87 @@ fn objects_written_as_arrays_are_refused_as_the_schema_refuses_them() {
             "points": [[0, 0], [1, 1]], "mover": {"shape": "arrow", "size": 20}}]}"#,
     );
     assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
+}
+
+// ---- Item 6: small scenes that would pin the CPU ----
+
+/// Runs `cmd`, killing it after `limit`; its exit code (`None`: killed).
+fn exit_within(
+    mut cmd: std::process::Command,
+    limit: std::time::Duration,
+) -> (Option<i32>, String) {
+    let mut child = cmd
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+            return (status.code(), err);
+        }
+        if start.elapsed() > limit {
+            child.kill().unwrap();
+            child.wait().unwrap();
+            return (None, String::new());
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn an_animation_beyond_the_shape_budget_is_refused_up_front() {
+    // One curve of about 20 000 keys with ghosts: as many shapes a frame, 300 frames at 30 fps.
+    let n = 20_000;
+    let points: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            let a = i as f64 * 0.01;
+            [a.cos() * a, a.sin() * a]
+        })
+        .collect();
+    let times: Vec<f64> = (0..n).map(|i| i as f64 * 0.0005).collect();
+    let scene = serde_json::json!({"curves": [{"kind": "catmull-rom", "points": points,
+        "times": times, "mover": {"ghosts": true}}]});
+    let path = file("ghosts.json", &scene.to_string());
+    let mut cmd = bin();
+    cmd.arg("animate")
+        .arg(&path)
+        .arg("-o")
+        .arg(tmp("ghosts.gif"));
+    let (code, err) = exit_within(cmd, std::time::Duration::from_secs(30));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("300 frames of") && err.contains("above the budget"),
+        "{err}"
+    );
+    assert!(err.contains("lower --fps or --duration"), "{err}");
+    assert!(!tmp("ghosts.gif").exists());
+}
+
+#[test]
+fn long_curves_at_the_most_samples_render_in_seconds() {
+    if common::gpu().is_none() {
+        return;
+    }
+    // Ten curves of 100 points at 4 096 samples per segment: 4 million vertices to stroke.
+    let points: Vec<[f64; 2]> = (0..100)
+        .map(|i| {
+            let a = i as f64 * 0.7;
+            [a.cos() * i as f64, a.sin() * i as f64]
+        })
+        .collect();
+    let curve = serde_json::json!({"kind": "catmull-rom", "points": points,
+        "samples_per_segment": 4096});
+    let scene = serde_json::json!({"curves": vec![curve; 10]});
+    let path = file("samples.json", &scene.to_string());
+    let mut cmd = bin();
+    cmd.arg("render")
+        .arg(&path)
+        .arg("-o")
+        .arg(tmp("samples.png"));
+    // About 3 s in this debug build on two shared cores; above 20 s before the new renderer.
+    let (code, err) = exit_within(cmd, std::time::Duration::from_secs(20));
+    assert_eq!(code, Some(0), "{err}");
 }

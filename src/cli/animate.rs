@@ -51,6 +51,7 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     let gpu = stages.gpu_soon();
     let scene = stages.scene(Some(&scene), &import)?;
     let times = splinetess::anim::frame_times(&scene, fps, duration)?;
+    check_budget(&scene, times.len())?;
     let gpu = gpu.wait()?;
     let frames = times.len();
     // The frames are written into a hidden folder beside DIR and moved in once the animation
@@ -153,4 +154,24 @@ fn frame_index(name: &str) -> Option<usize> {
         return None;
     }
     digits.parse().ok()
+}
+
+/// Most mover shapes (movers, ghosts, trail pieces) one `animate` draws over all its frames:
+/// each is a quad drawn every frame, about 40 µs on lavapipe with two cores, so the budget is
+/// about 40 s there (a curve of 20 000 keys with `ghosts` draws 20 001 shapes a frame).
+pub const MAX_SHAPES: u64 = 1_000_000;
+
+/// Refuses, before anything is rendered, an animation whose frames would draw more than
+/// [`MAX_SHAPES`] mover shapes in all, saying what to change.
+fn check_budget(scene: &splinetess::ValidScene, frames: usize) -> Result<(), Error> {
+    let per_frame = splinetess::anim::Movers::new(scene).capacity() as u64;
+    let shapes = per_frame.saturating_mul(frames as u64);
+    if shapes > MAX_SHAPES {
+        return Err(Error::Usage(format!(
+            "animate: {frames} frames of {per_frame} mover shapes each (movers, ghosts at every \
+             key, trail pieces) are {shapes} shapes to draw, above the budget of {MAX_SHAPES}: \
+             lower --fps or --duration, or give fewer curves `ghosts` (or fewer keys)"
+        )));
+    }
+    Ok(())
 }
