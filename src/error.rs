@@ -565,6 +565,12 @@ pub fn one_line(text: &str) -> String {
         let quote = rest[i..].chars().next().unwrap_or('`');
         let after = &rest[i + 1..];
         let end = quoted_end(after, quote);
+        if end == after.len() {
+            // An unmatched quote (one in a file name) opens nothing: the rest is plain text.
+            push_safe(&mut out, quote);
+            text_safe(&mut out, after);
+            return out;
+        }
         out.push(quote);
         let inner = &after[..end];
         if inner.chars().nth(MAX_SHOWN).is_some() {
