@@ -48,7 +48,7 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
                 Err(e) => return Err(e),
             }
         } else {
-            match std::fs::read_to_string(path) {
+            match super::stages::read_scene_text(path) {
                 Ok(text) => {
                     let found: Vec<String> = splinetess::scene::check(&text)
                         .iter()
@@ -59,12 +59,16 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
                     }
                     found
                 }
-                Err(e) => vec![format!("cannot read: {e}")],
+                Err(Error::Read { source, .. }) => vec![format!("cannot read: {source}")],
+                Err(e) => return Err(e),
             }
         };
+        let name = super::stages::input_name(path);
         for p in &found {
             use std::io::Write;
-            writeln!(out, "{}: {p}", path.display()).map_err(|source| Error::Write {
+            // Escaped: neither a file name nor a value of the scene can forge a line.
+            let line = splinetess::error::one_line(&format!("{name}: {p}"));
+            writeln!(out, "{line}").map_err(|source| Error::Write {
                 path: "standard output".into(),
                 source,
             })?;
@@ -105,6 +109,7 @@ fn warn_text(path: &std::path::Path, text: &str) {
         .filter_map(|(i, c)| c.label.as_deref().map(|l| (i, l)))
         .collect();
     for w in splinetess::text::fit_warnings(scene.title.as_deref(), &labels, width) {
-        eprintln!("splinetess: warning: {}: {w}", path.display());
+        let line = format!("splinetess: warning: {}: {w}", super::stages::input_name(path));
+        eprintln!("{}", splinetess::error::one_line(&line));
     }
 }

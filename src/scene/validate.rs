@@ -300,6 +300,7 @@ pub(super) fn within(
             curve,
             what,
             index,
+            value: x,
             max,
         })
     } else {
