@@ -285,9 +285,9 @@ impl BenchArgs {
         }
         let n = self.points;
         let fits = match self.kind {
-            KindName::Bezier => n >= 4 && (n - 1) % 3 == 0,
-            KindName::Quadratic => n >= 3 && (n - 1) % 2 == 0,
-            KindName::QuadraticDerivatives => n >= 3 && n % 3 == 0,
+            KindName::Bezier => n >= 4 && (n - 1).is_multiple_of(3),
+            KindName::Quadratic => n >= 3 && (n - 1).is_multiple_of(2),
+            KindName::QuadraticDerivatives => n >= 3 && n.is_multiple_of(3),
             KindName::Lagrange => (2..=crate::scene::MAX_LAGRANGE_POINTS).contains(&n),
             k => n >= k.min_points(k.ends()[0]),
         };

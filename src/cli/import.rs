@@ -1,4 +1,4 @@
-//! `splinetess import`: a file of another tool (GPX, glTF, CSV, GeoJSON) as scene JSON; and the
+//! `splinetess import`: a file of another tool (GPX, glTF, CSV, GeoJSON, SVG) as scene JSON; and the
 //! import flags that `render`, `tessellate`, `animate` and `check` share.
 
 use splinetess::import::{self, Columns, Format as InputFormat, Options};
@@ -11,12 +11,12 @@ use std::process::ExitCode;
 // The options of the subcommand; its description is the `Command` variant's doc comment.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The file: .gpx, .gltf or .glb, .csv, .geojson (else --from).
+    /// The file: .gpx, .gltf or .glb, .csv, .geojson, .svg (else --from).
     pub file: PathBuf,
     /// The scene JSON (default `-`: standard output).
     #[arg(short, long, default_value = "-")]
     pub output: PathBuf,
-    /// The input's format, as --from: gpx, gltf, csv, geojson.
+    /// The input's format, as --from: gpx, gltf, csv, geojson, svg.
     #[arg(long, value_name = "FORMAT", conflicts_with = "from")]
     pub format: Option<InputFormat>,
     #[command(flatten)]
@@ -26,7 +26,7 @@ pub struct Args {
 /// How an imported file becomes a scene (see the README's *Importing data*).
 #[derive(clap::Args, Default)]
 pub struct ImportArgs {
-    /// The input's format, where its extension does not say: gpx, gltf, csv, geojson.
+    /// The input's format, where its extension does not say: gpx, gltf, csv, geojson, svg.
     #[arg(long, value_name = "FORMAT")]
     pub from: Option<InputFormat>,
     /// Curve kind of point data (GPX, CSV, GeoJSON) [default: catmull-rom].
@@ -127,17 +127,27 @@ impl ImportArgs {
     /// import flags with a scene JSON are refused.
     pub fn load(&self, path: &Path) -> Result<Option<Scene>, Error> {
         if self.imports(path) {
-            return import::import(path, self.from, &self.options()).map(Some);
+            return imported(path, self.from, &self.options()).map(Some);
         }
         if self.any() {
             return Err(Error::Usage(format!(
                 "{}: the import flags (--from, --kind, --origin, …) apply to the files import \
-                 reads (.gpx, .gltf, .glb, .csv, .geojson), not to a scene JSON",
+                 reads (.gpx, .gltf, .glb, .csv, .geojson, .svg), not to a scene JSON",
                 path.display()
             )));
         }
         Ok(None)
     }
+}
+
+/// The scene of an imported file, its warning line (an SVG's elements not drawn as they are)
+/// on standard error.
+fn imported(path: &Path, format: Option<InputFormat>, options: &Options) -> Result<Scene, Error> {
+    let (scene, warning) = import::import_noting(path, format, options)?;
+    if let Some(w) = warning {
+        eprintln!("warning: {w}");
+    }
+    Ok(scene)
 }
 
 /// Runs the subcommand.
@@ -150,7 +160,7 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
     } = args;
     let dest = Destination::new(&output);
     Format::choose(&dest, None, &[Format::Json])?;
-    let scene = import::import(&file, format.or(import.from), &import.options())?;
+    let scene = imported(&file, format.or(import.from), &import.options())?;
     // What the commands would refuse is refused here too: a written scene is a valid one.
     scene.validate()?;
     output::write(&dest, |w| {

@@ -5,13 +5,15 @@
 //! - [`gpx`]: GPS tracks, routes and waypoints;
 //! - [`gltf`]: glTF 2.0 animation channels on node translations;
 //! - [`csv`]: point tables, one curve per id;
-//! - [`geojson`]: `LineString` and `MultiLineString` features.
+//! - [`geojson`]: `LineString` and `MultiLineString` features;
+//! - [`svg`]: drawings, every subpath a curve of its lines and Béziers.
 
 pub mod csv;
 pub mod geo;
 pub mod geojson;
 pub mod gltf;
 pub mod gpx;
+pub mod svg;
 
 use crate::error::{Error, ImportError};
 use crate::kind::{Ends, KindName};
@@ -29,19 +31,22 @@ pub enum Format {
     Csv,
     /// GeoJSON (`.geojson`).
     Geojson,
+    /// SVG drawings (`.svg`).
+    Svg,
 }
 
 impl Format {
     /// Every format with its name.
-    pub const ALL: [(Format, &'static str); 4] = [
+    pub const ALL: [(Format, &'static str); 5] = [
         (Format::Gpx, "gpx"),
         (Format::Gltf, "gltf"),
         (Format::Csv, "csv"),
         (Format::Geojson, "geojson"),
+        (Format::Svg, "svg"),
     ];
 
-    /// The format a file's extension names (`.gpx`, `.gltf`, `.glb`, `.csv`, `.geojson`, any
-    /// case); `None` for anything else, a scene's `.json` included.
+    /// The format a file's extension names (`.gpx`, `.gltf`, `.glb`, `.csv`, `.geojson`,
+    /// `.svg`, any case); `None` for anything else, a scene's `.json` included.
     pub fn of_path(path: &Path) -> Option<Format> {
         let ext = path.extension()?.to_str()?.to_ascii_lowercase();
         match ext.as_str() {
@@ -49,6 +54,7 @@ impl Format {
             "gltf" | "glb" => Some(Format::Gltf),
             "csv" => Some(Format::Csv),
             "geojson" => Some(Format::Geojson),
+            "svg" => Some(Format::Svg),
             _ => None,
         }
     }
@@ -70,7 +76,7 @@ impl std::str::FromStr for Format {
             .find(|(_, n)| n.eq_ignore_ascii_case(s))
             .map(|(f, _)| *f)
             .ok_or_else(|| {
-                format!("unknown format `{s}` (expected one of gpx, gltf, csv, geojson)")
+                format!("unknown format `{s}` (expected one of gpx, gltf, csv, geojson, svg)")
             })
     }
 }
@@ -216,19 +222,29 @@ impl Options {
 
 /// Reads `path` as `format` (by default: its extension's) into a scene.
 pub fn import(path: &Path, format: Option<Format>, options: &Options) -> Result<Scene, Error> {
+    import_noting(path, format, options).map(|(scene, _)| scene)
+}
+
+/// [`import`], with the file's warning line where it has one: what an SVG holds that is not
+/// drawn as it is (text, images, gradients, …).
+pub fn import_noting(
+    path: &Path,
+    format: Option<Format>,
+    options: &Options,
+) -> Result<(Scene, Option<String>), Error> {
     options.check()?;
     let name = path.display().to_string();
     let Some(format) = format.or_else(|| Format::of_path(path)) else {
         return Err(Error::Usage(format!(
             "{name}: not a file import reads by its extension (.gpx, .gltf, .glb, .csv, \
-             .geojson); name the format with --from"
+             .geojson, .svg); name the format with --from"
         )));
     };
     let read_err = |source| Error::Read {
         path: name.clone(),
         source,
     };
-    match format {
+    let scene = match format {
         Format::Gpx => {
             let file = std::fs::File::open(path).map_err(read_err)?;
             gpx::read(std::io::BufReader::new(file), &name, options)
@@ -242,7 +258,13 @@ pub fn import(path: &Path, format: Option<Format>, options: &Options) -> Result<
             let text = std::fs::read_to_string(path).map_err(read_err)?;
             geojson::read(&text, &name, options)
         }
-    }
+        Format::Svg => {
+            let text = std::fs::read_to_string(path).map_err(read_err)?;
+            let drawing = svg::read(&text, &name, options)?;
+            return Ok((drawing.scene, drawing.warning));
+        }
+    }?;
+    Ok((scene, None))
 }
 
 /// Times of the points of a run where some have one: each untimed point between two timed ones
