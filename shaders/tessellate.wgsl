@@ -1,5 +1,6 @@
 // Evaluates every segment of a batch of curves: f(u) = [1 u u² u³] · B · G (or a Lagrange
-// span's Chebyshev series), with optional derivatives and arc length.
+// span's Chebyshev series, or for a rational curve N(u)/w(u) with [N; w] = [1 u u² u³]·B·G over
+// homogeneous control values (w·P, w)), with optional derivatives and arc length.
 //
 // Entry points, in dispatch order:
 //   measure     one invocation per segment: arc-length table (16 cumulative GL pieces);
@@ -59,6 +60,9 @@ const FRAMES: u32 = 4u;
 const ARC_LENGTH: u32 = 8u;
 const EASE_IN_OUT: u32 = 16u;
 const ADAPTIVE: u32 = 32u;
+// Control values (w·P, w); each segment's fifth value holds its (start, duration).
+const RATIONAL: u32 = 64u;
+const RATIONAL_STRIDE: u32 = 5u;
 
 const WANT_EXTRAS: u32 = 1u;
 const SCAN: u32 = 2u;
@@ -103,6 +107,14 @@ struct Coeffs {
     a1: vec3<f32>,
     a2: vec3<f32>,
     a3: vec3<f32>,
+    // Rational segments: a0..a3 are the numerator's, w the denominator's coefficients.
+    w: vec4<f32>,
+    rational: bool,
+}
+
+// Whether the segment of `c` is rational (constant false when no curve of the batch is).
+fn is_rational(c: Coeffs) -> bool {
+    return (CURVE_FLAGS & RATIONAL) != 0u && c.rational;
 }
 
 fn global_index(gid: vec3<u32>, groups: vec3<u32>) -> u32 {
@@ -152,21 +164,47 @@ fn find_curve(g: u32) -> u32 {
 }
 
 fn coeffs(h: CurveHeader, seg: u32) -> Coeffs {
-    let w = h.control_base + seg * h.stride;
-    let geometry = mat4x3<f32>(control[w].xyz, control[w + 1u].xyz,
-                               control[w + 2u].xyz, control[w + 3u].xyz);
+    let at = h.control_base + seg * h.stride;
+    let geometry = mat4x3<f32>(control[at].xyz, control[at + 1u].xyz,
+                               control[at + 2u].xyz, control[at + 3u].xyz);
     // Row by row: copying the whole array out of the buffer becomes a loop on lavapipe, and
     // every loop iteration counts against its per-invocation budget.
     let i = h.basis;
+    var w = vec4<f32>(0.0);
+    let rational = has(h, RATIONAL);
+    if rational {
+        let weights = vec4<f32>(control[at].w, control[at + 1u].w, control[at + 2u].w,
+                                control[at + 3u].w);
+        w = vec4<f32>(dot(weights, bases[i].rows[0]), dot(weights, bases[i].rows[1]),
+                      dot(weights, bases[i].rows[2]), dot(weights, bases[i].rows[3]));
+    }
     return Coeffs(geometry * bases[i].rows[0], geometry * bases[i].rows[1],
-                  geometry * bases[i].rows[2], geometry * bases[i].rows[3]);
+                  geometry * bases[i].rows[2], geometry * bases[i].rows[3], w, rational);
 }
 
 fn horner(c: Coeffs, u: f32) -> Eval {
     let p = c.a0 + u * (c.a1 + u * (c.a2 + u * c.a3));
     let d1 = c.a1 + u * (2.0 * c.a2 + 3.0 * u * c.a3);
     let d2 = 2.0 * c.a2 + 6.0 * u * c.a3;
+    if is_rational(c) {
+        // The quotient rule on f = N/w: f′ = (N′ − w′f)/w, f″ = (N″ − 2w′f′ − w″f)/w.
+        let w = c.w.x + u * (c.w.y + u * (c.w.z + u * c.w.w));
+        let dw = c.w.y + u * (2.0 * c.w.z + 3.0 * u * c.w.w);
+        let ddw = 2.0 * c.w.z + 6.0 * u * c.w.w;
+        let f = p / w;
+        let f1 = (d1 - dw * f) / w;
+        return Eval(f, f1, (d2 - 2.0 * dw * f1 - ddw * f) / w);
+    }
     return Eval(p, d1, d2);
+}
+
+// f′(u) of a rational segment: (N′ − w′·N/w)/w.
+fn rational_velocity(c: Coeffs, u: f32) -> vec3<f32> {
+    let p = c.a0 + u * (c.a1 + u * (c.a2 + u * c.a3));
+    let d1 = c.a1 + u * (2.0 * c.a2 + 3.0 * u * c.a3);
+    let w = c.w.x + u * (c.w.y + u * (c.w.z + u * c.w.w));
+    let dw = c.w.y + u * (2.0 * c.w.z + 3.0 * u * c.w.w);
+    return (d1 - dw * (p / w)) / w;
 }
 
 // Lagrange span `span` at u from its n Chebyshev coefficients (at control_base + span·(2n − 1),
@@ -220,6 +258,8 @@ struct Tangent {
     b2: vec3<f32>,
     b3: vec3<f32>,
     k: f32,
+    // The segment (rational ones take their speed from it).
+    c: Coeffs,
 }
 
 fn max_abs(v: vec3<f32>) -> f32 {
@@ -229,10 +269,10 @@ fn max_abs(v: vec3<f32>) -> f32 {
 fn tangent(c: Coeffs) -> Tangent {
     let k = max(max_abs(c.a1), max(max_abs(2.0 * c.a2), max_abs(3.0 * c.a3)));
     if k == 0.0 {
-        return Tangent(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
+        return Tangent(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), 0.0, c);
     }
     let r = 1.0 / k;
-    return Tangent(c.a1 * r, 2.0 * c.a2 * r, 3.0 * c.a3 * r, k);
+    return Tangent(c.a1 * r, 2.0 * c.a2 * r, 3.0 * c.a3 * r, k, c);
 }
 
 // |v| without overflow or underflow of the squares: scale by the largest component first.
@@ -283,6 +323,9 @@ fn lagrange_speeds(h: CurveHeader, span: u32, u: vec4<f32>) -> vec4<f32> {
 
 // |f′(u)| of a cubic segment whose derivative form is `t`.
 fn speed(t: Tangent, u: f32) -> f32 {
+    if is_rational(t.c) {
+        return safe_length(rational_velocity(t.c, u));
+    }
     return t.k * length(t.b1 + u * (t.b2 + u * t.b3));
 }
 
@@ -494,8 +537,13 @@ fn emit(h: CurveHeader, seg: u32, u: f32, index: u32, e: Eval, s: f32) {
         // Per-segment Hermite data carries (start time, duration) in the w of its first two
         // control values; derivatives become d/dt = (d/du) / duration.
         let w = h.control_base + seg * h.stride;
-        let start = control[w].w;
-        let duration = control[w + 1u].w;
+        var start = control[w].w;
+        var duration = control[w + 1u].w;
+        if has(h, RATIONAL) {
+            let slot = control[w + RATIONAL_STRIDE - 1u];
+            start = slot.x;
+            duration = slot.y;
+        }
         param = start + u * duration;
         d1 = d1 / duration;
         d2 = d2 / (duration * duration);
@@ -578,10 +626,42 @@ fn samples_of(h: CurveHeader, seg: u32) -> u32 {
         return h.samples;
     }
     let c = coeffs(h, seg);
-    let m = max(safe_length(c.a2 / 3.0), safe_length(c.a2 / 3.0 + c.a3));
-    let n = ceil(sqrt(0.75 * m / h.tolerance));
+    var n = 0.0;
+    if is_rational(c) {
+        n = ceil(sqrt(rational_bound(c) / (8.0 * h.tolerance)));
+    } else {
+        let m = max(safe_length(c.a2 / 3.0), safe_length(c.a2 / 3.0 + c.a3));
+        n = ceil(sqrt(0.75 * m / h.tolerance));
+    }
     // NaN-safe clamp to 1 ..= MAX_SAMPLES.
     return u32(select(1.0, min(n, f32(MAX_SAMPLES)), n >= 1.0));
+}
+
+// Bézier points of the cubic with power coefficients (a0, a1, a2, a3).
+fn bezier4(a0: vec4<f32>, a1: vec4<f32>, a2: vec4<f32>, a3: vec4<f32>) -> array<vec4<f32>, 4> {
+    return array<vec4<f32>, 4>(a0, a0 + a1 / 3.0, a0 + (2.0 * a1 + a2) / 3.0, a0 + a1 + a2 + a3);
+}
+
+// D₂ ≥ max |f″| of a rational segment (`plan::rational_samples`): with the homogeneous Bézier
+// points (b_j, ω_j), c = b_0/ω_0, R = max|b_j/ω_j − c|, ω = min ω_j, Ñ_j = b_j − ω_j c:
+// D₁ = (3·max|ΔÑ| + 3·max|Δω|·R)/ω, D₂ = (6·max|Δ²Ñ| + 2·3·max|Δω|·D₁ + 6·max|Δ²ω|·R)/ω.
+fn rational_bound(c: Coeffs) -> f32 {
+    let b = bezier4(vec4<f32>(c.a0, c.w.x), vec4<f32>(c.a1, c.w.y), vec4<f32>(c.a2, c.w.z),
+                    vec4<f32>(c.a3, c.w.w));
+    let centre = b[0].xyz / b[0].w;
+    let n0 = b[0].xyz - b[0].w * centre;
+    let n1 = b[1].xyz - b[1].w * centre;
+    let n2 = b[2].xyz - b[2].w * centre;
+    let n3 = b[3].xyz - b[3].w * centre;
+    let r = max(max(safe_length(b[1].xyz / b[1].w - centre), safe_length(b[2].xyz / b[2].w - centre)),
+                safe_length(b[3].xyz / b[3].w - centre));
+    let low = min(min(b[0].w, b[1].w), min(b[2].w, b[3].w));
+    let dn = 3.0 * max(max(safe_length(n1 - n0), safe_length(n2 - n1)), safe_length(n3 - n2));
+    let ddn = 6.0 * max(safe_length(n2 - 2.0 * n1 + n0), safe_length(n3 - 2.0 * n2 + n1));
+    let dw = 3.0 * max(max(abs(b[1].w - b[0].w), abs(b[2].w - b[1].w)), abs(b[3].w - b[2].w));
+    let ddw = 6.0 * max(abs(b[2].w - 2.0 * b[1].w + b[0].w), abs(b[3].w - 2.0 * b[2].w + b[1].w));
+    let d1 = (dn + dw * r) / low;
+    return (ddn + 2.0 * dw * d1 + ddw * r) / low;
 }
 
 // Vertices segment `seg` writes.

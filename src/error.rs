@@ -216,6 +216,98 @@ pub enum SceneError {
         /// Kind.
         kind: KindName,
     },
+    /// A NURBS degree other than 1, 2 or 3.
+    #[error("curve {curve}: degree must be 1, 2 or 3 (each knot span is evaluated as a cubic segment), got {value}")]
+    Degree {
+        /// Curve index.
+        curve: usize,
+        /// Value given.
+        value: u32,
+    },
+    /// Fewer NURBS points than the degree needs.
+    #[error("curve {curve}: a degree-{degree} nurbs curve needs at least {} points (degree + 1), got {points}", degree + 1)]
+    PointsForDegree {
+        /// Curve index.
+        curve: usize,
+        /// Degree.
+        degree: usize,
+        /// Points given.
+        points: usize,
+    },
+    /// A knot vector of the wrong length for the points and degree.
+    #[error("curve {curve}: a degree-{degree} nurbs curve of {points} points takes {need}, got {given} knots")]
+    KnotCount {
+        /// Curve index.
+        curve: usize,
+        /// Degree.
+        degree: usize,
+        /// Points.
+        points: usize,
+        /// Knots given.
+        given: usize,
+        /// The lengths accepted, in words.
+        need: String,
+    },
+    /// A knot below the one before it.
+    #[error("curve {curve}: knots must not decrease, but knots[{index}] = {value} is below knots[{}] = {previous}", index - 1)]
+    KnotsDescending {
+        /// Curve index.
+        curve: usize,
+        /// First offending index.
+        index: usize,
+        /// Its knot.
+        value: f64,
+        /// The knot before it.
+        previous: f64,
+    },
+    /// A knot repeated more often than a curve of the degree allows.
+    #[error("curve {curve}: knot {value} appears {times} times from knots[{index}]; a degree-{degree} curve allows it at most {max} times (degree + 1 at the ends of its domain, degree inside it, where degree + 1 would break the curve in two)")]
+    KnotMultiplicity {
+        /// Curve index.
+        curve: usize,
+        /// Index of its first copy.
+        index: usize,
+        /// The knot.
+        value: f64,
+        /// How often it appears.
+        times: usize,
+        /// Degree.
+        degree: usize,
+        /// The most it may appear there.
+        max: usize,
+    },
+    /// Knots whose domain `[τ_k, τ_m]` has no length.
+    #[error("curve {curve}: the knots leave the curve no span: its domain runs from knots[{first}] to knots[{last}], both {value}")]
+    EmptyDomain {
+        /// Curve index.
+        curve: usize,
+        /// Index of the domain's first knot.
+        first: usize,
+        /// Index of its last.
+        last: usize,
+        /// The knot value.
+        value: f64,
+    },
+    /// A weight that is not a finite number above zero.
+    #[error("curve {curve}: weights must be finite and > 0, but weights[{index}] = {value}")]
+    Weight {
+        /// Curve index.
+        curve: usize,
+        /// Offending index.
+        index: usize,
+        /// Its weight.
+        value: f64,
+    },
+    /// Weights too far apart for f32 evaluation.
+    #[error("curve {curve}: the largest weight is {ratio:e} times the smallest; at most {max:e} is supported (the GPU divides by w in f32)")]
+    WeightRatio {
+        /// Curve index.
+        curve: usize,
+        /// Largest over smallest weight.
+        ratio: f64,
+        /// The limit.
+        max: f64,
+    },
     /// An end condition the kind does not have.
     #[error("curve {curve}: ends '{}' does not apply to kind {kind} (valid: {valid})", ends.as_str())]
     EndsNotForKind {

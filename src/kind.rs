@@ -56,11 +56,13 @@ pub enum KindName {
     Natural,
     /// One polynomial of degree n−1 through all n points.
     Lagrange,
+    /// Non-uniform rational B-spline: `degree` 1–3, `knots`, optional `weights`.
+    Nurbs,
 }
 
 impl KindName {
     /// Every kind, in the order the documentation lists them.
-    pub const ALL: [KindName; 11] = [
+    pub const ALL: [KindName; 12] = [
         KindName::Linear,
         KindName::Quadratic,
         KindName::QuadraticDerivatives,
@@ -72,6 +74,7 @@ impl KindName {
         KindName::Bspline,
         KindName::Natural,
         KindName::Lagrange,
+        KindName::Nurbs,
     ];
 
     /// The name used in scene files and on the command line.
@@ -88,6 +91,7 @@ impl KindName {
             KindName::Bspline => "bspline",
             KindName::Natural => "natural",
             KindName::Lagrange => "lagrange",
+            KindName::Nurbs => "nurbs",
         }
     }
 
@@ -104,9 +108,11 @@ impl KindName {
             | KindName::CatmullRom
             | KindName::KochanekBartels
             | KindName::Bspline => &[Open, Extend, Closed],
-            KindName::Linear | KindName::Quadratic | KindName::Hermite | KindName::Bezier => {
-                &[Open, Closed]
-            }
+            KindName::Linear
+            | KindName::Quadratic
+            | KindName::Hermite
+            | KindName::Bezier
+            | KindName::Nurbs => &[Open, Closed],
             KindName::Natural => &[Natural, Clamped, Closed],
             KindName::QuadraticDerivatives | KindName::Lagrange => &[Open],
         }
@@ -212,6 +218,10 @@ pub enum Kind {
     Bezier,
     /// See [`KindName::Bspline`].
     Bspline,
+    /// The cardinal family with knot spacing `alpha ≠ 0` (one tcb for the curve): per segment
+    /// the Hermite data of [`knot_segment`] on the knots [`knot_spacings`] (stride 4, the
+    /// Hermite basis), written from the points like any window.
+    Knotted(Tcb, f64),
 }
 
 /// Cubic Hermite basis for the geometry vector `(p_i, m_i, p_{i+1}, m_{i+1})`:
@@ -333,6 +343,7 @@ impl Kind {
             Kind::Cardinal(p) => kochanek_bartels_basis(p, p),
             Kind::Bezier => BEZIER,
             Kind::Bspline => BSPLINE,
+            Kind::Knotted(..) => HERMITE,
         }
     }
 
@@ -341,6 +352,7 @@ impl Kind {
         match self {
             Kind::Hermite | Kind::Quadratic => 2,
             Kind::Bezier | Kind::QuadraticDerivatives => 3,
+            Kind::Knotted(..) => 4,
             _ => 1,
         }
     }
@@ -359,10 +371,68 @@ impl Kind {
             Kind::Quadratic => n.saturating_sub(1) / 2,
             Kind::QuadraticDerivatives => n / 3,
             _ if closed => n,
-            Kind::Cardinal(_) | Kind::Bspline if ends == Ends::Open => n.saturating_sub(3),
+            Kind::Cardinal(_) | Kind::Bspline | Kind::Knotted(..) if ends == Ends::Open => {
+                n.saturating_sub(3)
+            }
             _ => n.saturating_sub(1),
         }
     }
+}
+
+/// Share of the mean chord below which a chord counts as this long in [`knot_spacings`].
+pub const MIN_CHORD: f64 = 1e-6;
+
+/// Knot intervals `Δ_j` of a window chain `w` (the points with `extend`'s phantoms or `closed`'s
+/// wrapped neighbours) for the exponent `alpha`: `Δ_j = max(|w_{j+1} − w_j|, ε·L̄)^α` with
+/// `L̄` the mean chord of the chain and `ε` = [`MIN_CHORD`]. `α = 0` gives the uniform
+/// `Δ_j = 1`, `½` centripetal, `1` chordal. The floor is the rule for coincident points: a
+/// zero chord counts as `ε·L̄` long, so no interval is zero and no tangent NaN (the curve stands
+/// still across such a segment). Where the floor is zero (every point the same, or a chain so
+/// small that `ε·L̄` underflows), the intervals are uniform.
+pub fn knot_spacings(w: &[DVec3], alpha: f64) -> Vec<f64> {
+    let chords: Vec<f64> = w.windows(2).map(|p| (p[1] - p[0]).length()).collect();
+    let mean = chords.iter().sum::<f64>() / chords.len().max(1) as f64;
+    let floor = MIN_CHORD * mean;
+    if alpha == 0.0 || floor.powf(alpha) <= 0.0 {
+        return vec![1.0; chords.len()];
+    }
+    chords.iter().map(|c| c.max(floor).powf(alpha)).collect()
+}
+
+/// Hermite data `(p_1, v_1, p_2, w_2)` of the cardinal-family segment `p_1 → p_2` of the window
+/// `g = (p_0, p_1, p_2, p_3)`, with knot intervals `k = (Δ_0, Δ_1, Δ_2)` ([`knot_spacings`]),
+/// the intervals `h` the tangents are scaled to (the keys' `t_{j+1} − t_j` with `times`, else
+/// `h = k`), and the tension, bias and continuity of the joints at `p_1` (`start`) and `p_2`
+/// (`end`), whose weights `A, B` and `C, D` are [`tcb_weights`]':
+///
+/// ```text
+/// v_1 = (A·(Δ_1/Δ_0)·(p_1 − p_0) + B·(Δ_0/Δ_1)·(p_2 − p_1)) · 2h_1/(h_0 + h_1)
+/// w_2 = (C·(Δ_2/Δ_1)·(p_2 − p_1) + D·(Δ_1/Δ_2)·(p_3 − p_2)) · 2h_1/(h_1 + h_2)
+/// ```
+///
+/// Uniform knots (`Δ = 1`, α = 0) give the lecture's tangents `A(p_1 − p_0) + B(p_2 − p_1)`,
+/// scaled by Kochanek–Bartels' adjustment for uneven keys. With `h = Δ` and `t = b = c = 0`,
+/// `v_1 = Δ_1·m_1` where `m_1 = (Δ_1·s_0 + Δ_0·s_1)/(Δ_0 + Δ_1)`, `s_j = (p_{j+1} − p_j)/Δ_j`, is
+/// the derivative at `t_1` of the Barry–Goldman cubic on the knots `t_{j+1} = t_j + Δ_j` (so
+/// the segment is that cubic, reparametrised to `u = (t − t_1)/Δ_1`); tension, bias and
+/// continuity weight the two chord slopes as in the uniform case (the non-uniform
+/// Kochanek–Bartels tangent `(1−t)((1+b)(1∓c)·Δ_1·s_0 + (1−b)(1±c)·Δ_0·s_1)/(Δ_0 + Δ_1)`),
+/// and each tangent is scaled by its own segment's interval `Δ_1`. With `times` the velocity
+/// `dp/dt` at a joint is the same from both sides (C¹ in time when `c = 0`), and keys spaced as
+/// the knots give the Barry–Goldman curve in time.
+pub fn knot_segment(g: [DVec3; 4], k: [f64; 3], h: [f64; 3], start: Tcb, end: Tcb) -> [DVec3; 4] {
+    let [a, b, _, _] = tcb_weights(start);
+    let [_, _, c, d] = tcb_weights(end);
+    let [k0, k1, k2] = k;
+    let out = a * (k1 / k0) * (g[1] - g[0]) + b * (k0 / k1) * (g[2] - g[1]);
+    let inc = c * (k2 / k1) * (g[2] - g[1]) + d * (k1 / k2) * (g[3] - g[2]);
+    let [h0, h1, h2] = h;
+    [
+        g[1],
+        out * (2.0 * h1 / (h0 + h1)),
+        g[2],
+        inc * (2.0 * h1 / (h1 + h2)),
+    ]
 }
 
 /// Builds the control array whose windows `[i·stride, i·stride + 4)` are the geometry vectors.
@@ -380,6 +450,7 @@ pub fn control_len(kind: &Kind, ends: Ends, n: usize) -> usize {
     let closed = usize::from(ends == Ends::Closed && n > 0);
     match kind {
         Kind::Hermite => 2 * n + 2 * closed,
+        Kind::Knotted(..) => 4 * knotted_chain(n, ends).saturating_sub(3),
         Kind::Cardinal(_) | Kind::Bspline => match ends {
             Ends::Extend if n >= 2 => n + 2,
             Ends::Closed if n >= 2 => n + 3,
@@ -412,12 +483,68 @@ pub fn control_array_into(
             }
         }
         Kind::Cardinal(_) | Kind::Bspline => window_points_into(points, ends, c),
+        Kind::Knotted(tcb, alpha) => knotted_into(points, ends, *tcb, *alpha, c),
         _ => {
             c.extend_from_slice(points);
             if ends == Ends::Closed && n > 0 {
                 c.push(points[0]);
             }
         }
+    }
+}
+
+/// Length of the window chain of `n` points ([`window_points`]), 0 below two points.
+fn knotted_chain(n: usize, ends: Ends) -> usize {
+    match ends {
+        _ if n < 2 => 0,
+        Ends::Extend => n + 2,
+        Ends::Closed => n + 3,
+        _ => n,
+    }
+}
+
+/// The per-segment Hermite data of a knot-spaced cardinal curve ([`Kind::Knotted`]) into `c`:
+/// the values [`knot_spacings`] and [`knot_segment`] give, computed from the window chain
+/// without building it (no allocation beyond `c`).
+fn knotted_into(points: &[DVec3], ends: Ends, tcb: Tcb, alpha: f64, c: &mut Vec<DVec3>) {
+    let n = points.len();
+    let len = knotted_chain(n, ends);
+    if len < 4 {
+        return;
+    }
+    // Point j of the window chain (`window_points`).
+    let w = |j: usize| -> DVec3 {
+        match ends {
+            Ends::Extend if j == 0 => 2.0 * points[0] - points[1],
+            Ends::Extend if j == n + 1 => 2.0 * points[n - 1] - points[n - 2],
+            Ends::Extend => points[j - 1],
+            Ends::Closed => points[(j + n - 1) % n],
+            _ => points[j],
+        }
+    };
+    let chord = |j: usize| (w(j + 1) - w(j)).length();
+    let mean = (0..len - 1).map(chord).sum::<f64>() / (len - 1) as f64;
+    let floor = MIN_CHORD * mean;
+    let uniform = alpha == 0.0 || floor.powf(alpha) <= 0.0;
+    let knot = |j: usize| {
+        if uniform {
+            1.0
+        } else {
+            chord(j).max(floor).powf(alpha)
+        }
+    };
+    let (mut k0, mut k1) = (knot(0), knot(1));
+    for i in 0..len - 3 {
+        let k2 = knot(i + 2);
+        let k = [k0, k1, k2];
+        c.extend(knot_segment(
+            [w(i), w(i + 1), w(i + 2), w(i + 3)],
+            k,
+            k,
+            tcb,
+            tcb,
+        ));
+        (k0, k1) = (k1, k2);
     }
 }
 
@@ -458,8 +585,9 @@ pub fn blend(basis: &Basis, u: f64) -> [f64; 4] {
     b
 }
 
-/// The basis-matrix kind of a curve evaluated by its own matrix (no lowering).
-pub fn matrix_kind(kind: KindName, tcb: &[Tcb]) -> Kind {
+/// The basis-matrix kind of a curve evaluated by its own matrix (no lowering); the cardinal
+/// family with knot spacing `alpha ≠ 0` is [`Kind::Knotted`].
+pub fn matrix_kind(kind: KindName, tcb: &[Tcb], alpha: f64) -> Kind {
     match kind {
         KindName::Linear => Kind::Linear,
         KindName::Quadratic => Kind::Quadratic,
@@ -467,18 +595,23 @@ pub fn matrix_kind(kind: KindName, tcb: &[Tcb]) -> Kind {
         KindName::Hermite => Kind::Hermite,
         KindName::Bezier => Kind::Bezier,
         KindName::Bspline => Kind::Bspline,
+        _ if alpha != 0.0 => Kind::Knotted(tcb.first().copied().unwrap_or_default(), alpha),
         _ => Kind::Cardinal(tcb.first().copied().unwrap_or_default()),
     }
 }
 
 /// Segments of a curve of `kind` with `ends` and `n` points (assumes `n` passed validation):
-/// Lagrange `n−1` spans, natural `n−1` (closed `n`), the matrix kinds as [`Kind::segments`].
+/// Lagrange `n−1` spans, natural `n−1` (closed `n`), the matrix kinds as [`Kind::segments`];
+/// NURBS as the clamped uniform cubic of `n` points, `n − 3` (closed `n`): a curve's own knots
+/// decide its count (`crate::plan::segments`).
 pub fn segment_count(kind: KindName, ends: Ends, n: usize) -> usize {
     match kind {
+        KindName::Nurbs if ends == Ends::Closed => n,
+        KindName::Nurbs => n.saturating_sub(3),
         KindName::Lagrange => n.saturating_sub(1),
         KindName::Natural if ends == Ends::Closed => n,
         KindName::Natural => n.saturating_sub(1),
-        _ => matrix_kind(kind, &[]).segments(n, ends),
+        _ => matrix_kind(kind, &[], 0.0).segments(n, ends),
     }
 }
 
@@ -497,6 +630,7 @@ mod tests {
             Kind::Cardinal(Tcb::default()),
             Kind::Bezier,
             Kind::Bspline,
+            Kind::Knotted(Tcb::default(), 0.5),
         ];
         for kind in kinds {
             for ends in [Ends::Open, Ends::Extend, Ends::Closed, Ends::Natural] {

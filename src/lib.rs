@@ -10,6 +10,7 @@
 // The rooms in the order the data flows; each imports only rooms above it in this list.
 pub mod error;
 pub mod kind;
+pub mod nurbs;
 pub mod origin;
 pub mod parallel;
 pub mod raster;

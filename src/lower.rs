@@ -20,19 +20,20 @@ pub const LENGTH_PIECES: u32 = 16;
 pub const MAX_OUTPUT_BYTES: u64 = 4 << 30;
 
 /// The matrix kind and samples per segment of a curve the fast loop evaluates directly (kinds
-/// whose control values follow from the points, uniform samples, parameter spacing, no times);
-/// `None` for curves that need a lowering first (natural, per-point tcb, `alpha`, times,
+/// whose control values follow from the points, uniform samples, parameter spacing, no times;
+/// knot-spaced cardinal curves too, [`crate::kind::Kind::Knotted`]); `None` for curves that need
+/// a lowering first (natural, NURBS, per-point tcb, times,
 /// Lagrange, adaptive or frame sampling, arc-length spacing).
 pub fn direct(c: &Curve) -> Option<(Kind, u32)> {
     use crate::kind::KindName as K;
     let Sampling::PerSegment(s) = c.sampling else {
         return None;
     };
-    let lowered = matches!(c.kind, K::Lagrange | K::Natural) || c.tcb.len() > 1 || c.alpha != 0.0;
+    let lowered = matches!(c.kind, K::Lagrange | K::Natural | K::Nurbs) || c.tcb.len() > 1;
     if lowered || c.times.is_some() || c.spacing != Spacing::Parameter || s == 0 {
         return None;
     }
-    Some((crate::kind::matrix_kind(c.kind, &c.tcb), s))
+    Some((crate::kind::matrix_kind(c.kind, &c.tcb, c.alpha), s))
 }
 
 /// A curve as packing sees it: evaluated by its kind's own basis matrix straight from its points

@@ -6,9 +6,12 @@
 //! Kinds with a global solve (natural) or per-joint parameters (Kochanek-Bartels `tcb` per point,
 //! any `times`, a non-uniform knot spacing `alpha`) are lowered to *per-segment Hermite data*:
 //! four control values `(p_i, v_i, p_{i+1}, w_{i+1})` per segment with the Hermite basis,
-//! tangents in units of the segment parameter `u`.
+//! tangents in units of the segment parameter `u` (knot spacing alone is a matrix kind's window
+//! rule, [`crate::kind::Kind::Knotted`], so such curves need no plan). NURBS curves become one
+//! cubic Bézier segment per knot span, rational ([`Form::Rational`]) when their weights differ.
 
-use crate::kind::{control_array, tcb_weights, window_points, Basis, Ends, KindName, Tcb, HERMITE};
+use crate::kind::{control_array, window_points, Basis, Ends, KindName, HERMITE};
+pub use crate::kind::{knot_segment, knot_spacings, MIN_CHORD};
 use crate::scene::{Curve, Sampling, Spacing};
 use glam::DVec3;
 
@@ -29,7 +32,24 @@ pub enum Form {
         /// Barycentric weights.
         weights: Vec<f64>,
     },
+    /// A rational cubic per segment (NURBS spans with unequal weights, [`crate::nurbs`]):
+    /// `f(u) = N(u)/w(u)` with `N(u) = [1 u u² u³]·B·G_i` over the weighted points `w_j·P_j`
+    /// held in `control`, and `w(u) = [1 u u² u³]·B·W_i` over `weights`, both windows at
+    /// `i·stride`. Derivatives by the quotient rule: `f′ = (N′ − w′f)/w`,
+    /// `f″ = (N″ − 2w′f′ − w″f)/w`.
+    Rational {
+        /// Basis matrix, rows = powers of `u`.
+        basis: Basis,
+        /// Window step per segment.
+        stride: usize,
+        /// The homogeneous weight of each control value.
+        weights: Vec<f64>,
+    },
 }
+
+/// Window step of a rational form's segments: four Bézier points and one slot the GPU uses for
+/// the segment's (start, duration).
+pub const RATIONAL_STRIDE: usize = 5;
 
 /// Sample positions of one segment when they are not `k/S` (frame sampling). With arc-length
 /// spacing `u0` and `du` are fractions of the curve's time span instead (the planner shares the
@@ -74,6 +94,66 @@ pub fn wang_samples(a: [DVec3; 4], tol: f64) -> u32 {
         return 1;
     }
     n.clamp(1.0, crate::scene::MAX_SAMPLES as f64) as u32
+}
+
+/// Samples a rational cubic segment asks for distance `tol`, with `a` the power coefficients
+/// of its numerator `N` and `w` those of its denominator.
+///
+/// The segment's Bézier points `(b_j, ω_j)` (homogeneous, `ω_j > 0`) give, with `c = b_0/ω_0`,
+/// `R = max_j |b_j/ω_j − c|` (the curve stays in the hull, so `|f − c| ≤ R`), `ω = min_j ω_j`
+/// (`w ≥ ω`) and the Bézier derivative bounds `|Ñ′| ≤ 3·max|Δ(b_j − ω_j c)|`,
+/// `|Ñ″| ≤ 6·max|Δ²(b_j − ω_j c)|`, `|w′| ≤ 3·max|Δω_j|`, `|w″| ≤ 6·max|Δ²ω_j|` (`Ñ` the
+/// numerator of `f − c`): by the quotient rule `|f′| ≤ D₁ = (|Ñ′| + |w′|R)/ω` and
+/// `|f″| ≤ D₂ = (|Ñ″| + 2|w′|D₁ + |w″|R)/ω`. A polyline through `u = k/n` is within
+/// `|f″|/(8n²)` of the curve, so `n = ⌈√(D₂/(8·tol))⌉`, clamped to `1 ..= MAX_SAMPLES`.
+/// With equal weights this is Wang's formula ([`wang_samples`]).
+pub fn rational_samples(a: [DVec3; 4], w: [f64; 4], tol: f64) -> u32 {
+    let b = bezier_of(a);
+    let o = bezier_of(w.map(DVec3::splat)).map(|v| v.x);
+    let c = b[0] / o[0];
+    let n: [DVec3; 4] = std::array::from_fn(|j| b[j] - o[j] * c);
+    let r = (0..4)
+        .map(|j| (b[j] / o[j] - c).length())
+        .fold(0.0, f64::max);
+    let low = o.iter().fold(f64::MAX, |m, x| m.min(*x));
+    let n1 = 3.0
+        * (0..3)
+            .map(|j| (n[j + 1] - n[j]).length())
+            .fold(0.0, f64::max);
+    let n2 = 6.0
+        * (0..2)
+            .map(|j| (n[j + 2] - 2.0 * n[j + 1] + n[j]).length())
+            .fold(0.0, f64::max);
+    let w1 = 3.0 * (0..3).map(|j| (o[j + 1] - o[j]).abs()).fold(0.0, f64::max);
+    let w2 = 6.0
+        * (0..2)
+            .map(|j| (o[j + 2] - 2.0 * o[j + 1] + o[j]).abs())
+            .fold(0.0, f64::max);
+    let d1 = (n1 + w1 * r) / low;
+    let d2 = (n2 + 2.0 * w1 * d1 + w2 * r) / low;
+    let n = (d2 / (8.0 * tol)).sqrt().ceil();
+    if n.is_nan() {
+        return 1;
+    }
+    n.clamp(1.0, crate::scene::MAX_SAMPLES as f64) as u32
+}
+
+/// Bézier points of the cubic with power coefficients `a`:
+/// `(a₀, a₀ + a₁/3, a₀ + (2a₁ + a₂)/3, a₀ + a₁ + a₂ + a₃)`.
+pub fn bezier_of(a: [DVec3; 4]) -> [DVec3; 4] {
+    [
+        a[0],
+        a[0] + a[1] / 3.0,
+        a[0] + (2.0 * a[1] + a[2]) / 3.0,
+        a[0] + a[1] + a[2] + a[3],
+    ]
+}
+
+/// Power-basis coefficients `a_k = Σ_j B[k][j] w_j` of the denominator of segment `seg` of a
+/// rational form.
+pub fn weight_coefficients(basis: &Basis, stride: usize, weights: &[f64], seg: usize) -> [f64; 4] {
+    let g = |j: usize| weights.get(seg * stride + j).copied().unwrap_or(0.0);
+    std::array::from_fn(|k| (0..4).map(|j| basis[k][j] * g(j)).sum())
 }
 
 /// Power-basis coefficients `a_k = Σ_j B[k][j] G_j` of segment `seg` of a cubic form.
@@ -141,7 +221,7 @@ pub fn lagrange_chebyshev(points: &[DVec3], weights: &[f64], out: &mut [DVec3]) 
 pub fn gpu_control_len(plan: &Plan) -> usize {
     match plan.form {
         Form::Lagrange { .. } => plan.segments * (2 * plan.control.len() - 1),
-        Form::Cubic { .. } => plan.control.len(),
+        Form::Cubic { .. } | Form::Rational { .. } => plan.control.len(),
     }
 }
 
@@ -199,62 +279,6 @@ fn window_times(times: &[f64], ends: Ends) -> Vec<f64> {
         }
         _ => times.to_vec(),
     }
-}
-
-/// Share of the mean chord below which a chord counts as this long in [`knot_spacings`].
-pub const MIN_CHORD: f64 = 1e-6;
-
-/// Knot intervals `Δ_j` of a window chain `w` (the points with `extend`'s phantoms or `closed`'s
-/// wrapped neighbours) for the exponent `alpha`: `Δ_j = max(|w_{j+1} − w_j|, ε·L̄)^α` with
-/// `L̄` the mean chord of the chain and `ε` = [`MIN_CHORD`]. `α = 0` gives the uniform
-/// `Δ_j = 1`, `½` centripetal, `1` chordal. The floor is the rule for coincident points: a
-/// zero chord counts as `ε·L̄` long, so no interval is zero and no tangent NaN (the curve stands
-/// still across such a segment). Where the floor is zero (every point the same, or a chain so
-/// small that `ε·L̄` underflows), the intervals are uniform.
-pub fn knot_spacings(w: &[DVec3], alpha: f64) -> Vec<f64> {
-    let chords: Vec<f64> = w.windows(2).map(|p| (p[1] - p[0]).length()).collect();
-    let mean = chords.iter().sum::<f64>() / chords.len().max(1) as f64;
-    let floor = MIN_CHORD * mean;
-    if alpha == 0.0 || floor.powf(alpha) <= 0.0 {
-        return vec![1.0; chords.len()];
-    }
-    chords.iter().map(|c| c.max(floor).powf(alpha)).collect()
-}
-
-/// Hermite data `(p_1, v_1, p_2, w_2)` of the cardinal-family segment `p_1 → p_2` of the window
-/// `g = (p_0, p_1, p_2, p_3)`, with knot intervals `k = (Δ_0, Δ_1, Δ_2)` ([`knot_spacings`]),
-/// the intervals `h` the tangents are scaled to (the keys' `t_{j+1} − t_j` with `times`, else
-/// `h = k`), and the tension, bias and continuity of the joints at `p_1` (`start`) and `p_2`
-/// (`end`), whose weights `A, B` and `C, D` are [`tcb_weights`]':
-///
-/// ```text
-/// v_1 = (A·(Δ_1/Δ_0)·(p_1 − p_0) + B·(Δ_0/Δ_1)·(p_2 − p_1)) · 2h_1/(h_0 + h_1)
-/// w_2 = (C·(Δ_2/Δ_1)·(p_2 − p_1) + D·(Δ_1/Δ_2)·(p_3 − p_2)) · 2h_1/(h_1 + h_2)
-/// ```
-///
-/// Uniform knots (`Δ = 1`, α = 0) give the lecture's tangents `A(p_1 − p_0) + B(p_2 − p_1)`,
-/// scaled by Kochanek–Bartels' adjustment for uneven keys. With `h = Δ` and `t = b = c = 0`,
-/// `v_1 = Δ_1·m_1` where `m_1 = (Δ_1·s_0 + Δ_0·s_1)/(Δ_0 + Δ_1)`, `s_j = (p_{j+1} − p_j)/Δ_j`, is
-/// the derivative at `t_1` of the Barry–Goldman cubic on the knots `t_{j+1} = t_j + Δ_j` (so
-/// the segment is that cubic, reparametrised to `u = (t − t_1)/Δ_1`); tension, bias and
-/// continuity weight the two chord slopes as in the uniform case (the non-uniform
-/// Kochanek–Bartels tangent `(1−t)((1+b)(1∓c)·Δ_1·s_0 + (1−b)(1±c)·Δ_0·s_1)/(Δ_0 + Δ_1)`),
-/// and each tangent is scaled by its own segment's interval `Δ_1`. With `times` the velocity
-/// `dp/dt` at a joint is the same from both sides (C¹ in time when `c = 0`), and keys spaced as
-/// the knots give the Barry–Goldman curve in time.
-pub fn knot_segment(g: [DVec3; 4], k: [f64; 3], h: [f64; 3], start: Tcb, end: Tcb) -> [DVec3; 4] {
-    let [a, b, _, _] = tcb_weights(start);
-    let [_, _, c, d] = tcb_weights(end);
-    let [k0, k1, k2] = k;
-    let out = a * (k1 / k0) * (g[1] - g[0]) + b * (k0 / k1) * (g[2] - g[1]);
-    let inc = c * (k2 / k1) * (g[2] - g[1]) + d * (k1 / k2) * (g[3] - g[2]);
-    let [h0, h1, h2] = h;
-    [
-        g[1],
-        out * (2.0 * h1 / (h0 + h1)),
-        g[2],
-        inc * (2.0 * h1 / (h1 + h2)),
-    ]
 }
 
 /// Per-segment Hermite control array `(p_i, v_i, p_{i+1}, w_{i+1})`, stride 4.
@@ -514,8 +538,10 @@ impl Plan {
                     (0..segments).map(|i| [t[i], t[i + 1] - t[i]]).collect();
                 (form, control, segments, Some(timing))
             }
+            // Knot spacing alone (`alpha`, one tcb) is a matrix kind's window rule
+            // (`Kind::Knotted`), below.
             KindName::Cardinal | KindName::CatmullRom | KindName::KochanekBartels
-                if times.is_some() || c.tcb.len() > 1 || c.alpha != 0.0 =>
+                if times.is_some() || c.tcb.len() > 1 =>
             {
                 let w = window_points(&c.points, c.ends);
                 let segments = w.len() - 3;
@@ -545,8 +571,9 @@ impl Plan {
                 });
                 (form, control, segments, timing)
             }
+            KindName::Nurbs => nurbs_form(c),
             _ => {
-                let kind = crate::kind::matrix_kind(c.kind, &c.tcb);
+                let kind = crate::kind::matrix_kind(c.kind, &c.tcb, c.alpha);
                 (
                     Form::Cubic {
                         basis: kind.basis(),
@@ -564,6 +591,17 @@ impl Plan {
                 let counts: Vec<u32> = match &form {
                     Form::Cubic { basis, stride } => (0..segments)
                         .map(|i| wang_samples(coefficients(basis, *stride, &control, i), tolerance))
+                        .collect(),
+                    Form::Rational {
+                        basis,
+                        stride,
+                        weights,
+                    } => (0..segments)
+                        .map(|i| {
+                            let a = coefficients(basis, *stride, &control, i);
+                            let w = weight_coefficients(basis, *stride, weights, i);
+                            rational_samples(a, w, tolerance)
+                        })
                         .collect(),
                     // Rejected by validation; sample densely rather than fail.
                     Form::Lagrange { .. } => vec![crate::scene::DEFAULT_SAMPLES; segments],
@@ -596,12 +634,70 @@ impl Plan {
     }
 }
 
+/// A NURBS curve lowered: each non-empty knot span a cubic Bézier segment
+/// ([`crate::nurbs::spans`]) timed by its knots, so that `t` is the knot parameter and
+/// derivatives are taken with respect to it. Equal weights give the polynomial form (Bézier
+/// basis, stride 4); unequal ones the rational form (stride [`RATIONAL_STRIDE`], the fifth
+/// slot unused on the CPU).
+fn nurbs_form(c: &Curve) -> (Form, Vec<DVec3>, usize, Option<Vec<[f64; 2]>>) {
+    let closed = c.ends == Ends::Closed;
+    let fallback;
+    let nurbs = match &c.nurbs {
+        Some(n) => n,
+        None => {
+            fallback = crate::nurbs::Nurbs::clamped(c.points.len());
+            &fallback
+        }
+    };
+    let spans = crate::nurbs::spans(nurbs, &c.points, closed);
+    let timing = Some(spans.iter().map(|s| [s.start, s.duration]).collect());
+    let rational = (nurbs.weights.as_ref()).is_some_and(|w| w.iter().any(|x| *x != w[0]));
+    if !rational {
+        let control = spans
+            .iter()
+            .flat_map(|s| s.bezier.map(|b| b.truncate() / b.w))
+            .collect();
+        let form = Form::Cubic {
+            basis: crate::kind::BEZIER,
+            stride: 4,
+        };
+        return (form, control, spans.len(), timing);
+    }
+    let mut control = Vec::with_capacity(RATIONAL_STRIDE * spans.len());
+    let mut weights = Vec::with_capacity(RATIONAL_STRIDE * spans.len());
+    for s in &spans {
+        for b in s.bezier {
+            control.push(b.truncate());
+            weights.push(b.w);
+        }
+        control.push(DVec3::ZERO);
+        weights.push(0.0);
+    }
+    let form = Form::Rational {
+        basis: crate::kind::BEZIER,
+        stride: RATIONAL_STRIDE,
+        weights,
+    };
+    (form, control, spans.len(), timing)
+}
+
+/// Segments of curve `c` without building its plan: its kind's count
+/// ([`crate::kind::segment_count`]), or for NURBS its non-empty knot spans.
+pub fn segments(c: &Curve) -> usize {
+    let n = c.points.len();
+    match (&c.nurbs, c.kind) {
+        (Some(nurbs), _) => nurbs.span_count(n, c.ends == Ends::Closed),
+        (None, KindName::Nurbs) => {
+            crate::nurbs::Nurbs::clamped(n).span_count(n, c.ends == Ends::Closed)
+        }
+        _ => crate::kind::segment_count(c.kind, c.ends, n),
+    }
+}
+
 /// Vertices curve `c` produces, cheaply for uniform sampling (no plan built).
 pub fn vertex_count(c: &Curve) -> usize {
     match c.sampling {
-        Sampling::PerSegment(s) => {
-            crate::kind::segment_count(c.kind, c.ends, c.points.len()) * s as usize + 1
-        }
+        Sampling::PerSegment(s) => segments(c) * s as usize + 1,
         Sampling::FrameStep(_) | Sampling::Tolerance(_) => Plan::new(c).vertex_count,
     }
 }

@@ -37,6 +37,9 @@ pub fn blending_functions(kind: KindName, tcb: Tcb, points: usize) -> Vec<Vec<[f
         KindName::Bezier => Some(Kind::Bezier),
         KindName::Bspline => Some(Kind::Bspline),
         KindName::Natural | KindName::Lagrange => None,
+        KindName::Nurbs => {
+            return nurbs_functions(&crate::nurbs::Nurbs::clamped(points.max(2)));
+        }
     };
     if let Some(k) = matrix {
         let basis = k.basis();
@@ -75,6 +78,97 @@ pub fn blending_functions(kind: KindName, tcb: Tcb, points: usize) -> Vec<Vec<[f
                 .collect()
         })
         .collect()
+}
+
+/// The B-spline blending functions `N_{i,k}(t)` of a knot vector (Cox–de Boor,
+/// [`crate::nurbs::basis_functions`]) as polylines `(t, N_i(t))` over the whole knot range
+/// `[τ_0, τ_last]`, each sampled on every non-empty span (both ends of each span, so that the
+/// steps of degree 0 and the kinks at repeated knots are drawn as they are).
+pub fn nurbs_functions(nurbs: &crate::nurbs::Nurbs) -> Vec<Vec<[f64; 2]>> {
+    let (t, k) = (&nurbs.knots, nurbs.degree);
+    let count = t.len() - k - 1;
+    let mut out = vec![Vec::new(); count];
+    let per = (SAMPLES / t.len()).max(16);
+    for w in t.windows(2).filter(|w| w[1] > w[0]) {
+        for q in 0..=per {
+            // Just inside the span at its ends: the right end belongs to the next span.
+            let f = (q as f64 / per as f64).clamp(1e-9, 1.0 - 1e-9);
+            let x = w[0] + f * (w[1] - w[0]);
+            for (o, v) in out.iter_mut().zip(full_basis(t, k, x)) {
+                o.push([x, v]);
+            }
+        }
+    }
+    out
+}
+
+/// Every `N_{i,k}(x)` of knots `t`, also outside the domain `[τ_k, τ_m]` (where
+/// [`crate::nurbs::basis_functions`] would pick the domain's end span): the degree-0 functions
+/// of the span holding `x` raised by Cox–de Boor.
+fn full_basis(t: &[f64], k: usize, x: f64) -> Vec<f64> {
+    let count = t.len() - k - 1;
+    let mut n: Vec<f64> = t
+        .windows(2)
+        .map(|w| f64::from(u8::from(w[0] <= x && x < w[1])))
+        .collect();
+    for r in 1..=k {
+        for i in 0..t.len() - 1 - r {
+            let left = if t[i + r] > t[i] {
+                (x - t[i]) / (t[i + r] - t[i]) * n[i]
+            } else {
+                0.0
+            };
+            let right = if t[i + r + 1] > t[i + 1] {
+                (t[i + r + 1] - x) / (t[i + r + 1] - t[i + 1]) * n[i + 1]
+            } else {
+                0.0
+            };
+            n[i] = left + right;
+        }
+    }
+    n.truncate(count);
+    n
+}
+
+/// The blending functions of a NURBS knot vector over its knots (`splinetess plot-basis
+/// nurbs`): [`nurbs_functions`], with ticks at the distinct knots and a title naming the
+/// degree and the knots.
+pub fn nurbs_basis_figure(nurbs: &crate::nurbs::Nurbs, width: u32, height: u32) -> Figure {
+    let functions = nurbs_functions(nurbs);
+    let t = &nurbs.knots;
+    let mut distinct = t.clone();
+    distinct.dedup();
+    let knots: Vec<String> = t.iter().map(|x| format!("{x}")).collect();
+    let title = format!(
+        "nurbs, degree {}: blending functions N0 … N{} of knots [{}]",
+        nurbs.degree,
+        functions.len() - 1,
+        knots.join(", ")
+    );
+    let span = t[t.len() - 1] - t[0];
+    let step = nice_step(span, 8.0);
+    let xticks: Vec<(f64, String)> = if distinct.len() <= 12 {
+        distinct.iter().map(|x| (*x, number(*x, step))).collect()
+    } else {
+        let mut v = Vec::new();
+        let mut x = (t[0] / step).ceil() * step;
+        while x <= t[t.len() - 1] + 1e-9 * span {
+            v.push((x, number(x, step)));
+            x += step;
+        }
+        v
+    };
+    let names: Vec<String> = (0..functions.len())
+        .map(|i| format!("N{}", subscript(i)))
+        .collect();
+    plot_functions(
+        functions,
+        names,
+        title,
+        ([t[0], t[t.len() - 1]], xticks),
+        ["t (knot parameter)", "N(t)"],
+        [width, height],
+    )
 }
 
 /// A picture: a scene for the renderer and the text drawn over it ([`crate::text`]).
@@ -219,25 +313,25 @@ fn kind_title(kind: KindName, tcb: Tcb, points: usize) -> String {
 
 /// `b` with the subscript digits of `j`: `b₀`, `b₁₂`.
 fn subscripted(j: usize) -> String {
-    let digits = j.to_string();
-    let sub: String = digits
+    format!("b{}", subscript(j))
+}
+
+/// The subscript digits of `j`: `₁₂`.
+fn subscript(j: usize) -> String {
+    j.to_string()
         .chars()
         .map(|c| char::from_u32(0x2080 + c.to_digit(10).unwrap_or(0)).unwrap_or(c))
-        .collect();
-    format!("b{sub}")
+        .collect()
 }
 
 /// The blending functions of `kind` over `u ∈ [0, 1]` (each `b_j` named in the legend), axes
 /// with numbers at quarters of `u` and at steps of `b`, a faint line at `b = 1` (and at `b = 0`
 /// where a function dips below it), and a title naming the kind and its parameters.
 pub fn basis_figure(kind: KindName, tcb: Tcb, points: usize, width: u32, height: u32) -> Figure {
-    let functions = blending_functions(kind, tcb, points);
-    let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    for p in functions.iter().flatten() {
-        lo = lo.min(p[1]);
-        hi = hi.max(p[1]);
+    if kind == KindName::Nurbs {
+        return nurbs_basis_figure(&crate::nurbs::Nurbs::clamped(points.max(2)), width, height);
     }
-    let margin_y = 0.04 * (hi - lo);
+    let functions = blending_functions(kind, tcb, points);
     let names: Vec<usize> = if matches!(kind, KindName::Lagrange | KindName::Natural) {
         (0..functions.len()).collect()
     } else {
@@ -259,19 +353,6 @@ pub fn basis_figure(kind: KindName, tcb: Tcb, points: usize, width: u32, height:
         subscripted(first),
         subscripted(last)
     );
-    let refs: Vec<&str> = legend.iter().map(String::as_str).collect();
-    let band = crate::text::top_band(Some(&title), &refs, width) as f64;
-    let frame = Frame {
-        x: [0.0, 1.0],
-        y: [lo - margin_y, hi + margin_y],
-        size: [width as f64, height as f64],
-        margins: [62.0, 24.0, band + 22.0, 48.0],
-    };
-    let mut curves = vec![line(vec![[0.0, 1.0], [1.0, 1.0]], "#3a3a4a")];
-    if lo < 0.0 {
-        curves.push(line(vec![[0.0, 0.0], [1.0, 0.0]], "#3a3a4a"));
-    }
-    let mut labels = Vec::new();
     let xticks: Vec<(f64, String)> = (0..=4)
         .map(|q| {
             (
@@ -280,6 +361,51 @@ pub fn basis_figure(kind: KindName, tcb: Tcb, points: usize, width: u32, height:
             )
         })
         .collect();
+    let nodal = matches!(kind, KindName::Lagrange | KindName::Natural);
+    let x_name = if nodal {
+        "u (curve parameter, node i at i/(n-1))"
+    } else {
+        "u (segment parameter)"
+    };
+    plot_functions(
+        functions,
+        legend,
+        title,
+        ([0.0, 1.0], xticks),
+        [x_name, "b(u)"],
+        [width, height],
+    )
+}
+
+/// Functions `(x, y)` drawn over `x` (range and ticks given), each named in the legend, with
+/// numbered axes, a faint line at `y = 1` (and at `y = 0` where a function dips below it).
+fn plot_functions(
+    functions: Vec<Vec<[f64; 2]>>,
+    legend: Vec<String>,
+    title: String,
+    (x, xticks): ([f64; 2], Vec<(f64, String)>),
+    names: [&str; 2],
+    [width, height]: [u32; 2],
+) -> Figure {
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for p in functions.iter().flatten() {
+        lo = lo.min(p[1]);
+        hi = hi.max(p[1]);
+    }
+    let margin_y = 0.04 * (hi - lo);
+    let refs: Vec<&str> = legend.iter().map(String::as_str).collect();
+    let band = crate::text::top_band(Some(&title), &refs, width) as f64;
+    let frame = Frame {
+        x,
+        y: [lo - margin_y, hi + margin_y],
+        size: [width as f64, height as f64],
+        margins: [62.0, 24.0, band + 22.0, 48.0],
+    };
+    let mut curves = vec![line(vec![[x[0], 1.0], [x[1], 1.0]], "#3a3a4a")];
+    if lo < 0.0 {
+        curves.push(line(vec![[x[0], 0.0], [x[1], 0.0]], "#3a3a4a"));
+    }
+    let mut labels = Vec::new();
     let step = nice_step(hi - lo, 5.0);
     let mut yticks = Vec::new();
     let mut y = (lo / step).ceil() * step;
@@ -287,13 +413,7 @@ pub fn basis_figure(kind: KindName, tcb: Tcb, points: usize, width: u32, height:
         yticks.push((y, number(y, step)));
         y += step;
     }
-    let nodal = matches!(kind, KindName::Lagrange | KindName::Natural);
-    let x_name = if nodal {
-        "u (curve parameter, node i at i/(n-1))"
-    } else {
-        "u (segment parameter)"
-    };
-    frame.axes(&xticks, &yticks, [x_name, "b(u)"], &mut curves, &mut labels);
+    frame.axes(&xticks, &yticks, names, &mut curves, &mut labels);
     for ((j, f), name) in functions.into_iter().enumerate().zip(legend) {
         let mut c = line(f, COLORS[j % COLORS.len()]);
         c.label = Some(name);
@@ -322,7 +442,7 @@ fn blending_indices(kind: KindName, tcb: Tcb) -> Vec<usize> {
         KindName::CatmullRom => Kind::Cardinal(Tcb::default()),
         KindName::Bezier => Kind::Bezier,
         KindName::Bspline => Kind::Bspline,
-        KindName::Natural | KindName::Lagrange => return vec![],
+        KindName::Natural | KindName::Lagrange | KindName::Nurbs => return vec![],
     };
     let basis = k.basis();
     (0..4)

@@ -52,6 +52,7 @@ pub fn random_curve(rng: &mut Rng, kind: KindName, centre: [f64; 2], spread: f64
         KindName::Quadratic => 2 * rng.int(1, 4) + 1,
         KindName::QuadraticDerivatives => 3 * rng.int(1, 3),
         KindName::Lagrange => rng.int(2, 9),
+        KindName::Nurbs => rng.int(4, 8),
         _ => {
             let min = kind.min_points(ends);
             rng.int(min, min + 4)
@@ -98,6 +99,13 @@ pub fn random_curve(rng: &mut Rng, kind: KindName, centre: [f64; 2], spread: f64
             );
         }
     }
+    if kind == KindName::Nurbs {
+        // Default (clamped uniform, or periodic uniform) knots; weights half the time.
+        spec.degree = Some(rng.int(1, 3) as u32);
+        if rng.int(0, 1) == 0 {
+            spec.weights = Some((0..n).map(|_| r1(rng.range(0.3, 3.0))).collect());
+        }
+    }
     if ends == Ends::Clamped {
         spec.start_tangent = Some(vector(rng, 2.0 * spread).into());
         spec.end_tangent = Some(vector(rng, 2.0 * spread).into());
@@ -131,7 +139,8 @@ pub fn random_scene(n: usize, seed: u64, max_spread: f64, size: u32) -> Scene {
     let mut rng = Rng::new(seed);
     let curves = (0..n)
         .map(|_| {
-            let kind = KindName::ALL[rng.int(0, KindName::ALL.len() - 1)];
+            // The kinds before nurbs, so that every seed still gives the same scene.
+            let kind = KindName::ALL[rng.int(0, KindName::ALL.len() - 2)];
             let centre = [rng.range(0.0, 100.0), rng.range(0.0, 100.0)];
             let spread = rng.range(0.2 * max_spread, max_spread);
             random_curve(&mut rng, kind, centre, spread)
@@ -150,10 +159,65 @@ pub fn random_scene(n: usize, seed: u64, max_spread: f64, size: u32) -> Scene {
     }
 }
 
+/// A random NURBS curve around `centre`: degree 1 to 3, open or closed, clamped or unclamped
+/// knots with repeated interior knots now and then, weights (or none) in `[0.3, 3]`.
+pub fn random_nurbs(rng: &mut Rng, centre: [f64; 2], spread: f64) -> CurveSpec {
+    let degree = rng.int(1, 3);
+    let closed = rng.int(0, 3) == 0;
+    let n = rng.int(degree + 1, degree + 6).max(3);
+    let points: Vec<Coords> = (0..n)
+        .map(|_| {
+            let x = centre[0] + rng.range(-spread, spread);
+            let y = centre[1] + rng.range(-spread, spread);
+            [r1(x), r1(y)].into()
+        })
+        .collect();
+    let mut spec = CurveSpec::new(KindName::Nurbs, points);
+    spec.degree = Some(degree as u32);
+    let count = if closed { n + 1 } else { n + degree + 1 };
+    let clamped = !closed && rng.int(0, 1) == 0;
+    let mut t = 0.0;
+    let mut knots = Vec::with_capacity(count);
+    for i in 0..count {
+        let end = clamped && (i <= degree || i + degree + 1 >= count);
+        let repeat = i > 0 && (end || rng.int(0, 5) == 0);
+        if i > 0 && !repeat {
+            t += r1(rng.range(0.2, 2.0)).max(0.1);
+        }
+        knots.push(t);
+    }
+    if clamped {
+        // The last degree + 1 knots share the end value.
+        let last = knots[count - degree - 2] + 1.0;
+        knots[count - degree - 1..]
+            .iter_mut()
+            .for_each(|k| *k = last);
+    }
+    spec.knots = Some(knots);
+    if rng.int(0, 1) == 0 {
+        spec.weights = Some((0..n).map(|_| r1(rng.range(0.3, 3.0))).collect());
+    }
+    spec.ends = Some(if closed { Ends::Closed } else { Ends::Open });
+    spec.samples_per_segment = Some(rng.int(2, 16) as u32);
+    spec
+}
+
 /// `n` random curves of every kind and end condition, some with keyframe times, adaptive,
-/// frame or arc-length sampling.
+/// frame or arc-length sampling; every 13th a random NURBS curve.
 pub fn mixed_curves(n: usize, seed: u64) -> Vec<Curve> {
     let mut curves = random_scene(n, seed, 4.0, 512).validate().unwrap().curves;
+    let mut rng = Rng::new(seed ^ 0x006e_7572_6273);
+    for c in curves.iter_mut().skip(6).step_by(13) {
+        let centre = [rng.range(0.0, 100.0), rng.range(0.0, 100.0)];
+        let spec = random_nurbs(&mut rng, centre, 4.0);
+        // Random knots may repeat too often or leave no span: then the curve stays as it was.
+        if let Ok(nurbs) = spec.validate(0) {
+            *c = Curve {
+                color: c.color,
+                ..nurbs
+            };
+        }
+    }
     for (i, c) in curves.iter_mut().enumerate() {
         match i % 23 {
             3 => c.sampling = Sampling::Tolerance(0.05),

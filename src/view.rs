@@ -300,7 +300,8 @@ fn segment_bounds(plan: &crate::plan::Plan, range: std::ops::Range<usize>) -> (D
                 }
             }
         }
-        Form::Lagrange { .. } => {
+        // Rational segments too: a box by dense samples (their hull's would be too large).
+        Form::Lagrange { .. } | Form::Rational { .. } => {
             let eval = crate::cpu::Evaluator::new(plan);
             for seg in range {
                 for k in 0..=64 {

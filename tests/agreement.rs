@@ -357,10 +357,11 @@ fn every_pipeline_variant_agrees_with_the_reference() {
             let batch = splinetess::Batch::new(curves, Default::default()).unwrap();
             let v = Variant::of(&batch);
             assert_eq!(v.uniform_shape, uniform, "{kind}");
+            // NURBS segments are timed by their knots (`t` is the knot parameter).
             let plain = !matches!(kind, K::Lagrange) && v.curve_flags == 0;
             assert_eq!(
                 plain,
-                kind != K::Lagrange,
+                !matches!(kind, K::Lagrange | K::Nurbs),
                 "{kind}: flags {:#x}",
                 v.curve_flags
             );

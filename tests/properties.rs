@@ -110,8 +110,9 @@ fn interpolation_as_the_table_claims() {
     }
 }
 
-/// Real point indices that segment `i` depends on, from the kind's window rule.
-fn window(kind: KindName, ends: Ends, n: usize, i: usize) -> Vec<usize> {
+/// Real point indices that segment `i` depends on, from the kind's window rule (NURBS: with
+/// the default knots, span `i` on points `i … i + degree`).
+fn window(kind: KindName, ends: Ends, n: usize, i: usize, degree: usize) -> Vec<usize> {
     use KindName::*;
     let wrap = |v: Vec<usize>| v.into_iter().map(|j| j % n).collect();
     match kind {
@@ -120,6 +121,7 @@ fn window(kind: KindName, ends: Ends, n: usize, i: usize) -> Vec<usize> {
         QuadraticDerivatives => vec![3 * i, 3 * i + 1, 3 * i + 2],
         Bezier => wrap((3 * i..=3 * i + 3).collect()),
         Natural | Lagrange => (0..n).collect(),
+        Nurbs => wrap((i..=i + degree).collect()),
         Cardinal | CatmullRom | KochanekBartels | Bspline => match ends {
             Ends::Open => (i..i + 4).collect(),
             Ends::Closed => (i..i + 4).map(|e| (e + n - 1) % n).collect(),
@@ -157,7 +159,8 @@ fn local_control_moves_only_the_windows_of_a_point() {
                     let changed = own
                         .into_iter()
                         .any(|k| (t.position(0, k) - t.position(1, k)).length() > tol);
-                    let expected = window(kind, ends, n, i).contains(&j);
+                    let degree = c.nurbs.as_ref().map_or(0, |nu| nu.degree);
+                    let expected = window(kind, ends, n, i, degree).contains(&j);
                     assert_eq!(
                         changed,
                         expected,
@@ -277,6 +280,8 @@ fn claimed_continuity(c: &Curve) -> i32 {
         KochanekBartels if !c_is_zero => 0,
         Hermite | Cardinal | CatmullRom | KochanekBartels => 1,
         Bspline | Natural | Lagrange => 2,
+        // With the default knots (no repeated interior knot): C^(k−1).
+        Nurbs => c.nurbs.as_ref().map_or(2, |n| n.degree as i32 - 1),
     }
 }
 
@@ -296,8 +301,12 @@ fn continuity_at_joints_as_claimed() {
             for (i, c) in curves.iter().enumerate() {
                 let joints = if path == "cpu" {
                     joints_from_plan(&Plan::new(c))
-                } else if kind == KindName::Lagrange {
-                    continue; // one polynomial: no joint to extrapolate across with cubic rules
+                } else if kind == KindName::Lagrange
+                    || c.nurbs.as_ref().is_some_and(|n| n.weights.is_some())
+                {
+                    // One polynomial, or rational segments: no joint to extrapolate across
+                    // with cubic rules.
+                    continue;
                 } else {
                     joints_from_output(&t, i, 8, ends == Ends::Closed)
                 };

@@ -19,9 +19,12 @@ fn close(a: DVec3, b: DVec3, tol: f64) -> bool {
 }
 
 /// Segment count of `kind` with `ends` and `n` points, from the issues' tables.
-fn expected_segments(kind: KindName, ends: Ends, n: usize) -> usize {
+fn expected_segments(kind: KindName, ends: Ends, n: usize, degree: usize) -> usize {
     use KindName::*;
     match (kind, ends) {
+        // Default knots: clamped uniform (n − degree spans) or periodic uniform (n).
+        (Nurbs, Ends::Open) => n - degree,
+        (Nurbs, Ends::Closed) => n,
         (Linear | Hermite | Natural | Lagrange, Ends::Open | Ends::Natural | Ends::Clamped) => {
             n - 1
         }
@@ -45,7 +48,8 @@ fn vertex_counts_per_kind_and_ends() {
         for _ in 0..20 {
             let c = common::curve_with(&mut rng, kind, ends);
             let t = cpu::tessellate(std::slice::from_ref(&c));
-            let nseg = expected_segments(kind, ends, c.points.len());
+            let degree = c.nurbs.as_ref().map_or(0, |nu| nu.degree);
+            let nseg = expected_segments(kind, ends, c.points.len(), degree);
             assert_eq!(
                 t.vertices.len(),
                 nseg * common::samples(&c) + 1,
@@ -73,7 +77,7 @@ fn interpolating_kinds_pass_through_their_points() {
             let c = common::curve_with(&mut rng, kind, ends);
             let t = cpu::tessellate(std::slice::from_ref(&c));
             let n = c.points.len();
-            let nseg = expected_segments(kind, ends, n);
+            let nseg = expected_segments(kind, ends, n, c.nurbs.as_ref().map_or(0, |nu| nu.degree));
             let p = &c.points;
             // (joint index, point it must equal)
             let expect: Vec<(usize, DVec3)> = match (kind, ends) {
@@ -110,6 +114,9 @@ fn interpolating_kinds_pass_through_their_points() {
                 // Only the end points, and only with phantom points.
                 (KindName::Bspline, Ends::Extend) => vec![(0, p[0]), (nseg, p[n - 1])],
                 (KindName::Bspline, _) => vec![],
+                // Clamped knots: the end points.
+                (KindName::Nurbs, Ends::Open) => vec![(0, p[0]), (nseg, p[n - 1])],
+                (KindName::Nurbs, _) => vec![],
             };
             for (j, q) in expect {
                 assert!(

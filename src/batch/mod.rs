@@ -31,6 +31,9 @@ pub const FLAG_ARC_LENGTH: u32 = 8;
 pub const FLAG_EASE_IN_OUT: u32 = 16;
 /// Header flag: per-segment sample counts from Wang's formula.
 pub const FLAG_ADAPTIVE: u32 = 32;
+/// Header flag: rational segments, `(w·P, w)` per control value and (start, duration) in the
+/// fifth slot of each segment ([`crate::plan::Form::Rational`]).
+pub const FLAG_RATIONAL: u32 = 64;
 /// Params flag: outputs placed by the GPU prefix scan (the batch has adaptive curves).
 pub const SCAN: u32 = 2;
 /// Params flag: write derivatives and arc length.

@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::lower::MAX_OUTPUT_BYTES;
+use crate::plan::RATIONAL_STRIDE;
 
 pub(super) fn check_totals(
     vertices: u64,
@@ -143,7 +144,9 @@ impl Packer {
                 }
             },
             Source::Plan(plan) => match &plan.form {
-                Form::Cubic { basis, .. } => basis.map(|r| r.map(|v| v as f32)),
+                Form::Cubic { basis, .. } | Form::Rational { basis, .. } => {
+                    basis.map(|r| r.map(|v| v as f32))
+                }
                 Form::Lagrange { .. } => [[0.0; 4]; 4],
             },
         }
@@ -165,6 +168,10 @@ impl Packer {
             Source::Plan(plan) => {
                 let stride = match &plan.form {
                     Form::Cubic { stride, .. } => *stride,
+                    Form::Rational { stride, .. } => {
+                        flags |= FLAG_RATIONAL;
+                        *stride
+                    }
                     Form::Lagrange { .. } => {
                         flags |= FLAG_LAGRANGE;
                         1
@@ -247,6 +254,17 @@ impl Packer {
                         }
                         *stride
                     }
+                    Form::Rational {
+                        stride, weights, ..
+                    } => {
+                        // (w·P, w) per Bézier point; the fifth slot of each segment is its
+                        // (start, duration), written with the timing below.
+                        for ((v, p), w) in control.iter_mut().zip(&plan.control).zip(weights) {
+                            *v = to_f32(p);
+                            v[3] = *w as f32;
+                        }
+                        *stride
+                    }
                     Form::Lagrange { weights } => {
                         self.control.resize(control.len(), glam::DVec3::ZERO);
                         crate::plan::lagrange_chebyshev(&plan.control, weights, &mut self.control);
@@ -257,7 +275,13 @@ impl Packer {
                     }
                 };
                 if let Some(timing) = &plan.timing {
+                    let rational = matches!(plan.form, Form::Rational { .. });
                     for (i, [start, duration]) in timing.iter().enumerate() {
+                        if rational {
+                            let slot = &mut control[i * stride + RATIONAL_STRIDE - 1];
+                            (slot[0], slot[1]) = (*start as f32, *duration as f32);
+                            continue;
+                        }
                         control[i * stride][3] = *start as f32;
                         control[i * stride + 1][3] = *duration as f32;
                     }

@@ -124,6 +124,7 @@ pub fn random_curves(cfg: &BenchConfig) -> Result<Vec<Curve>, Error> {
         KindName::Quadratic => (cfg.points.max(3) - 1) / 2 * 2 + 1,
         KindName::QuadraticDerivatives => cfg.points.max(3) / 3 * 3,
         KindName::Lagrange => cfg.points.clamp(2, crate::scene::MAX_LAGRANGE_POINTS),
+        KindName::Nurbs => cfg.points.max(4),
         k => cfg.points.max(k.min_points(k.ends()[0])),
     };
     let point = |rng: &mut Rng| {
@@ -141,6 +142,10 @@ pub fn random_curves(cfg: &BenchConfig) -> Result<Vec<Curve>, Error> {
             }
             if cfg.kind == KindName::Natural {
                 spec.ends = Some(Ends::Natural);
+            }
+            if cfg.kind == KindName::Nurbs {
+                // Cubic, clamped uniform knots, weights in [0.5, 2]: the rational path.
+                spec.weights = Some((0..n).map(|_| rng.range(0.5, 2.0)).collect());
             }
             spec.samples_per_segment = Some(cfg.samples);
             if cfg.alpha != 0.0 {
@@ -289,6 +294,7 @@ impl BenchArgs {
             KindName::Quadratic => n >= 3 && (n - 1) % 2 == 0,
             KindName::QuadraticDerivatives => n >= 3 && n % 3 == 0,
             KindName::Lagrange => (2..=crate::scene::MAX_LAGRANGE_POINTS).contains(&n),
+            KindName::Nurbs => n >= 4,
             k => n >= k.min_points(k.ends()[0]),
         };
         if !fits {
@@ -299,6 +305,7 @@ impl BenchArgs {
                 KindName::Lagrange => {
                     format!("2 to {} points", crate::scene::MAX_LAGRANGE_POINTS)
                 }
+                KindName::Nurbs => "at least 4 points (a cubic)".to_string(),
                 k => format!("at least {} points", k.min_points(k.ends()[0])),
             };
             return usage(format!(
@@ -347,7 +354,7 @@ pub fn measure_all(
 ) -> Result<Vec<Measurement>, Error> {
     let set = random_curves(cfg)?;
     let kernel = bench_gpu(gpu, &set, cfg)?;
-    let segments = crate::kind::segment_count(cfg.kind, cfg.kind.ends()[0], set[0].points.len());
+    let segments = crate::plan::segments(&set[0]);
     let mut rows = bench_gpu_floor(gpu, kernel.vertices as u32, segments as u32, cfg)?;
     rows.push(kernel);
     // The same batch through the unspecialised kernel: what specialisation gains, same run.

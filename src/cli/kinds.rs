@@ -13,6 +13,7 @@ fn point_rule(kind: KindName, ends: Ends) -> String {
         KindName::Quadratic => format!("2k+1, at least {need}"),
         KindName::QuadraticDerivatives => format!("3k, at least {need}"),
         KindName::Lagrange => format!("{need} to {}", splinetess::scene::MAX_LAGRANGE_POINTS),
+        KindName::Nurbs => "degree + 1 or more".to_string(),
         _ => format!("at least {need}"),
     }
 }
@@ -25,6 +26,7 @@ fn parameters(kind: KindName) -> &'static str {
         KindName::Cardinal => "tension, bias, alpha",
         KindName::KochanekBartels => "tension, bias, continuity or tcb, alpha",
         KindName::Natural => "start_tangent, end_tangent (clamped)",
+        KindName::Nurbs => "degree (1-3), knots, weights, weighted_points",
         _ => "",
     }
 }

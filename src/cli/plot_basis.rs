@@ -27,9 +27,17 @@ pub struct Args {
     /// Continuity (kochanek-bartels; default 0).
     #[arg(long, allow_negative_numbers = true)]
     pub continuity: Option<f64>,
-    /// Nodes of the Lagrange and natural cardinal functions, 2 to 24 (default 4).
+    /// Nodes of the Lagrange and natural cardinal functions, 2 to 24 (default 4); for nurbs
+    /// the number of blending functions of the default clamped uniform knots (default 7).
     #[arg(long)]
     pub points: Option<usize>,
+    /// Nurbs: the degree, 1 to 3 (default 3).
+    #[arg(long)]
+    pub degree: Option<u32>,
+    /// Nurbs: the knot vector, comma-separated (scipy's convention: one blending function
+    /// per knot beyond degree + 1).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub knots: Option<Vec<f64>>,
 }
 
 /// Runs the subcommand.
@@ -42,15 +50,72 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         bias,
         continuity,
         points,
+        degree,
+        knots,
     } = args;
     let dest = Destination::new(&output);
     Format::choose(&dest, format, &[Format::Png])?;
+    if kind == KindName::Nurbs {
+        let nurbs = nurbs_options(tension.or(bias).or(continuity), points, degree, knots)?;
+        let figure = splinetess::plot::nurbs_basis_figure(&nurbs, 640, 400);
+        let scene = figure.scene.validate()?;
+        write_render(&open_gpu(verbose)?, &scene, &figure.labels, &dest)?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    if degree.is_some() || knots.is_some() {
+        let name = if degree.is_some() { "degree" } else { "knots" };
+        return Err(Error::Usage(format!(
+            "--{name} does not apply to {kind} (only to nurbs)"
+        )));
+    }
     let tcb = basis_options(kind, tension, bias, continuity, points)?;
     let points = points.unwrap_or(4);
     let figure = splinetess::plot::basis_figure(kind, tcb, points, 640, 400);
     let scene = figure.scene.validate()?;
     write_render(&open_gpu(verbose)?, &scene, &figure.labels, &dest)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The knots of `plot-basis nurbs`, checked as a scene's `knots` are (the same messages).
+fn nurbs_options(
+    tcb: Option<f64>,
+    points: Option<usize>,
+    degree: Option<u32>,
+    knots: Option<Vec<f64>>,
+) -> Result<splinetess::nurbs::Nurbs, Error> {
+    if tcb.is_some() {
+        return Err(Error::Usage(
+            "--tension, --bias and --continuity do not apply to nurbs".into(),
+        ));
+    }
+    if points.is_some() && knots.is_some() {
+        return Err(Error::Usage(
+            "--points and --knots conflict: the knots give the number of functions".into(),
+        ));
+    }
+    let k = degree.unwrap_or(3) as usize;
+    let n = match (&knots, points) {
+        (Some(t), _) if (1..=3).contains(&k) && t.len() < 2 * k + 2 => {
+            return Err(Error::Usage(format!(
+                "--knots: degree {k} needs at least {} knots (degree + 1 blending functions), \
+                 got {}",
+                2 * k + 2,
+                t.len()
+            )))
+        }
+        (Some(t), _) => t.len().saturating_sub(k + 1),
+        (None, Some(n)) if !(2..=64).contains(&n) => {
+            return Err(Error::Usage(format!("--points must be in 2..=64, got {n}")))
+        }
+        (None, p) => p.unwrap_or(7),
+    };
+    let mut spec = splinetess::scene::CurveSpec::new(KindName::Nurbs, vec![[0.0, 0.0]; n]);
+    spec.degree = degree;
+    spec.knots = knots;
+    let curve = spec.validate(0)?;
+    curve
+        .nurbs
+        .ok_or_else(|| Error::Usage("nurbs curve without knots".into()))
 }
 
 /// Checks `plot-basis`'s options against the kind: each applies to some kinds only, and an

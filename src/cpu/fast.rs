@@ -135,7 +135,7 @@ pub fn tessellate_fast_into(curves: &[Curve], threads: usize, out: &mut Tessella
         let n = plan::vertex_count(c) as u32;
         out.ranges.push(verts..verts + n);
         out.origins.push(c.origin());
-        segs += crate::kind::segment_count(c.kind, c.ends, c.points.len());
+        segs += plan::segments(c);
         verts += n;
     }
     seg_base.push(segs);

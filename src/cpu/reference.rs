@@ -29,11 +29,27 @@ pub(super) struct Velocity<'e> {
     pub(super) a: [DVec3; 3],
     pub(super) newton: &'e [DVec3],
     pub(super) seg: f64,
+    /// Rational segments: the power coefficients of the numerator `N` and the denominator `w`
+    /// (then `a` is unused).
+    pub(super) rational: Option<([DVec3; 4], [f64; 4])>,
+}
+
+/// `N, N′, w, w′` of a rational segment at `u` (Horner), and `f′ = (N′ − w′f)/w`, `f = N/w`.
+#[inline(always)]
+fn rational_velocity(n: &[DVec3; 4], w: &[f64; 4], u: f64) -> DVec3 {
+    let p = n[0] + u * (n[1] + u * (n[2] + u * n[3]));
+    let dp = n[1] + u * (2.0 * n[2] + 3.0 * u * n[3]);
+    let q = w[0] + u * (w[1] + u * (w[2] + u * w[3]));
+    let dq = w[1] + u * (2.0 * w[2] + 3.0 * u * w[3]);
+    (dp - dq * (p / q)) / q
 }
 
 impl Velocity<'_> {
     /// `f′(u)`.
     fn at(&self, u: f64) -> DVec3 {
+        if let Some((n, w)) = &self.rational {
+            return rational_velocity(n, w, u);
+        }
         if self.newton.is_empty() {
             return self.a[0] + u * (self.a[1] + u * self.a[2]);
         }
@@ -102,6 +118,12 @@ impl Velocity<'_> {
         // function and would run two lanes wide. Same operations in the same order as
         // `(c0 + u·(c1 + u·c2)).length_squared()` (0 + x² is x² exactly).
         let mut s = [0.0; 10];
+        if let Some((num, w)) = &self.rational {
+            for l in 0..10 {
+                s[l] = rational_velocity(num, w, u[l]).length_squared();
+            }
+            return s;
+        }
         if n == 0 {
             let (c0, c1, c2) = (self.a[0], self.a[1], self.a[2]);
             for i in 0..3 {
@@ -179,7 +201,7 @@ impl<'a> Evaluator<'a> {
                 }
                 c
             }
-            Form::Cubic { .. } => Vec::new(),
+            Form::Cubic { .. } | Form::Rational { .. } => Vec::new(),
         };
         Evaluator { plan, newton }
     }
@@ -208,6 +230,35 @@ impl<'a> Evaluator<'a> {
                 }
                 Point { p, d1, d2 }
             }
+            #[allow(clippy::needless_range_loop)] // j indexes a column of the basis and the window
+            Form::Rational {
+                basis,
+                stride,
+                weights,
+            } => {
+                let (mut n, mut dn, mut ddn) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+                let (mut w, mut dw, mut ddw) = (0.0, 0.0, 0.0);
+                for j in 0..4 {
+                    let at = seg * stride + j;
+                    let g = self.plan.control.get(at).copied().unwrap_or(DVec3::ZERO);
+                    let gw = weights.get(at).copied().unwrap_or(0.0);
+                    let b = |k: usize| basis[k][j];
+                    let bj = b(0) + u * b(1) + u * u * b(2) + u * u * u * b(3);
+                    let dbj = b(1) + 2.0 * u * b(2) + 3.0 * u * u * b(3);
+                    let ddbj = 2.0 * b(2) + 6.0 * u * b(3);
+                    n += bj * g;
+                    dn += dbj * g;
+                    ddn += ddbj * g;
+                    w += bj * gw;
+                    dw += dbj * gw;
+                    ddw += ddbj * gw;
+                }
+                // The quotient rule on f = N/w.
+                let p = n / w;
+                let d1 = (dn - dw * p) / w;
+                let d2 = (ddn - 2.0 * dw * d1 - ddw * p) / w;
+                Point { p, d1, d2 }
+            }
             Form::Lagrange { .. } => {
                 let n = self.newton.len();
                 let m = (n - 1) as f64;
@@ -234,6 +285,17 @@ impl<'a> Evaluator<'a> {
     /// Horner's rule on the Newton form carrying `p` and `p′` only.
     pub(super) fn velocity(&self, seg: usize) -> Velocity<'_> {
         let mut a = [DVec3::ZERO; 4];
+        let mut rational = None;
+        if let Form::Rational {
+            basis,
+            stride,
+            weights,
+        } = &self.plan.form
+        {
+            let n = crate::plan::coefficients(basis, *stride, &self.plan.control, seg);
+            let w = crate::plan::weight_coefficients(basis, *stride, weights, seg);
+            rational = Some((n, w));
+        }
         if let Form::Cubic { basis, stride } = &self.plan.form {
             for (j, g) in self
                 .plan
@@ -252,6 +314,7 @@ impl<'a> Evaluator<'a> {
             a: [a[1], 2.0 * a[2], 3.0 * a[3]],
             newton: &self.newton,
             seg: seg as f64,
+            rational,
         }
     }
 

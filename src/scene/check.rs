@@ -492,6 +492,14 @@ fn curve_of(e: &SceneError) -> Option<usize> {
         | FieldNotForKind { curve, .. }
         | Alpha { curve, .. }
         | AlphaNotForKind { curve, .. }
+        | Degree { curve, .. }
+        | PointsForDegree { curve, .. }
+        | KnotCount { curve, .. }
+        | KnotsDescending { curve, .. }
+        | KnotMultiplicity { curve, .. }
+        | EmptyDomain { curve, .. }
+        | Weight { curve, .. }
+        | WeightRatio { curve, .. }
         | EndsNotForKind { curve, .. }
         | Samples { curve, .. }
         | SamplesForMode { curve, .. }
@@ -515,6 +523,8 @@ pub fn path_of(e: &SceneError) -> String {
             "point" => "points",
             "tangent" => "tangents",
             "time" => "times",
+            "knot" => "knots",
+            "weight" => "weights",
             other => other,
         }
     }
@@ -522,7 +532,9 @@ pub fn path_of(e: &SceneError) -> String {
         Dimension { what, index, .. }
         | NotFinite { what, index, .. }
         | OutOfRange { what, index, .. } => match *what {
-            "point" | "tangent" | "time" | "tcb" => format!("{}[{index}]", field(plural(what))),
+            "point" | "tangent" | "time" | "tcb" | "knot" | "weight" => {
+                format!("{}[{index}]", field(plural(what)))
+            }
             other => field(other),
         },
         TooFewPoints { .. } | PointPattern { .. } | TooManyPoints { .. } => field("points"),
@@ -538,6 +550,15 @@ pub fn path_of(e: &SceneError) -> String {
         MissingTangents { curve } => format!("curves[{curve}]"),
         FieldNotForKind { field: f, .. } => field(f),
         Alpha { .. } | AlphaNotForKind { .. } => field("alpha"),
+        Degree { .. } => field("degree"),
+        PointsForDegree { .. } => field("points"),
+        KnotCount { .. } => field("knots"),
+        KnotsDescending { index, .. } | KnotMultiplicity { index, .. } => {
+            format!("{}[{index}]", field("knots"))
+        }
+        EmptyDomain { first, .. } => format!("{}[{first}]", field("knots")),
+        Weight { index, .. } => format!("{}[{index}]", field("weights")),
+        WeightRatio { .. } => field("weights"),
         EndsNotForKind { .. } => field("ends"),
         Samples { .. } | SamplesForMode { .. } => field("samples_per_segment"),
         StyleRange { field: f, .. } => field(f),

@@ -50,7 +50,7 @@ impl CurveSpec {
         let curve = index;
         let kind = self.kind;
         let not_for = |field: &'static str| SceneError::FieldNotForKind { curve, field, kind };
-        let points = self
+        let mut points = self
             .points
             .iter()
             .enumerate()
@@ -191,6 +191,21 @@ impl CurveSpec {
         } else {
             vec![]
         };
+        let nurbs = self.nurbs(curve, ends, &mut points)?;
+        if nurbs.is_some() {
+            let origin = crate::origin::origin_of_every(&points, 1);
+            let extent = points
+                .iter()
+                .map(|p| (*p - origin).abs().max_element())
+                .fold(0.0, f64::max);
+            if extent > MAX_COORDINATE {
+                return Err(SceneError::TooWide {
+                    curve,
+                    extent,
+                    max: MAX_COORDINATE,
+                });
+            }
+        }
         let alpha = match self.alpha {
             None => 0.0,
             Some(_) if !(cardinal || kind == KindName::CatmullRom) => {
@@ -281,9 +296,10 @@ impl CurveSpec {
                 if !(step.is_finite() && step > 0.0) {
                     return Err(SceneError::FrameStep { curve, value: step });
                 }
-                let span = match &times {
-                    Some(t) => t[t.len() - 1] - t[0],
-                    None => crate::kind::segment_count(kind, ends, n) as f64,
+                let span = match (&times, &nurbs) {
+                    (Some(t), _) => t[t.len() - 1] - t[0],
+                    (None, Some(nu)) => nu.domain(n, closed).1,
+                    (None, None) => crate::kind::segment_count(kind, ends, n) as f64,
                 };
                 let frames = span / step + 1.0;
                 if frames > MAX_FRAMES {
@@ -348,9 +364,10 @@ impl CurveSpec {
             }
         }
         if let Sampling::FrameStep(step) = sampling {
-            let longest = match &times {
-                Some(t) => t.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max),
-                None => 1.0,
+            let longest = match (&times, &nurbs) {
+                (Some(t), _) => t.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max),
+                (None, Some(nu)) => nu.longest_span(n, closed),
+                (None, None) => 1.0,
             };
             let per_segment = longest / step + 1.0;
             if per_segment > MAX_SAMPLES as f64 {
@@ -363,10 +380,16 @@ impl CurveSpec {
             }
             if arc {
                 // The frames are shared out among the segments, each inverting the length.
-                let segments = crate::kind::segment_count(kind, ends, n).max(1);
-                let span = match &times {
-                    Some(t) => t[t.len() - 1] - t[0],
-                    None => segments as f64,
+                let (segments, span) = match (&times, &nurbs) {
+                    (Some(t), _) => (
+                        crate::kind::segment_count(kind, ends, n).max(1),
+                        t[t.len() - 1] - t[0],
+                    ),
+                    (None, Some(nu)) => (nu.span_count(n, closed).max(1), nu.domain(n, closed).1),
+                    (None, None) => {
+                        let segments = crate::kind::segment_count(kind, ends, n).max(1);
+                        (segments, segments as f64)
+                    }
                 };
                 let per_segment = ((span / step).floor() + 1.0) / segments as f64;
                 if per_segment.ceil() > MAX_ARC_SAMPLES as f64 {
@@ -386,6 +409,7 @@ impl CurveSpec {
             tangents,
             tcb,
             alpha,
+            nurbs,
             end_tangents,
             times,
             sampling,
@@ -393,6 +417,178 @@ impl CurveSpec {
             color: PALETTE[0],
             style: Style::default(),
         })
+    }
+
+    /// A NURBS curve's degree, knots and weights (`None` for other kinds, which may give none
+    /// of them); pre-weighted points (`weighted_points`) are divided by their weights.
+    fn nurbs(
+        &self,
+        curve: usize,
+        ends: Ends,
+        points: &mut [glam::DVec3],
+    ) -> Result<Option<crate::nurbs::Nurbs>, SceneError> {
+        let kind = self.kind;
+        if kind != KindName::Nurbs {
+            for (field, given) in [
+                ("degree", self.degree.is_some()),
+                ("knots", self.knots.is_some()),
+                ("weights", self.weights.is_some()),
+                ("weighted_points", self.weighted_points.is_some()),
+            ] {
+                if given {
+                    return Err(SceneError::FieldNotForKind { curve, field, kind });
+                }
+            }
+            return Ok(None);
+        }
+        let n = points.len();
+        let closed = ends == Ends::Closed;
+        let degree = match self.degree.unwrap_or(3) {
+            d @ 1..=3 => d as usize,
+            value => return Err(SceneError::Degree { curve, value }),
+        };
+        if n < degree + 1 {
+            return Err(SceneError::PointsForDegree {
+                curve,
+                degree,
+                points: n,
+            });
+        }
+        let weights = match &self.weights {
+            None => None,
+            Some(w) if w.len() != n => {
+                return Err(SceneError::Count {
+                    curve,
+                    field: "weights",
+                    given: w.len(),
+                    need: n,
+                })
+            }
+            Some(w) => {
+                for (index, &value) in w.iter().enumerate() {
+                    if !(value.is_finite() && value > 0.0) {
+                        return Err(SceneError::Weight {
+                            curve,
+                            index,
+                            value,
+                        });
+                    }
+                }
+                let (lo, hi) = w
+                    .iter()
+                    .fold((f64::MAX, 0.0f64), |(l, h), x| (l.min(*x), h.max(*x)));
+                let max = crate::nurbs::MAX_WEIGHT_RATIO;
+                if hi / lo > max {
+                    return Err(SceneError::WeightRatio {
+                        curve,
+                        ratio: hi / lo,
+                        max,
+                    });
+                }
+                Some(w.clone())
+            }
+        };
+        if self.weighted_points == Some(true) {
+            if let Some(w) = &weights {
+                points.iter_mut().zip(w).for_each(|(p, w)| *p /= *w);
+            }
+        }
+        let knots = match &self.knots {
+            None if closed => (0..=n).map(|i| i as f64).collect(),
+            None => crate::nurbs::clamped_uniform(n, degree),
+            Some(t) => {
+                for (i, x) in t.iter().enumerate() {
+                    finite(curve, "knot", i, *x)?;
+                }
+                let (full, need) = if closed {
+                    (n + 1, format!("{} knots (n + 1: one period)", n + 1))
+                } else {
+                    (
+                        n + degree + 1,
+                        format!(
+                            "{} knots (n + degree + 1, scipy's convention) or {} \
+                             (n + degree − 1, OpenNURBS's, without the end knots)",
+                            n + degree + 1,
+                            n + degree - 1
+                        ),
+                    )
+                };
+                let knots = if t.len() == full {
+                    t.clone()
+                } else if !closed && t.len() + 2 == full {
+                    // OpenNURBS leaves out the first and last knot: they repeat their
+                    // neighbours.
+                    let mut k = Vec::with_capacity(full);
+                    k.push(t[0]);
+                    k.extend_from_slice(t);
+                    k.push(t[t.len() - 1]);
+                    k
+                } else {
+                    return Err(SceneError::KnotCount {
+                        curve,
+                        degree,
+                        points: n,
+                        given: t.len(),
+                        need,
+                    });
+                };
+                // Indices as the user wrote them (one less for the OpenNURBS form).
+                let shift = usize::from(knots.len() != t.len());
+                for (i, w) in knots.windows(2).enumerate().skip(shift) {
+                    if w[1] < w[0] {
+                        return Err(SceneError::KnotsDescending {
+                            curve,
+                            index: i + 1 - shift,
+                            value: w[1],
+                            previous: w[0],
+                        });
+                    }
+                }
+                knots
+            }
+        };
+        let nurbs = crate::nurbs::Nurbs {
+            degree,
+            knots,
+            weights,
+        };
+        // Multiplicities, over the knots the spans use (a closed curve's periodic extension).
+        // A knot inside the domain `(τ_k, τ_m)` at most `k` times (the curve stays whole), at
+        // its ends `k + 1`.
+        let full = nurbs.full_knots(n, closed);
+        let (start, length) = nurbs.domain(n, closed);
+        let (mut i, extra) = (0, if closed { degree } else { 0 });
+        while i < full.len() {
+            let x = full[i];
+            let times = full[i..].iter().take_while(|y| **y == x).count();
+            let max = if x > start && x < start + length {
+                degree
+            } else {
+                degree + 1
+            };
+            if times > max {
+                let index = (i.saturating_sub(extra)).min(nurbs.knots.len() - 1);
+                return Err(SceneError::KnotMultiplicity {
+                    curve,
+                    index,
+                    value: x,
+                    times,
+                    degree,
+                    max,
+                });
+            }
+            i += times;
+        }
+        if nurbs.span_count(n, closed) == 0 {
+            let (first, last) = if closed { (0, n) } else { (degree, n) };
+            return Err(SceneError::EmptyDomain {
+                curve,
+                first,
+                last,
+                value: nurbs.knots[first],
+            });
+        }
+        Ok(Some(nurbs))
     }
 
     /// Width, joins, caps, paint and markers, each checked against its range.

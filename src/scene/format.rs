@@ -95,6 +95,26 @@ pub struct CurveSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(range(min = 0, max = 1))]
     pub alpha: Option<f64>,
+    /// NURBS: the degree `k`, 1, 2 or 3 (default 3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(range(min = 1, max = 3))]
+    pub degree: Option<u32>,
+    /// NURBS: the knot vector, non-decreasing, a knot at most `k + 1` times at the ends of the
+    /// domain and `k` times inside it. Open curves:
+    /// `n + k + 1` knots (scipy's `BSpline` convention), or `n + k − 1` as OpenNURBS writes them
+    /// (without the first and last knot, which are then taken equal to their neighbours);
+    /// default clamped uniform. Closed (periodic) curves: the `n + 1` knots of one period, the
+    /// last the return to the first point; default `0, 1, …, n`. The curve parameter `t` is the
+    /// knot value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub knots: Option<Vec<f64>>,
+    /// NURBS: one weight per point, each > 0 (default: all 1, a non-rational B-spline).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights: Option<Vec<f64>>,
+    /// NURBS: the points are given pre-weighted, `(w·x, w·y, w·z)`, as some CAD files store
+    /// them; default false (the points are the positions themselves).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weighted_points: Option<bool>,
     /// Natural with `ends: clamped`: the tangent at the first point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_tangent: Option<Coords>,
@@ -246,6 +266,10 @@ impl CurveSpec {
             continuity: None,
             tcb: None,
             alpha: None,
+            degree: None,
+            knots: None,
+            weights: None,
+            weighted_points: None,
             start_tangent: None,
             end_tangent: None,
             times: None,

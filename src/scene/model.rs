@@ -100,6 +100,8 @@ pub struct Curve {
     /// `Δ_j = |p_{j+1} − p_j|^α`, see [`crate::plan::knot_spacings`]): 0 uniform (the lecture's,
     /// the default), ½ centripetal, 1 chordal. 0 for every other kind.
     pub alpha: f64,
+    /// NURBS: degree, knots and weights; `None` for every other kind.
+    pub nurbs: Option<crate::nurbs::Nurbs>,
     /// Natural with clamped ends: start and end tangents.
     pub end_tangents: Option<[DVec3; 2]>,
     /// Keyframe times (n entries, n+1 for closed curves), strictly increasing.
@@ -122,6 +124,7 @@ impl Curve {
             kind,
             KindName::Cardinal | KindName::CatmullRom | KindName::KochanekBartels
         );
+        let n = points.len();
         Curve {
             kind,
             ends,
@@ -133,6 +136,7 @@ impl Curve {
                 vec![]
             },
             alpha: 0.0,
+            nurbs: (kind == KindName::Nurbs).then(|| crate::nurbs::Nurbs::clamped(n)),
             end_tangents: None,
             times: None,
             sampling: Sampling::PerSegment(DEFAULT_SAMPLES),
