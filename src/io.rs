@@ -359,6 +359,12 @@ impl<'w> VertexWriter<'w> {
         Ok(VertexWriter::new(w, columns, true, Some(rows)))
     }
 
+    /// The `rows` records of an `.npy` file of `columns` without its header ([`npy_header`]
+    /// describes them): the body of an array in memory, such as the Python package's.
+    pub fn npy_records(w: &'w mut dyn Write, columns: &[Column], rows: usize) -> VertexWriter<'w> {
+        VertexWriter::new(w, columns, true, Some(rows))
+    }
+
     fn new(
         w: &'w mut dyn Write,
         columns: &[Column],

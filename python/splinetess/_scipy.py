@@ -1,0 +1,137 @@
+"""scipy interop: ``from_scipy`` turns scipy's piecewise polynomials into splinetess curves over
+scipy's own parameter, exactly (up to rounding)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import Curve
+
+
+def _as_points(values: np.ndarray, first_column: np.ndarray):
+    """Values ``(n,)`` or ``(n, d)`` as points: a function's values as its graph
+    ``(first_column, s)`` (with ``x`` for positions, ones for slopes), 2 or 3 coordinates as
+    they are; and whether it is a graph."""
+    if values.ndim == 1 or values.shape[1] == 1:
+        return np.column_stack([first_column, values.reshape(len(values))]), True
+    if values.shape[1] in (2, 3):
+        return np.ascontiguousarray(values, dtype=np.float64), False
+    raise ValueError(
+        f"from_scipy: values of {values.shape[1]} coordinates; splinetess curves have 1 "
+        "(a function), 2 or 3"
+    )
+
+
+def _curve(kind, x, values, slopes, fields) -> Curve:
+    pts, graph = _as_points(values, x)
+    tangents = None if slopes is None else _as_points(slopes, np.ones_like(x))[0]
+    c = Curve(kind, pts, times=x, tangents=tangents, **fields)
+    c._graph = graph
+    return c
+
+
+def _check_order(x: np.ndarray):
+    if len(x) < 2 or not np.all(np.diff(x) > 0):
+        raise ValueError("from_scipy: the breakpoints must increase (splinetess keys increase)")
+
+
+def _trailing(shape, what):
+    if len(shape) > 1:
+        raise ValueError(f"from_scipy: {what} of shape {shape}: one axis of coordinates at most")
+
+
+def _from_ppoly(p, fields) -> Curve:
+    x = np.asarray(p.x, dtype=np.float64)
+    c = np.asarray(p.c, dtype=np.float64)
+    _check_order(x)
+    _trailing(c.shape[2:], "coefficients")
+    degree = c.shape[0] - 1
+    if degree > 3:
+        raise ValueError(
+            f"from_scipy: a piecewise polynomial of degree {degree}; splinetess segments are "
+            "cubic at most"
+        )
+    h = np.diff(x)
+    m = len(h)
+    k = np.arange(degree, -1, -1).reshape((-1, 1) + (1,) * (c.ndim - 2))
+    hh = h.reshape((1, m) + (1,) * (c.ndim - 2))
+    # Each piece at its own end (the left limit at the next breakpoint) and at its start.
+    ends = (c * hh**k).sum(axis=0)
+    starts = c[-1]
+    slope_k = np.maximum(k - 1, 0)
+    d_ends = (c[:-1] * k[:-1] * hh ** slope_k[:-1]).sum(axis=0) if degree > 0 else 0 * ends
+    d_starts = c[-2] if degree > 0 else 0 * starts
+    scale = max(np.abs(c).max() * max(1.0, h.max() ** degree), 1e-300)
+    if m > 1 and np.abs(ends[:-1] - starts[1:]).max() > 1e-9 * scale:
+        raise ValueError("from_scipy: the piecewise polynomial jumps at a breakpoint")
+    values = np.concatenate([starts, ends[-1:]])
+    if degree <= 1:
+        return _curve("linear", x, values, None, fields)
+    if m > 1 and np.abs(d_ends[:-1] - d_starts[1:]).max() > 1e-9 * scale / max(h.min(), 1e-300):
+        raise ValueError(
+            "from_scipy: the slope jumps at a breakpoint; hermite takes one tangent per point "
+            "(a kind for such splines is not there yet)"
+        )
+    slopes = np.concatenate([d_starts, d_ends[-1:]])
+    return _curve("hermite", x, values, slopes, fields)
+
+
+def _from_bspline(b, fields) -> Curve:
+    t, c, k = b.tck
+    t = np.asarray(t, dtype=np.float64)
+    c = np.asarray(c)
+    _trailing(c.shape[1:], "coefficients")
+    if k < 1 or k > 3:
+        raise ValueError(
+            f"from_scipy: a B-spline of degree {k}; degrees 1, 2 and 3 map onto splinetess kinds"
+        )
+    n = len(t) - k - 1
+    x = np.unique(t[k : n + 1])
+    _check_order(x)
+    # A knot of multiplicity μ leaves the spline C^(k − μ) there: hermite needs C¹ (linear C⁰).
+    need = 0 if k == 1 else 1
+    for knot in x[1:-1]:
+        mu = int(np.count_nonzero(t == knot))
+        if k - mu < need:
+            raise ValueError(
+                f"from_scipy: the knot {knot} of multiplicity {mu} leaves the degree-{k} spline "
+                f"C{k - mu} there; hermite takes one tangent per point (a NURBS kind for such "
+                "splines is not there yet)"
+            )
+    values = np.asarray(b(x), dtype=np.float64)
+    if k == 1:
+        return _curve("linear", x, values, None, fields)
+    slopes = np.asarray(b(x, nu=1), dtype=np.float64)
+    return _curve("hermite", x, values, slopes, fields)
+
+
+def from_scipy(spline, **fields) -> Curve:
+    """The curve of a scipy spline over scipy's own parameter, so that
+    ``evaluate(from_scipy(s), x, backend="cpu")`` equals ``s(x)`` inside the breakpoints
+    (outside, a splinetess curve holds still where scipy extrapolates).
+
+    - ``BSpline`` of degree 1: a ``linear`` curve keyed at the distinct knots (``times``);
+    - ``BSpline`` of degree 2 or 3, ``CubicSpline`` (every ``bc_type``), ``PPoly`` of degree
+      ≤ 3 and its other subclasses (``Akima1DInterpolator``, ``PchipInterpolator``): a
+      ``hermite`` curve keyed at the breakpoints, its points the values there and its tangents
+      the derivatives (Hermite tangents are velocities ``dp/dt`` with ``times``), which is the
+      same cubic on every segment. A piecewise-linear PPoly becomes ``linear``.
+
+    Values of 2 or 3 coordinates are the curve's points; a function ``y = s(x)`` (one
+    coordinate) becomes its graph ``(x, s(x))``, which ``render`` draws and ``evaluate`` answers
+    as ``s(x)``. Refused (``ValueError``): degrees above 3, decreasing breakpoints, and splines
+    whose slope jumps at a knot (a repeated knot): Hermite takes one tangent per point.
+    ``fields`` are ``Curve``'s keyword arguments (``samples``, ``color``, …)."""
+    import scipy.interpolate as si
+
+    if isinstance(spline, si.BSpline):
+        return _from_bspline(spline, fields)
+    if isinstance(spline, si.PPoly):
+        return _from_ppoly(spline, fields)
+    raise TypeError(
+        f"from_scipy takes a scipy.interpolate BSpline, CubicSpline or PPoly, "
+        f"not a {type(spline).__name__}"
+    )
+
+
+__all__ = ["from_scipy"]
