@@ -109,7 +109,10 @@ fn warn_text(path: &std::path::Path, text: &str) {
         .filter_map(|(i, c)| c.label.as_deref().map(|l| (i, l)))
         .collect();
     for w in splinetess::text::fit_warnings(scene.title.as_deref(), &labels, width) {
-        let line = format!("splinetess: warning: {}: {w}", super::stages::input_name(path));
+        let line = format!(
+            "splinetess: warning: {}: {w}",
+            super::stages::input_name(path)
+        );
         eprintln!("{}", splinetess::error::one_line(&line));
     }
 }

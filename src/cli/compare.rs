@@ -75,22 +75,23 @@ pub fn report(
             Ok(())
         }
     };
-    match diff.filter(|_| !c.passed) {
+    let written = diff.filter(|_| !c.passed);
+    let shown = match written {
         Some(path) => match io::write_png(path, &c.difference) {
-            Ok(()) => say(format!("{line}; difference image: {}", path.display()))?,
+            Ok(()) => format!("{line}; difference image: {}", path.display()),
             Err(e) => {
                 // The comparison's result stands whatever became of its picture.
                 say(line)?;
                 return Err(e);
             }
         },
-        None => say(line)?,
-    }
+        None => line,
+    };
+    say(shown.clone())?;
     if let Some((path, suite, start)) = junit {
-        let written = diff.filter(|_| !c.passed);
         let case = junit::Case::new(
             names.0,
-            if c.passed { vec![] } else { vec![line.clone()] },
+            if c.passed { vec![] } else { vec![shown] },
             written.map(|d| format!("difference image: {}", d.display())),
             start.elapsed(),
         );
