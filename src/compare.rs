@@ -18,7 +18,7 @@
 //! ```
 
 use crate::error::Error;
-use image::{Rgba, RgbaImage};
+use image::RgbaImage;
 use std::path::Path;
 
 /// The channel difference of the golden rule, out of 255.
@@ -149,25 +149,33 @@ pub fn compare(
     let background = tolerance
         .background
         .unwrap_or_else(|| most_frequent(reference));
-    let mut difference = RgbaImage::new(actual.width(), actual.height());
+    // On the raw bytes, an equal pixel at the cost of one comparison: a 16384² reference is
+    // 268 million pixels.
+    let mut raw = vec![0u8; actual.as_raw().len()];
     let (mut over, mut worst, mut lit) = (0u64, 0u8, 0u64);
-    for ((p, q), d) in actual
-        .pixels()
-        .zip(reference.pixels())
-        .zip(difference.pixels_mut())
+    let pixels = actual.as_raw().chunks_exact(4);
+    for ((p, q), d) in pixels
+        .zip(reference.as_raw().chunks_exact(4))
+        .zip(raw.chunks_exact_mut(4))
     {
-        let diff = p.0.iter().zip(q.0).map(|(u, v)| u.abs_diff(v)).max();
-        let diff = diff.unwrap_or(0);
-        worst = worst.max(diff);
-        lit += u64::from(q.0 != background);
-        *d = if diff > tolerance.max_channel_diff {
-            over += 1;
-            Rgba([255, 0, 0, 255])
+        let diff = if p == q {
+            0
         } else {
-            let g = ((p.0[0] as u16 + p.0[1] as u16 + p.0[2] as u16) / 12) as u8;
-            Rgba([g, g, g, 255])
+            (0..4).map(|k| p[k].abs_diff(q[k])).max().unwrap_or(0)
         };
+        worst = worst.max(diff);
+        lit += u64::from(q != background);
+        let shown = if diff > tolerance.max_channel_diff {
+            over += 1;
+            [255, 0, 0, 255]
+        } else {
+            let g = ((p[0] as u16 + p[1] as u16 + p[2] as u16) / 12) as u8;
+            [g, g, g, 255]
+        };
+        d.copy_from_slice(&shown);
     }
+    let difference = RgbaImage::from_raw(actual.width(), actual.height(), raw)
+        .ok_or_else(|| Error::ImageMismatch("the image's pixels do not fill it".into()))?;
     let allowed = match tolerance.max_pixels {
         MaxPixels::Count(n) => n,
         MaxPixels::FractionOfLit(f) => (lit as f64 * f).ceil() as u64,
@@ -187,13 +195,29 @@ pub fn compare(
 /// The colour most pixels of `image` have (ties: the smallest RGBA value).
 fn most_frequent(image: &RgbaImage) -> [u8; 4] {
     let mut counts = std::collections::HashMap::<[u8; 4], u64>::new();
-    for p in image.pixels() {
-        *counts.entry(p.0).or_default() += 1;
+    // Counted by runs of one colour: a render is mostly long runs of its background, so a
+    // 16384² reference costs thousands of map updates, not 268 million.
+    let mut pixels = image.as_raw().chunks_exact(4);
+    if let Some(first) = pixels.next() {
+        let (mut colour, mut run) = (first, 1u64);
+        for p in pixels {
+            if p == colour {
+                run += 1;
+            } else {
+                *counts.entry(pixel(colour)).or_default() += run;
+                (colour, run) = (p, 1);
+            }
+        }
+        *counts.entry(pixel(colour)).or_default() += run;
     }
     counts
         .into_iter()
         .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
         .map_or([0; 4], |(c, _)| c)
+}
+
+fn pixel(bytes: &[u8]) -> [u8; 4] {
+    [bytes[0], bytes[1], bytes[2], bytes[3]]
 }
 
 /// Reads a PNG (or any format the build decodes) as RGBA: [`Error::Read`] when the file cannot
