@@ -2,6 +2,7 @@
 
 use super::import::ImportArgs;
 use super::stages::Stages;
+use splinetess::error::one_line;
 use splinetess::output::{self, Destination, Format};
 use splinetess::Error;
 use std::path::{Path, PathBuf};
@@ -71,7 +72,10 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         s.commit(frames)?;
     }
     if verbose {
-        eprintln!("wrote {frames} frames to {}", request.output.name());
+        eprintln!(
+            "wrote {frames} frames to {}",
+            one_line(&request.output.name())
+        );
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -4,6 +4,7 @@ use super::compare::{report, ToleranceArgs};
 use super::import::ImportArgs;
 use super::stages::{load_scene, write_render, Stages};
 use splinetess::compare;
+use splinetess::error::one_line;
 use splinetess::output::{self, Destination, Format};
 use splinetess::{io, legend, Error};
 use std::path::PathBuf;
@@ -117,7 +118,7 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     let Some(reference) = reference else {
         stages.run("render+write", |_| write_render(&gpu, &scene, &[], &dest))?;
         if verbose {
-            eprintln!("wrote {}", dest.name());
+            eprintln!("wrote {}", one_line(&dest.name()));
         }
         return Ok(ExitCode::SUCCESS);
     };

@@ -4,6 +4,7 @@ use super::import::ImportArgs;
 use super::stages::{PendingGpu, Stages};
 use clap::ValueEnum;
 use indicatif::ProgressStyle;
+use splinetess::error::one_line;
 use splinetess::io::{self, Column};
 use splinetess::output::{self, Destination, Format};
 use splinetess::vertex::Options;
@@ -126,7 +127,7 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         }
     };
     if verbose {
-        eprintln!("wrote {rows} vertices to {}", dest.name());
+        eprintln!("wrote {rows} vertices to {}", one_line(&dest.name()));
     }
     Ok(ExitCode::SUCCESS)
 }
