@@ -28,6 +28,7 @@ pub mod plan;
 
 pub mod picture;
 pub mod random;
+pub mod vector;
 pub mod view;
 
 pub mod compare;

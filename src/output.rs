@@ -68,16 +68,22 @@ pub enum Format {
     Json,
     /// Animated GIF.
     Gif,
+    /// SVG drawing (`render`).
+    Svg,
+    /// PDF page (`render`).
+    Pdf,
 }
 
 impl Format {
     /// Every format, with its name (which is also its file extension).
-    pub const ALL: [(Format, &'static str); 5] = [
+    pub const ALL: [(Format, &'static str); 7] = [
         (Format::Png, "png"),
         (Format::Csv, "csv"),
         (Format::Npy, "npy"),
         (Format::Json, "json"),
         (Format::Gif, "gif"),
+        (Format::Svg, "svg"),
+        (Format::Pdf, "pdf"),
     ];
 
     /// The format's name and extension.

@@ -465,7 +465,7 @@ fn paint_along(colors: &[[f32; 4]], t: f32) -> [f32; 4] {
 }
 
 /// Per-vertex colours (linear light, straight alpha) of a curve with a paint that varies.
-fn vertex_colors(c: &Curve, params: &[f32], speeds: &[f32], range: [f64; 2]) -> Vec<[f32; 4]> {
+pub fn vertex_colors(c: &Curve, params: &[f32], speeds: &[f32], range: [f64; 2]) -> Vec<[f32; 4]> {
     let lin = |c: [f32; 4]| {
         [
             srgb_to_linear(c[0]),

@@ -96,6 +96,18 @@ pub fn text_width(text: &str, size: f32) -> f32 {
     w
 }
 
+/// The em size of a label `size` pixels high: labels are scaled by their line height,
+/// `ascent − descent`, which vector formats' font sizes are not
+/// (`em = size · units_per_em / (ascent − descent)`).
+pub fn em_size(size: f32) -> f32 {
+    let Some(font) = font() else { return size };
+    let height = font.ascent_unscaled() - font.descent_unscaled();
+    match font.units_per_em() {
+        Some(upm) if height > 0.0 => size * upm / height,
+        _ => size,
+    }
+}
+
 /// Rasterised labels: coverage per pixel, blended into an image or into bands of its rows.
 #[derive(Debug, Clone, Default)]
 pub struct Overlay {

@@ -446,22 +446,6 @@ fn reference(file: &Path, k: u32) -> RgbaImage {
     RgbaImage::from_raw(pw, ph, pixmap.take()).unwrap()
 }
 
-/// `img` box-filtered down `n` times (the mean of each `n × n` block).
-fn shrink(img: &RgbaImage, n: u32) -> RgbaImage {
-    RgbaImage::from_fn(img.width() / n, img.height() / n, |x, y| {
-        let mut sum = [0u32; 4];
-        for dy in 0..n {
-            for dx in 0..n {
-                let p = img.get_pixel(x * n + dx, y * n + dy);
-                for (s, v) in sum.iter_mut().zip(p.0) {
-                    *s += u32::from(v);
-                }
-            }
-        }
-        image::Rgba(sum.map(|s| ((s + n * n / 2) / (n * n)) as u8))
-    })
-}
-
 #[test]
 fn every_committed_svg_renders_within_the_golden_rule_of_resvg() {
     gpu();

@@ -1,11 +1,12 @@
-//! `splinetess render`: a scene to a PNG, optionally checked against a reference.
+//! `splinetess render`: a scene to a PNG (optionally checked against a reference), an SVG or a
+//! PDF.
 
 use super::compare::{report, ToleranceArgs};
 use super::import::ImportArgs;
 use super::stages::{load_scene, write_render, Stages};
 use splinetess::compare;
 use splinetess::output::{self, Destination, Format};
-use splinetess::{io, legend, Error};
+use splinetess::{io, legend, vector, Error};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -16,10 +17,10 @@ pub struct Args {
     pub scene: Option<PathBuf>,
     #[command(flatten)]
     pub import: ImportArgs,
-    /// Output PNG (`-`: standard output).
+    /// Output PNG, SVG or PDF, by its extension (`-`: standard output, PNG).
     #[arg(short, long, default_value = "splinetess.png")]
     pub output: PathBuf,
-    /// Output format (only png), for names without the extension.
+    /// Output format (png, svg, pdf), for names without the extension.
     #[arg(long)]
     pub format: Option<Format>,
     /// Image width in pixels, instead of the scene's.
@@ -59,7 +60,14 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         expect,
     } = args;
     let dest = Destination::new(&output);
-    Format::choose(&dest, format, &[Format::Png])?;
+    let format = Format::choose(&dest, format, &[Format::Png, Format::Svg, Format::Pdf])?;
+    let vector = matches!(format, Format::Svg | Format::Pdf);
+    if vector && expect.expect.is_some() {
+        return Err(Error::Usage(format!(
+            "--expect compares PNG renders, not {} output",
+            format.name()
+        )));
+    }
     let thresholds =
         expect.tolerance.max_channel_diff.is_some() || expect.tolerance.max_pixels.is_some();
     if expect.expect.is_none() && thresholds {
@@ -94,7 +102,7 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         .map(compare::read_image)
         .transpose()?;
     let stages = Stages { verbose };
-    let gpu = stages.gpu_soon();
+    let gpu = (!vector).then(|| stages.gpu_soon());
     let mut spec = stages.run("parse", |_| load_scene(scene.as_deref(), &import))?;
     spec.width = width.or(spec.width);
     spec.height = height.or(spec.height);
@@ -113,6 +121,23 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
             )));
         }
     }
+    let Some(gpu) = gpu else {
+        // Vector output: no GPU, the curves' exact Béziers (see `splinetess::vector`).
+        stages.run("write", |_| {
+            let drawing = vector::drawing(&scene, &legend::scene_labels(&scene))?;
+            output::write(&dest, |w| {
+                match format {
+                    Format::Pdf => vector::pdf::write(&drawing, w),
+                    _ => vector::svg::write(&drawing, w),
+                }
+                .map_err(output::failed)
+            })
+        })?;
+        if verbose {
+            eprintln!("wrote {}", dest.name());
+        }
+        return Ok(ExitCode::SUCCESS);
+    };
     let gpu = gpu.wait()?;
     let Some(reference) = reference else {
         stages.run("render+write", |_| write_render(&gpu, &scene, &[], &dest))?;

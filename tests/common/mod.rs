@@ -185,6 +185,22 @@ pub fn golden_rule(
     (over, (lit as f64 * 0.002).ceil() as usize)
 }
 
+/// `img` box-filtered down `n` times (the mean of each `n × n` block).
+pub fn shrink(img: &RgbaImage, n: u32) -> RgbaImage {
+    RgbaImage::from_fn(img.width() / n, img.height() / n, |x, y| {
+        let mut sum = [0u32; 4];
+        for dy in 0..n {
+            for dx in 0..n {
+                let p = img.get_pixel(x * n + dx, y * n + dy);
+                for (s, v) in sum.iter_mut().zip(p.0) {
+                    *s += u32::from(v);
+                }
+            }
+        }
+        image::Rgba(sum.map(|s| ((s + n * n / 2) / (n * n)) as u8))
+    })
+}
+
 /// The mean over `a`'s pixels of the largest colour-channel difference from `b`, in 1/255.
 pub fn mean_error(a: &RgbaImage, b: &RgbaImage) -> f64 {
     let err: u64 = a

@@ -1,0 +1,134 @@
+//! A [`Drawing`] as SVG 1.1: `viewBox="0 0 W H"` in pixels, the background as a full-size
+//! rectangle, each item a `<path>` (numbers in the shortest form that reads back as the same
+//! f64) or a `<text>` in DejaVu Sans Mono, the PNG's font.
+
+use super::{hex, Contour, Drawing, Item, Segment};
+use crate::style::{Cap, FillRule, Join};
+use crate::text::Align;
+use std::fmt::Write as _;
+use std::io::{self, Write};
+
+/// Writes `d` as an SVG document.
+pub fn write(d: &Drawing, w: &mut dyn Write) -> io::Result<()> {
+    let (width, height) = (d.width, d.height);
+    writeln!(
+        w,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}">"#
+    )?;
+    writeln!(
+        w,
+        r#"<rect width="{width}" height="{height}" fill="{}"{}/>"#,
+        hex(d.background),
+        opacity("fill-opacity", d.background[3])
+    )?;
+    for item in &d.items {
+        match item {
+            Item::Path {
+                contours,
+                fill,
+                stroke,
+            } => {
+                let mut attrs = String::new();
+                match fill {
+                    Some(f) => {
+                        let _ = write!(attrs, r#" fill="{}""#, hex(f.color));
+                        attrs += &opacity("fill-opacity", f.color[3]);
+                        if f.rule == FillRule::Evenodd {
+                            attrs += r#" fill-rule="evenodd""#;
+                        }
+                    }
+                    None => attrs += r#" fill="none""#,
+                }
+                if let Some(s) = stroke {
+                    let join = match s.join {
+                        Join::Miter => "miter",
+                        Join::Bevel => "bevel",
+                        Join::Round => "round",
+                    };
+                    let cap = match s.cap {
+                        Cap::Butt => "butt",
+                        Cap::Square => "square",
+                        Cap::Round => "round",
+                    };
+                    let _ = write!(
+                        attrs,
+                        r#" stroke="{}" stroke-width="{}" stroke-linejoin="{join}" stroke-linecap="{cap}" stroke-miterlimit="{}""#,
+                        hex(s.color),
+                        s.width,
+                        s.miter_limit
+                    );
+                    attrs += &opacity("stroke-opacity", s.color[3]);
+                }
+                write!(w, "<path{attrs} d=\"")?;
+                for c in contours {
+                    w.write_all(path_data(c).as_bytes())?;
+                }
+                writeln!(w, "\"/>")?;
+            }
+            Item::Text {
+                text,
+                x,
+                y,
+                size,
+                color,
+                align,
+            } => {
+                let anchor = match align {
+                    Align::Left => "start",
+                    Align::Center => "middle",
+                    Align::Right => "end",
+                };
+                writeln!(
+                    w,
+                    r#"<text x="{x}" y="{y}" font-family="DejaVu Sans Mono, monospace" font-size="{size}" text-anchor="{anchor}" dominant-baseline="central" fill="{}"{}>{}</text>"#,
+                    hex(*color),
+                    opacity("fill-opacity", color[3]),
+                    escape(text)
+                )?;
+            }
+        }
+    }
+    writeln!(w, "</svg>")
+}
+
+/// ` NAME="a"` when `a` is below 1.
+fn opacity(name: &str, a: f32) -> String {
+    if a < 1.0 {
+        format!(r#" {name}="{a}""#)
+    } else {
+        String::new()
+    }
+}
+
+/// `M x y` then `L`, `Q`, `C` per segment, `Z` when closed.
+fn path_data(c: &Contour) -> String {
+    let mut d = format!("M{} {}", c.start[0], c.start[1]);
+    for s in &c.segments {
+        let _ = match s {
+            Segment::Line(p) => write!(d, "L{} {}", p[0], p[1]),
+            Segment::Quad(a, p) => write!(d, "Q{} {} {} {}", a[0], a[1], p[0], p[1]),
+            Segment::Cubic(a, b, p) => {
+                write!(d, "C{} {} {} {} {} {}", a[0], a[1], b[0], b[1], p[0], p[1])
+            }
+        };
+    }
+    if c.closed {
+        d.push('Z');
+    }
+    d
+}
+
+/// Text with `&`, `<`, `>` and `"` as XML entities.
+fn escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for ch in s.chars() {
+        match ch {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
