@@ -464,8 +464,21 @@ fn paint_along(colors: &[[f32; 4]], t: f32) -> [f32; 4] {
     ]
 }
 
+/// Per-vertex colours (linear light, straight alpha) of curve `i` of `t`, `c`: its paint at
+/// each vertex's parameter or speed (speeds from 0, or the paint's range, to the fastest).
+pub fn curve_colors(c: &Curve, t: &crate::vertex::Tessellation, i: usize) -> Vec<[f32; 4]> {
+    let params: Vec<f32> = t.curve(i).iter().map(|v| v.param).collect();
+    let ex = t.curve_extras(i);
+    let speeds: Vec<f32> = ex.iter().map(|e| e.speed()).collect();
+    let range = match c.style.paint {
+        Paint::Speed { range: Some(r), .. } => r,
+        _ => speed_extent(ex).unwrap_or([0.0, 1.0]),
+    };
+    vertex_colors(c, &params, &speeds, range)
+}
+
 /// Per-vertex colours (linear light, straight alpha) of a curve with a paint that varies.
-pub fn vertex_colors(c: &Curve, params: &[f32], speeds: &[f32], range: [f64; 2]) -> Vec<[f32; 4]> {
+fn vertex_colors(c: &Curve, params: &[f32], speeds: &[f32], range: [f64; 2]) -> Vec<[f32; 4]> {
     let lin = |c: [f32; 4]| {
         [
             srgb_to_linear(c[0]),
@@ -735,16 +748,7 @@ fn curve_shapes(
     };
     let colors = match (c.style.paint, camera) {
         (Paint::Solid, false) => None,
-        _ => {
-            let params: Vec<f32> = vs.iter().map(|v| v.param).collect();
-            let ex = t.curve_extras(i);
-            let speeds: Vec<f32> = ex.iter().map(|e| e.speed()).collect();
-            let range = match c.style.paint {
-                Paint::Speed { range: Some(r), .. } => r,
-                _ => speed_extent(ex).unwrap_or([0.0, 1.0]),
-            };
-            Some(vertex_colors(c, &params, &speeds, range))
-        }
+        _ => Some(curve_colors(c, t, i)),
     };
     for (v0, run) in runs {
         let mut edges = Vec::new();

@@ -22,12 +22,7 @@ use std::path::{Path, PathBuf};
 type P = [f64; 2];
 
 fn svg_files() -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(repo_file("tests/data/svg"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "svg"))
-        .collect();
-    v.sort();
+    let v = files_with("tests/data/svg", "svg");
     assert!(v.len() >= 5, "{v:?}");
     v
 }
@@ -277,13 +272,7 @@ fn a_hand_written_svg_becomes_its_curves_styles_view_and_one_warning() {
     );
     // Validates, and tessellates to .npy as the README shows.
     let npy = tmp("hand.npy");
-    let o = run([
-        "tessellate".as_ref(),
-        file.as_os_str(),
-        "-o".as_ref(),
-        npy.as_os_str(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    run_to("tessellate", &file, &npy);
     assert!(!read_npy(&npy).data.is_empty());
 }
 
@@ -467,13 +456,7 @@ fn every_committed_svg_renders_within_the_golden_rule_of_resvg() {
         let json = tmp(&format!("svg-{name}.json"));
         std::fs::write(&json, serde_json::to_string(&scene).unwrap()).unwrap();
         let png = tmp(&format!("svg-{name}.png"));
-        let o = run([
-            "render".as_ref(),
-            json.as_os_str(),
-            "-o".as_ref(),
-            png.as_os_str(),
-        ]);
-        assert!(o.status.success(), "{}", stderr(&o));
+        run_to("render", &json, &png);
         let ours = shrink(&read_png(&png), 4);
         let theirs = shrink(&reference(&file, k), 4);
         ours.save(tmp(&format!("svg-{name}-ours.png"))).unwrap();

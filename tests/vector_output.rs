@@ -43,13 +43,7 @@ fn scene_file(name: &str, json: &str) -> PathBuf {
 }
 
 fn render(scene: &Path, out: &Path) {
-    let o = run([
-        "render".as_ref(),
-        scene.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    run_to("render", scene, out);
 }
 
 /// The Bézier segments `(p0, c1, c2, p3)` of every curve of `scene`, in pixels: through the
@@ -397,4 +391,32 @@ fn pdf_is_one_page_with_the_curves_and_text() {
         tmp("ref.png").as_os_str(),
     ]);
     assert_error(&o, 2, "--expect compares PNG renders");
+}
+
+#[test]
+fn a_gradient_is_pieces_from_its_first_colour_to_its_last() {
+    let json = r##"{"width": 200, "height": 100, "view": {"min": [0, 0], "max": [4, 2]}, "curves": [
+      {"kind": "linear", "points": [[0.5, 1], [3.5, 1]], "samples_per_segment": 8,
+       "gradient": ["#ff0000", "#0000ff"], "width": 6}]}"##;
+    let file = scene_file("vector-gradient.json", json);
+    let svg = tmp("vector-gradient.svg");
+    render(&file, &svg);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let strokes: Vec<&str> = text.split(" stroke=\"#").skip(1).map(|s| &s[..6]).collect();
+    // 9 vertices, 8 pieces: the first nearly red, the last nearly blue, in order of red.
+    assert_eq!(strokes.len(), 8, "{text}");
+    let red = |h: &str| u8::from_str_radix(&h[..2], 16).unwrap();
+    let blue = |h: &str| u8::from_str_radix(&h[4..], 16).unwrap();
+    assert!(
+        red(strokes[0]) > 230 && blue(strokes[0]) < 120,
+        "{strokes:?}"
+    );
+    assert!(
+        red(strokes[7]) < 120 && blue(strokes[7]) > 230,
+        "{strokes:?}"
+    );
+    assert!(
+        strokes.windows(2).all(|w| red(w[0]) >= red(w[1])),
+        "{strokes:?}"
+    );
 }

@@ -24,7 +24,7 @@ use crate::kind::{Ends, KindName};
 use crate::picture::{self, Projection};
 use crate::plan::{coefficients, Form, Plan};
 use crate::scene::Curve;
-use crate::style::{linear_to_srgb, speed_extent, Cap, FillRule, Join, Paint};
+use crate::style::{linear_to_srgb, Cap, FillRule, Join, Paint};
 use crate::text::{Align, Label};
 use crate::vertex::Options;
 use crate::view::ValidScene;
@@ -83,38 +83,44 @@ pub struct Fill {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Item {
     /// Contours filled, then stroked.
-    Path {
-        /// The contours.
-        contours: Vec<Contour>,
-        /// The fill, if any.
-        fill: Option<Fill>,
-        /// The stroke, if any.
-        stroke: Option<Stroke>,
-    },
-    /// A line of text: `x` by `align`, `y` its vertical centre.
-    Text {
-        /// The text.
-        text: String,
-        /// Horizontal position.
-        x: f64,
-        /// Vertical centre.
-        y: f64,
-        /// Em size in pixels (the font's, not the label's line height).
-        size: f64,
-        /// Straight sRGB RGBA.
-        color: [f32; 4],
-        /// What `x` is.
-        align: Align,
-    },
+    Path(Shape),
+    /// A line of text.
+    Text(Text),
+}
+
+/// Contours filled, then stroked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shape {
+    /// The contours.
+    pub contours: Vec<Contour>,
+    /// The fill, if any.
+    pub fill: Option<Fill>,
+    /// The stroke, if any.
+    pub stroke: Option<Stroke>,
+}
+
+/// A line of text: `x` by `align`, `y` its vertical centre.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Text {
+    /// The text.
+    pub text: String,
+    /// Horizontal position.
+    pub x: f64,
+    /// Vertical centre.
+    pub y: f64,
+    /// Em size in pixels (the font's, not the label's line height).
+    pub size: f64,
+    /// Straight sRGB RGBA.
+    pub color: [f32; 4],
+    /// What `x` is.
+    pub align: Align,
 }
 
 /// A scene's picture as vector items.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Drawing {
-    /// Image width in pixels.
-    pub width: u32,
-    /// Image height in pixels.
-    pub height: u32,
+    /// Image width and height in pixels.
+    pub size: [u32; 2],
     /// Straight sRGB RGBA.
     pub background: [f32; 4],
     /// What is drawn, in order.
@@ -209,27 +215,27 @@ pub fn drawing(scene: &ValidScene, labels: &[Label]) -> Result<Drawing, Error> {
         // A curve with its own fill and a solid stroke is one path, as an SVG would write it.
         match (fill, stroke) {
             (Some((fc, f)), Some(s)) if c.style.fill_group.is_none() && !varying => {
-                items.push(Item::Path {
+                items.push(Item::Path(Shape {
                     contours: fc,
                     fill: Some(f),
                     stroke: Some(s),
-                })
+                }))
             }
             (fill, stroke) => {
                 if let Some((fc, f)) = fill {
-                    items.push(Item::Path {
+                    items.push(Item::Path(Shape {
                         contours: fc,
                         fill: Some(f),
                         stroke: None,
-                    });
+                    }));
                 }
                 match stroke {
                     Some(s) if varying => pieces(c, &t, i, s, &projection, &mut items),
-                    Some(s) => items.push(Item::Path {
+                    Some(s) => items.push(Item::Path(Shape {
                         contours: contours[i].clone(),
                         fill: None,
                         stroke: Some(s),
-                    }),
+                    })),
                     None => {}
                 }
             }
@@ -241,7 +247,7 @@ pub fn drawing(scene: &ValidScene, labels: &[Label]) -> Result<Drawing, Error> {
         };
         let item = if m.ring > 0.0 {
             let ring = m.ring.min(m.radius);
-            Item::Path {
+            Item::Path(Shape {
                 contours: vec![circle(centre, m.radius - 0.5 * ring)],
                 fill: None,
                 stroke: Some(Stroke {
@@ -251,16 +257,16 @@ pub fn drawing(scene: &ValidScene, labels: &[Label]) -> Result<Drawing, Error> {
                     cap: Cap::Butt,
                     miter_limit: 4.0,
                 }),
-            }
+            })
         } else {
-            Item::Path {
+            Item::Path(Shape {
                 contours: vec![circle(centre, m.radius)],
                 fill: Some(Fill {
                     color: m.color,
                     rule: FillRule::Nonzero,
                 }),
                 stroke: None,
-            }
+            })
         };
         items.push(item);
     }
@@ -270,7 +276,7 @@ pub fn drawing(scene: &ValidScene, labels: &[Label]) -> Result<Drawing, Error> {
             // A rectangle: left edge at x, centred on y, `size` high.
             let (w, h) = (f64::from(l.width), size);
             let (x0, y0) = (x, y - h / 2.0);
-            items.push(Item::Path {
+            items.push(Item::Path(Shape {
                 contours: vec![Contour {
                     start: [x0, y0],
                     segments: vec![
@@ -285,21 +291,20 @@ pub fn drawing(scene: &ValidScene, labels: &[Label]) -> Result<Drawing, Error> {
                     rule: FillRule::Nonzero,
                 }),
                 stroke: None,
-            });
+            }));
         } else {
-            items.push(Item::Text {
+            items.push(Item::Text(Text {
                 text: l.text.clone(),
                 x,
                 y,
                 size: f64::from(crate::text::em_size(l.size)),
                 color: l.color,
                 align: l.align,
-            });
+            }));
         }
     }
     Ok(Drawing {
-        width: scene.width,
-        height: scene.height,
+        size: [scene.width, scene.height],
         background: scene.background,
         items,
     })
@@ -384,14 +389,7 @@ fn pieces(
     items: &mut Vec<Item>,
 ) {
     let vs = t.curve(i);
-    let params: Vec<f32> = vs.iter().map(|v| v.param).collect();
-    let ex = t.curve_extras(i);
-    let speeds: Vec<f32> = ex.iter().map(|e| e.speed()).collect();
-    let range = match c.style.paint {
-        Paint::Speed { range: Some(r), .. } => r,
-        _ => speed_extent(ex).unwrap_or([0.0, 1.0]),
-    };
-    let colors = picture::vertex_colors(c, &params, &speeds, range);
+    let colors = picture::curve_colors(c, t, i);
     let origin = t.origin(i);
     let px = |k: usize| {
         projection
@@ -410,7 +408,7 @@ fn pieces(
             linear_to_srgb(mid(2)),
             mid(3),
         ];
-        items.push(Item::Path {
+        items.push(Item::Path(Shape {
             contours: vec![Contour {
                 start: a,
                 segments: vec![Segment::Line(b)],
@@ -427,7 +425,7 @@ fn pieces(
                 join: Join::Round,
                 ..stroke
             }),
-        });
+        }));
     }
 }
 

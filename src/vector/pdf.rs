@@ -25,7 +25,7 @@ pub fn bytes(d: &Drawing) -> Vec<u8> {
         Ref::new(4),
         Ref::new(5),
     );
-    let (width, height) = (d.width as f32, d.height as f32);
+    let [width, height] = d.size.map(|v| v as f32);
     let mut alphas: Vec<[u32; 2]> = Vec::new();
     let state = |fill: f32, stroke: f32, alphas: &mut Vec<[u32; 2]>| {
         let key = [fill.to_bits(), stroke.to_bits()];
@@ -46,19 +46,15 @@ pub fn bytes(d: &Drawing) -> Vec<u8> {
     c.fill_nonzero();
     for item in &d.items {
         match item {
-            Item::Path {
-                contours,
-                fill,
-                stroke,
-            } => {
-                let fa = fill.map_or(1.0, |f| f.color[3]);
-                let sa = stroke.map_or(1.0, |s| s.color[3]);
+            Item::Path(shape) => {
+                let fa = shape.fill.map_or(1.0, |f| f.color[3]);
+                let sa = shape.stroke.map_or(1.0, |s| s.color[3]);
                 let gs = state(fa, sa, &mut alphas);
                 c.set_parameters(Name(gs.as_bytes()));
-                if let Some(f) = fill {
+                if let Some(f) = shape.fill {
                     c.set_fill_rgb(f.color[0], f.color[1], f.color[2]);
                 }
-                if let Some(s) = stroke {
+                if let Some(s) = shape.stroke {
                     c.set_stroke_rgb(s.color[0], s.color[1], s.color[2]);
                     c.set_line_width(s.width as f32);
                     c.set_line_join(match s.join {
@@ -73,11 +69,11 @@ pub fn bytes(d: &Drawing) -> Vec<u8> {
                     });
                     c.set_miter_limit(s.miter_limit as f32);
                 }
-                for k in contours {
+                for k in &shape.contours {
                     contour(&mut c, k);
                 }
-                let evenodd = fill.is_some_and(|f| f.rule == FillRule::Evenodd);
-                match (fill.is_some(), stroke.is_some(), evenodd) {
+                let evenodd = shape.fill.is_some_and(|f| f.rule == FillRule::Evenodd);
+                match (shape.fill.is_some(), shape.stroke.is_some(), evenodd) {
                     (true, true, false) => c.fill_nonzero_and_stroke(),
                     (true, true, true) => c.fill_even_odd_and_stroke(),
                     (true, false, false) => c.fill_nonzero(),
@@ -86,32 +82,25 @@ pub fn bytes(d: &Drawing) -> Vec<u8> {
                     (false, false, _) => c.end_path(),
                 };
             }
-            Item::Text {
-                text,
-                x,
-                y,
-                size,
-                color,
-                align,
-            } => {
-                let gs = state(color[3], 1.0, &mut alphas);
+            Item::Text(t) => {
+                let gs = state(t.color[3], 1.0, &mut alphas);
                 c.set_parameters(Name(gs.as_bytes()));
                 // The advance at the label's size, as the PNG lays it out: 0.6 em in either font.
-                let advance = 0.6 * *size as f32 * text.chars().count() as f32;
-                let left = match align {
-                    Align::Left => *x as f32,
-                    Align::Center => *x as f32 - advance / 2.0,
-                    Align::Right => *x as f32 - advance,
+                let advance = 0.6 * t.size as f32 * t.text.chars().count() as f32;
+                let left = match t.align {
+                    Align::Left => t.x as f32,
+                    Align::Center => t.x as f32 - advance / 2.0,
+                    Align::Right => t.x as f32 - advance,
                 };
                 // The baseline where the PNG has it: the line box (ascent 0.93, descent 0.24 em)
                 // centred on y, so 0.35 em below.
-                let base = *y as f32 + 0.35 * *size as f32;
-                c.set_fill_rgb(color[0], color[1], color[2]);
+                let base = t.y as f32 + 0.35 * t.size as f32;
+                c.set_fill_rgb(t.color[0], t.color[1], t.color[2]);
                 c.begin_text();
-                c.set_font(Name(b"F1"), *size as f32);
+                c.set_font(Name(b"F1"), t.size as f32);
                 // Upright again inside the flipped page.
                 c.set_text_matrix([1.0, 0.0, 0.0, -1.0, left, base]);
-                c.show(Str(&win_ansi(text)));
+                c.show(Str(&win_ansi(&t.text)));
                 c.end_text();
             }
         }

@@ -10,7 +10,7 @@ use std::io::{self, Write};
 
 /// Writes `d` as an SVG document.
 pub fn write(d: &Drawing, w: &mut dyn Write) -> io::Result<()> {
-    let (width, height) = (d.width, d.height);
+    let [width, height] = d.size;
     writeln!(
         w,
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}">"#
@@ -23,13 +23,9 @@ pub fn write(d: &Drawing, w: &mut dyn Write) -> io::Result<()> {
     )?;
     for item in &d.items {
         match item {
-            Item::Path {
-                contours,
-                fill,
-                stroke,
-            } => {
+            Item::Path(shape) => {
                 let mut attrs = String::new();
-                match fill {
+                match shape.fill {
                     Some(f) => {
                         let _ = write!(attrs, r#" fill="{}""#, hex(f.color));
                         attrs += &opacity("fill-opacity", f.color[3]);
@@ -39,7 +35,7 @@ pub fn write(d: &Drawing, w: &mut dyn Write) -> io::Result<()> {
                     }
                     None => attrs += r#" fill="none""#,
                 }
-                if let Some(s) = stroke {
+                if let Some(s) = shape.stroke {
                     let join = match s.join {
                         Join::Miter => "miter",
                         Join::Bevel => "bevel",
@@ -60,30 +56,26 @@ pub fn write(d: &Drawing, w: &mut dyn Write) -> io::Result<()> {
                     attrs += &opacity("stroke-opacity", s.color[3]);
                 }
                 write!(w, "<path{attrs} d=\"")?;
-                for c in contours {
+                for c in &shape.contours {
                     w.write_all(path_data(c).as_bytes())?;
                 }
                 writeln!(w, "\"/>")?;
             }
-            Item::Text {
-                text,
-                x,
-                y,
-                size,
-                color,
-                align,
-            } => {
-                let anchor = match align {
+            Item::Text(t) => {
+                let anchor = match t.align {
                     Align::Left => "start",
                     Align::Center => "middle",
                     Align::Right => "end",
                 };
                 writeln!(
                     w,
-                    r#"<text x="{x}" y="{y}" font-family="DejaVu Sans Mono, monospace" font-size="{size}" text-anchor="{anchor}" dominant-baseline="central" fill="{}"{}>{}</text>"#,
-                    hex(*color),
-                    opacity("fill-opacity", color[3]),
-                    escape(text)
+                    r#"<text x="{}" y="{}" font-family="DejaVu Sans Mono, monospace" font-size="{}" text-anchor="{anchor}" dominant-baseline="central" fill="{}"{}>{}</text>"#,
+                    t.x,
+                    t.y,
+                    t.size,
+                    hex(t.color),
+                    opacity("fill-opacity", t.color[3]),
+                    escape(&t.text)
                 )?;
             }
         }

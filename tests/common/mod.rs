@@ -24,6 +24,17 @@ pub fn run<S: AsRef<OsStr>>(args: impl IntoIterator<Item = S>) -> Output {
     bin().args(args).output().unwrap()
 }
 
+/// Runs `COMMAND INPUT -o OUTPUT` and asserts that it succeeds.
+pub fn run_to(command: &str, input: &Path, output: &Path) {
+    let o = run([
+        command.as_ref(),
+        input.as_os_str(),
+        "-o".as_ref(),
+        output.as_os_str(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
 /// A command's standard output as text.
 pub fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).to_string()
@@ -102,10 +113,15 @@ pub fn golden(name: &str) -> PathBuf {
 
 /// Every scene (`.json`) of `golden/`, sorted.
 pub fn golden_scenes() -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(repo_file("golden"))
+    files_with("golden", "json")
+}
+
+/// The files of the repository's folder `dir` with extension `ext`, sorted.
+pub fn files_with(dir: &str, ext: &str) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(repo_file(dir))
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .filter(|p| p.extension().is_some_and(|e| e == ext))
         .collect();
     v.sort();
     v
