@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import io
-import sys
 import time
 
 import numpy as np
@@ -72,7 +71,8 @@ def tessellate_frame(frame, backend: str = "cpu", samples: int = 8) -> bytes:
 
     scene = splinetess.Scene.from_tracks(
         frame["id"].to_numpy(),
-        frame[["x", "y"]].to_numpy(),
+        # pandas hands several columns over in Fortran order: the package reads C order.
+        np.ascontiguousarray(frame[["x", "y"]].to_numpy()),
         times=frame["t"].to_numpy(),
         kind="catmull-rom",
         ends="extend",
@@ -124,11 +124,8 @@ def run_single(in_url: str, out_url: str, backend: str = "cpu") -> int:
 def run_dask(in_url: str, out_url: str, client, backend: str = "cpu") -> int:
     """Every partition on the workers of ``client`` (a ``dask.distributed.Client``)."""
     if __name__ != "__main__":
-        # Imported (by a test, a notebook): ship these functions by value, so that the workers
-        # need not import this file.
-        import cloudpickle
-
-        cloudpickle.register_pickle_by_value(sys.modules[__name__])
+        # Imported (by a test, a notebook) as a module the workers lack: send them this file.
+        client.upload_file(__file__)
     files = partitions(in_url)
     futures = client.map(tessellate_file, files, targets(files, out_url), backend=backend,
                          pure=False)

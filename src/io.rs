@@ -405,6 +405,34 @@ impl<'w> VertexWriter<'w> {
         Ok(())
     }
 
+    /// Writes the vertices of the curves `prepared` holds (the CPU backend): chunks encoded on
+    /// every thread by [`crate::cpu::Prepared::stream`], written here in scene order as they
+    /// come, so the tessellation is never held whole.
+    pub fn write_prepared(&mut self, prepared: &crate::cpu::Prepared<'_>) -> std::io::Result<()> {
+        let encoder = self.encoder.clone();
+        // Written chunks' buffers go back to the threads: no fresh pages each.
+        let spare = std::sync::Mutex::new(Vec::<Vec<u8>>::new());
+        let spare = || {
+            spare
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+        };
+        prepared.stream(
+            |part| {
+                let mut bytes = spare().pop().unwrap_or_default();
+                let rows = part.rows();
+                encoder.encode(rows, part.first_curve as u32, &mut bytes)?;
+                Ok((bytes, rows.len(), part.curves_ended))
+            },
+            |(mut bytes, rows, curves)| {
+                self.write_encoded(&bytes, rows, curves)?;
+                bytes.clear();
+                spare().push(bytes);
+                Ok(())
+            },
+        )
+    }
+
     /// Curves written so far: the number the next part's first curve gets.
     pub fn curves(&self) -> u32 {
         self.curves

@@ -43,6 +43,11 @@ def _trailing(shape, what):
 def _from_ppoly(p, fields) -> Curve:
     x = np.asarray(p.x, dtype=np.float64)
     c = np.asarray(p.c, dtype=np.float64)
+    if len(x) > 1 and np.all(np.diff(x) >= 0):
+        # Empty intervals (PPoly.from_spline repeats the end knots) hold no piece.
+        keep = np.diff(x) > 0
+        x = np.concatenate([x[:-1][keep], x[-1:]])
+        c = c[:, keep]
     _check_order(x)
     _trailing(c.shape[2:], "coefficients")
     degree = c.shape[0] - 1

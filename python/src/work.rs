@@ -85,31 +85,7 @@ fn records(
             let rows = prepared.vertex_count();
             body.reserve_exact(rows * record);
             let mut out = VertexWriter::npy_records(&mut body, columns, rows);
-            let encoder = out.encoder().clone();
-            // Chunks encoded on every thread, appended here in scene order.
-            let spare = std::sync::Mutex::new(Vec::<Vec<u8>>::new());
-            let spare = || {
-                spare
-                    .lock()
-                    .unwrap_or_else(std::sync::PoisonError::into_inner)
-            };
-            prepared.stream(
-                |part| {
-                    let mut bytes = spare().pop().unwrap_or_default();
-                    let rows = part.rows();
-                    encoder
-                        .encode(rows, part.first_curve as u32, &mut bytes)
-                        .map_err(output::failed)?;
-                    Ok((bytes, rows.len(), part.curves_ended))
-                },
-                |(mut bytes, rows, ended)| {
-                    out.write_encoded(&bytes, rows, ended)
-                        .map_err(output::failed)?;
-                    bytes.clear();
-                    spare().push(bytes);
-                    Ok::<(), Error>(())
-                },
-            )?;
+            out.write_prepared(&prepared).map_err(output::failed)?;
             out.finish().map_err(output::failed)?;
             rows
         }

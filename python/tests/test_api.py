@@ -106,14 +106,15 @@ def test_render_is_the_cli_png(cli, tmp_path):
 def test_animate_frames_and_file(cli, tmp_path):
     c = splinetess.Curve("catmull-rom", [[0, 0], [1, 1], [2, 0], [3, 1]], ends="extend",
                          times=[0, 0.5, 1, 1.5], mover={"shape": "arrow"})
-    scene = splinetess.Scene([c], width=64, height=48)
+    text = splinetess.Scene([c], width=64, height=48).to_json()
+    scene = splinetess.Scene.from_json(text)
     frames = splinetess.animate(scene, fps=10)
     assert frames.shape == (16, 48, 64, 4) and frames.dtype == np.uint8
     assert not np.array_equal(frames[0], frames[-1])  # the mover moved
     gif = tmp_path / "a.gif"
     assert splinetess.animate(scene, fps=10, path=gif) is None
     path = tmp_path / "s.json"
-    path.write_text(scene.to_json())
+    path.write_text(text)
     cli("animate", path, "-o", tmp_path / "cli.gif", "--fps", "10")
     assert gif.read_bytes() == (tmp_path / "cli.gif").read_bytes()
 

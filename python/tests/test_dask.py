@@ -3,6 +3,7 @@ single-process run, partition by partition."""
 
 import importlib.util
 import pathlib
+import sys
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ EXAMPLE = pathlib.Path(__file__).resolve().parents[2] / "examples" / "dask_track
 def example():
     spec = importlib.util.spec_from_file_location("dask_tracks", EXAMPLE)
     module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
     spec.loader.exec_module(module)
     return module
 

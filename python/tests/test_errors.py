@@ -57,7 +57,7 @@ def test_kind_fields_and_counts_by_the_cli():
     refused(splinetess.Curve, "catmull-rom", GOOD, tensoin=0.5, match="did you mean `tension`")
     refused(splinetess.Curve, "bezier", GOOD[:3], match="needs at least")
     refused(splinetess.Curve, "linear", GOOD, times=[0, 1, 1, 2], match="times")
-    refused(splinetess.Curve, "linear", GOOD, color="#zz0000", match="color")
+    refused(splinetess.Curve, "linear", GOOD, color="#zz0000", match="bad colour")
     refused(splinetess.Scene, [splinetess.Curve("linear", GOOD)], width=0, match="width")
     refused(splinetess.Scene.from_json, '{"curves": [], "widht": 3}', match="did you mean `width`")
     refused(splinetess.Scene.from_json, "[1, 2]", match="must be a JSON object")

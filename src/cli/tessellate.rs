@@ -66,35 +66,11 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         Backend::Cpu => {
             let prepared = stages.run("plan", |_| cpu::try_prepare(&scene.curves, options))?;
             let rows = prepared.vertex_count();
-            // Chunks of curves tessellated and encoded on every thread, written here in
-            // order as they come: the tessellation is never held whole.
+            // Chunks of curves tessellated and encoded on every thread, written in order as
+            // they come: the tessellation is never held whole.
             let stage = "tessellate+write";
             write_vertex_file(&stages, stage, &dest, format, &columns, rows, |out| {
-                let encoder = out.encoder().clone();
-                // Written chunks' buffers go back to the threads: no fresh pages each.
-                let spare = std::sync::Mutex::new(Vec::<Vec<u8>>::new());
-                let spare = || {
-                    spare
-                        .lock()
-                        .unwrap_or_else(std::sync::PoisonError::into_inner)
-                };
-                prepared.stream(
-                    |part| {
-                        let mut bytes = spare().pop().unwrap_or_default();
-                        let rows = part.rows();
-                        encoder
-                            .encode(rows, part.first_curve as u32, &mut bytes)
-                            .map_err(output::failed)?;
-                        Ok((bytes, rows.len(), part.curves_ended))
-                    },
-                    |(mut bytes, rows, curves)| {
-                        out.write_encoded(&bytes, rows, curves)
-                            .map_err(output::failed)?;
-                        bytes.clear();
-                        spare().push(bytes);
-                        Ok(())
-                    },
-                )
+                out.write_prepared(&prepared).map_err(output::failed)
             })?;
             // The process ends next: freeing the curves and plans one allocation at a
             // time would cost 20 – 30 ms of the 100 000-curve scene for nothing.

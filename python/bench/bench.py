@@ -9,7 +9,7 @@
 3. the Dask example on a LocalCluster of 2 worker processes (one thread each) against one
    process using both cores, over 10⁵ tracks in 16 partitions.
 
-    python python/bench.py [--cli target/debug/splinetess] [--runs 5] [--skip dask]
+    python python/bench/bench.py [--cli target/debug/splinetess] [--runs 5] [--skip dask]
 
 Medians of ``--runs`` runs (Dask: ``--dask-runs``); every figure printed with its command.
 """
@@ -20,6 +20,7 @@ import argparse
 import importlib.util
 import os
 import pathlib
+import sys
 import statistics
 import subprocess
 import tempfile
@@ -29,7 +30,7 @@ import numpy as np
 
 import splinetess
 
-REPO = pathlib.Path(__file__).resolve().parents[1]
+REPO = pathlib.Path(__file__).resolve().parents[2]
 
 
 def median_time(fn, runs: int) -> float:
@@ -122,6 +123,7 @@ def bench_dask(runs: int, tmp: pathlib.Path) -> None:
     spec = importlib.util.spec_from_file_location("dask_tracks",
                                                   REPO / "examples" / "dask_tracks.py")
     example = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = example
     spec.loader.exec_module(example)
     data = tmp / "tracks"
     example.make_dataset(str(data), tracks=100_000, partitions=16)
