@@ -84,24 +84,39 @@ fn an_enormous_value_is_shown_as_its_first_80_characters() {
     let huge = "k".repeat(2_000_000);
     let curve =
         |fields: &str| format!(r#"{{"curves": [{{"points": [[0, 0], [1, 1]], {fields}}}]}}"#);
-    for (name, scene) in [
-        ("kind", curve(&format!(r#""kind": "{huge}""#))),
-        (
-            "ends",
-            curve(&format!(r#""kind": "linear", "ends": "{huge}""#)),
-        ),
-        ("field", curve(&format!(r#""kind": "linear", "{huge}": 1"#))),
-        (
-            "colour",
-            curve(&format!(r#""kind": "linear", "color": "{huge}""#)),
-        ),
-    ] {
+    let scenes = |value: &str| {
+        [
+            ("kind", curve(&format!(r#""kind": "{value}""#))),
+            (
+                "ends",
+                curve(&format!(r#""kind": "linear", "ends": "{value}""#)),
+            ),
+            (
+                "field",
+                curve(&format!(r#""kind": "linear", "{value}": 1"#)),
+            ),
+            (
+                "colour",
+                curve(&format!(r#""kind": "linear", "color": "{value}""#)),
+            ),
+        ]
+    };
+    let short = "k".repeat(80);
+    for ((name, scene), (_, plain)) in scenes(&huge).into_iter().zip(scenes(&short)) {
         let o = check(&format!("huge-{name}.json"), &scene);
         assert_eq!(o.status.code(), Some(2), "{name}");
         let out = stdout(&o);
         let head = &out[..out.len().min(500)];
         assert_eq!(out.lines().count(), 1, "{name}: {head}");
-        assert!(out.len() < 700, "{name}: {} bytes: {head}", out.len());
+        // As long as the line for an 80-character value (with its `…`s and a longer column
+        // number), whatever the value.
+        let o = check(&format!("huge-{name}.json"), &plain);
+        let limit = stdout(&o).len() + 2 * "…".len() + 8;
+        assert!(
+            out.len() <= limit,
+            "{name}: {} bytes, {limit} allowed: {head}",
+            out.len()
+        );
         assert!(
             out.contains(&format!("{}…", "k".repeat(80))),
             "{name}: {out}"
