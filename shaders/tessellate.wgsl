@@ -889,6 +889,32 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
         }
         return;
     }
+    if !want_s && !has(h, FRAMES) && has(h, TIMED) {
+        // Positions only on timed segments (knot spans, keyed curves): the same loop with the
+        // segment's (start, duration) read once, rational segments divided by w(u).
+        let step = 1.0 / f32(samples);
+        let at = h.control_base + seg * h.stride;
+        var start = control[at].w;
+        var duration = control[at + 1u].w;
+        if has(h, RATIONAL) {
+            let slot = control[at + RATIONAL_STRIDE - 1u];
+            start = slot.x;
+            duration = slot.y;
+        }
+        for (var k = 0u; k < samples; k++) {
+            let u = f32(k) * step;
+            var p = c.a0 + u * (c.a1 + u * (c.a2 + u * c.a3));
+            if is_rational(c) {
+                p = p / (c.w.x + u * (c.w.y + u * (c.w.z + u * c.w.w)));
+            }
+            vertices[first + k] = vec4<f32>(p, start + u * duration);
+        }
+        if last {
+            // As the general loop writes it: Horner at u = 1.
+            vertices[first + samples] = vec4<f32>(horner(c, 1.0).p, start + duration);
+        }
+        return;
+    }
     if !want_s && !has(h, FRAMES) && !has(h, TIMED) {
         // The common case, kept free of per-vertex branches and divisions: uniform samples,
         // positions only.

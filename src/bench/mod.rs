@@ -369,23 +369,36 @@ pub fn measure_all(
         ..cfg.clone()
     };
     rows.push(bench_gpu_e2e(gpu, &set, &e2e)?);
-    // With `--alpha`, the same points with uniform knots beside the kernel and end to end.
+    // With `--alpha`, the same points with uniform knots beside the kernel and end to end;
+    // with `--kind nurbs`, the same points as uniform Catmull-Rom curves.
+    let nurbs = cfg.kind == KindName::Nurbs;
     let uniform: Vec<Curve> = set
         .iter()
-        .map(|c| Curve {
-            alpha: 0.0,
-            ..c.clone()
+        .map(|c| {
+            if nurbs {
+                Curve {
+                    sampling: c.sampling,
+                    ..Curve::new(KindName::CatmullRom, Ends::Open, c.points.clone(), vec![])
+                }
+            } else {
+                Curve {
+                    alpha: 0.0,
+                    ..c.clone()
+                }
+            }
         })
         .collect();
     let flat = |c: &BenchConfig| BenchConfig {
         alpha: 0.0,
+        kind: if nurbs { KindName::CatmullRom } else { c.kind },
         ..c.clone()
     };
     let renamed = |mut m: Measurement| {
         m.path.push_str("-uniform");
         m
     };
-    if cfg.alpha != 0.0 {
+    let beside = cfg.alpha != 0.0 || nurbs;
+    if beside {
         rows.push(renamed(bench_gpu(gpu, &uniform, &flat(cfg))?));
         rows.push(renamed(bench_gpu_e2e(gpu, &uniform, &flat(&e2e))?));
     }
@@ -415,7 +428,7 @@ pub fn measure_all(
                     rows.extend(bench_cpu(&set, t, fast, &cpu_cfg));
                 }
             }
-            if cfg.alpha != 0.0 {
+            if beside {
                 for &t in &counts {
                     let m = bench_cpu(&uniform, t, true, &flat(&cpu_cfg));
                     rows.extend(m.into_iter().map(renamed));

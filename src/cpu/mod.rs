@@ -170,10 +170,20 @@ fn parts_by(
 
 /// Writes one plan's vertices into `out` (exactly `plan.vertex_count` long) in f32, the way the
 /// compute shader does for plain segments: `a = B·G` once per segment (in f64, rounded), then
-/// Horner's rule per sample. Plans that are not plain cubics go through the reference.
+/// Horner's rule per sample; timed segments (knot spans) take `t = start + u·duration` in f32,
+/// rational ones divide by `w(u)` (Horner too). Plans that are not cubics with uniform samples
+/// and parameter spacing go through the reference.
 pub(crate) fn fast_plan(plan: &Plan, out: &mut [Vertex]) {
-    let (Form::Cubic { basis, stride }, Samples::Uniform(s), Spacing::Parameter, None) =
-        (&plan.form, &plan.samples, plan.spacing, &plan.timing)
+    let (basis, stride, weights) = match &plan.form {
+        Form::Cubic { basis, stride } => (basis, *stride, None),
+        Form::Rational {
+            basis,
+            stride,
+            weights,
+        } => (basis, *stride, Some(weights)),
+        Form::Lagrange { .. } => (&crate::kind::HERMITE, 0, None),
+    };
+    let (Samples::Uniform(s), Spacing::Parameter, 1..) = (&plan.samples, plan.spacing, stride)
     else {
         let mut t = Tessellation::default();
         tessellate_plan(plan, &mut t, Options::default());
@@ -183,21 +193,38 @@ pub(crate) fn fast_plan(plan: &Plan, out: &mut [Vertex]) {
     let s = *s as usize;
     let step = 1.0 / s as f32;
     for seg in 0..plan.segments {
-        let a = crate::plan::coefficients(basis, *stride, &plan.control, seg).map(|c| c.as_vec3());
-        let base = seg as f32;
+        let a = crate::plan::coefficients(basis, stride, &plan.control, seg).map(|c| c.as_vec3());
+        let w = weights
+            .map(|w| crate::plan::weight_coefficients(basis, stride, w, seg).map(|c| c as f32));
+        let horner = |u: f32| {
+            let p = a[0] + u * (a[1] + u * (a[2] + u * a[3]));
+            match w {
+                Some(w) => p / (w[0] + u * (w[1] + u * (w[2] + u * w[3]))),
+                None => p,
+            }
+        };
+        let (base, span) = match &plan.timing {
+            Some(t) => (t[seg][0] as f32, t[seg][1] as f32),
+            None => (seg as f32, 1.0),
+        };
         let row = &mut out[seg * s..];
         for (k, v) in row.iter_mut().take(s).enumerate() {
             let u = k as f32 * step;
-            let p = a[0] + u * (a[1] + u * (a[2] + u * a[3]));
             *v = Vertex {
-                position: p.into(),
-                param: base + u,
+                position: horner(u).into(),
+                param: base + u * span,
             };
         }
         if seg + 1 == plan.segments {
+            // The shader's final vertex: the sum of the coefficients, or for timed segments
+            // Horner at u = 1 (as its general loop writes it).
+            let position = match plan.timing {
+                Some(_) => horner(1.0),
+                None => a[0] + a[1] + a[2] + a[3],
+            };
             out[seg * s + s] = Vertex {
-                position: (a[0] + a[1] + a[2] + a[3]).into(),
-                param: base + 1.0,
+                position: position.into(),
+                param: base + span,
             };
         }
     }
