@@ -528,6 +528,16 @@ fn length_before(h: CurveHeader, g: u32) -> f32 {
     return s;
 }
 
+// (start, duration) of a timed segment: per-segment Hermite data carries them in the w of its
+// first two control values, rational segments in their fifth value.
+fn segment_time(h: CurveHeader, seg: u32) -> vec2<f32> {
+    let at = h.control_base + seg * h.stride;
+    if has(h, RATIONAL) {
+        return control[at + RATIONAL_STRIDE - 1u].xy;
+    }
+    return vec2<f32>(control[at].w, control[at + 1u].w);
+}
+
 // Writes vertex `index` (absolute) of curve `h` from the evaluation of segment `seg` at u.
 fn emit(h: CurveHeader, seg: u32, u: f32, index: u32, e: Eval, s: f32) {
     var param = f32(seg) + u;
@@ -536,14 +546,9 @@ fn emit(h: CurveHeader, seg: u32, u: f32, index: u32, e: Eval, s: f32) {
     if has(h, TIMED) {
         // Per-segment Hermite data carries (start time, duration) in the w of its first two
         // control values; derivatives become d/dt = (d/du) / duration.
-        let w = h.control_base + seg * h.stride;
-        var start = control[w].w;
-        var duration = control[w + 1u].w;
-        if has(h, RATIONAL) {
-            let slot = control[w + RATIONAL_STRIDE - 1u];
-            start = slot.x;
-            duration = slot.y;
-        }
+        let time = segment_time(h, seg);
+        let start = time.x;
+        let duration = time.y;
         param = start + u * duration;
         d1 = d1 / duration;
         d2 = d2 / (duration * duration);
@@ -893,14 +898,9 @@ fn tessellate(@builtin(global_invocation_id) gid: vec3<u32>,
         // Positions only on timed segments (knot spans, keyed curves): the same loop with the
         // segment's (start, duration) read once, rational segments divided by w(u).
         let step = 1.0 / f32(samples);
-        let at = h.control_base + seg * h.stride;
-        var start = control[at].w;
-        var duration = control[at + 1u].w;
-        if has(h, RATIONAL) {
-            let slot = control[at + RATIONAL_STRIDE - 1u];
-            start = slot.x;
-            duration = slot.y;
-        }
+        let time = segment_time(h, seg);
+        let start = time.x;
+        let duration = time.y;
         for (var k = 0u; k < samples; k++) {
             let u = f32(k) * step;
             var p = c.a0 + u * (c.a1 + u * (c.a2 + u * c.a3));

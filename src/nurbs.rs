@@ -187,20 +187,26 @@ pub fn spans(nurbs: &Nurbs, points: &[DVec3], closed: bool) -> Vec<Span> {
     out
 }
 
-/// The values `N_{i,k}(t)` of every blending function of a knot vector `t` (Cox–de Boor, with
-/// `0/0 = 0`); at the last knot of the domain the last non-empty span's values (right end
-/// included).
+/// The values `N_{i,k}(x)` of every blending function of a knot vector `t` (Cox–de Boor, with
+/// `0/0 = 0`), also outside the domain: the degree-0 function of the span holding `x`
+/// (`τ_j ≤ x < τ_{j+1}`; at the domain's end `τ_m` its last span, beyond the last knot the last
+/// non-empty one) raised `k` times.
 pub fn basis_functions(t: &[f64], k: usize, x: f64) -> Vec<f64> {
     let count = t.len() - k - 1;
-    // The span holding x: the last j with τ_j ≤ x < τ_{j+1}, or the last non-empty one.
-    let last = (k..count).rev().find(|&j| t[j + 1] > t[j]).unwrap_or(k);
-    let j = (k..count)
-        .find(|&j| t[j] <= x && x < t[j + 1])
-        .unwrap_or(last);
+    let non_empty = |j: &usize| t[j + 1] > t[*j];
+    let last = (0..t.len() - 1).rev().find(non_empty).unwrap_or(0);
+    let j = if x == t[count] {
+        // The domain's end: its last span (the left limit), so that they sum to one there.
+        (k..count).rev().find(non_empty).unwrap_or(last)
+    } else {
+        (0..t.len() - 1)
+            .find(|&j| t[j] <= x && x < t[j + 1])
+            .unwrap_or(last)
+    };
     let mut n = vec![0.0; t.len() - 1];
     n[j] = 1.0;
     for r in 1..=k {
-        for i in j.saturating_sub(r)..=j {
+        for i in 0..t.len() - 1 - r {
             let left = if t[i + r] > t[i] {
                 (x - t[i]) / (t[i + r] - t[i]) * n[i]
             } else {

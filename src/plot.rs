@@ -94,7 +94,7 @@ pub fn nurbs_functions(nurbs: &crate::nurbs::Nurbs) -> Vec<Vec<[f64; 2]>> {
             // Just inside the span at its ends: the right end belongs to the next span.
             let f = (q as f64 / per as f64).clamp(1e-9, 1.0 - 1e-9);
             let x = w[0] + f * (w[1] - w[0]);
-            for (o, v) in out.iter_mut().zip(full_basis(t, k, x)) {
+            for (o, v) in out.iter_mut().zip(crate::nurbs::basis_functions(t, k, x)) {
                 o.push([x, v]);
             }
         }
@@ -102,48 +102,20 @@ pub fn nurbs_functions(nurbs: &crate::nurbs::Nurbs) -> Vec<Vec<[f64; 2]>> {
     out
 }
 
-/// Every `N_{i,k}(x)` of knots `t`, also outside the domain `[τ_k, τ_m]` (where
-/// [`crate::nurbs::basis_functions`] would pick the domain's end span): the degree-0 functions
-/// of the span holding `x` raised by Cox–de Boor.
-fn full_basis(t: &[f64], k: usize, x: f64) -> Vec<f64> {
-    let count = t.len() - k - 1;
-    let mut n: Vec<f64> = t
-        .windows(2)
-        .map(|w| f64::from(u8::from(w[0] <= x && x < w[1])))
-        .collect();
-    for r in 1..=k {
-        for i in 0..t.len() - 1 - r {
-            let left = if t[i + r] > t[i] {
-                (x - t[i]) / (t[i + r] - t[i]) * n[i]
-            } else {
-                0.0
-            };
-            let right = if t[i + r + 1] > t[i + 1] {
-                (t[i + r + 1] - x) / (t[i + r + 1] - t[i + 1]) * n[i + 1]
-            } else {
-                0.0
-            };
-            n[i] = left + right;
-        }
-    }
-    n.truncate(count);
-    n
-}
-
 /// The blending functions of a NURBS knot vector over its knots (`splinetess plot-basis
 /// nurbs`): [`nurbs_functions`], with ticks at the distinct knots and a title naming the
-/// degree and the knots.
+/// degree and the number of knots.
 pub fn nurbs_basis_figure(nurbs: &crate::nurbs::Nurbs, width: u32, height: u32) -> Figure {
     let functions = nurbs_functions(nurbs);
     let t = &nurbs.knots;
     let mut distinct = t.clone();
     distinct.dedup();
-    let knots: Vec<String> = t.iter().map(|x| format!("{x}")).collect();
     let title = format!(
-        "nurbs, degree {}: blending functions N0 … N{} of knots [{}]",
+        "nurbs, degree {}: blending functions N{} … N{} over {} knots",
         nurbs.degree,
-        functions.len() - 1,
-        knots.join(", ")
+        subscript(0),
+        subscript(functions.len() - 1),
+        t.len()
     );
     let span = t[t.len() - 1] - t[0];
     let step = nice_step(span, 8.0);

@@ -164,6 +164,17 @@ impl Velocity<'_> {
     }
 }
 
+/// `b_j(u) = Σ_k B[k][j] u^k` and its first two derivatives.
+#[inline(always)]
+fn blending(basis: &crate::kind::Basis, j: usize, u: f64) -> [f64; 3] {
+    let b = |k: usize| basis[k][j];
+    [
+        b(0) + u * b(1) + u * u * b(2) + u * u * u * b(3),
+        b(1) + 2.0 * u * b(2) + 3.0 * u * u * b(3),
+        2.0 * b(2) + 6.0 * u * b(3),
+    ]
+}
+
 /// Gauss-Legendre nodes and weights on [−1, 1], 5 points.
 const GL5: [(f64, f64); 5] = [
     (0.0, 0.568_888_888_888_888_9),
@@ -219,11 +230,7 @@ impl<'a> Evaluator<'a> {
                         .get(seg * stride + j)
                         .copied()
                         .unwrap_or(DVec3::ZERO);
-                    // b_j(u) = Σ_k B[k][j] u^k and its derivatives.
-                    let b = |k: usize| basis[k][j];
-                    let bj = b(0) + u * b(1) + u * u * b(2) + u * u * u * b(3);
-                    let dbj = b(1) + 2.0 * u * b(2) + 3.0 * u * u * b(3);
-                    let ddbj = 2.0 * b(2) + 6.0 * u * b(3);
+                    let [bj, dbj, ddbj] = blending(basis, j, u);
                     p += bj * g;
                     d1 += dbj * g;
                     d2 += ddbj * g;
@@ -242,10 +249,7 @@ impl<'a> Evaluator<'a> {
                     let at = seg * stride + j;
                     let g = self.plan.control.get(at).copied().unwrap_or(DVec3::ZERO);
                     let gw = weights.get(at).copied().unwrap_or(0.0);
-                    let b = |k: usize| basis[k][j];
-                    let bj = b(0) + u * b(1) + u * u * b(2) + u * u * u * b(3);
-                    let dbj = b(1) + 2.0 * u * b(2) + 3.0 * u * u * b(3);
-                    let ddbj = 2.0 * b(2) + 6.0 * u * b(3);
+                    let [bj, dbj, ddbj] = blending(basis, j, u);
                     n += bj * g;
                     dn += dbj * g;
                     ddn += ddbj * g;

@@ -56,19 +56,23 @@ impl CurveSpec {
             .enumerate()
             .map(|(i, p)| vec3(curve, "point", i, p))
             .collect::<Result<Vec<_>, _>>()?;
-        let step = crate::origin::position_step(kind);
-        let positions = || points.iter().step_by(step);
-        let origin = crate::origin::origin_of_every(&points, step);
-        let extent = positions()
-            .map(|p| (*p - origin).abs().max_element())
-            .fold(0.0, f64::max);
-        if extent > MAX_COORDINATE {
-            return Err(SceneError::TooWide {
-                curve,
-                extent,
-                max: MAX_COORDINATE,
-            });
-        }
+        // The positions' largest distance from their origin, at most MAX_COORDINATE.
+        let within = |points: &[glam::DVec3]| {
+            let step = crate::origin::position_step(kind);
+            let origin = crate::origin::origin_of_every(points, step);
+            let extent = (points.iter().step_by(step))
+                .map(|p| (*p - origin).abs().max_element())
+                .fold(0.0, f64::max);
+            if extent > MAX_COORDINATE {
+                return Err(SceneError::TooWide {
+                    curve,
+                    extent,
+                    max: MAX_COORDINATE,
+                });
+            }
+            Ok(())
+        };
+        within(&points)?;
         let n = points.len();
         let ends = self.ends.unwrap_or(kind.ends()[0]);
         if !kind.ends().contains(&ends) {
@@ -193,18 +197,8 @@ impl CurveSpec {
         };
         let nurbs = self.nurbs(curve, ends, &mut points)?;
         if nurbs.is_some() {
-            let origin = crate::origin::origin_of_every(&points, 1);
-            let extent = points
-                .iter()
-                .map(|p| (*p - origin).abs().max_element())
-                .fold(0.0, f64::max);
-            if extent > MAX_COORDINATE {
-                return Err(SceneError::TooWide {
-                    curve,
-                    extent,
-                    max: MAX_COORDINATE,
-                });
-            }
+            // Pre-weighted points were divided by their weights.
+            within(&points)?;
         }
         let alpha = match self.alpha {
             None => 0.0,
