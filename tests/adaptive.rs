@@ -13,7 +13,7 @@ use splinetess::random::Rng;
 use splinetess::scene::{Curve, Sampling};
 use splinetess::Tessellation;
 
-use common::gpus;
+use common::serial_gpus;
 
 /// Samples the formula asks for, from the curve's own derivatives: `a₂ = f″(0)/2`,
 /// `a₃ = (f″(1) − f″(0))/6`, `M = max(|a₂|/3, |a₂/3 + a₃|)`, `n = ⌈√(0.75·M/tol)⌉`.
@@ -96,7 +96,8 @@ fn polylines_stay_within_the_tolerance() {
         }
         let curves: Vec<Curve> = (0..40).map(|_| random_adaptive(&mut rng, kind)).collect();
         let mut outputs: Vec<(&str, Tessellation)> = vec![("cpu", cpu::tessellate(&curves))];
-        for (name, g) in gpus() {
+        let (_gl, all) = serial_gpus();
+        for (name, g) in all {
             outputs.push((name, g.tessellate(&curves).unwrap()));
         }
         for (path, t) in &outputs {
@@ -130,7 +131,8 @@ fn the_scan_places_a_large_mixed_batch() {
         })
         .collect();
     let reference = cpu::tessellate(&curves);
-    for (path, g) in gpus() {
+    let (_gl, all) = serial_gpus();
+    for (path, g) in all {
         let t = g.tessellate(&curves).unwrap();
         // Ranges tile the output in curve order.
         assert_eq!(t.ranges[0].start, 0);

@@ -13,7 +13,7 @@ use splinetess::scene::{Curve, Sampling, Spacing};
 use splinetess::vertex::Options;
 use splinetess::{cpu, Gpu, Scene, Tessellation};
 
-use common::{golden_rule, gpus};
+use common::{golden_rule, serial_gpus};
 
 fn render(gpu: &Gpu, json: &str) -> (RgbaImage, [u8; 4]) {
     let scene = common::scene(json);
@@ -50,7 +50,7 @@ fn shifted_circle(cx: f64, cy: f64, dx: f64) -> String {
 
 #[test]
 fn a_circle_at_utm_coordinates_renders_as_at_the_origin() {
-    let all = gpus();
+    let (_gl, all) = serial_gpus();
     assert!(!all.is_empty() || std::env::var_os("CI").is_none());
     for (name, gpu) in all {
         let (near, bg) = render(gpu, &circle(0.0, 0.0));
@@ -114,7 +114,7 @@ fn helix(centre: DVec3) -> String {
 
 #[test]
 fn a_helix_at_ecef_coordinates_renders_as_at_the_origin() {
-    let all = gpus();
+    let (_gl, all) = serial_gpus();
     assert!(!all.is_empty() || std::env::var_os("CI").is_none());
     for (name, gpu) in all {
         let (near, bg) = render(gpu, &helix(DVec3::ZERO));
@@ -263,7 +263,8 @@ fn translated_curves_tessellate_to_the_same_curves_plus_the_offset() {
                 );
             }
         }
-        for (name, gpu) in gpus() {
+        let (_gl, all) = serial_gpus();
+        for (name, gpu) in all {
             let a = gpu.tessellate_with(&near, options).unwrap();
             let b = gpu.tessellate_with(&far, options).unwrap();
             assert_translated(&far, &reference, &b, offset, name);
@@ -392,7 +393,8 @@ fn a_track_of_a_million_points_is_one_curve() {
                 assert!((d - step).abs() <= 1e-3 * step + 2.0 * ulp, "{d} vs {step}");
             }
         }
-        for (name, gpu) in gpus() {
+        let (_gl, all) = serial_gpus();
+        for (name, gpu) in all {
             let g = gpu.tessellate_with(&curve, options).unwrap();
             assert_eq!(g.vertices.len(), verts, "{name}");
             // Parameter spacing: the same points within f32 rounding of the track's size. Arc

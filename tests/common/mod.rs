@@ -292,6 +292,18 @@ pub fn gpus() -> Vec<(&'static str, &'static Gpu)> {
     v
 }
 
+/// [`gpus`] for one test at a time: wgpu's GL backend times out (and panics) when a thread
+/// waits more than 6 s for the one GL context, which a loaded machine's long GL call can
+/// exceed; tests that use the GL backend hold this guard while they do.
+pub fn serial_gpus() -> (
+    std::sync::MutexGuard<'static, ()>,
+    Vec<(&'static str, &'static Gpu)>,
+) {
+    static GL_USERS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let guard = GL_USERS.lock().unwrap_or_else(|e| e.into_inner());
+    (guard, gpus())
+}
+
 /// A random valid curve of `kind` with `ends` (points in [-50, 50]²).
 pub fn curve_with(rng: &mut Rng, kind: KindName, ends: Ends) -> Curve {
     loop {
