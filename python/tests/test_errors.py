@@ -86,7 +86,7 @@ def test_load_errors(tmp_path):
     scene = tmp_path / "s.json"
     scene.write_text('{"curves": []}')
     refused(splinetess.load, scene, kind="natural", match="import options")
-    refused(splinetess.load, scene, from_="svg", match="unknown format `svg`")
+    refused(splinetess.load, scene, from_="shp", match="unknown format `shp`")
     table = tmp_path / "t.csv"
     table.write_text("id,x,y\na,0,0\na,1,1\n")
     refused(splinetess.load, table, speedup=-1, match="--speedup must be a positive number")

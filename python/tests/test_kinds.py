@@ -48,6 +48,10 @@ def curves_of(kind):
                 C(kind, pts(5, 3), ends="closed", times=[0, 1, 2, 4, 5, 6])]
     if kind == "lagrange":
         return [C(kind, pts(5), samples=8), C(kind, pts(7, 3), samples=6)]
+    if kind == "nurbs":
+        return [C(kind, pts(6)),
+                C(kind, pts(5, 3), degree=2, knots=[0, 0, 0, 1, 2, 3, 3, 3],
+                  weights=[1, 0.5, 2, 1, 0.7], samples=6)]
     raise AssertionError(f"no curves for {kind}")
 
 
