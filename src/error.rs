@@ -263,7 +263,7 @@ pub enum SceneError {
         previous: f64,
     },
     /// A knot repeated more often than a curve of the degree allows.
-    #[error("curve {curve}: knot {value} appears {times} times from knots[{index}]; a degree-{degree} curve allows it at most {max} times (degree + 1 at the ends of its domain, degree inside it, where degree + 1 would break the curve in two)")]
+    #[error("curve {curve}: knot {value} appears {times} times from knots[{index}]; a degree-{degree} curve allows a multiplicity of at most {max} (degree + 1 at the ends of its domain, degree inside it, where degree + 1 would break the curve in two)")]
     KnotMultiplicity {
         /// Curve index.
         curve: usize,

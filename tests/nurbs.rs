@@ -549,7 +549,7 @@ fn check_names_the_mistake() {
         ),
         (
             r#"{"kind": "nurbs", "degree": 1, "points": [[0,0],[1,1],[2,0],[3,3]], "knots": [0,0,1,1,2,2]}"#,
-            "knot 1 appears 2 times from knots[2]; a degree-1 curve allows it at most 1 times",
+            "knot 1 appears 2 times from knots[2]; a degree-1 curve allows a multiplicity of at most 1",
             "curves[0].knots[2]",
         ),
         (
