@@ -400,6 +400,14 @@ pub enum SceneError {
         /// What is wrong.
         why: String,
     },
+    /// A mover's facing that cannot turn it.
+    #[error("curve {curve}: mover.facing: {why}")]
+    Facing {
+        /// Curve index.
+        curve: usize,
+        /// What is wrong.
+        why: String,
+    },
     /// A camera that cannot form a view.
     #[error("camera: {0}")]
     Camera(String),

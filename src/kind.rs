@@ -129,12 +129,14 @@ impl KindName {
         }
     }
 
-    /// Whether `times` (non-uniform keyframe times) apply: the interpolating cubic kinds and
-    /// `linear` (a polyline keyed in time, each segment at constant velocity).
+    /// Whether `times` (non-uniform keyframe times) apply: the interpolating cubic kinds,
+    /// `linear` (a polyline keyed in time, each segment at constant velocity) and `bezier` (one
+    /// time per joint: the keyed Bézier paths of animation tools).
     pub fn takes_times(self) -> bool {
         matches!(
             self,
             KindName::Linear
+                | KindName::Bezier
                 | KindName::Hermite
                 | KindName::Cardinal
                 | KindName::CatmullRom

@@ -574,14 +574,19 @@ impl Plan {
             KindName::Nurbs => nurbs_form(c),
             _ => {
                 let kind = crate::kind::matrix_kind(c.kind, &c.tcb, c.alpha);
+                let segments = kind.segments(n, c.ends);
+                // Only `bezier` reaches here with times: segment i from joint time t_i to
+                // t_{i+1}.
+                let timing =
+                    times.map(|t| (0..segments).map(|i| [t[i], t[i + 1] - t[i]]).collect());
                 (
                     Form::Cubic {
                         basis: kind.basis(),
                         stride: kind.stride(),
                     },
                     control_array(&kind, c.ends, &c.points, &c.tangents),
-                    kind.segments(n, c.ends),
-                    None,
+                    segments,
+                    timing,
                 )
             }
         };

@@ -110,8 +110,12 @@ pub fn random_curve(rng: &mut Rng, kind: KindName, centre: [f64; 2], spread: f64
         spec.start_tangent = Some(vector(rng, 2.0 * spread).into());
         spec.end_tangent = Some(vector(rng, 2.0 * spread).into());
     }
-    // Linear took times later: left out, so that every seed still gives the same scene.
-    if kind.takes_times() && kind != KindName::Linear && rng.int(0, 2) == 0 {
+    // Linear and bezier took times later: left out, so that every seed still gives the same
+    // scene.
+    if kind.takes_times()
+        && !matches!(kind, KindName::Linear | KindName::Bezier)
+        && rng.int(0, 2) == 0
+    {
         let mut t = 0.0;
         let count = if closed { n + 1 } else { n };
         spec.times = Some(

@@ -106,6 +106,21 @@ fn random_full(rng: &mut Rng, kind: splinetess::KindName, ends: splinetess::Ends
         if spec.ends != Some(ends) {
             continue;
         }
+        // Random scenes keep bezier untimed (their seeds' scenes stay as they were): key some
+        // at their joints here.
+        if kind == splinetess::KindName::Bezier && rng.int(0, 1) == 0 {
+            // Open: 3k + 1 points, closed: 3k; either way k segments, k + 1 joints.
+            let joints = spec.points.len() / 3 + 1;
+            let mut t = 0.0;
+            spec.times = Some(
+                (0..joints)
+                    .map(|_| {
+                        t += rng.range(0.3, 3.0);
+                        t
+                    })
+                    .collect(),
+            );
+        }
         match rng.int(0, 3) {
             0 => {
                 spec.samples_per_segment = None;

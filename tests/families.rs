@@ -603,3 +603,90 @@ fn check_names_alpha_mistakes() {
     let o = run(["render", one.to_str().unwrap(), "-o", "-"]);
     assert_error(&o, 2, "curve 0: alpha must be a number in [0, 1]");
 }
+
+/// A Bézier keyed at its joints: segment k runs from `t_k` to `t_{k+1}`, `u = (t − t_k)/Δ_k`,
+/// position the Bernstein form `Σ B_i³(u)·P_{3k+i}`, velocity `dB/du / Δ_k`; the count of times
+/// is the joints', and the GPU computes the same.
+#[test]
+fn bezier_times_key_the_joints() {
+    let mut rng = Rng::new(77);
+    let bern = |p: &[DVec3], u: f64| {
+        let v = 1.0 - u;
+        let pos =
+            p[0] * v * v * v + p[1] * 3.0 * v * v * u + p[2] * 3.0 * v * u * u + p[3] * u * u * u;
+        let d =
+            (p[1] - p[0]) * 3.0 * v * v + (p[2] - p[1]) * 6.0 * v * u + (p[3] - p[2]) * 3.0 * u * u;
+        (pos, d)
+    };
+    let mut curves = Vec::new();
+    for closed in [false, true] {
+        for _ in 0..20 {
+            let segs = rng.int(1, 5);
+            let n = if closed { 3 * segs } else { 3 * segs + 1 };
+            let points = uneven_points(&mut rng, n, false);
+            let mut spec = CurveSpec::new(KindName::Bezier, points.iter().copied());
+            spec.ends = Some(if closed { Ends::Closed } else { Ends::Open });
+            spec.samples_per_segment = Some(8);
+            let mut t = rng.range(-2.0, 2.0);
+            let times: Vec<f64> = (0..=segs)
+                .map(|_| {
+                    t += rng.range(0.1, 4.0);
+                    t
+                })
+                .collect();
+            // One time per point is refused with the joints' count.
+            let mut wrong = spec.clone();
+            wrong.times = Some((0..n).map(|i| i as f64).collect());
+            let e = wrong.validate(0).unwrap_err().to_string();
+            assert!(e.contains(&format!("needs {} entries", segs + 1)), "{e}");
+            spec.times = Some(times.clone());
+            let c = spec.validate(0).unwrap();
+            let tess = cpu::tessellate_with(std::slice::from_ref(&c), Options { extras: true });
+            let p: Vec<DVec3> = (0..=3 * segs).map(|i| DVec3::from(points[i % n])).collect();
+            let size = p.iter().map(|q| q.length()).fold(1.0, f64::max);
+            for k in 0..segs {
+                let dt = times[k + 1] - times[k];
+                // A joint's vertex starts the next segment (a Bézier's velocity may jump there).
+                let last = if k + 1 == segs { 8 } else { 7 };
+                for j in 0..=last {
+                    let u = j as f64 / 8.0;
+                    let (want, d) = bern(&p[3 * k..3 * k + 4], u);
+                    let v = k * 8 + j;
+                    assert!(
+                        (tess.position(0, v) - want).length() < 1e-5 * size,
+                        "{k} {j}"
+                    );
+                    let got = DVec3::from(tess.curve_extras(0)[v].velocity.map(f64::from));
+                    let want_v = d / dt;
+                    assert!(
+                        (got - want_v).length() < 1e-4 * want_v.length().max(1.0),
+                        "{got} vs {want_v}"
+                    );
+                    // The mover at the time of this vertex is there.
+                    let m = splinetess::anim::at(&c, times[k] + u * dt);
+                    assert!((m.position - want).length() < 1e-9 * size);
+                }
+            }
+            curves.push(c);
+        }
+    }
+    if let Some(gpu) = common::gpu() {
+        let g = gpu
+            .tessellate_with(&curves, Options { extras: true })
+            .unwrap();
+        let c = cpu::tessellate_with(&curves, Options { extras: true });
+        assert_eq!(g.ranges, c.ranges);
+        for i in 0..curves.len() {
+            for k in 0..c.curve(i).len() {
+                assert!((g.position(i, k) - c.position(i, k)).length() < 1e-5 * 30.0);
+            }
+            for (a, b) in g.curve_extras(i).iter().zip(c.curve_extras(i)) {
+                let (a, b) = (
+                    DVec3::from(a.velocity.map(f64::from)),
+                    DVec3::from(b.velocity.map(f64::from)),
+                );
+                assert!((a - b).length() < 1e-4 * b.length().max(1.0), "{a} vs {b}");
+            }
+        }
+    }
+}

@@ -7,6 +7,7 @@ mod common;
 
 use common::*;
 use glam::{DMat3, DMat4, DQuat, DVec3};
+use splinetess::scene::ColorSpec;
 use splinetess::Scene;
 use std::path::{Path, PathBuf};
 
@@ -397,37 +398,58 @@ fn channels() -> Vec<Channel> {
     ]
 }
 
+/// A rotation channel of node `node`: per key a quaternion `[x, y, z, w]` (CUBICSPLINE: three).
+struct Rotation {
+    mode: &'static str,
+    node: usize,
+    keys: Vec<f32>,
+    values: Vec<[f32; 4]>,
+}
+
 /// A glTF of three child nodes under a translated, rotated, scaled parent, one channel each
 /// (LINEAR, STEP, CUBICSPLINE): the JSON (buffer `uri`, or none for a GLB) and the buffer.
 fn gltf_json(channels: &[Channel], uri: Option<&str>) -> (String, Vec<u8>) {
+    gltf_json_with(channels, &[], uri)
+}
+
+/// [`gltf_json`] with rotation channels beside the translations.
+fn gltf_json_with(
+    channels: &[Channel],
+    rotations: &[Rotation],
+    uri: Option<&str>,
+) -> (String, Vec<u8>) {
     let mut bin = Vec::new();
     let (mut views, mut accessors, mut samplers, mut chans) = (vec![], vec![], vec![], vec![]);
-    for (i, c) in channels.iter().enumerate() {
+    let all = channels
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let values: Vec<f32> = c.values.iter().flatten().copied().collect();
+            (c.mode, i + 1, "translation", &c.keys, values, "VEC3")
+        })
+        .chain(rotations.iter().map(|r| {
+            let values: Vec<f32> = r.values.iter().flatten().copied().collect();
+            (r.mode, r.node, "rotation", &r.keys, values, "VEC4")
+        }))
+        .collect::<Vec<_>>();
+    for (i, (mode, node, path, keys, values, vec)) in all.iter().enumerate() {
+        let per = if *vec == "VEC4" { 4 } else { 3 };
         for (data, ty, count) in [
             (
-                c.keys
-                    .iter()
+                keys.iter()
                     .flat_map(|k| k.to_le_bytes())
                     .collect::<Vec<u8>>(),
                 "SCALAR",
-                c.keys.len(),
+                keys.len(),
             ),
             (
-                c.values
-                    .iter()
-                    .flatten()
-                    .flat_map(|k| k.to_le_bytes())
-                    .collect(),
-                "VEC3",
-                c.values.len(),
+                values.iter().flat_map(|k| k.to_le_bytes()).collect(),
+                *vec,
+                values.len() / per,
             ),
         ] {
             let extra = if ty == "SCALAR" {
-                format!(
-                    r#","min":[{}],"max":[{}]"#,
-                    c.keys[0],
-                    c.keys[c.keys.len() - 1]
-                )
+                format!(r#","min":[{}],"max":[{}]"#, keys[0], keys[keys.len() - 1])
             } else {
                 String::new()
             };
@@ -443,14 +465,12 @@ fn gltf_json(channels: &[Channel], uri: Option<&str>) -> (String, Vec<u8>) {
             bin.extend(data);
         }
         samplers.push(format!(
-            r#"{{"input":{},"output":{},"interpolation":"{}"}}"#,
+            r#"{{"input":{},"output":{},"interpolation":"{mode}"}}"#,
             2 * i,
             2 * i + 1,
-            c.mode
         ));
         chans.push(format!(
-            r#"{{"sampler":{i},"target":{{"node":{},"path":"translation"}}}}"#,
-            i + 1
+            r#"{{"sampler":{i},"target":{{"node":{node},"path":"{path}"}}}}"#
         ));
     }
     let buffer = match uri {
@@ -507,13 +527,14 @@ fn check_gltf_file(file: &Path) {
     let chans = channels();
     let rows = tessellate(file, &["--samples", "4"]);
     let scene = import(file, &[]);
-    // LINEAR, STEP, then CUBICSPLINE in two runs (split at key 2).
+    // LINEAR, STEP, then CUBICSPLINE as one Bézier keyed at its joints (its tangents jump at
+    // key 2).
     let kinds: Vec<_> = scene.curves.iter().map(|c| c.kind.to_string()).collect();
-    assert_eq!(kinds, ["linear", "linear", "hermite", "hermite"]);
-    assert_eq!(scene.curves[3].label.as_deref(), Some("cubic"));
+    assert_eq!(kinds, ["linear", "linear", "bezier"]);
+    assert_eq!(scene.curves[2].label.as_deref(), Some("cubic"));
     let w = parent();
     for (curve, spec) in scene.curves.iter().enumerate() {
-        let ch = &chans[curve.min(2)];
+        let ch = &chans[curve];
         let keys: Vec<f64> = ch.keys.iter().map(|k| f64::from(*k)).collect();
         let times = spec.times.as_ref().unwrap();
         let verts: Vec<DVec3> = rows
@@ -579,6 +600,356 @@ fn gltf_linear_step_cubicspline_follow_the_gltf_rule() {
     let (json, bin) = gltf_json(&channels(), None);
     std::fs::write(dir.join("anim.glb"), glb(&json, &bin)).unwrap();
     check_gltf_file(&dir.join("anim.glb"));
+}
+
+/// `v` turned by the unit quaternion `q = [x, y, z, w]`: `v + 2w(q⃗×v) + 2q⃗×(q⃗×v)`.
+fn rotate(q: [f64; 4], v: DVec3) -> DVec3 {
+    let r = DVec3::new(q[0], q[1], q[2]);
+    v + 2.0 * q[3] * r.cross(v) + 2.0 * r.cross(r.cross(v))
+}
+
+fn unit(q: [f64; 4]) -> [f64; 4] {
+    let l = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+    q.map(|x| x / l)
+}
+
+/// The glTF rule of a rotation channel at time `t` in f64: slerp along the shorter arc
+/// (`LINEAR`), the key's value (`STEP`), the normalised Hermite of the components
+/// (`CUBICSPLINE`); held before the first key and after the last.
+fn rotation_rule(mode: &str, keys: &[f64], values: &[[f32; 4]], t: f64) -> [f64; 4] {
+    let cubic = mode == "CUBICSPLINE";
+    let v = |i: usize| values[if cubic { 3 * i + 1 } else { i }].map(f64::from);
+    let n = keys.len();
+    if t <= keys[0] {
+        return unit(v(0));
+    }
+    if t >= keys[n - 1] {
+        return unit(v(n - 1));
+    }
+    let k = keys.partition_point(|x| *x <= t) - 1;
+    let dt = keys[k + 1] - keys[k];
+    let u = (t - keys[k]) / dt;
+    let (a, mut b) = (unit(v(k)), unit(v(k + 1)));
+    match mode {
+        "STEP" => a,
+        "LINEAR" => {
+            let mut d: f64 = (0..4).map(|i| a[i] * b[i]).sum();
+            if d < 0.0 {
+                b = b.map(|x| -x);
+                d = -d;
+            }
+            let th = d.min(1.0).acos();
+            if th < 1e-9 {
+                return a;
+            }
+            let (wa, wb) = (((1.0 - u) * th).sin() / th.sin(), (u * th).sin() / th.sin());
+            unit([0, 1, 2, 3].map(|i| wa * a[i] + wb * b[i]))
+        }
+        _ => {
+            let (u2, u3) = (u * u, u * u * u);
+            let out = values[3 * k + 2].map(f64::from);
+            let inn = values[3 * (k + 1)].map(f64::from);
+            let (va, vb) = (v(k), v(k + 1));
+            unit([0, 1, 2, 3].map(|i| {
+                (2.0 * u3 - 3.0 * u2 + 1.0) * va[i]
+                    + (u3 - 2.0 * u2 + u) * dt * out[i]
+                    + (-2.0 * u3 + 3.0 * u2) * vb[i]
+                    + (u3 - u2) * dt * inn[i]
+            }))
+        }
+    }
+}
+
+/// A quaternion `[x, y, z, w]` turning +Z by `tilt` about x, then by `turn` about z.
+fn tilted(tilt: f64, turn: f64) -> [f32; 4] {
+    let (qx, qz) = (
+        DQuat::from_rotation_x(tilt.to_radians()),
+        DQuat::from_rotation_z(turn.to_radians()),
+    );
+    (qz * qx).to_array().map(|x| x as f32)
+}
+
+/// Rotation channels of the three nodes (LINEAR with a key whose quaternion is the far sign of
+/// its neighbour's, STEP, CUBICSPLINE) and one of the parent, which has no translation.
+fn rotations() -> Vec<Rotation> {
+    let keys = vec![0.0, 1.0, 2.5, 3.5];
+    let angles = [(80.0, 0.0), (100.0, 70.0), (70.0, 160.0), (95.0, 250.0)];
+    let mut values: Vec<[f32; 4]> = angles.iter().map(|(a, b)| tilted(*a, *b)).collect();
+    values[2] = values[2].map(|x| -x);
+    let mut cubic = Vec::new();
+    for (i, (a, b)) in angles.iter().enumerate() {
+        let q = tilted(*a, *b);
+        let d = [0.05 * i as f32, -0.1, 0.08, 0.02];
+        cubic.extend([d, q, d.map(|x| -x)]);
+    }
+    vec![
+        Rotation {
+            mode: "LINEAR",
+            node: 1,
+            keys: keys.clone(),
+            values: values.clone(),
+        },
+        Rotation {
+            mode: "STEP",
+            node: 2,
+            keys: keys.clone(),
+            values,
+        },
+        Rotation {
+            mode: "CUBICSPLINE",
+            node: 3,
+            keys: keys.clone(),
+            values: cubic,
+        },
+        Rotation {
+            mode: "LINEAR",
+            node: 0,
+            keys: vec![0.0, 1.0],
+            values: vec![[0.0, 0.0, 0.0, 1.0]; 2],
+        },
+    ]
+}
+
+/// A node's rotation channel turns its mover's arrow: along the node's +Z turned by the glTF
+/// rule's rotation and the parents' rest rotation, projected onto the image; `--speedup`
+/// scales its times; a rotation without a translation is named in the warning.
+#[test]
+fn gltf_rotation_channels_turn_the_arrow() {
+    let dir = fresh_dir("gltf-rotation");
+    let (json, bin) = gltf_json_with(&channels(), &rotations(), Some("anim.bin"));
+    std::fs::write(dir.join("anim.bin"), &bin).unwrap();
+    let file = dir.join("anim.gltf");
+    std::fs::write(&file, &json).unwrap();
+    let o = run(["import", file.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o).trim(),
+        format!(
+            "warning: {}: not drawn: the channels of rotation of parent (no translation)",
+            file.display()
+        )
+    );
+    let scene = Scene::from_json(&stdout(&o)).unwrap();
+    let rots = rotations();
+    for (c, r) in scene.curves.iter().zip(&rots) {
+        let m = c.mover.as_ref().unwrap();
+        assert_eq!(m.shape, Some(splinetess::scene::MoverShape::Arrow));
+        let f = m.facing.as_ref().unwrap();
+        assert_eq!(f.axis, Some([0.0, 0.0, 1.0]));
+        let keys: Vec<f64> = r.keys.iter().map(|k| f64::from(*k)).collect();
+        assert_eq!(f.times, keys);
+    }
+    let fast = import(&file, &["--speedup", "2"]);
+    let f = fast.curves[0]
+        .mover
+        .as_ref()
+        .unwrap()
+        .facing
+        .as_ref()
+        .unwrap();
+    assert_eq!(f.times, [0.0, 0.5, 1.25, 1.75]);
+
+    let valid = scene.validate().unwrap();
+    let movers = splinetess::anim::Movers::new(&valid);
+    let (min, max) = valid.view;
+    let (sx, sy) = (
+        valid.width as f64 / (max[0] - min[0]),
+        valid.height as f64 / (max[1] - min[1]),
+    );
+    let parent_q = [0.0, 0.0, 0.382_683_4, 0.923_879_5];
+    let (mut items, mut checked, mut worst) = (Vec::new(), 0, 0.0f64);
+    for step in -2..=40 {
+        let t = step as f64 * 0.1;
+        movers.items(t, &mut items);
+        assert_eq!(items.len(), 3);
+        for (i, r) in rots.iter().take(3).enumerate() {
+            let keys: Vec<f64> = r.keys.iter().map(|k| f64::from(*k)).collect();
+            let q = rotation_rule(r.mode, &keys, &r.values, t);
+            let d = rotate(unit(parent_q), rotate(q, DVec3::Z));
+            let want = glam::DVec2::new(d.x * sx, -d.y * sy);
+            if want.length() < 0.3 * sx.min(sy) {
+                continue; // nearly at the eye: the arrow follows the velocity instead
+            }
+            let want = want.normalize();
+            let got = glam::DVec2::new(items[i].ab[2] as f64, items[i].ab[3] as f64);
+            let angle = got.angle_to(want).abs();
+            worst = worst.max(angle);
+            assert!(
+                angle < 1e-3,
+                "{} at t = {t}: arrow {got}, glTF rule {want}",
+                r.mode
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "{checked}");
+    eprintln!("worst arrow angle against the glTF rule: {worst:e} rad");
+}
+
+/// A facing pointing at the eye leaves the arrow along the velocity; bad facings are one line.
+#[test]
+fn facing_at_the_eye_follows_the_velocity_and_bad_facings_are_refused() {
+    let scene = |facing: &str| {
+        format!(
+            r#"{{"curves": [{{"kind": "linear", "points": [[0, 0], [10, 5]], "times": [0, 1],
+             "mover": {{"shape": "arrow", "facing": {facing}}}}}]}}"#
+        )
+    };
+    let s = Scene::from_json(&scene(
+        r#"{"times": [0], "rotations": [[0, 0, 0, 1]], "axis": [0, 0, 1]}"#,
+    ))
+    .unwrap()
+    .validate()
+    .unwrap();
+    let movers = splinetess::anim::Movers::new(&s);
+    let mut items = Vec::new();
+    movers.items(0.5, &mut items);
+    let (min, max) = s.view;
+    let want = glam::DVec2::new(
+        10.0 * s.width as f64 / (max[0] - min[0]),
+        -5.0 * s.height as f64 / (max[1] - min[1]),
+    )
+    .normalize();
+    let got = glam::DVec2::new(items[0].ab[2] as f64, items[0].ab[3] as f64);
+    assert!(got.angle_to(want).abs() < 1e-4, "{got} vs {want}");
+    // About z by 90°: the default axis +x turns to +y, up on the screen.
+    let q = std::f64::consts::FRAC_1_SQRT_2;
+    let s = Scene::from_json(&scene(&format!(
+        r#"{{"times": [0], "rotations": [[0, 0, {q}, {q}]]}}"#
+    )))
+    .unwrap()
+    .validate()
+    .unwrap();
+    splinetess::anim::Movers::new(&s).items(0.5, &mut items);
+    assert!(
+        (items[0].ab[2].abs() < 1e-4) && (items[0].ab[3] + 1.0).abs() < 1e-4,
+        "{:?}",
+        items[0]
+    );
+    for (facing, message) in [
+        (
+            r#"{"times": [], "rotations": []}"#,
+            "needs at least one key",
+        ),
+        (
+            r#"{"times": [0, 0], "rotations": [[0,0,0,1],[0,0,0,1]]}"#,
+            "times[1] = 0 is not above times[0] = 0",
+        ),
+        (
+            r#"{"times": [0, 1], "rotations": [[0,0,0,1]]}"#,
+            "2 keys need 2 rotations, got 1",
+        ),
+        (
+            r#"{"times": [0], "rotations": [[0,0,0,1]], "interpolation": "cubic"}"#,
+            "1 keys need 3 rotations (cubic",
+        ),
+        (
+            r#"{"times": [0], "rotations": [[0,0,0,0]]}"#,
+            "rotations[0] is zero",
+        ),
+        (
+            r#"{"times": [0], "rotations": [[0,0,0,1]], "axis": [0,0,0]}"#,
+            "axis must be a finite direction",
+        ),
+    ] {
+        let path = write("facing.json", &scene(facing));
+        let o = run(["check", path.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{facing}");
+        let e = stdout(&o);
+        assert!(
+            e.contains("curves[0].mover.facing: ") && e.contains(message),
+            "{facing}: {e}"
+        );
+        assert_eq!(e.matches("mover.facing").count(), 1, "{e}");
+    }
+}
+
+/// `animate` of a glTF puts each node's mover where the glTF rule puts the node at the frame's
+/// time (LINEAR, STEP, CUBICSPLINE), within half a pixel.
+#[test]
+fn animate_of_a_gltf_shows_each_node_where_the_gltf_rule_puts_it() {
+    if gpu().is_none() {
+        return;
+    }
+    let dir = fresh_dir("gltf-animate");
+    let (json, bin) = gltf_json(&channels(), Some("anim.bin"));
+    std::fs::write(dir.join("anim.bin"), &bin).unwrap();
+    std::fs::write(dir.join("anim.gltf"), &json).unwrap();
+    let mut scene = import(&dir.join("anim.gltf"), &[]);
+    scene.width = Some(320);
+    scene.height = Some(240);
+    scene.background = Some(ColorSpec::Hex("#000000".into()));
+    for (c, colour) in scene
+        .curves
+        .iter_mut()
+        .zip(["#ff0000", "#00ff00", "#0000ff"])
+    {
+        c.color = Some(ColorSpec::Hex("#00000000".into()));
+        c.label = None; // no legend over the frame
+        let m = c.mover.as_mut().unwrap();
+        m.color = Some(ColorSpec::Hex(colour.into()));
+        m.size = Some(8.0);
+    }
+    let path = dir.join("scene.json");
+    std::fs::write(&path, serde_json::to_string(&scene).unwrap()).unwrap();
+    let frames = dir.join("frames");
+    let gif = dir.join("anim.gif");
+    let o = run([
+        "animate",
+        path.to_str().unwrap(),
+        "-o",
+        gif.to_str().unwrap(),
+        "--fps",
+        "4",
+        "--frames-dir",
+        frames.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let valid = scene.validate().unwrap();
+    let times = splinetess::anim::frame_times(&valid, 4, None).unwrap();
+    let (min, max) = valid.view;
+    let pixel = |p: DVec3| {
+        glam::DVec2::new(
+            (p.x - min[0]) / (max[0] - min[0]) * valid.width as f64,
+            (max[1] - p.y) / (max[1] - min[1]) * valid.height as f64,
+        )
+    };
+    let chans = channels();
+    let w = parent();
+    let (mut checked, mut worst) = (0, 0.0f64);
+    for (k, t) in times.iter().enumerate() {
+        let img = read_png(&frames.join(format!("frame_{k:05}.png")));
+        let want: Vec<glam::DVec2> = chans
+            .iter()
+            .map(|ch| {
+                let keys: Vec<f64> = ch.keys.iter().map(|k| f64::from(*k)).collect();
+                pixel(w.transform_point3(gltf_rule(ch.mode, &keys, &ch.values, *t)))
+            })
+            .collect();
+        for c in 0..3 {
+            // Overlapping dots hide each other: only separate ones are measured.
+            if (0..3).any(|d| d != c && (want[d] - want[c]).length() < 12.0) {
+                continue;
+            }
+            let (mut sum, mut weight) = (glam::DVec2::ZERO, 0.0);
+            for (x, y, p) in img.enumerate_pixels() {
+                let v = p.0[c] as f64;
+                sum += v * glam::DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+                weight += v;
+            }
+            assert!(weight > 0.0, "frame {k}: mover {c} missing");
+            let off = (sum / weight - want[c]).length();
+            worst = worst.max(off);
+            assert!(
+                off <= 0.5,
+                "frame {k} (t = {t}), {}: {off} px off",
+                chans[c].mode
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 20, "{checked}");
+    eprintln!("worst mover offset against the glTF rule: {worst:.3} px over {checked}");
 }
 
 // ---- CSV and GeoJSON ----
@@ -760,6 +1131,14 @@ fn bad_files_exit_2_with_one_line() {
             "apply to the files import reads",
         ),
         (write("notes.txt", "x"), &[], "name the format with --from"),
+        (
+            write(
+                "drawing.svg",
+                r#"<svg xmlns="http://www.w3.org/2000/svg" width="10" height="10"><path d="M0 0L5 5" stroke="black"/></svg>"#,
+            ),
+            &["--kind", "bspline"],
+            "an SVG path keeps its own segments",
+        ),
         (
             write("short.csv", "x,y\n1,2\n"),
             &[],

@@ -170,11 +170,22 @@ impl Movers {
         let (kind, dir) = match m.shape {
             MoverShape::Dot => (0.0, DVec2::ZERO),
             MoverShape::Arrow => {
-                // The heading's direction on screen: the image of a short step along it.
+                // A direction on screen: the image of a short step along it.
                 let step = 1e-6 * (1.0 + state.position.length());
-                let ahead = self.pixel(state.position + state.heading * step);
-                let d = ahead.map_or(DVec2::ZERO, |a| (a - c).normalize_or_zero());
-                // A curve without direction there points right.
+                let screen = |d: DVec3| {
+                    self.pixel(state.position + d * step)
+                        .map_or(DVec2::ZERO, |a| (a - c).normalize_or_zero())
+                };
+                // The facing's direction, else the heading's (also where the facing points
+                // at the eye); a curve without direction there points right.
+                let faced = m
+                    .facing
+                    .as_ref()
+                    .map_or(DVec2::ZERO, |f| screen(f.direction(t)));
+                let d = match faced {
+                    DVec2::ZERO => screen(state.heading),
+                    d => d,
+                };
                 (1.0, if d == DVec2::ZERO { DVec2::X } else { d })
             }
         };

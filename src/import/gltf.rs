@@ -10,13 +10,19 @@
 //! - `STEP`: held values as a `linear` curve: `v_k` at `t_k` and again at `t_{k+1} − ε_k`, then
 //!   `v_{k+1}` at `t_{k+1}`, with `ε_k = 10⁻³·(t_{k+1} − t_k)` (times must increase, so the
 //!   jump takes the last thousandth of each interval).
-//! - `CUBICSPLINE`: `hermite` with times, the tangents the glTF out/in tangents `b_k`, `a_k` in
-//!   units per second: on `[t_k, t_{k+1}]`, `Δt = t_{k+1} − t_k`, `u = (t − t_k)/Δt`,
-//!   `p = h00(u)·v_k + h10(u)·Δt·b_k + h01(u)·v_{k+1} + h11(u)·Δt·a_{k+1}`, which is the scene's
-//!   Hermite segment with velocities as tangents. A scene curve has one tangent per point, so
-//!   the curve is split into several at every key whose in- and out-tangents differ.
+//! - `CUBICSPLINE`: on `[t_k, t_{k+1}]`, `Δt = t_{k+1} − t_k`, `u = (t − t_k)/Δt`, the spec's
+//!   `p = h00(u)·v_k + h10(u)·Δt·b_k + h01(u)·v_{k+1} + h11(u)·Δt·a_{k+1}` (`b_k` the out-,
+//!   `a_k` the in-tangent, units per second) is exactly the cubic Bézier
+//!   `v_k, v_k + Δt·b_k/3, v_{k+1} − Δt·a_{k+1}/3, v_{k+1}`: one `bezier` curve keyed at its
+//!   joints by the sampler's times, so in- and out-tangents may differ at a key.
 //!
-//! Rotation, scale and weight channels are left out, as are channels of one key. Buffers are
+//! - `rotation` channels turn the mover of the same node's translation channel of the same
+//!   animation into an arrow along the node's +Z (glTF's forward) turned by the keyed
+//!   rotation (`mover.facing`: `LINEAR` slerp, `STEP`, `CUBICSPLINE` the normalised Hermite of
+//!   the components), in world space by the parents' rest rotation.
+//!
+//! Scale and weight channels, rotations of nodes without a translation channel and
+//! translation channels of one key are left out, named in one warning line. Buffers are
 //! the GLB's binary chunk, `data:` URIs (base64) or files beside the `.gltf` (names as written,
 //! without percent-decoding). Accessors must be the spec's (float keys, float VEC3 values), not
 //! sparse.
@@ -24,7 +30,7 @@
 use super::{at, Options};
 use crate::error::{Error, ImportError};
 use crate::kind::KindName;
-use crate::scene::{Coords, CurveSpec, Scene};
+use crate::scene::{Coords, CurveSpec, FacingInterpolation, FacingSpec, MoverShape, Scene};
 use ::gltf::accessor::{DataType, Dimensions};
 use ::gltf::animation::{Interpolation, Property};
 use base64::Engine;
@@ -32,7 +38,7 @@ use glam::{DMat4, DQuat, DVec3};
 use std::path::Path;
 
 /// Reads a `.gltf` (with its buffers) or `.glb` file.
-pub fn read(path: &Path, options: &Options) -> Result<Scene, Error> {
+pub fn read(path: &Path, options: &Options) -> Result<(Scene, Option<String>), Error> {
     let name = path.display().to_string();
     if options.kind.is_some() || options.alpha.is_some() {
         return Err(Error::Usage(
@@ -55,9 +61,28 @@ pub fn read(path: &Path, options: &Options) -> Result<Scene, Error> {
     let parents = parent_worlds(doc, &name)?;
     let mut curves = Vec::new();
     let several = doc.animations().len() > 1;
+    let mut moved = vec![false; doc.nodes().len()];
+    let mut left = Vec::new();
+    for anim in doc.animations() {
+        for ch in anim.channels() {
+            let node = ch.target().node();
+            match ch.target().property() {
+                Property::Translation => moved[node.index()] = true,
+                Property::Rotation => {}
+                Property::Scale => left.push(format!("scale of {}", node_name(&node))),
+                Property::MorphTargetWeights => {
+                    left.push(format!("weights of {}", node_name(&node)))
+                }
+            }
+        }
+    }
     for anim in doc.animations() {
         for ch in anim.channels() {
             if ch.target().property() != Property::Translation {
+                let node = ch.target().node();
+                if ch.target().property() == Property::Rotation && !moved[node.index()] {
+                    left.push(format!("rotation of {} (no translation)", node_name(&node)));
+                }
                 continue;
             }
             let place = format!("animations[{}].channels[{}]", anim.index(), ch.index());
@@ -106,16 +131,9 @@ pub fn read(path: &Path, options: &Options) -> Result<Scene, Error> {
                     ),
                 ));
             }
-            if let Some(i) =
-                (0..keys.len()).find(|&i| !keys[i].is_finite() || (i > 0 && keys[i] <= keys[i - 1]))
-            {
-                return Err(at(
-                    &name,
-                    &place,
-                    format!("key time {i} ({}) is not after the one before", keys[i]),
-                ));
-            }
+            check_keys(&keys, &name, &place)?;
             if keys.len() < 2 {
+                left.push(format!("translation of {} (one key)", node_name(&node)));
                 continue;
             }
             let w = parents[node.index()];
@@ -124,9 +142,25 @@ pub fn read(path: &Path, options: &Options) -> Result<Scene, Error> {
                 (Some(n), true) => format!("{n} ({})", anim.name().unwrap_or("animation")),
                 (None, _) => format!("node {}", node.index()),
             };
+            let facing = anim
+                .channels()
+                .find(|r| {
+                    r.target().property() == Property::Rotation
+                        && r.target().node().index() == node.index()
+                })
+                .map(|r| facing(&r, &buffers, w, &name, anim.index()))
+                .transpose()?;
             for mut c in channel_curves(mode, &keys, &values, w) {
                 options.finish(&mut c);
                 c.label = Some(label.clone());
+                if let (Some(m), Some(f)) = (c.mover.as_mut(), &facing) {
+                    let mut f = f.clone();
+                    if let Some(s) = options.speedup {
+                        f.times.iter_mut().for_each(|t| *t /= s);
+                    }
+                    m.shape = Some(MoverShape::Arrow);
+                    m.facing = Some(f);
+                }
                 curves.push(c);
             }
         }
@@ -138,9 +172,86 @@ pub fn read(path: &Path, options: &Options) -> Result<Scene, Error> {
         }
         .into());
     }
-    Ok(Scene {
-        curves,
-        ..Scene::default()
+    let warning = (!left.is_empty()).then(|| {
+        left.dedup();
+        let shown = left.len().min(8);
+        let more = if left.len() > shown {
+            format!(" and {} more", left.len() - shown)
+        } else {
+            String::new()
+        };
+        format!(
+            "{name}: not drawn: the channels of {}{more}",
+            left[..shown].join(", ")
+        )
+    });
+    Ok((
+        Scene {
+            curves,
+            ..Scene::default()
+        },
+        warning,
+    ))
+}
+
+/// A node as the warning names it: its name, else `node i`.
+fn node_name(node: &::gltf::Node) -> String {
+    node.name()
+        .map_or_else(|| format!("node {}", node.index()), str::to_string)
+}
+
+/// The facing of a rotation channel: its keys and rotations turned into world space by the
+/// node's parents' rotation `R_W` (`q ↦ R_W·q`, exact where they rotate and scale uniformly),
+/// the arrow along the node's +Z (glTF's forward).
+fn facing(
+    ch: &::gltf::animation::Channel,
+    buffers: &[Vec<u8>],
+    w: DMat4,
+    name: &str,
+    anim: usize,
+) -> Result<FacingSpec, Error> {
+    let place = format!("animations[{anim}].channels[{}]", ch.index());
+    let sampler = ch.sampler();
+    check_accessor(&sampler.input(), Dimensions::Scalar, name, &place, "input")?;
+    check_accessor(&sampler.output(), Dimensions::Vec4, name, &place, "output")?;
+    let reader = ch.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+    let times: Vec<f64> = reader
+        .read_inputs()
+        .map(|i| i.map(f64::from).collect())
+        .unwrap_or_default();
+    let values: Vec<DQuat> = match reader.read_outputs() {
+        Some(::gltf::animation::util::ReadOutputs::Rotations(r)) => r
+            .into_f32()
+            .map(|q| DQuat::from_array(q.map(f64::from)))
+            .collect(),
+        _ => vec![],
+    };
+    if times.len() != sampler.input().count() || values.len() != sampler.output().count() {
+        return Err(at(name, &place, "an accessor reaches beyond its buffer"));
+    }
+    let (interpolation, per_key) = match sampler.interpolation() {
+        Interpolation::Linear => (FacingInterpolation::Linear, 1),
+        Interpolation::Step => (FacingInterpolation::Step, 1),
+        Interpolation::CubicSpline => (FacingInterpolation::Cubic, 3),
+    };
+    if values.len() != times.len() * per_key {
+        return Err(at(
+            name,
+            &place,
+            format!(
+                "{} keys but {} rotations ({per_key} per key)",
+                times.len(),
+                values.len()
+            ),
+        ));
+    }
+    check_keys(&times, name, &place)?;
+    let (_, parent, _) = w.to_scale_rotation_translation();
+    Ok(FacingSpec {
+        times,
+        rotations: values.iter().map(|q| (parent * *q).to_array()).collect(),
+        interpolation: Some(interpolation),
+        axis: Some([0.0, 0.0, 1.0]),
     })
 }
 
@@ -175,25 +286,18 @@ fn channel_curves(mode: Interpolation, keys: &[f64], values: &[DVec3], w: DMat4)
                 |k: usize| values[3 * k + 1],
                 |k: usize| values[3 * k + 2],
             );
-            let tangent = |t: DVec3| Coords::from(&w.transform_vector3(t).to_array()[..]);
-            let mut out = Vec::new();
-            let mut start = 0;
-            for k in 1..n {
-                if k + 1 < n && a(k) == b(k) {
-                    continue;
-                }
-                // A run from key `start` to key `k`.
-                let mut c = CurveSpec::new(KindName::Hermite, (start..=k).map(|j| point(v(j))));
-                c.tangents = Some(
-                    (start..=k)
-                        .map(|j| tangent(if j == k { a(j) } else { b(j) }))
-                        .collect(),
-                );
-                c.times = Some(keys[start..=k].to_vec());
-                out.push(c);
-                start = k;
+            let mut points = vec![point(v(0))];
+            for k in 0..n - 1 {
+                let dt = keys[k + 1] - keys[k];
+                points.extend([
+                    point(v(k) + b(k) * (dt / 3.0)),
+                    point(v(k + 1) - a(k + 1) * (dt / 3.0)),
+                    point(v(k + 1)),
+                ]);
             }
-            out
+            let mut c = CurveSpec::new(KindName::Bezier, points);
+            c.times = Some(keys.to_vec());
+            vec![c]
         }
     }
 }
@@ -246,6 +350,18 @@ fn parent_worlds(doc: &::gltf::Document, name: &str) -> Result<Vec<DMat4>, Error
     Ok(out)
 }
 
+/// Key times must be finite and increase.
+fn check_keys(keys: &[f64], name: &str, place: &str) -> Result<(), Error> {
+    match (0..keys.len()).find(|&i| !keys[i].is_finite() || (i > 0 && keys[i] <= keys[i - 1])) {
+        Some(i) => Err(at(
+            name,
+            place,
+            format!("key time {i} ({}) is not after the one before", keys[i]),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// The spec's accessor for an animation input (float scalars) or translation output (float
 /// VEC3): anything else would be read as other bytes than it holds.
 fn check_accessor(
@@ -274,7 +390,11 @@ fn check_accessor(
             "sparse accessors and accessors without a buffer view are not read".into(),
         ));
     }
-    let size = if dims == Dimensions::Vec3 { 12 } else { 4 };
+    let size = match dims {
+        Dimensions::Vec4 => 16,
+        Dimensions::Vec3 => 12,
+        _ => 4,
+    };
     if a.view().and_then(|v| v.stride()).is_some_and(|s| s < size) {
         return Err(bad(format!(
             "its byte stride is below the {size} bytes of a value"

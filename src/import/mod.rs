@@ -192,7 +192,13 @@ impl Options {
         if kind.ends().contains(&Ends::Extend) {
             c.ends = Some(Ends::Extend);
         }
-        c.times = times.filter(|_| kind.takes_times() && !self.no_times);
+        c.times = times
+            .filter(|_| kind.takes_times() && !self.no_times)
+            // A Bézier is keyed at its joints, p_0, p_3, p_6, …
+            .map(|t| match kind {
+                KindName::Bezier => t.into_iter().step_by(3).collect(),
+                _ => t,
+            });
         self.finish(&mut c);
         c.label = label;
         c
@@ -215,6 +221,7 @@ impl Options {
                 color: None,
                 trail: None,
                 ghosts: None,
+                facing: None,
             });
         }
     }
@@ -249,7 +256,7 @@ pub fn import_noting(
             let file = std::fs::File::open(path).map_err(read_err)?;
             gpx::read(std::io::BufReader::new(file), &name, options)
         }
-        Format::Gltf => gltf::read(path, options),
+        Format::Gltf => return gltf::read(path, options),
         Format::Csv => {
             let file = std::fs::File::open(path).map_err(read_err)?;
             csv::read(file, &name, options)

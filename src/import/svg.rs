@@ -194,6 +194,13 @@ pub struct Drawing {
 
 /// Reads SVG `text` (`path` names it in errors and the warning).
 pub fn read(text: &str, path: &str, options: &Options) -> Result<Drawing, Error> {
+    if options.kind.is_some() || options.alpha.is_some() {
+        return Err(Error::Usage(
+            "--kind and --alpha apply to point data (GPX, CSV, GeoJSON): an SVG path keeps its \
+             own segments"
+                .into(),
+        ));
+    }
     let syntax = |why: String| ImportError::Syntax {
         path: path.to_string(),
         format: "SVG",

@@ -64,6 +64,9 @@ impl std::fmt::Display for Problem {
             "" => write!(f, "{text}"),
             p => {
                 let text = text.strip_prefix(&format!("{p}: ")).unwrap_or(&text);
+                // `curves[i].mover.facing: mover.facing: …` says its field once.
+                let tail = p.split_once('.').map_or("", |(_, t)| t);
+                let text = text.strip_prefix(&format!("{tail}: ")).unwrap_or(text);
                 write!(f, "{p}: {text}")
             }
         }
@@ -539,6 +542,7 @@ fn curve_of(e: &SceneError) -> Option<usize> {
         | SamplesForMode { curve, .. }
         | TooWide { curve, .. }
         | StyleRange { curve, .. }
+        | Facing { curve, .. }
         | CurveTooLarge { curve, .. } => Some(*curve),
         _ => None,
     }
@@ -607,6 +611,7 @@ pub fn path_of(e: &SceneError) -> String {
         ImageSize { name, .. } => name.to_string(),
         View { .. } => "view".into(),
         Camera(_) => "camera".into(),
+        Facing { curve, .. } => format!("curves[{curve}].mover.facing"),
         Msaa(_) => "msaa".into(),
         Text { place, .. } => place.clone(),
         _ => String::new(),

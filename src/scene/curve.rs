@@ -226,7 +226,13 @@ impl CurveSpec {
             None => None,
             Some(_) if !kind.takes_times() => return Err(not_for("times")),
             Some(t) => {
-                let need = if closed { n + 1 } else { n };
+                // Bézier: one time per joint (segment end), else one per point.
+                let need = match kind {
+                    KindName::Bezier if closed => n / 3 + 1,
+                    KindName::Bezier => (n - 1) / 3 + 1,
+                    _ if closed => n + 1,
+                    _ => n,
+                };
                 if t.len() != need {
                     return Err(SceneError::Count {
                         curve,

@@ -122,7 +122,8 @@ pub struct CurveSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_tangent: Option<Coords>,
     /// Keyframe time of each point, strictly increasing (closed curves: one more, the return to
-    /// the first point). Linear, hermite, cardinal family and natural only.
+    /// the first point); `bezier`: of each joint (segment ends: `p_0, p_3, p_6, …`). Linear,
+    /// hermite, cardinal family, natural and bezier only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub times: Option<Vec<f64>>,
     /// End condition (default: `open`; natural: `natural`).
@@ -244,6 +245,46 @@ pub struct MoverSpec {
     /// Draw the mover, faded, at every key time (default false).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ghosts: Option<bool>,
+    /// Keyed rotations that turn an arrow (glTF rotation channels): it points along `axis`
+    /// turned by the rotation at the frame's time instead of along the velocity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub facing: Option<FacingSpec>,
+}
+
+/// How a facing's rotations are interpolated between keys (glTF's sampler modes).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum FacingInterpolation {
+    /// Spherical linear interpolation along the shorter arc: `slerp(q_k, q_{k+1}, u)`.
+    #[default]
+    Linear,
+    /// `q_k` held until `t_{k+1}`.
+    Step,
+    /// Per component the cubic Hermite `h00·q_k + h10·Δt·b_k + h01·q_{k+1} + h11·Δt·a_{k+1}`,
+    /// normalised (glTF's `CUBICSPLINE`: `rotations` holds in-tangent `a_k`, value `q_k`,
+    /// out-tangent `b_k` per key).
+    Cubic,
+}
+
+/// A mover's keyed rotations: `{"times": [0, 1], "rotations": [[0, 0, 0, 1], [0, 0, 0.7071,
+/// 0.7071]], "axis": [1, 0, 0]}`. Before the first key and after the last the end's rotation
+/// holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct FacingSpec {
+    /// Key times, strictly increasing, in the curve's time units (at least one).
+    pub times: Vec<f64>,
+    /// Unit quaternions `[x, y, z, w]` (glTF's order), one per key (`cubic`: three).
+    pub rotations: Vec<[f64; 4]>,
+    /// `linear` (default), `step` or `cubic`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interpolation: Option<FacingInterpolation>,
+    /// The arrow's direction in the mover's own frame, before the rotation (default `[1, 0,
+    /// 0]`; glTF import writes `[0, 0, 1]`, glTF's forward).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<[f64; 3]>,
 }
 
 /// What `color_by` colours a curve by.
@@ -388,7 +429,7 @@ macro_rules! objects_only {
     )*};
 }
 
-objects_only!(Scene, CurveSpec, ViewSpec, MoverSpec, Camera);
+objects_only!(Scene, CurveSpec, ViewSpec, MoverSpec, FacingSpec, Camera);
 
 /// The JSON Schema (draft 2020-12) of the scene format, generated from [`Scene`]'s types: what
 /// `splinetess schema` prints and `scene.schema.json` holds.

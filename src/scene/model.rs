@@ -3,7 +3,7 @@
 use super::*;
 use crate::kind::{Ends, KindName, Tcb};
 use crate::style::{Camera, Style};
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 /// Easing of arc-length spacing over the whole curve.
@@ -29,8 +29,64 @@ impl Ease {
     }
 }
 
+/// A validated facing: keyed unit rotations of a mover's arrow.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Facing {
+    /// Key times, strictly increasing.
+    pub times: Vec<f64>,
+    /// Per key the rotation (`cubic`: in-tangent, rotation, out-tangent); rotations normalised.
+    pub rotations: Vec<DQuat>,
+    /// Interpolation between keys.
+    pub interpolation: FacingInterpolation,
+    /// The arrow's unit direction before the rotation.
+    pub axis: DVec3,
+}
+
+impl Facing {
+    /// The rotation at time `t`, held at the ends (NaN is taken as the start):
+    /// `slerp(q_k, q_{k+1}, u)`, `q_k`, or the normalised cubic Hermite of the components, on
+    /// `[t_k, t_{k+1}]` with `u = (t − t_k)/Δt` (see [`FacingInterpolation`]).
+    pub fn rotation(&self, t: f64) -> DQuat {
+        let n = self.times.len();
+        let cubic = self.interpolation == FacingInterpolation::Cubic;
+        let q = |k: usize| self.rotations[if cubic { 3 * k + 1 } else { k }];
+        if n == 1 || t.is_nan() || t <= self.times[0] {
+            return q(0);
+        }
+        if t >= self.times[n - 1] {
+            return q(n - 1);
+        }
+        let k = self.times[1..].partition_point(|x| *x <= t);
+        let dt = self.times[k + 1] - self.times[k];
+        let u = (t - self.times[k]) / dt;
+        match self.interpolation {
+            FacingInterpolation::Linear => q(k).slerp(q(k + 1), u),
+            FacingInterpolation::Step => q(k),
+            FacingInterpolation::Cubic => {
+                let (u2, u3) = (u * u, u * u * u);
+                let (b, a) = (self.rotations[3 * k + 2], self.rotations[3 * (k + 1)]);
+                let v = q(k) * (2.0 * u3 - 3.0 * u2 + 1.0)
+                    + b * (dt * (u3 - 2.0 * u2 + u))
+                    + q(k + 1) * (-2.0 * u3 + 3.0 * u2)
+                    + a * (dt * (u3 - u2));
+                // A Hermite through unit keys may pass near zero only with wild tangents.
+                if v.length() > 1e-12 {
+                    v.normalize()
+                } else {
+                    q(k)
+                }
+            }
+        }
+    }
+
+    /// The arrow's direction at time `t`: the rotated axis.
+    pub fn direction(&self, t: f64) -> DVec3 {
+        self.rotation(t) * self.axis
+    }
+}
+
 /// A validated mover.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Mover {
     /// Index of its curve in the scene.
     pub curve: usize,
@@ -44,6 +100,8 @@ pub struct Mover {
     pub trail: f64,
     /// Faded copies at the key times.
     pub ghosts: bool,
+    /// Keyed rotations of the arrow, shared (`None`: it points along the velocity).
+    pub facing: Option<std::sync::Arc<Facing>>,
 }
 
 /// Where a curve's vertices are placed along its parameter.

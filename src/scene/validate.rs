@@ -31,6 +31,10 @@ impl MoverSpec {
             })?,
             None => DEFAULT_MOVER_COLOR,
         };
+        let facing = match &self.facing {
+            Some(f) => Some(std::sync::Arc::new(f.validate(curve)?)),
+            None => None,
+        };
         Ok(Mover {
             curve,
             shape: self.shape.unwrap_or_default(),
@@ -38,6 +42,72 @@ impl MoverSpec {
             color,
             trail,
             ghosts: self.ghosts.unwrap_or(false),
+            facing,
+        })
+    }
+}
+
+impl FacingSpec {
+    /// Validates the facing of curve `curve`'s mover: times finite and increasing, a rotation
+    /// per key (three for `cubic`), finite, the keys' not zero (they are normalised), a
+    /// finite axis not zero.
+    pub fn validate(&self, curve: usize) -> Result<Facing, SceneError> {
+        let bad = |why: String| SceneError::Facing { curve, why };
+        let interpolation = self.interpolation.unwrap_or_default();
+        let cubic = interpolation == FacingInterpolation::Cubic;
+        let n = self.times.len();
+        if n == 0 {
+            return Err(bad("`times` needs at least one key".into()));
+        }
+        for (i, t) in self.times.iter().enumerate() {
+            if !t.is_finite() || t.abs() > MAX_COORDINATE {
+                return Err(bad(format!(
+                    "times[{i}] = {t} is not a finite time within ±{MAX_COORDINATE:e}"
+                )));
+            }
+            if i > 0 && *t <= self.times[i - 1] {
+                return Err(bad(format!(
+                    "times[{i}] = {t} is not above times[{}] = {} (times must increase)",
+                    i - 1,
+                    self.times[i - 1]
+                )));
+            }
+        }
+        let need = if cubic { 3 * n } else { n };
+        if self.rotations.len() != need {
+            let per = if cubic {
+                " (cubic: in-tangent, rotation, out-tangent per key)"
+            } else {
+                ""
+            };
+            return Err(bad(format!(
+                "{n} keys need {need} rotations{per}, got {}",
+                self.rotations.len()
+            )));
+        }
+        let mut rotations = Vec::with_capacity(need);
+        for (i, r) in self.rotations.iter().enumerate() {
+            if !r.iter().all(|x| x.is_finite() && x.abs() <= MAX_COORDINATE) {
+                return Err(bad(format!("rotations[{i}] is not four finite numbers")));
+            }
+            let q = glam::DQuat::from_array(*r);
+            let value = !cubic || i % 3 == 1;
+            if value && q.length() < 1e-9 {
+                return Err(bad(format!(
+                    "rotations[{i}] is zero, not a rotation (a unit quaternion [x, y, z, w])"
+                )));
+            }
+            rotations.push(if value { q.normalize() } else { q });
+        }
+        let axis = DVec3::from(self.axis.unwrap_or([1.0, 0.0, 0.0]));
+        if !axis.is_finite() || axis.length() < 1e-12 || axis.abs().max_element() > MAX_COORDINATE {
+            return Err(bad("axis must be a finite direction, not zero".into()));
+        }
+        Ok(Facing {
+            times: self.times.clone(),
+            rotations,
+            interpolation,
+            axis: axis.normalize(),
         })
     }
 }
