@@ -888,3 +888,37 @@ fn gpu_evaluation_records_into_the_callers_encoder() {
         assert_eq!(g.velocity, w.velocity, "query {k}");
     }
 }
+
+/// `--width`, `--height` and `--background` replace the scene's, as for `render`.
+#[test]
+fn canvas_flags_size_the_frames() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let out = tmp("canvas.gif");
+    let o = run([
+        "animate",
+        golden("anim.json").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--fps",
+        "2",
+        "--width",
+        "160",
+        "--height",
+        "90",
+        "--background",
+        "#204060",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let frames = common::gif_frames(&std::fs::read(&out).unwrap());
+    assert_eq!(frames.len(), 7);
+    for f in &frames {
+        assert_eq!(f.buffer().dimensions(), (160, 90));
+        let p = f.buffer().get_pixel(1, 89).0;
+        assert!(
+            p[0].abs_diff(0x20) <= 2 && p[1].abs_diff(0x40) <= 2 && p[2].abs_diff(0x60) <= 2,
+            "{p:?}"
+        );
+    }
+}

@@ -296,6 +296,8 @@ fn write_gif(
         .set_repeat(gif::Repeat::Infinite)
         .map_err(gif_error)?;
     let mut indices = vec![0u8; width as usize * height as usize];
+    let mut previous = indices.clone();
+    let mut part = Vec::new();
     for k in 0..n {
         let rgba = next(frames, k, n)?;
         // Runs of one colour (the background above all) skip the lookup.
@@ -308,18 +310,60 @@ fn write_gif(
             };
             last = Some((c, *i));
         }
+        // After the first frame only the rectangle that changed is written, over the frame
+        // before (kept): a mover over still paths costs its own box, not the image.
+        let [left, top, w, h] = match k {
+            0 => [0, 0, width, height],
+            _ => changed(&previous, &indices, width).unwrap_or([0, 0, 1, 1]),
+        };
+        part.clear();
+        for y in top..top + h {
+            let row = (y * width + left) as usize;
+            part.extend_from_slice(&indices[row..row + w as usize]);
+        }
         let frame = gif::Frame {
-            width: width as u16,
-            height: height as u16,
+            left: left as u16,
+            top: top as u16,
+            width: w as u16,
+            height: h as u16,
             delay: gif_delay(k, request.fps),
-            buffer: std::borrow::Cow::Borrowed(&indices),
+            dispose: gif::DisposalMethod::Keep,
+            buffer: std::borrow::Cow::Borrowed(&part),
             ..Default::default()
         };
         encoder.write_frame(&frame).map_err(gif_error)?;
+        std::mem::swap(&mut previous, &mut indices);
         write_frame_file(request, k, width, height, &rgba)?;
     }
     encoder.into_inner().map_err(gif_error)?;
     Ok(())
+}
+
+/// The smallest rectangle `[left, top, width, height]` holding every pixel where the two
+/// frames of `width` columns differ; `None` where they are equal.
+fn changed(a: &[u8], b: &[u8], width: u32) -> Option<[u32; 4]> {
+    let w = width as usize;
+    let rows: Vec<usize> = (0..a.len() / w)
+        .filter(|&y| a[y * w..(y + 1) * w] != b[y * w..(y + 1) * w])
+        .collect();
+    let (&top, &bottom) = (rows.first()?, rows.last()?);
+    let (mut lo, mut hi) = (w, 0);
+    for &y in &rows {
+        let (ra, rb) = (&a[y * w..(y + 1) * w], &b[y * w..(y + 1) * w]);
+        if let Some(x) = (0..lo).find(|&x| ra[x] != rb[x]) {
+            lo = x;
+        }
+        if let Some(x) = (hi..w).rev().find(|&x| ra[x] != rb[x]) {
+            hi = x;
+        }
+    }
+    let hi = hi.max(lo);
+    Some([
+        lo as u32,
+        top as u32,
+        (hi - lo + 1) as u32,
+        (bottom - top + 1) as u32,
+    ])
 }
 
 /// An animated PNG of the frames, looping forever, each shown for `1/fps` s.
@@ -348,4 +392,27 @@ fn write_apng(
         write_frame_file(request, k, width, height, &rgba)?;
     }
     writer.finish().map_err(png)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::changed;
+
+    #[test]
+    fn the_changed_rectangle_holds_every_difference_and_no_more() {
+        let (w, h) = (7usize, 5usize);
+        let a = vec![0u8; w * h];
+        assert_eq!(changed(&a, &a, w as u32), None);
+        for (points, want) in [
+            (vec![(3, 2)], [3, 2, 1, 1]),
+            (vec![(0, 0), (6, 4)], [0, 0, 7, 5]),
+            (vec![(5, 1), (2, 3), (4, 2)], [2, 1, 4, 3]),
+        ] {
+            let mut b = a.clone();
+            for (x, y) in points {
+                b[y * w + x] = 9;
+            }
+            assert_eq!(changed(&a, &b, w as u32), Some(want));
+        }
+    }
 }

@@ -1,7 +1,7 @@
 //! `splinetess animate`: the movers of a scene's curves as a GIF or APNG.
 
 use super::import::ImportArgs;
-use super::stages::Stages;
+use super::stages::{load_scene, Stages};
 use splinetess::error::one_line;
 use splinetess::output::{self, Destination, Format};
 use splinetess::Error;
@@ -30,6 +30,8 @@ pub struct Args {
     /// Seconds from the first key (default: to the last key of the curves with movers).
     #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
+    #[command(flatten)]
+    pub canvas: super::render::Canvas,
 }
 
 /// Runs the subcommand.
@@ -42,6 +44,7 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         fps,
         frames_dir,
         duration,
+        canvas,
     } = args;
     let dest = Destination::new(&output);
     let container = match Format::choose(&dest, format, &[Format::Gif, Format::Png])? {
@@ -50,7 +53,9 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     };
     let stages = Stages { verbose };
     let gpu = stages.gpu_soon();
-    let scene = stages.scene(Some(&scene), &import)?;
+    let mut spec = stages.run("parse", |_| load_scene(Some(&scene), &import))?;
+    canvas.apply(&mut spec);
+    let scene = stages.run("validate", |_| spec.validate())?;
     let times = splinetess::anim::frame_times(&scene, fps, duration)?;
     check_budget(&scene, times.len())?;
     let gpu = gpu.wait()?;

@@ -25,6 +25,15 @@ pub struct Args {
     /// Output format (png, svg, pdf), for names without the extension.
     #[arg(long)]
     pub format: Option<Format>,
+    #[command(flatten)]
+    pub canvas: Canvas,
+    #[command(flatten)]
+    pub expect: Expect,
+}
+
+/// The image's size and background instead of the scene's (`render`, `animate`).
+#[derive(clap::Args, Default)]
+pub struct Canvas {
     /// Image width in pixels, instead of the scene's.
     #[arg(long)]
     pub width: Option<u32>,
@@ -34,8 +43,17 @@ pub struct Args {
     /// Background colour (`#rrggbb` or `#rrggbbaa`), instead of the scene's.
     #[arg(long)]
     pub background: Option<String>,
-    #[command(flatten)]
-    pub expect: Expect,
+}
+
+impl Canvas {
+    /// Puts the flags given into `spec`.
+    pub fn apply(self, spec: &mut splinetess::Scene) {
+        spec.width = self.width.or(spec.width);
+        spec.height = self.height.or(spec.height);
+        if let Some(b) = self.background {
+            spec.background = Some(splinetess::scene::ColorSpec::Hex(b));
+        }
+    }
 }
 
 /// `render --expect`: the reference and the comparison's thresholds.
@@ -59,9 +77,7 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         import,
         output,
         format,
-        width,
-        height,
-        background,
+        canvas,
         expect,
     } = args;
     let dest = Destination::new(&output);
@@ -119,11 +135,7 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     let stages = Stages { verbose };
     let gpu = (!vector).then(|| stages.gpu_soon());
     let mut spec = stages.run("parse", |_| load_scene(scene.as_deref(), &import))?;
-    spec.width = width.or(spec.width);
-    spec.height = height.or(spec.height);
-    if let Some(b) = background {
-        spec.background = Some(splinetess::scene::ColorSpec::Hex(b));
-    }
+    canvas.apply(&mut spec);
     let scene = stages.run("validate", |_| spec.validate())?;
     if let Some(r) = &reference {
         if r.dimensions() != (scene.width, scene.height) {
