@@ -213,12 +213,19 @@ impl Projection {
 }
 
 /// The curves in painter's order for a camera: farthest first, by the distance from the eye to
-/// the centroid of their control points (stable, so equal distances keep the scene's order).
+/// the centroid of their control points, or (orthographic) the centroid's depth along the view
+/// direction (stable, so equal distances keep the scene's order).
 pub fn far_to_near(curves: &[Curve], camera: &crate::style::Camera) -> Vec<Curve> {
     let eye = DVec3::from(camera.eye);
+    let ahead = (DVec3::from(camera.target) - eye).normalize_or_zero();
     let distance = |c: &Curve| {
         let n = c.points.len().max(1) as f64;
-        (c.points.iter().sum::<DVec3>() / n - eye).length()
+        let d = c.points.iter().sum::<DVec3>() / n - eye;
+        if camera.is_orthographic() {
+            d.dot(ahead)
+        } else {
+            d.length()
+        }
     };
     let mut keyed: Vec<(f64, &Curve)> = curves.iter().map(|c| (distance(c), c)).collect();
     keyed.sort_by(|a, b| b.0.total_cmp(&a.0));

@@ -301,12 +301,32 @@ impl Default for Style {
     }
 }
 
-/// A perspective camera as written in a scene file.
+/// How a camera maps the scene onto the image.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum CameraProjection {
+    /// Farther is smaller: a vertical field of view `fov_y` (the default).
+    #[default]
+    Perspective,
+    /// Parallel projection: the image shows `height` scene units from top to bottom, and the
+    /// width the image's aspect gives, at every depth.
+    Orthographic,
+}
+
+impl CameraProjection {
+    fn is_perspective(&self) -> bool {
+        *self == CameraProjection::Perspective
+    }
+}
+
+/// A perspective or orthographic camera as written in a scene file.
 ///
 /// ```
 /// use glam::{DVec3, DVec4};
-/// let cam = splinetess::style::Camera { eye: [0.0, -10.0, 0.0], target: [0.0; 3],
-///     up: [0.0, 0.0, 1.0], fov_y: 45.0 };
+/// let cam = splinetess::style::Camera::perspective([0.0, -10.0, 0.0], [0.0; 3],
+///     [0.0, 0.0, 1.0], 45.0);
 /// let m = cam.view_projection(1.0, DVec3::ZERO, 1.0);
 /// let c = m * DVec4::new(0.0, 0.0, 0.0, 1.0);
 /// // The target lands in the image centre, between the near and far planes.
@@ -317,45 +337,110 @@ impl Default for Style {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(remote = "Self", deny_unknown_fields)]
 pub struct Camera {
-    /// Eye position.
+    /// Eye position (orthographic: any point on the view axis; what lies behind it is shown
+    /// too).
     pub eye: [f64; 3],
-    /// The point looked at (the centre of the image).
+    /// A point on the view axis: the centre of the image.
     pub target: [f64; 3],
     /// Up direction (need not be orthogonal to the view direction, only not parallel).
     #[serde(default = "default_up")]
     pub up: [f64; 3],
-    /// Vertical field of view in degrees, `(0, 180)`.
-    #[serde(default = "default_fov")]
-    pub fov_y: f64,
+    /// `perspective` (default) or `orthographic`.
+    #[serde(default, skip_serializing_if = "CameraProjection::is_perspective")]
+    #[schemars(extend("default" = "perspective"))]
+    pub projection: CameraProjection,
+    /// Perspective only: vertical field of view in degrees, `(0, 180)` (default 45).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("default" = 45.0))]
+    pub fov_y: Option<f64>,
+    /// Orthographic only (and required there): the height of the view in scene units, `> 0`;
+    /// its width is `height · width_px / height_px`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height: Option<f64>,
 }
 
 /// The camera's `up` when a scene gives none.
 pub const DEFAULT_UP: [f64; 3] = [0.0, 0.0, 1.0];
+/// A perspective camera's `fov_y` when a scene gives none, in degrees.
+pub const DEFAULT_FOV_Y: f64 = 45.0;
 
 fn default_up() -> [f64; 3] {
     DEFAULT_UP
 }
 
-fn default_fov() -> f64 {
-    45.0
-}
-
 impl Camera {
-    /// `P·V`: right-handed look-at view and a perspective projection onto wgpu's clip space
-    /// (depth in `[0, 1]`), with the near and far planes fitted to the sphere `(centre, radius)`
-    /// around everything drawn.
-    pub fn view_projection(&self, aspect: f64, centre: DVec3, radius: f64) -> DMat4 {
-        let eye = DVec3::from(self.eye);
-        let view = DMat4::look_at_rh(eye, DVec3::from(self.target), DVec3::from(self.up));
-        let distance = (centre - eye).length();
-        let far = (distance + radius * 1.01).max(1e-6);
-        let near = (distance - radius * 1.01).max(far * 1e-4);
-        DMat4::perspective_rh(self.fov_y.to_radians(), aspect, near, far) * view
+    /// A perspective camera with a vertical field of view of `fov_y` degrees.
+    pub fn perspective(eye: [f64; 3], target: [f64; 3], up: [f64; 3], fov_y: f64) -> Camera {
+        Camera {
+            eye,
+            target,
+            up,
+            projection: CameraProjection::Perspective,
+            fov_y: Some(fov_y),
+            height: None,
+        }
     }
 
-    /// Scene units per pixel at distance `d` from the eye, for an image `height` pixels high.
+    /// An orthographic camera showing `height` scene units from the image's top to its bottom.
+    pub fn orthographic(eye: [f64; 3], target: [f64; 3], up: [f64; 3], height: f64) -> Camera {
+        Camera {
+            eye,
+            target,
+            up,
+            projection: CameraProjection::Orthographic,
+            fov_y: None,
+            height: Some(height),
+        }
+    }
+
+    /// Whether the projection is orthographic.
+    pub fn is_orthographic(&self) -> bool {
+        self.projection == CameraProjection::Orthographic
+    }
+
+    /// The vertical field of view in degrees (perspective; [`DEFAULT_FOV_Y`] when not given).
+    pub fn fov_y(&self) -> f64 {
+        self.fov_y.unwrap_or(DEFAULT_FOV_Y)
+    }
+
+    /// `P·V`: right-handed look-at view and a projection onto wgpu's clip space (depth in
+    /// `[0, 1]`), with the near and far planes fitted to the sphere `(centre, radius)` around
+    /// everything drawn. Perspective: `perspective_rh(fov_y, aspect, near, far)` with
+    /// `near, far = d ∓ 1.01·r` (`d` the eye's distance to the centre; near at least
+    /// `10⁻⁴·far`). Orthographic: `x_ndc = 2x/(h·aspect)`, `y_ndc = 2y/h` in view space, and
+    /// depth over `[s − 1.01·r, s + 1.01·r]` along the view direction (`s` the centre's
+    /// depth), which may reach behind the eye: everything in the sphere is inside.
+    pub fn view_projection(&self, aspect: f64, centre: DVec3, radius: f64) -> DMat4 {
+        let eye = DVec3::from(self.eye);
+        let target = DVec3::from(self.target);
+        let view = DMat4::look_at_rh(eye, target, DVec3::from(self.up));
+        match self.projection {
+            CameraProjection::Perspective => {
+                let distance = (centre - eye).length();
+                let far = (distance + radius * 1.01).max(1e-6);
+                let near = (distance - radius * 1.01).max(far * 1e-4);
+                DMat4::perspective_rh(self.fov_y().to_radians(), aspect, near, far) * view
+            }
+            CameraProjection::Orthographic => {
+                let h = self.height.unwrap_or(1.0);
+                let w = h * aspect;
+                let depth = (centre - eye).dot((target - eye).normalize_or_zero());
+                let reach = (radius * 1.01).max(1e-6 * (1.0 + depth.abs()));
+                let (near, far) = (depth - reach, depth + reach);
+                DMat4::orthographic_rh(-w / 2.0, w / 2.0, -h / 2.0, h / 2.0, near, far) * view
+            }
+        }
+    }
+
+    /// Scene units per pixel at distance `d` from the eye, for an image `height` pixels high:
+    /// `2·d·tan(fov_y/2)/height` in perspective, `h/height` (any `d`) orthographic.
     pub fn units_per_pixel(&self, d: f64, height: u32) -> f64 {
-        2.0 * d * (self.fov_y.to_radians() * 0.5).tan() / height as f64
+        match self.projection {
+            CameraProjection::Perspective => {
+                2.0 * d * (self.fov_y().to_radians() * 0.5).tan() / height as f64
+            }
+            CameraProjection::Orthographic => self.height.unwrap_or(1.0) / height as f64,
+        }
     }
 }
 

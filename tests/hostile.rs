@@ -146,12 +146,17 @@ fn camera() -> impl Strategy<Value = Camera> {
         v(),
         v(),
         prop_oneof![4 => 1.0..170.0f64, 1 => Just(0.0), 1 => Just(180.0)],
+        prop_oneof![4 => 0.5..60.0f64, 1 => Just(0.0), 1 => Just(1e40)],
+        0u8..4,
     )
-        .prop_map(|(eye, target, up, fov_y)| Camera {
-            eye,
-            target,
-            up,
-            fov_y,
+        .prop_map(|(eye, target, up, fov_y, height, form)| match form {
+            0 | 1 => Camera::perspective(eye, target, up, fov_y),
+            2 => Camera::orthographic(eye, target, up, height),
+            // Both fields given: refused whichever the projection.
+            _ => Camera {
+                fov_y: Some(fov_y),
+                ..Camera::orthographic(eye, target, up, height)
+            },
         })
 }
 

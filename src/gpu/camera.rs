@@ -1,4 +1,4 @@
-//! From scene to clip space: the orthographic 2D view, the perspective camera's frame uniform,
+//! From scene to clip space: the orthographic 2D view, the camera's frame uniform,
 //! and the floating origin everything is drawn relative to.
 
 use crate::style::Colormap;

@@ -341,7 +341,8 @@ pub struct Scene {
     /// View rectangle (default: bounding box of all points plus 5 %, aspect kept).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub view: Option<ViewSpec>,
-    /// A perspective camera for 3D trajectories (default: the orthographic `view` of x and y).
+    /// A perspective or orthographic camera for 3D trajectories (default: the 2D `view` of x
+    /// and y).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub camera: Option<Camera>,
     /// Multisample anti-aliasing: 1 (default) or 4 samples per pixel, resolved before readback.

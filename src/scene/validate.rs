@@ -2,7 +2,7 @@
 
 use super::*;
 use crate::error::SceneError;
-use crate::style::{self, Camera};
+use crate::style::{self, Camera, CameraProjection};
 use glam::DVec3;
 
 impl MoverSpec {
@@ -206,15 +206,16 @@ fn check_text(t: &str) -> Result<(), String> {
 }
 
 /// A camera needs finite vectors, an eye away from its target, an up direction not along the
-/// view direction, a field of view in `(0°, 180°)`, and no `view` beside it.
+/// view direction, and no `view` beside it; a perspective one a field of view in `(0°, 180°)`
+/// (no `height`), an orthographic one a finite `height > 0` (no `fov_y`).
 fn check_camera(cam: &Camera, has_view: bool) -> Result<(), SceneError> {
     let err = |why: &str| Err(SceneError::Camera(why.into()));
     if has_view {
         return err("`view` and `camera` exclude each other (the camera frames the image)");
     }
     let all = cam.eye.iter().chain(&cam.target).chain(&cam.up);
-    if !all.clone().all(|x| x.is_finite()) || !cam.fov_y.is_finite() {
-        return err("eye, target, up and fov_y must be finite");
+    if !all.clone().all(|x| x.is_finite()) {
+        return err("eye, target and up must be finite");
     }
     if all.clone().any(|x| x.abs() > MAX_COORDINATE) {
         return err(&format!("coordinates must be within ±{MAX_COORDINATE:e}"));
@@ -238,13 +239,31 @@ fn check_camera(cam: &Camera, has_view: bool) -> Result<(), SceneError> {
             cam.up[0], cam.up[1], cam.up[2]
         ));
     }
-    if !(cam.fov_y > 0.0 && cam.fov_y < 180.0) {
-        return err(&format!(
-            "fov_y must be in (0, 180) degrees, got {}",
-            cam.fov_y
-        ));
+    match (cam.projection, cam.fov_y, cam.height) {
+        (CameraProjection::Perspective, _, Some(_)) => err(
+            "height is for an orthographic camera (\"projection\": \"orthographic\"); a perspective one's view is set by fov_y",
+        ),
+        (CameraProjection::Perspective, Some(f), None) if !(f > 0.0 && f < 180.0) => {
+            err(&format!("fov_y must be in (0, 180) degrees, got {f}"))
+        }
+        (CameraProjection::Perspective, _, None) => Ok(()),
+        (CameraProjection::Orthographic, Some(_), _) => err(
+            "fov_y is for a perspective camera; an orthographic one's view is set by height (scene units)",
+        ),
+        (CameraProjection::Orthographic, None, None) => err(
+            "an orthographic camera needs `height`: the height of the view in scene units",
+        ),
+        (CameraProjection::Orthographic, None, Some(h)) => {
+            if h.is_finite() && h > 0.0 && h <= 2.0 * MAX_COORDINATE {
+                Ok(())
+            } else {
+                err(&format!(
+                    "height must be a finite number of scene units above 0 and at most {:e}, got {h}",
+                    2.0 * MAX_COORDINATE
+                ))
+            }
+        }
     }
-    Ok(())
 }
 
 /// serde_json appends " at line L column C"; the error type carries those separately.

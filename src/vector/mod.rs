@@ -10,7 +10,8 @@
 //! - quadratic (`a₃ = 0`): `P₀ = a₀`, `P₁ = a₀ + a₁/2`, `P₂ = a₀ + a₁ + a₂`;
 //! - line (`a₂ = a₃ = 0`): `P₀ = a₀`, `P₁ = a₀ + a₁`.
 //!
-//! Curves of other forms (Lagrange) and every curve seen through a perspective camera are
+//! An orthographic camera's map is affine too, so it gets the same exact Béziers. Curves of other
+//! forms (Lagrange) and every curve seen through a perspective camera are
 //! written as their render's polyline (the scene's sampling and tolerance). A varying paint
 //! (gradient, colour by speed) is written as one piece per polyline edge in the colour at its
 //! middle. Fills, groups, control polygons and markers are drawn in the order the PNG renderer
@@ -152,7 +153,8 @@ pub fn bernstein(a: [DVec3; 4]) -> (DVec3, Vec<DVec3>) {
 pub fn drawing(scene: &ValidScene, labels: &[Label]) -> Result<Drawing, Error> {
     let curves = picture::drawn_curves(scene);
     let projection = Projection::of(scene);
-    let exact = scene.camera.is_none();
+    // Orthographic views are affine maps too: Bézier control points map with them.
+    let exact = scene.camera.is_none_or(|c| c.is_orthographic());
     let extras = curves
         .iter()
         .any(|c| matches!(c.style.paint, Paint::Speed { .. }));
