@@ -349,7 +349,8 @@ def load(path, **options) -> Scene:
     (``.gpx``, ``.gltf``/``.glb``, ``.csv``, ``.geojson``; or name the format with
     ``from_="csv"``). ``options`` are the CLI's import flags: ``kind``, ``alpha``, ``samples``,
     ``line_width``, ``origin=(lat, lon)``, ``flat`` (``--2d``), ``speedup``, ``no_times``,
-    ``no_mover``, ``no_waypoints``, ``id``, ``x``, ``y``, ``z``, ``t`` (table columns), ``geo``.
+    ``no_mover``, ``no_waypoints``, ``id``, ``x``, ``y``, ``z``, ``t`` (table columns), ``geo``,
+    ``camera`` (a glTF camera's name).
     """
     import os
 

@@ -107,6 +107,7 @@ def load(
     z: str | None = ...,
     t: str | None = ...,
     geo: bool = ...,
+    camera: str | None = ...,
 ) -> Scene: ...
 def tessellate(
     scene_or_curves: Scenelike,

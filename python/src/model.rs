@@ -296,7 +296,7 @@ pub fn scene_from_json(py: Python<'_>, text: &str) -> PyResult<SceneData> {
 #[pyfunction]
 #[pyo3(signature = (path, from_=None, kind=None, alpha=None, samples=None, line_width=None,
     origin=None, flat=false, speedup=None, no_times=false, no_mover=false, no_waypoints=false,
-    id=None, x=None, y=None, z=None, t=None, geo=false))]
+    id=None, x=None, y=None, z=None, t=None, geo=false, camera=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn load(
     py: Python<'_>,
@@ -318,6 +318,7 @@ pub fn load(
     z: Option<String>,
     t: Option<String>,
     geo: bool,
+    camera: Option<String>,
 ) -> PyResult<SceneData> {
     let from = from_
         .map(|f| f.parse::<import::Format>())
@@ -340,6 +341,7 @@ pub fn load(
         no_waypoints,
         columns: Columns { id, x, y, z, t },
         geographic: geo,
+        camera,
     };
     py.detach(|| {
         let spec = if from.is_some() || import::Format::of_path(&path).is_some() {

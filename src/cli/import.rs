@@ -77,6 +77,10 @@ pub struct ImportArgs {
     /// CSV: x and y are longitude and latitude in degrees (implied by lon/lat header names).
     #[arg(long)]
     pub geo: bool,
+    /// glTF: view the scene through the file's camera of this name (the camera's, else its
+    /// node's), at its rest pose.
+    #[arg(long, value_name = "NAME")]
+    pub camera: Option<String>,
 }
 
 fn parse_origin(s: &str) -> Result<[f64; 2], String> {
@@ -109,6 +113,7 @@ impl ImportArgs {
                 t: self.t.clone(),
             },
             geographic: self.geo,
+            camera: self.camera.clone(),
         }
     }
 

@@ -16,10 +16,15 @@
 //!   Hermite segment with velocities as tangents. A scene curve has one tangent per point, so
 //!   the curve is split into several at every key whose in- and out-tangents differ.
 //!
+//! With `--camera NAME` the scene is framed by that glTF camera at its node's rest pose
+//! ([`camera`]'s rules).
+//!
 //! Rotation, scale and weight channels are left out, as are channels of one key. Buffers are
 //! the GLB's binary chunk, `data:` URIs (base64) or files beside the `.gltf` (names as written,
 //! without percent-decoding). Accessors must be the spec's (float keys, float VEC3 values), not
 //! sparse.
+
+pub mod camera;
 
 use super::{at, Options};
 use crate::error::{Error, ImportError};
@@ -53,6 +58,10 @@ pub fn read(path: &Path, options: &Options) -> Result<Scene, Error> {
     let doc = &gltf.document;
     let buffers = load_buffers(doc, gltf.blob.as_deref(), path, &name)?;
     let parents = parent_worlds(doc, &name)?;
+    let view = match &options.camera {
+        Some(wanted) => Some(camera::camera(doc, &parents, wanted, &name)?),
+        None => None,
+    };
     let mut curves = Vec::new();
     let several = doc.animations().len() > 1;
     for anim in doc.animations() {
@@ -138,8 +147,12 @@ pub fn read(path: &Path, options: &Options) -> Result<Scene, Error> {
         }
         .into());
     }
+    let size = view.and_then(|(_, size)| size);
     Ok(Scene {
         curves,
+        camera: view.map(|(c, _)| c),
+        width: size.map(|s| s[0]),
+        height: size.map(|s| s[1]),
         ..Scene::default()
     })
 }

@@ -3,7 +3,7 @@
 //!
 //! - [`geo`]: WGS84 latitude/longitude/height to metres in a local east-north-up frame;
 //! - [`gpx`]: GPS tracks, routes and waypoints;
-//! - [`gltf`]: glTF 2.0 animation channels on node translations;
+//! - [`gltf`]: glTF 2.0 animation channels on node translations, and its cameras;
 //! - [`csv`]: point tables, one curve per id;
 //! - [`geojson`]: `LineString` and `MultiLineString` features;
 //! - [`svg`]: drawings, every subpath a curve of its lines and Béziers.
@@ -126,6 +126,9 @@ pub struct Options {
     /// Point tables: x and y are longitude and latitude in degrees (also when the header's
     /// names say so: `lon`, `lat`, …).
     pub geographic: bool,
+    /// glTF: frame the scene with the camera of this name ([`gltf`]'s rules); other formats
+    /// refuse it.
+    pub camera: Option<String>,
 }
 
 /// Knot spacing of imported point data when `--alpha` is not given: centripetal.
@@ -240,6 +243,12 @@ pub fn import_noting(
              .geojson, .svg); name the format with --from"
         )));
     };
+    if options.camera.is_some() && format != Format::Gltf {
+        return Err(Error::Usage(format!(
+            "{name}: --camera picks a camera of a glTF file; a {} file has none",
+            format.name().to_ascii_uppercase()
+        )));
+    }
     let read_err = |source| Error::Read {
         path: name.clone(),
         source,
