@@ -51,9 +51,9 @@ fn under_rig(t: [f64; 3], q: [f64; 4], p: DVec3) -> DVec3 {
     DVec3::from(RIG_T) + rotate(RIG_Q, RIG_S * (DVec3::from(t) + rotate(q, p)))
 }
 
-/// A glTF with one animated node (a curve to import), a rig holding the perspective camera
+/// A glTF with an animated node (a curve to import), a rig holding the perspective camera
 /// `wide` (node `eye node`) and the orthographic `plan` (node `top node`), and an unnamed
-/// perspective camera on the node `side`; `extra_cameras: false` leaves every camera out.
+/// perspective camera on the node `side`; `cameras: false` leaves the cameras and the rig out.
 fn gltf(dir: &str, cameras: bool) -> PathBuf {
     let dir = fresh_dir(dir);
     let mut bin = Vec::new();
@@ -70,7 +70,8 @@ fn gltf(dir: &str, cameras: bool) -> PathBuf {
             .collect::<Vec<_>>()
             .join(",")
     };
-    let (nodes, cams) = if cameras {
+    // The perspective camera's node is animated too: the camera keeps its rest pose.
+    let (nodes, cams, moving) = if cameras {
         (
             format!(
                 r#",{{"name":"rig","translation":[{}],"rotation":[{}],"scale":[{s},{s},{s}],"children":[2,3]}},
@@ -96,9 +97,10 @@ fn gltf(dir: &str, cameras: bool) -> PathBuf {
                 {{"name":"plan","type":"orthographic","orthographic":{{"xmag":{XMAG},"ymag":{YMAG},"znear":0.1,"zfar":100}}}},
                 {{"type":"perspective","perspective":{{"yfov":1.0,"znear":0.1}}}}]"#
             ),
+            r#",{"sampler":0,"target":{"node":2,"path":"translation"}}"#,
         )
     } else {
-        (String::new(), String::new())
+        (String::new(), String::new(), "")
     };
     let json = format!(
         r#"{{"asset":{{"version":"2.0"}},
@@ -107,7 +109,7 @@ fn gltf(dir: &str, cameras: bool) -> PathBuf {
         "accessors":[{{"bufferView":0,"componentType":5126,"count":2,"type":"SCALAR","min":[0],"max":[1]}},
                      {{"bufferView":1,"componentType":5126,"count":2,"type":"VEC3"}}],
         "nodes":[{{"name":"mover"}}{nodes}],
-        "animations":[{{"channels":[{{"sampler":0,"target":{{"node":0,"path":"translation"}}}}],
+        "animations":[{{"channels":[{{"sampler":0,"target":{{"node":0,"path":"translation"}}}}{moving}],
                         "samplers":[{{"input":0,"output":1,"interpolation":"LINEAR"}}]}}]{cams}}}"#,
         bin.len()
     );
@@ -164,8 +166,10 @@ fn a_perspective_camera_takes_its_nodes_world_pose_and_field_of_view() {
     assert!((fov - f64::from(YFOV).to_degrees()).abs() < 1e-9, "{fov}");
     // aspectRatio 1.5 sets the image: the default height, the width by the aspect.
     assert_eq!((scene.width, scene.height), (Some(768), Some(512)));
-    // The curve is imported as without --camera.
-    assert_eq!(scene.curves.len(), 1);
+    // The curves are imported as without --camera: the mover's and the camera node's own
+    // (its animation moves it from its rest pose; the camera stays there).
+    assert_eq!(scene.curves.len(), 2);
+    assert_eq!(scene.curves[1].label.as_deref(), Some("eye node"));
     assert_eq!(
         import(&gltf("pose-plain", true), &[]).camera,
         None,
