@@ -76,6 +76,41 @@ def test_load_is_the_cli_import(name, text, options, flags, cli, tmp_path):
         np.load(npy).tobytes()
 
 
+def gltf_with_camera():
+    """A glTF (buffer as a data: URI) with one animated node and an orthographic camera `top`
+    looking down from (0, 0, 10)."""
+    import base64
+
+    data = struct.pack("<2f", 0, 1) + struct.pack("<6f", 0, 0, 0, 1, 2, 0)
+    return json.dumps({
+        "asset": {"version": "2.0"},
+        "buffers": [{"uri": "data:application/octet-stream;base64,"
+                     + base64.b64encode(data).decode(), "byteLength": len(data)}],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 8},
+                        {"buffer": 0, "byteOffset": 8, "byteLength": 24}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 2, "type": "SCALAR",
+                       "min": [0], "max": [1]},
+                      {"bufferView": 1, "componentType": 5126, "count": 2, "type": "VEC3"}],
+        "nodes": [{"name": "mover"}, {"name": "overhead", "translation": [0, 0, 10], "camera": 0}],
+        "cameras": [{"name": "top", "type": "orthographic",
+                     "orthographic": {"xmag": 3, "ymag": 2, "znear": 0.1, "zfar": 50}}],
+        "animations": [{"channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}],
+                        "samplers": [{"input": 0, "output": 1, "interpolation": "LINEAR"}]}],
+    })
+
+
+def test_load_takes_a_gltf_camera(cli, tmp_path):
+    path = tmp_path / "cam.gltf"
+    path.write_text(gltf_with_camera())
+    out = tmp_path / "scene.json"
+    cli("import", path, "-o", out, "--camera", "top")
+    scene = json.loads(splinetess.load(path, camera="top").to_json())
+    assert scene == json.loads(out.read_text())
+    assert scene["camera"]["projection"] == "orthographic" and scene["camera"]["height"] == 4
+    assert (scene["width"], scene["height"]) == (768, 512)
+    assert "camera" not in json.loads(splinetess.load(path).to_json())
+
+
 def test_load_scene_json(tmp_path):
     scene = splinetess.Scene([splinetess.Curve("bezier", RNG.normal(size=(7, 2)))], width=40,
                              height=30)

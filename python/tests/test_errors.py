@@ -90,3 +90,4 @@ def test_load_errors(tmp_path):
     table = tmp_path / "t.csv"
     table.write_text("id,x,y\na,0,0\na,1,1\n")
     refused(splinetess.load, table, speedup=-1, match="--speedup must be a positive number")
+    refused(splinetess.load, table, camera="top", match="--camera picks a camera of a glTF file")
