@@ -526,3 +526,36 @@ fn unknown_names_missing_cameras_and_other_formats_are_one_line() {
     ]);
     assert_error(&o, 2, "import flags");
 }
+
+#[test]
+fn a_mover_seen_orthographically_is_where_the_view_puts_it() {
+    // 2.5 px per unit around the image centre (50, 25); the mover starts at (−5, 2, −3).
+    let scene = tmp("ortho-mover.json");
+    std::fs::write(
+        &scene,
+        r##"{"width": 100, "height": 50, "background": "#000000",
+            "camera": {"eye": [0, 0, 0], "target": [0, 0, -1], "up": [0, 1, 0],
+                       "projection": "orthographic", "height": 20},
+            "curves": [{"kind": "linear", "points": [[-5, 2, -3], [5, 2, -3]], "times": [0, 1],
+                        "color": "#0000ff", "mover": {"color": "#ff0000"}}]}"##,
+    )
+    .unwrap();
+    let frames = fresh_dir("ortho-mover-frames");
+    let o = run([
+        "animate".as_ref(),
+        scene.as_os_str(),
+        "-o".as_ref(),
+        tmp("ortho-mover.gif").as_os_str(),
+        "--fps".as_ref(),
+        "2".as_ref(),
+        "--frames-dir".as_ref(),
+        frames.as_os_str(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let first = read_png(&frames.join("frame_00000.png"));
+    let (centre, _) = ink(&first, 0);
+    assert!(
+        (centre[0] - 37.5).abs() < 0.5 && (centre[1] - 20.0).abs() < 0.5,
+        "the mover at {centre:?}, not (37.5, 20)"
+    );
+}
