@@ -1,8 +1,8 @@
 //! `--camera NAME` (issue 26) and orthographic cameras: a glTF camera under a rotated, scaled,
 //! translated parent against its pose worked out by hand (quaternions in f64), points at known
 //! angles off the view axis at the pixels `tan(angle)/tan(fov/2)` predicts, an orthographic
-//! square at its size in pixels, depth order along the view direction, and every refusal as
-//! one line, exit 2.
+//! square at its size in pixels (and a mover at its place), depth order along the view
+//! direction, and every refusal as one line, exit 2.
 
 mod common;
 
