@@ -21,11 +21,16 @@
 //!   rotation (`mover.facing`: `LINEAR` slerp, `STEP`, `CUBICSPLINE` the normalised Hermite of
 //!   the components), in world space by the parents' rest rotation.
 //!
+//! With `--camera NAME` the scene is framed by that glTF camera at its node's rest pose
+//! ([`camera`]'s rules).
+//!
 //! Scale and weight channels, rotations of nodes without a translation channel and
 //! translation channels of one key are left out, named in one warning line. Buffers are
 //! the GLB's binary chunk, `data:` URIs (base64) or files beside the `.gltf` (names as written,
 //! without percent-decoding). Accessors must be the spec's (float keys, float VEC3 values), not
 //! sparse.
+
+pub mod camera;
 
 use super::{at, Options};
 use crate::error::{Error, ImportError};
@@ -59,6 +64,10 @@ pub fn read(path: &Path, options: &Options) -> Result<(Scene, Option<String>), E
     let doc = &gltf.document;
     let buffers = load_buffers(doc, gltf.blob.as_deref(), path, &name)?;
     let parents = parent_worlds(doc, &name)?;
+    let view = match &options.camera {
+        Some(wanted) => Some(camera::camera(doc, &parents, wanted, &name)?),
+        None => None,
+    };
     let mut curves = Vec::new();
     let several = doc.animations().len() > 1;
     let mut moved = vec![false; doc.nodes().len()];
@@ -185,9 +194,13 @@ pub fn read(path: &Path, options: &Options) -> Result<(Scene, Option<String>), E
             left[..shown].join(", ")
         )
     });
+    let size = view.and_then(|(_, size)| size);
     Ok((
         Scene {
             curves,
+            camera: view.map(|(c, _)| c),
+            width: size.map(|s| s[0]),
+            height: size.map(|s| s[1]),
             ..Scene::default()
         },
         warning,
