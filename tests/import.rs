@@ -1162,6 +1162,13 @@ fn bad_files_exit_2_with_one_line() {
         }
         args.extend(flags.iter().map(|s| s.to_string()));
         assert_error(&run(&args), 2, needle);
+        if file.extension().is_some_and(|e| e == "json") {
+            // check refuses import flags with a scene JSON too.
+            let o = run(["check".as_ref(), file.as_os_str()]
+                .into_iter()
+                .chain(flags.iter().map(std::ffi::OsStr::new)));
+            assert_error(&o, 2, needle);
+        }
         if !file.extension().is_some_and(|e| e == "json" || e == "txt") {
             let o = run(["import".as_ref(), file.as_os_str()]
                 .into_iter()

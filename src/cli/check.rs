@@ -48,6 +48,8 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
                 Err(e) => return Err(e),
             }
         } else {
+            // Import flags with a scene JSON are refused, as by every command.
+            args.import.load(path)?;
             match super::stages::read_scene_text(path) {
                 Ok(text) => {
                     let found: Vec<String> = splinetess::scene::check(&text)
