@@ -1188,3 +1188,29 @@ fn bad_files_exit_2_with_one_line() {
         }
     }
 }
+
+/// The README's glTF example (examples/drone.gltf, written by examples/gltf_drone.py): both
+/// nodes' curves with their interpolations, arrows turned by the rotation channels, and its
+/// two cameras by name.
+#[test]
+fn the_drone_example_imports_with_both_cameras() {
+    let file = repo_file("examples/drone.gltf");
+    let top = import(&file, &["--camera", "top"]);
+    let kinds: Vec<_> = top.curves.iter().map(|c| c.kind.to_string()).collect();
+    assert_eq!(kinds, ["bezier", "linear"]);
+    for (c, mode) in top.curves.iter().zip(["linear", "step"]) {
+        let f = c.mover.as_ref().unwrap().facing.as_ref().unwrap();
+        assert_eq!(
+            serde_json::to_value(f.interpolation).unwrap().as_str(),
+            Some(mode)
+        );
+    }
+    let cam = serde_json::to_value(top.camera.unwrap()).unwrap();
+    assert_eq!(cam["projection"], "orthographic");
+    assert_eq!(cam["height"], 8.0);
+    assert_eq!((top.width, top.height), (Some(768), Some(512)));
+    let chase = import(&file, &["--camera", "chase"]);
+    let cam = serde_json::to_value(chase.camera.unwrap()).unwrap();
+    // yfov is an f32 in the file.
+    assert!((cam["fov_y"].as_f64().unwrap() - 0.8f64.to_degrees()).abs() < 1e-5);
+}
