@@ -315,6 +315,25 @@ fn channel_curves(mode: Interpolation, keys: &[f64], values: &[DVec3], w: DMat4)
     }
 }
 
+/// A node's own transform, `matrix` or `T·R·S`, in f64 from the file's values (the crate
+/// composes TRS in f32).
+pub(crate) fn local(node: &::gltf::Node) -> DMat4 {
+    match node.transform() {
+        ::gltf::scene::Transform::Matrix { matrix } => {
+            DMat4::from_cols_array_2d(&matrix.map(|c| c.map(f64::from)))
+        }
+        ::gltf::scene::Transform::Decomposed {
+            translation,
+            rotation,
+            scale,
+        } => DMat4::from_scale_rotation_translation(
+            DVec3::from(scale.map(f64::from)),
+            DQuat::from_array(rotation.map(f64::from)),
+            DVec3::from(translation.map(f64::from)),
+        ),
+    }
+}
+
 /// Each node's parent's world transform (rest poses), identity for roots.
 fn parent_worlds(doc: &::gltf::Document, name: &str) -> Result<Vec<DMat4>, Error> {
     let count = doc.nodes().len();
@@ -327,24 +346,7 @@ fn parent_worlds(doc: &::gltf::Document, name: &str) -> Result<Vec<DMat4>, Error
             parent[c.index()] = Some(n.index());
         }
     }
-    let local: Vec<DMat4> = doc
-        .nodes()
-        .map(|n| match n.transform() {
-            // In f64 from the file's values (the crate composes TRS in f32).
-            ::gltf::scene::Transform::Matrix { matrix } => {
-                DMat4::from_cols_array_2d(&matrix.map(|c| c.map(f64::from)))
-            }
-            ::gltf::scene::Transform::Decomposed {
-                translation,
-                rotation,
-                scale,
-            } => DMat4::from_scale_rotation_translation(
-                DVec3::from(scale.map(f64::from)),
-                DQuat::from_array(rotation.map(f64::from)),
-                DVec3::from(translation.map(f64::from)),
-            ),
-        })
-        .collect();
+    let local: Vec<DMat4> = doc.nodes().map(|n| local(&n)).collect();
     let mut out = Vec::with_capacity(count);
     for i in 0..count {
         let mut w = DMat4::IDENTITY;

@@ -13,9 +13,10 @@
 //! - `znear`/`zfar` are not used: the near and far planes are fitted to the content.
 
 use super::super::at;
+use super::local;
 use crate::error::Error;
 use crate::style::Camera;
-use glam::{DMat4, DQuat, DVec3};
+use glam::{DMat4, DVec3};
 
 /// The largest image side a scene accepts.
 const MAX_SIDE: f64 = 16384.0;
@@ -138,24 +139,6 @@ pub(super) fn camera(
         }
     };
     Ok((camera, size))
-}
-
-/// A node's own transform, `matrix` or `T·R·S`, in f64 from the file's values.
-fn local(node: &::gltf::Node) -> DMat4 {
-    match node.transform() {
-        ::gltf::scene::Transform::Matrix { matrix } => {
-            DMat4::from_cols_array_2d(&matrix.map(|c| c.map(f64::from)))
-        }
-        ::gltf::scene::Transform::Decomposed {
-            translation,
-            rotation,
-            scale,
-        } => DMat4::from_scale_rotation_translation(
-            DVec3::from(scale.map(f64::from)),
-            DQuat::from_array(rotation.map(f64::from)),
-            DVec3::from(translation.map(f64::from)),
-        ),
-    }
 }
 
 /// A name from the file in backquotes, escaped to one line.
