@@ -40,7 +40,7 @@ enum Command {
     /// Validate scene files without a GPU: every problem, one per line on stdout as
     /// `FILE: PATH: message`; exit 2 if any, 0 and nothing printed when all are valid.
     Check(cli::check::Args),
-    /// Write the scene JSON that a GPX, glTF, CSV or GeoJSON file becomes (standard output by
+    /// Write the scene JSON that a GPX, glTF, CSV, GeoJSON or SVG file becomes (standard output by
     /// default); render, tessellate, animate and check read these files directly too.
     Import(cli::import::Args),
     /// Print the JSON Schema (draft 2020-12) of the scene format.

@@ -3,7 +3,8 @@
 //!
 //! - [`geo`]: WGS84 latitude/longitude/height to metres in a local east-north-up frame;
 //! - [`gpx`]: GPS tracks, routes and waypoints;
-//! - [`gltf`]: glTF 2.0 animation channels on node translations, and its cameras;
+//! - [`gltf`]: glTF 2.0 animation channels on node translations (rotations turn their movers),
+//!   and its cameras;
 //! - [`csv`]: point tables, one curve per id;
 //! - [`geojson`]: `LineString` and `MultiLineString` features;
 //! - [`svg`]: drawings, every subpath a curve of its lines and Béziers.
