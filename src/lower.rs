@@ -16,7 +16,7 @@ pub const LENGTH_PIECES: u32 = 16;
 
 /// Upper bound of the output of one batch (vertices plus derivatives), in bytes (4 GiB): larger
 /// batches are rejected up front rather than failing in the driver. Batches beyond the device's
-/// binding limits are split into chunks ([`chunks`]).
+/// binding limits are split into chunks ([`chunks`](crate::batch::chunks)).
 pub const MAX_OUTPUT_BYTES: u64 = 4 << 30;
 
 /// The matrix kind and samples per segment of a curve the fast loop evaluates directly (kinds

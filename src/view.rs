@@ -47,7 +47,7 @@ impl Scene {
     }
 
     /// [`Scene::validate`], with every problem: each scene field's, and each curve's first
-    /// error of its geometry, its colour and its style (see [`crate::scene::check`]).
+    /// error of its geometry, its colour and its style (see [`check`](fn@crate::scene::check)).
     pub fn validate_all(&self) -> Result<ValidScene, Vec<Problem>> {
         self.to_model().map(frame)
     }

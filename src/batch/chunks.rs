@@ -115,7 +115,7 @@ pub(super) fn chunk_ranges(
     Ok(out)
 }
 
-/// [`chunks`] and [`check_budget`] for lowered curves.
+/// [`chunks`] and [`check_budget`](crate::lower::check_budget) for lowered curves.
 pub fn chunks_lowered(
     lowered: &[Lowered],
     options: Options,

@@ -151,7 +151,7 @@ pub struct Batch {
 struct UpdateScratch(Vec<Vec<Lowered>>);
 
 impl Batch {
-    /// Packs curves; errors only when the output would exceed [`MAX_OUTPUT_BYTES`].
+    /// Packs curves; errors only when the output would exceed [`MAX_OUTPUT_BYTES`](crate::lower::MAX_OUTPUT_BYTES).
     pub fn new(curves: &[Curve], options: Options) -> Result<Batch, SceneError> {
         let threads = crate::parallel::threads();
         Batch::from_lowered(curves, &lower(curves, threads), options, threads)

@@ -3,8 +3,8 @@
 //! (and their derivatives), Lagrange through Newton's divided differences rather than the
 //! shader's per-span Chebyshev series, and arc length by composite Gauss-Legendre quadrature.
 //!
-//! [`reference`]: the evaluator of one plan; [`tables`]: a plan's vertices with its arc-length
-//! tables; [`fast`]: the SIMD path of direct curves; [`stream`]: chunks of a large output on
+//! `reference`: the evaluator of one plan; `tables`: a plan's vertices with its arc-length
+//! tables; `fast`: the SIMD path of direct curves; `stream`: chunks of a large output on
 //! every thread, in order.
 
 use crate::plan::{Form, Plan, Samples};

@@ -104,7 +104,7 @@ impl Prepared<'_> {
         self.vertex_count
     }
 
-    /// Tessellates the curves as the CPU backend does ([`try_tessellate_with`]), chunk after
+    /// Tessellates the curves as the CPU backend does ([`try_tessellate_with`](super::try_tessellate_with)), chunk after
     /// chunk (about 32 768 vertices each: runs of consecutive curves, or parts of a longer
     /// curve) on all threads. `work` turns a chunk ([`Part`]) into a result on the worker's
     /// thread, for instance its rows encoded for a vertex file; `sink` takes the results on the

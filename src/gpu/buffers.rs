@@ -68,7 +68,7 @@ pub struct GpuBatch {
     /// Derivatives and arc length ([`Extra`], 32 bytes per vertex, `STORAGE | COPY_SRC`), when
     /// the batch was packed with `Options { extras: true }`.
     pub extras: Option<wgpu::Buffer>,
-    /// Total vertices (an upper bound until [`Gpu::read_back`] or [`Gpu::resolve_ranges`] has
+    /// Total vertices (an upper bound until [`Gpu::read_back`](crate::Gpu::read_back) or [`Gpu::resolve_ranges`](crate::Gpu::resolve_ranges) has
     /// read the scan of a batch with adaptive curves).
     pub vertex_count: u32,
     /// Index of this chunk's first curve in the caller's list.

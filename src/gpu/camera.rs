@@ -96,7 +96,7 @@ impl FrameUniform {
 }
 
 /// The camera origin of a scene's rendering: the camera's eye, or the centre of the 2D view.
-/// Everything is drawn relative to it ([`GpuBatch::place`]), so the vertex shaders see numbers
+/// Everything is drawn relative to it ([`GpuBatch::place`](super::GpuBatch::place)), so the vertex shaders see numbers
 /// of the view's size, wherever the scene lies.
 pub fn camera_origin(scene: &ValidScene) -> DVec3 {
     match &scene.camera {

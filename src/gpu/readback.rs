@@ -245,7 +245,7 @@ impl Gpu {
     /// buffers are kept too: when the next call's curves have the same shapes (same kinds,
     /// point counts and sampling, no adaptive curves), their control values are rewritten in
     /// place ([`Batch::update_curves`]) and written into the same buffers
-    /// ([`Tessellator::write_changed`]): no allocation, no first touch of any page.
+    /// ([`Tessellator::write_changed`](super::Tessellator::write_changed)): no allocation, no first touch of any page.
     /// [`Gpu::release_buffers`] frees them.
     pub fn tessellate_into(
         &self,

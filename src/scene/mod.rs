@@ -1,9 +1,9 @@
 //! The scene format: JSON in, validated curves out.
 //!
-//! - [`format`]: the serde types of a scene file and its JSON Schema;
+//! - [`format`](mod@format): the serde types of a scene file and its JSON Schema;
 //! - [`coords`]: points and vectors as a file writes them;
 //! - [`color`]: colour parsing;
-//! - [`check`]: parsing that keeps going after an error, every problem with its JSON path;
+//! - [`check`](mod@check): parsing that keeps going after an error, every problem with its JSON path;
 //! - [`validate`] and [`curve`]: checking every field into the model;
 //! - [`model`]: what validation yields ([`Curve`], [`Sampling`], [`Spacing`], [`Model`]).
 //!

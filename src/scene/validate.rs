@@ -130,7 +130,7 @@ impl Scene {
     }
 
     /// Checks every field into a [`Model`], with every problem: each scene field's, and each
-    /// curve's first error of its geometry, its colour and its style (see [`check`]). The view
+    /// curve's first error of its geometry, its colour and its style (see [`check`](fn@check)). The view
     /// is as given and tolerances are in pixels; `Scene::validate` (`crate::view`) fits the view
     /// and converts them.
     pub fn to_model(&self) -> Result<Model, Vec<Problem>> {
