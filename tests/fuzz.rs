@@ -33,6 +33,7 @@ fn seeds() -> Vec<Vec<u8>> {
     v.push(br#"{"curves":[{"kind":"natural","points":[[0,0],[1,1],[2,0]],"ends":"clamped","start_tangent":[1,0],"end_tangent":[1,0],"times":[0,1,3],"frame_step":0.1}]}"#.to_vec());
     v.push(br#"{"curves":[{"kind":"kochanek-bartels","points":[[0,0],[1,1],[2,0],[3,1]],"tcb":[[0,0,0],[1,1,1],[-1,-1,-1],[0,0,0]],"spacing":"arc-length","ease":"in-out"}]}"#.to_vec());
     v.push(br#"{"curves":[{"kind":"lagrange","points":[[0,0],[1,1],[2,0],[3,1]],"samples_per_segment":40}]}"#.to_vec());
+    v.push(br#"{"curves":[{"kind":"bezier","points":[[0,0],[1,1],[2,0],[3,1],[4,2],[5,0],[6,1]],"times":[0,1.5,4],"mover":{"shape":"arrow","facing":{"times":[0,2],"rotations":[[0,0,0,1],[0.1,0,0,0],[0,0,0.1,0],[0,0,0,1],[0,0,1,0],[0,0,0,1]],"interpolation":"cubic","axis":[0,0,1]}}}]}"#.to_vec());
     v.sort();
     v
 }
@@ -107,6 +108,16 @@ fn run(input: &[u8]) {
     let t = splinetess::cpu::tessellate_with(&valid.curves, options);
     assert_eq!(t.vertices.len(), vertices);
     let _ = splinetess::io::csv(&t);
+    // The movers of `animate` (motions, facings, trails) at a few times, ends and beyond.
+    let movers = splinetess::anim::Movers::new(&valid);
+    if movers.capacity() < 10_000 {
+        if let Some([t0, t1]) = movers.span() {
+            let mut items = Vec::new();
+            for x in [-0.5, 0.0, 0.3, 1.0, 1.5] {
+                movers.items(t0 + x * (t1 - t0), &mut items);
+            }
+        }
+    }
 }
 
 #[test]
