@@ -534,13 +534,7 @@ fn alpha_zero_gives_the_same_bytes() {
         let mut images = Vec::new();
         for scene in [&plain, &zero] {
             let out = tmp("render.png");
-            let o = run([
-                "render",
-                scene.to_str().unwrap(),
-                "-o",
-                out.to_str().unwrap(),
-            ]);
-            assert!(o.status.success(), "{}", stderr(&o));
+            common::run_to("render", scene, &out);
             images.push(std::fs::read(&out).unwrap());
         }
         assert!(images[0] == images[1]);

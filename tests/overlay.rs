@@ -43,13 +43,7 @@ fn render_json(json: &str, name: &str) -> RgbaImage {
     let scene = tmp(&format!("{name}.json"));
     std::fs::write(&scene, json).unwrap();
     let out = tmp(&format!("{name}.png"));
-    let o = run([
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    common::run_to("render", &scene, &out);
     read_png(&out)
 }
 
@@ -250,13 +244,7 @@ fn animate_draws_the_title_and_legend_on_every_frame() {
     let scene = tmp("anim-title.json");
     std::fs::write(&scene, json).unwrap();
     let (png, apng) = (tmp("anim-title-still.png"), tmp("anim-title.apng.png"));
-    let o = run([
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        png.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    common::run_to("render", &scene, &png);
     let still = read_png(&png);
     let o = run([
         "animate",
@@ -307,13 +295,7 @@ fn gif_trails_keep_their_colour() {
         ]);
         assert!(o.status.success(), "{}", stderr(&o));
     }
-    let o = run([
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        still.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    common::run_to("render", &scene, &still);
     let still = read_png(&still);
     let g = common::gif_frames(&std::fs::read(&gif).unwrap());
     let a = common::apng_frames(&std::fs::read(&apng).unwrap());
