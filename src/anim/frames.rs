@@ -410,19 +410,8 @@ fn pipeline_with(
         label: Some("mover.wgsl"),
         source: wgpu::ShaderSource::Wgsl(SHADER.into()),
     });
-    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("mover view"),
-        entries: &[wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        }],
-    });
+    let layout =
+        crate::gpu::uniform_layout(device, "mover view", wgpu::ShaderStages::VERTEX_FRAGMENT);
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("movers"),
         bind_group_layouts: &[Some(&layout)],
