@@ -591,6 +591,10 @@ fn knot_and_point_conventions() {
     let scipy = parse(r#""knots": [0, 0, 0, 0, 1.5, 3, 3, 3, 3]"#);
     let open_nurbs = parse(r#""knots": [0, 0, 0, 1.5, 3, 3, 3]"#);
     assert_eq!(scipy.nurbs, open_nurbs.nurbs);
+    // Clamped ends on a domain whose start + length rounds past its end (2.57 + 4.79 >
+    // 7.36 in f64): the end knot may still repeat degree + 1 times.
+    let shifted = parse(r#""knots": [2.57, 2.57, 2.57, 2.57, 5, 7.36, 7.36, 7.36, 7.36]"#);
+    assert_eq!(shifted.nurbs.unwrap().knots[8], 7.36);
     let w = [1.0, 2.0, 0.5, 1.0, 3.0];
     let plain = parse(r#""weights": [1, 2, 0.5, 1, 3]"#);
     let mut spec: CurveSpec = serde_json::from_str(&format!("{{{base}}}")).unwrap();

@@ -126,8 +126,10 @@ class Curve:
     sampling, in pixels), ``color`` (``"#rrggbb"`` or floats) and ``width`` (pixels) are the
     scene format's fields of the same names; any other field of a scene file's curve
     (``tension``, ``bias``, ``continuity``, ``tcb``, ``alpha``, ``spacing``, ``mover``,
-    ``label``, …) is a keyword argument too. The curve is checked at once, as the CLI checks a
-    scene's curve (``ValueError`` with its message).
+    ``label``, …) is a keyword argument too; ``nurbs`` takes ``degree``, ``knots`` and
+    ``weights``, the knots and weights read as float64 arrays bit for bit (not through JSON
+    text). The curve is checked at once, as the CLI checks a scene's curve (``ValueError`` with
+    its message).
     """
 
     __slots__ = ("_data", "_graph")
@@ -157,7 +159,14 @@ class Curve:
             "width": width,
         }
         fields.update({k: v for k, v in named.items() if v is not None})
-        self._data = _native.curve_new(str(kind), pts, tan, tim, _dumps(fields))
+        # NURBS knots and weights travel as arrays, bit for bit (not through JSON text).
+        knots, weights = (
+            None if fields.get(name) is None else _array(name, fields.pop(name), 1)
+            for name in ("knots", "weights")
+        )
+        self._data = _native.curve_new(
+            str(kind), pts, tan, tim, _dumps(fields), knots, weights
+        )
         # A function y = s(x) from scipy, held as its graph (x, s(x)): evaluate gives s(x).
         self._graph = False
 
@@ -194,7 +203,8 @@ class Curve:
         this is exact: scipy's local power basis, ``c[3 − k, i] = a_k / h_iᵏ`` with ``a_k`` the
         power coefficients of ``[1 u u² u³]·B·G_i`` and ``h_i`` the segment's duration. The
         coefficients' last axis has ``dim`` entries (none for a function from ``from_scipy``).
-        Lagrange curves (one polynomial of degree n − 1) are refused."""
+        Lagrange curves (one polynomial of degree n − 1) and rational ``nurbs`` curves (unequal
+        weights) are refused."""
         from scipy.interpolate import PPoly
 
         x, c = _native.ppoly(self._data)

@@ -101,27 +101,39 @@ fn scene_of_fields(fields: &str) -> PyResult<Scene> {
     Scene::from_json(&serde_json::Value::Object(object).to_string()).map_err(field_error)
 }
 
-/// The curve of `kind` through `points` with `tangents` and `times`, and the other scene-format
-/// fields of the JSON object `fields`; checked as the scene's only curve.
+/// The curve of `kind` through `points` with `tangents`, `times`, NURBS `knots` and `weights`,
+/// and the other scene-format fields of the JSON object `fields`; checked as the scene's only
+/// curve. The arrays are read as they lie, bit for bit (`serde_json`'s default number parsing
+/// may round a 17-digit decimal to a neighbour of the float it came from).
 #[pyfunction]
-#[pyo3(signature = (kind, points, tangents, times, fields))]
+#[pyo3(signature = (kind, points, tangents, times, fields, knots=None, weights=None))]
 pub fn curve_new(
     kind: &str,
     points: PyReadonlyArray2<'_, f64>,
     tangents: Option<PyReadonlyArray2<'_, f64>>,
     times: Option<PyReadonlyArray1<'_, f64>>,
     fields: &str,
+    knots: Option<PyReadonlyArray1<'_, f64>>,
+    weights: Option<PyReadonlyArray1<'_, f64>>,
 ) -> PyResult<CurveData> {
     let mut spec = curve_of_fields(kind, fields)?;
     spec.points = rows_of("points", &points)?;
     if let Some(t) = tangents {
         spec.tangents = Some(rows_of("tangents", &t)?);
     }
+    let vector = |name: &str, a: PyReadonlyArray1<'_, f64>| {
+        a.as_slice()
+            .map(<[f64]>::to_vec)
+            .map_err(|_| bad(format!("{name}: the array is not C-contiguous")))
+    };
     if let Some(t) = times {
-        let t = t
-            .as_slice()
-            .map_err(|_| bad("times: the array is not C-contiguous"))?;
-        spec.times = Some(t.to_vec());
+        spec.times = Some(vector("times", t)?);
+    }
+    if let Some(k) = knots {
+        spec.knots = Some(vector("knots", k)?);
+    }
+    if let Some(w) = weights {
+        spec.weights = Some(vector("weights", w)?);
     }
     model_of(&spec).map_err(py_err)?;
     Ok(CurveData { spec })

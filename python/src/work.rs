@@ -347,11 +347,21 @@ pub fn ppoly(curve: &Bound<'_, CurveData>) -> PyResult<(Vec<f64>, Vec<f64>)> {
     let model = model_of(&curve.get().spec).map_err(py_err)?;
     let c = &model.curves[0];
     let plan = Plan::new(c);
-    let Form::Cubic { basis, stride } = &plan.form else {
-        return Err(bad(format!(
-            "to_ppoly: a {} curve is one polynomial of degree n − 1, not cubic segments",
-            c.kind
-        )));
+    let (basis, stride) = match &plan.form {
+        Form::Cubic { basis, stride } => (basis, stride),
+        Form::Rational { .. } => {
+            return Err(bad(format!(
+                "to_ppoly: a {} curve with unequal weights is rational (N(t)/w(t)), not \
+                 polynomial segments",
+                c.kind
+            )))
+        }
+        Form::Lagrange { .. } => {
+            return Err(bad(format!(
+                "to_ppoly: a {} curve is one polynomial of degree n − 1, not cubic segments",
+                c.kind
+            )))
+        }
     };
     let m = plan.segments;
     let mut breaks = Vec::with_capacity(m + 1);

@@ -555,13 +555,14 @@ impl CurveSpec {
         // Multiplicities, over the knots the spans use (a closed curve's periodic extension).
         // A knot inside the domain `(τ_k, τ_m)` at most `k` times (the curve stays whole), at
         // its ends `k + 1`.
+        // The domain's ends as the knots themselves (`start + length` may round past `τ_m`).
         let full = nurbs.full_knots(n, closed);
-        let (start, length) = nurbs.domain(n, closed);
+        let (start, end) = (full[degree], full[if closed { n + degree } else { n }]);
         let (mut i, extra) = (0, if closed { degree } else { 0 });
         while i < full.len() {
             let x = full[i];
             let times = full[i..].iter().take_while(|y| **y == x).count();
-            let max = if x > start && x < start + length {
+            let max = if x > start && x < end {
                 degree
             } else {
                 degree + 1
