@@ -367,3 +367,34 @@ fn default_sampling_is_adaptive_at_a_tenth_of_a_pixel() {
     let spec = splinetess::scene::CurveSpec::new(KindName::CatmullRom, vec![vec![0.0, 0.0]; 4]);
     assert_eq!(spec.validate(0).unwrap().sampling, Sampling::PerSegment(16));
 }
+
+/// Numbers in a scene file are read to the nearest f64: every coordinate written by Rust's
+/// shortest round-trip formatting (as `import` writes them) reads back bit for bit.
+#[test]
+fn scene_numbers_read_back_bit_for_bit() {
+    let mut rng = Rng::new(99);
+    let values: Vec<f64> = (0..20_000)
+        .map(|_| rng.range(-1.0, 1.0) * 10f64.powi(rng.int(0, 12) as i32 - 6))
+        .collect();
+    let points: Vec<String> = values
+        .chunks(2)
+        .map(|p| format!("[{:?}, {:?}]", p[0], p[1]))
+        .collect();
+    let text = format!(
+        r#"{{"curves": [{{"kind": "linear", "points": [{}]}}]}}"#,
+        points.join(", ")
+    );
+    let scene = splinetess::Scene::from_json(&text).unwrap();
+    let read: Vec<f64> = scene.curves[0]
+        .points
+        .iter()
+        .flat_map(|p| p.as_slice().to_vec())
+        .collect();
+    let off = values
+        .iter()
+        .zip(&read)
+        .filter(|(a, b)| a.to_bits() != b.to_bits())
+        .count();
+    assert_eq!(read.len(), values.len());
+    assert_eq!(off, 0, "{off} of {} numbers read 1 ulp or more off", values.len());
+}
