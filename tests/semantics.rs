@@ -396,5 +396,10 @@ fn scene_numbers_read_back_bit_for_bit() {
         .filter(|(a, b)| a.to_bits() != b.to_bits())
         .count();
     assert_eq!(read.len(), values.len());
-    assert_eq!(off, 0, "{off} of {} numbers read 1 ulp or more off", values.len());
+    assert_eq!(
+        off,
+        0,
+        "{off} of {} numbers read 1 ulp or more off",
+        values.len()
+    );
 }
