@@ -12,7 +12,7 @@ use image::RgbaImage;
 use splinetess::kind::KindName;
 use splinetess::style::{Camera, CameraProjection};
 use splinetess::Scene;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 // ---- The file ----
 
@@ -116,14 +116,6 @@ fn gltf(dir: &str, cameras: bool) -> PathBuf {
     let path = dir.join("cam.gltf");
     std::fs::write(&path, json).unwrap();
     path
-}
-
-fn import(file: &Path, flags: &[&str]) -> Scene {
-    let mut args = vec!["import".to_string(), file.display().to_string()];
-    args.extend(flags.iter().map(|s| s.to_string()));
-    let o = run(&args);
-    assert!(o.status.success(), "{}", stderr(&o));
-    Scene::from_json(&stdout(&o)).unwrap()
 }
 
 /// The eye, unit view direction and unit up of a camera.

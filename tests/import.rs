@@ -79,15 +79,6 @@ fn gpx(points: &[(f64, f64, Option<f64>, Option<f64>)]) -> String {
     s + "</trkseg></trk></gpx>\n"
 }
 
-/// The scene `import` writes for `file` with `flags`.
-fn import(file: &Path, flags: &[&str]) -> Scene {
-    let mut args = vec!["import".to_string(), file.display().to_string()];
-    args.extend(flags.iter().map(|s| s.to_string()));
-    let o = run(&args);
-    assert!(o.status.success(), "{}", stderr(&o));
-    Scene::from_json(&stdout(&o)).unwrap()
-}
-
 /// `tessellate FILE --backend cpu` to `.npy` with columns `t,x,y,z`: per vertex (curve, t, p).
 fn tessellate(file: &Path, flags: &[&str]) -> Vec<(u32, f32, DVec3)> {
     tessellate_on("cpu", file, flags)

@@ -97,21 +97,16 @@ pub fn read(path: &Path, options: &Options) -> Result<(Scene, Option<String>), E
             let place = format!("animations[{}].channels[{}]", anim.index(), ch.index());
             let node = ch.target().node();
             let sampler = ch.sampler();
-            check_accessor(&sampler.input(), Dimensions::Scalar, &name, &place, "input")?;
-            check_accessor(&sampler.output(), Dimensions::Vec3, &name, &place, "output")?;
+            let keys = key_times(&ch, &buffers, Dimensions::Vec3, &name, &place)?;
             let reader = ch.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
-            let keys: Vec<f64> = reader
-                .read_inputs()
-                .map(|i| i.map(f64::from).collect())
-                .unwrap_or_default();
             let values: Vec<DVec3> = match reader.read_outputs() {
                 Some(::gltf::animation::util::ReadOutputs::Translations(t)) => {
                     t.map(|v| DVec3::from(v.map(f64::from))).collect()
                 }
                 _ => vec![],
             };
-            if keys.len() != sampler.input().count() || values.len() != sampler.output().count() {
-                return Err(at(&name, &place, "an accessor reaches beyond its buffer"));
+            if values.len() != sampler.output().count() {
+                return Err(beyond(&name, &place));
             }
             let mode = sampler.interpolation();
             let per_key = if mode == Interpolation::CubicSpline {
@@ -140,7 +135,6 @@ pub fn read(path: &Path, options: &Options) -> Result<(Scene, Option<String>), E
                     ),
                 ));
             }
-            check_keys(&keys, &name, &place)?;
             if keys.len() < 2 {
                 left.push(format!("translation of {} (one key)", node_name(&node)));
                 continue;
@@ -225,13 +219,8 @@ fn facing(
 ) -> Result<FacingSpec, Error> {
     let place = format!("animations[{anim}].channels[{}]", ch.index());
     let sampler = ch.sampler();
-    check_accessor(&sampler.input(), Dimensions::Scalar, name, &place, "input")?;
-    check_accessor(&sampler.output(), Dimensions::Vec4, name, &place, "output")?;
+    let times = key_times(ch, buffers, Dimensions::Vec4, name, &place)?;
     let reader = ch.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
-    let times: Vec<f64> = reader
-        .read_inputs()
-        .map(|i| i.map(f64::from).collect())
-        .unwrap_or_default();
     let values: Vec<DQuat> = match reader.read_outputs() {
         Some(::gltf::animation::util::ReadOutputs::Rotations(r)) => r
             .into_f32()
@@ -239,8 +228,8 @@ fn facing(
             .collect(),
         _ => vec![],
     };
-    if times.len() != sampler.input().count() || values.len() != sampler.output().count() {
-        return Err(at(name, &place, "an accessor reaches beyond its buffer"));
+    if values.len() != sampler.output().count() {
+        return Err(beyond(name, &place));
     }
     let (interpolation, per_key) = match sampler.interpolation() {
         Interpolation::Linear => (FacingInterpolation::Linear, 1),
@@ -258,7 +247,6 @@ fn facing(
             ),
         ));
     }
-    check_keys(&times, name, &place)?;
     let (_, parent, _) = w.to_scale_rotation_translation();
     Ok(FacingSpec {
         times,
@@ -365,16 +353,39 @@ fn parent_worlds(doc: &::gltf::Document, name: &str) -> Result<Vec<DMat4>, Error
     Ok(out)
 }
 
-/// Key times must be finite and increase.
-fn check_keys(keys: &[f64], name: &str, place: &str) -> Result<(), Error> {
+/// A channel's key times, its sampler's accessors checked (the output's values of `dims`):
+/// all read, finite and increasing.
+fn key_times(
+    ch: &::gltf::animation::Channel,
+    buffers: &[Vec<u8>],
+    dims: Dimensions,
+    name: &str,
+    place: &str,
+) -> Result<Vec<f64>, Error> {
+    let sampler = ch.sampler();
+    check_accessor(&sampler.input(), Dimensions::Scalar, name, place, "input")?;
+    check_accessor(&sampler.output(), dims, name, place, "output")?;
+    let keys: Vec<f64> = ch
+        .reader(|b| buffers.get(b.index()).map(Vec::as_slice))
+        .read_inputs()
+        .map(|i| i.map(f64::from).collect())
+        .unwrap_or_default();
+    if keys.len() != sampler.input().count() {
+        return Err(beyond(name, place));
+    }
     match (0..keys.len()).find(|&i| !keys[i].is_finite() || (i > 0 && keys[i] <= keys[i - 1])) {
         Some(i) => Err(at(
             name,
             place,
             format!("key time {i} ({}) is not after the one before", keys[i]),
         )),
-        None => Ok(()),
+        None => Ok(keys),
     }
+}
+
+/// An accessor that promises more values than its buffer holds.
+fn beyond(name: &str, place: &str) -> Error {
+    at(name, place, "an accessor reaches beyond its buffer")
 }
 
 /// The spec's accessor for an animation input (float scalars) or translation output (float

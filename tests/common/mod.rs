@@ -35,6 +35,15 @@ pub fn run_to(command: &str, input: &Path, output: &Path) {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
+/// The scene `splinetess import FILE FLAGS…` writes (asserting that it succeeds).
+pub fn import(file: &Path, flags: &[&str]) -> Scene {
+    let mut args = vec!["import".to_string(), file.display().to_string()];
+    args.extend(flags.iter().map(|s| s.to_string()));
+    let o = run(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    Scene::from_json(&stdout(&o)).unwrap()
+}
+
 /// A command's standard output as text.
 pub fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).to_string()
