@@ -494,6 +494,17 @@ pub enum ImportError {
         /// Largest accepted.
         max: f64,
     },
+    /// A parser of another project failed on the file (a panic caught by the import's last
+    /// guard): this file's one error, so that the other files are still read.
+    #[error("{path}: the {format} reader failed on this file: {why}")]
+    ReaderFailed {
+        /// The file.
+        path: String,
+        /// "GPX", "glTF", "CSV", "GeoJSON", "SVG".
+        format: &'static str,
+        /// The reader's message.
+        why: String,
+    },
     /// Anything else wrong at one place of the file: a value that is not a number, times
     /// that go back, a glTF channel whose counts do not match.
     #[error("{path}: {place}: {why}")]

@@ -225,6 +225,8 @@ fn threads_failing_for_memory() {
 fn main() -> ExitCode {
     // Before any thread exists: the environment is only safe to change then.
     quiet_mesa();
+    // A panic inside an importer's parser becomes that file's error line, not a report.
+    splinetess::import::guard::install_quiet_hook();
     threads_failing_for_memory();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,

@@ -1,5 +1,6 @@
 //! A mutation fuzzer over the scene parser, the validator, the batch builder and the CPU
-//! tessellator, on the stable toolchain (cargo-fuzz needs nightly). It mutates the golden scenes
+//! tessellator, and over every importer (GPX, glTF, GLB, SVG, CSV, GeoJSON, seeded by the
+//! tests' files), on the stable toolchain (cargo-fuzz needs nightly). It mutates the golden scenes
 //! (bit flips, inserted, deleted and duplicated ranges, hostile numbers, splices, truncations)
 //! for `SPLINETESS_FUZZ_SECONDS` (default 5; `.ci/run` sets 20) and fails on any panic, writing
 //! the input that caused it to `target/tmp/fuzz-crash.json`.
@@ -154,4 +155,134 @@ fn mutated_scenes_never_panic() {
         parsed > runs / 20,
         "the mutations rarely produce scenes ({parsed} of {runs})"
     );
+}
+
+/// Seeds of every importer, by extension: the tests' real files (tests/data) and the example.
+fn import_seeds() -> Vec<(&'static str, Vec<u8>)> {
+    let mut v = Vec::new();
+    for (dir, ext) in [("tests/data/gpx", "gpx"), ("tests/data/svg", "svg")] {
+        for p in common::files_with(dir, ext) {
+            let b = std::fs::read(p).unwrap();
+            if b.len() < 200_000 {
+                v.push((ext, b));
+            }
+        }
+    }
+    let drone = std::fs::read(common::repo_file("examples/drone.gltf")).unwrap();
+    v.push((
+        "glb",
+        common::glb(std::str::from_utf8(&drone).unwrap(), &[0; 64]),
+    ));
+    v.push(("gltf", drone));
+    v.push((
+        "csv",
+        b"id,t,lat,lon,ele\na,2024-05-01T10:00:00Z,47.1,8.5,400\na,2024-05-01T10:00:05Z,47.2,8.6,410\nb,3,1e308,-180,0\nb,4,90,180,1\n"
+            .to_vec(),
+    ));
+    v.push(("csv", b"x;y;z;t\n0;0;0;0\n1;2;3;1\n4,5;6;7;2\n".to_vec()));
+    v.push((
+        "geojson",
+        br#"{"type":"FeatureCollection","features":[{"type":"Feature","properties":{"name":"a","time":[0,1,2]},"geometry":{"type":"LineString","coordinates":[[8.5,47.1,400],[8.6,47.2],[8.7,47.3,1e308]]}},{"type":"Feature","properties":null,"geometry":{"type":"MultiLineString","coordinates":[[[0,0],[1,1]],[[2,2],[3,3],[4,4]]]}},{"type":"Point","coordinates":[0,0]}]}"#
+            .to_vec(),
+    ));
+    v
+}
+
+/// What one import came to, beside success and a clear error.
+enum Caught {
+    /// A panic inside another project's parser, caught by the importer's guard as it should be
+    /// (its place: `usvg-0.51.0/src/…`).
+    InDependency(String),
+    /// A panic in this crate's own code: a bug.
+    Ours(String),
+}
+
+/// One import of `bytes` as a file of extension `ext`; errors are fine, and so is a panic of
+/// another project's parser that the importer's guard turned into an error (counted); a panic
+/// of this crate's code is not.
+fn import_once(dir: &std::path::Path, ext: &str, bytes: &[u8]) -> Result<(), Caught> {
+    let file = dir.join(format!("input.{ext}"));
+    std::fs::write(&file, bytes).unwrap();
+    let options = splinetess::import::Options::default();
+    match splinetess::import::import_noting(&file, None, &options) {
+        Err(splinetess::Error::Import(e @ splinetess::error::ImportError::ReaderFailed { .. })) => {
+            let why = e.to_string();
+            // The quiet hook names the place: `(src/…)` is this crate's own code.
+            if why.contains("(src/") || why.contains("(tests/") {
+                Err(Caught::Ours(why))
+            } else {
+                Err(Caught::InDependency(why))
+            }
+        }
+        Err(_) => Ok(()),
+        Ok((scene, _)) => {
+            // What an import yields goes on through validation like any scene.
+            let _ = scene.validate();
+            Ok(())
+        }
+    }
+}
+
+#[test]
+fn mutated_imports_never_panic() {
+    let seconds: u64 = std::env::var("SPLINETESS_FUZZ_SECONDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
+    splinetess::import::guard::install_quiet_hook();
+    let seeds = import_seeds();
+    let dir = common::fresh_dir("fuzz-import");
+    let mut rng = Rng::new(0x1e0);
+    let start = Instant::now();
+    let mut runs = 0u64;
+    let mut imported = std::collections::BTreeMap::<&str, u64>::new();
+    let mut caught = std::collections::BTreeSet::<String>::new();
+    while start.elapsed() < Duration::from_secs(seconds) || runs < seeds.len() as u64 {
+        // Every seed once as it is, then mutations of seeds of the same format.
+        let (ext, input) = match seeds.get(runs as usize) {
+            Some((ext, b)) => (*ext, b.clone()),
+            None => {
+                let ext = seeds[rng.int(0, seeds.len() - 1)].0;
+                let same: Vec<Vec<u8>> = seeds
+                    .iter()
+                    .filter(|(e, _)| *e == ext)
+                    .map(|(_, b)| b.clone())
+                    .collect();
+                (ext, mutate(&mut rng, &same))
+            }
+        };
+        let failure = match std::panic::catch_unwind(|| import_once(&dir, ext, &input)) {
+            Ok(Ok(())) => None,
+            Ok(Err(Caught::InDependency(why))) => {
+                caught.insert(
+                    why.rsplit_once(" (")
+                        .map_or(why.clone(), |(_, p)| p.to_string()),
+                );
+                None
+            }
+            Ok(Err(Caught::Ours(why))) => Some(why),
+            Err(_) => Some("a panic outside the importer's guard".to_string()),
+        };
+        if let Some(why) = failure {
+            let out =
+                std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-crash.{ext}"));
+            std::fs::write(&out, &input).unwrap();
+            panic!(
+                "a {ext} import panicked after {runs} runs ({why}); input in {}",
+                out.display()
+            );
+        }
+        *imported.entry(ext).or_default() += 1;
+        runs += 1;
+    }
+    eprintln!("fuzz: {runs} imports in {seconds} s: {imported:?}");
+    // Panics of other projects' parsers that the guard caught: each one line of its file.
+    eprintln!("fuzz: caught in dependencies: {caught:?}");
+    assert!(runs > 50, "only {runs} imports ran");
+    for ext in ["gpx", "gltf", "glb", "svg", "csv", "geojson"] {
+        assert!(
+            imported.get(ext).is_some_and(|&n| n > 0),
+            "no {ext} input ran"
+        );
+    }
 }

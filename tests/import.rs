@@ -482,29 +482,6 @@ fn gltf_json_with(
     (json, bin)
 }
 
-fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
-    let mut j = json.as_bytes().to_vec();
-    while !j.len().is_multiple_of(4) {
-        j.push(b' ');
-    }
-    let mut b = bin.to_vec();
-    while !b.len().is_multiple_of(4) {
-        b.push(0);
-    }
-    let total = 12 + 8 + j.len() + 8 + b.len();
-    let mut out = Vec::new();
-    out.extend(b"glTF");
-    out.extend(2u32.to_le_bytes());
-    out.extend((total as u32).to_le_bytes());
-    out.extend((j.len() as u32).to_le_bytes());
-    out.extend(b"JSON");
-    out.extend(j);
-    out.extend((b.len() as u32).to_le_bytes());
-    out.extend(b"BIN\0");
-    out.extend(b);
-    out
-}
-
 /// The parent's rest transform: T·R·S.
 fn parent() -> DMat4 {
     DMat4::from_scale_rotation_translation(
@@ -1204,4 +1181,246 @@ fn the_drone_example_imports_with_both_cameras() {
     let cam = serde_json::to_value(chase.camera.unwrap()).unwrap();
     // yfov is an f32 in the file.
     assert!((cam["fov_y"].as_f64().unwrap() - 0.8f64.to_degrees()).abs() < 1e-5);
+}
+
+// ---- Files from strangers (issue 33): references, the crate's unwraps, time ----
+
+/// A glTF of [`channels`] whose buffer is `uri`, written as `dir/anim.gltf`; the buffer's bytes.
+fn stranger_gltf(dir: &Path, uri: &str) -> (PathBuf, Vec<u8>) {
+    let (json, bin) = gltf_json(&channels(), Some(uri));
+    let file = dir.join("anim.gltf");
+    std::fs::write(&file, json).unwrap();
+    (file, bin)
+}
+
+/// `import FILE`, bounded by a hang guard.
+fn import_bounded(file: &Path) -> std::process::Output {
+    bounded(bin().arg("import").arg(file), 20)
+}
+
+#[test]
+fn gltf_buffers_reach_only_regular_files_inside_its_folder() {
+    let root = fresh_dir("strangers");
+    let dir = root.join("model");
+    std::fs::create_dir_all(dir.join("sub")).unwrap();
+    // A buffer of valid floats outside the folder: read, it would import as the curves' points.
+    let (_, bin) = gltf_json(&channels(), Some("x"));
+    let secret = root.join("secret.bin");
+    std::fs::write(&secret, &bin).unwrap();
+    std::os::unix::fs::symlink(&secret, dir.join("link.bin")).unwrap();
+    std::os::unix::fs::symlink("/dev/zero", dir.join("zero.bin")).unwrap();
+    std::os::unix::fs::symlink(&dir, dir.join("sub/up")).unwrap();
+    let fifo = dir.join("fifo.bin");
+    assert!(std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    std::fs::create_dir_all(dir.join("folder.bin")).unwrap();
+    let absolute = secret.display().to_string();
+    let file_uri = format!("file://{absolute}");
+    for (uri, why) in [
+        ("../secret.bin", "outside the file's folder"),
+        ("sub/../../secret.bin", "outside the file's folder"),
+        (absolute.as_str(), "absolute path"),
+        ("link.bin", "outside the file's folder"),
+        ("/dev/zero", "absolute path"),
+        ("zero.bin", "outside the file's folder"),
+        ("fifo.bin", "not a regular file"),
+        ("folder.bin", "not a regular file"),
+        (file_uri.as_str(), "only data: URIs and files beside it"),
+        (
+            "https://example.com/a.bin",
+            "only data: URIs and files beside it",
+        ),
+        ("missing.bin", "cannot be opened"),
+    ] {
+        let (file, _) = stranger_gltf(&dir, uri);
+        let o = import_bounded(&file);
+        assert_error(&o, 2, why);
+        let line = stderr(&o);
+        assert!(line.contains(&format!("uri {uri:?}")), "{uri}: {line}");
+        assert!(stdout(&o).is_empty(), "{uri}: {}", stdout(&o));
+        // Nothing of the secret's values reaches the message.
+        assert!(!line.contains("key time"), "{uri}: {line}");
+    }
+    // Inside the folder, through a subfolder and a link that stays inside: read.
+    std::fs::write(dir.join("sub/anim.bin"), &bin).unwrap();
+    for uri in ["sub/anim.bin", "sub/up/sub/anim.bin"] {
+        let (file, _) = stranger_gltf(&dir, uri);
+        let o = import_bounded(&file);
+        assert_eq!(o.status.code(), Some(0), "{uri}: {}", stderr(&o));
+    }
+    // A file longer than declared is read up to its byteLength; a shorter one refused unread.
+    let mut longer = bin.clone();
+    longer.extend([0xff; 64]);
+    std::fs::write(dir.join("longer.bin"), &longer).unwrap();
+    let (file, _) = stranger_gltf(&dir, "longer.bin");
+    assert_eq!(import(&file, &[]).curves.len(), channels().len());
+    std::fs::write(dir.join("short.bin"), &bin[..bin.len() - 4]).unwrap();
+    let (file, _) = stranger_gltf(&dir, "short.bin");
+    assert_error(
+        &import_bounded(&file),
+        2,
+        &format!("holds {} bytes but declares {}", bin.len() - 4, bin.len()),
+    );
+}
+
+#[test]
+fn gltf_channels_the_crate_would_unwrap_are_checked_first() {
+    let dir = fresh_dir("unwraps");
+    let uri = gltf_data_uri();
+    let (json, _) = gltf_json(&channels(), Some(&uri));
+    // A target node beyond the nodes: the gltf crate's `Target::node` unwraps it.
+    let beyond = dir.join("beyond.gltf");
+    std::fs::write(&beyond, json.replacen(r#""node":1"#, r#""node":7"#, 1)).unwrap();
+    let o = import_bounded(&beyond);
+    assert_error(
+        &o,
+        2,
+        "animations[0].channels[0].target.node: node 7 does not exist (the file has 4)",
+    );
+    // KHR_animation_pointer's `pointer` path: left out and named; the other channels import.
+    let pointer = dir.join("pointer.gltf");
+    std::fs::write(
+        &pointer,
+        json.replacen(r#""path":"translation""#, r#""path":"pointer""#, 1),
+    )
+    .unwrap();
+    let o = import_bounded(&pointer);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let scene = Scene::from_json(&stdout(&o)).unwrap();
+    assert_eq!(scene.curves.len(), channels().len() - 1);
+    assert!(
+        stderr(&o).contains("1 path other than translation"),
+        "{}",
+        stderr(&o)
+    );
+    // `check` goes on to the next file and writes its report.
+    let gpx_file = write("after-the-gltf.gpx", &gpx(&track(1.0)));
+    let report = dir.join("check.xml");
+    let o = bounded(
+        bin()
+            .arg("check")
+            .arg(&beyond)
+            .arg(&gpx_file)
+            .arg("--junit")
+            .arg(&report),
+        20,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(stdout(&o).lines().count(), 1, "{}", stdout(&o));
+    let xml = std::fs::read_to_string(&report).unwrap();
+    assert!(xml.contains(r#"tests="2" failures="1""#), "{xml}");
+}
+
+/// The buffer of [`channels`] as a `data:` URI.
+fn gltf_data_uri() -> String {
+    let (_, bin) = gltf_json(&channels(), None);
+    format!("data:application/octet-stream;base64,{}", base64(&bin))
+}
+
+/// RFC 4648 base64 with padding (the tests' own, not the importer's).
+fn base64(bytes: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for c in bytes.chunks(3) {
+        let n = u32::from(c[0]) << 16
+            | u32::from(*c.get(1).unwrap_or(&0)) << 8
+            | u32::from(*c.get(2).unwrap_or(&0));
+        for k in 0..4 {
+            if k <= c.len() {
+                out.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn gltf_deep_chains_and_many_channels_import_in_linear_time() {
+    // 100 000 nodes in one chain, the animated node at the bottom: a walk up from every node
+    // is quadratic (past 60 s before); one walk down from the root is linear.
+    let n = 100_000;
+    let mut nodes: Vec<String> = (0..n - 1)
+        .map(|i| format!(r#"{{"children":[{}],"translation":[0.001,0,0]}}"#, i + 1))
+        .collect();
+    nodes.push(r#"{"name":"bottom"}"#.into());
+    let anim = |nodes: &[String], channels: &str, samplers: &str| {
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},"nodes":[{}],
+"animations":[{{"channels":[{channels}],"samplers":[{samplers}]}}],
+"buffers":[{{"byteLength":32,"uri":"data:application/octet-stream;base64,{}"}}],
+"bufferViews":[{{"buffer":0,"byteLength":8}},{{"buffer":0,"byteOffset":8,"byteLength":24}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":2,"type":"SCALAR","min":[0],"max":[1]}},
+{{"bufferView":1,"componentType":5126,"count":2,"type":"VEC3"}}]}}"#,
+            nodes.join(","),
+            base64(
+                &[0.0f32, 1.0, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0]
+                    .iter()
+                    .flat_map(|f| f.to_le_bytes())
+                    .collect::<Vec<u8>>()
+            )
+        )
+    };
+    let dir = fresh_dir("linear");
+    let deep = dir.join("deep.gltf");
+    std::fs::write(
+        &deep,
+        anim(
+            &nodes,
+            &format!(
+                r#"{{"sampler":0,"target":{{"node":{},"path":"translation"}}}}"#,
+                n - 1
+            ),
+            r#"{"input":0,"output":1}"#,
+        ),
+    )
+    .unwrap();
+    let o = bounded(bin().arg("import").arg(&deep), 30);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let scene = Scene::from_json(&stdout(&o)).unwrap();
+    // The bottom's origin: its 99 999 ancestors' translations, then the keys.
+    let p = &scene.curves[0].points[0];
+    assert!((p[0] - 0.001 * (n - 1) as f64).abs() < 1e-3, "{p:?}");
+    // 40 000 channels (translation and rotation of 20 000 nodes): one lookup each.
+    let nodes: Vec<String> = (0..20_000).map(|_| "{}".to_string()).collect();
+    let channels: Vec<String> = (0..40_000)
+        .map(|i| {
+            format!(
+                r#"{{"sampler":{},"target":{{"node":{},"path":"{}"}}}}"#,
+                i % 2,
+                i / 2,
+                if i % 2 == 0 { "translation" } else { "scale" }
+            )
+        })
+        .collect();
+    let wide = dir.join("wide.gltf");
+    std::fs::write(
+        &wide,
+        anim(
+            &nodes,
+            &channels.join(","),
+            r#"{"input":0,"output":1},{"input":0,"output":1}"#,
+        ),
+    )
+    .unwrap();
+    let o = bounded(bin().arg("import").arg(&wide).arg("--no-times"), 30);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(Scene::from_json(&stdout(&o)).unwrap().curves.len(), 20_000);
+}
+
+#[test]
+fn a_gltf_may_start_with_a_byte_order_mark() {
+    let dir = fresh_dir("bom");
+    let (json, _) = gltf_json(&channels(), Some(&gltf_data_uri()));
+    let file = dir.join("bom.gltf");
+    std::fs::write(
+        &file,
+        [b"\xEF\xBB\xBF".as_slice(), json.as_bytes()].concat(),
+    )
+    .unwrap();
+    assert_eq!(import(&file, &[]).curves.len(), channels().len());
 }

@@ -63,6 +63,8 @@ fn gpu_name(py: Python<'_>) -> PyResult<String> {
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // A panic inside an importer's parser is that file's error, raised without a Rust report.
+    splinetess::import::guard::install_quiet_hook();
     m.add_class::<model::CurveData>()?;
     m.add_class::<model::SceneData>()?;
     m.add_function(wrap_pyfunction!(model::curve_new, m)?)?;

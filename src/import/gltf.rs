@@ -25,14 +25,16 @@
 //! ([`camera`]'s rules).
 //!
 //! Scale and weight channels, rotations of nodes without a translation channel and
-//! translation channels of one key are left out, named in one warning line. Buffers are
-//! the GLB's binary chunk, `data:` URIs (base64) or files beside the `.gltf` (names as written,
-//! without percent-decoding). Accessors must be the spec's (float keys, float VEC3 values), not
+//! translation channels of one key are left out, named in one warning line, as are channels of
+//! paths other than the four of the core spec (`KHR_animation_pointer`'s `pointer`). Buffers
+//! are the GLB's binary chunk, `data:` URIs (base64) or regular files inside the `.gltf`'s own
+//! folder ([`reference`](super::reference)'s rule: names as written, without percent-decoding, read up to the
+//! declared `byteLength`). Accessors must be the spec's (float keys, float VEC3 values), not
 //! sparse.
 
 pub mod camera;
 
-use super::{at, Options};
+use super::{at, reference, Options};
 use crate::error::{Error, ImportError};
 use crate::kind::KindName;
 use crate::scene::{Coords, CurveSpec, FacingInterpolation, FacingSpec, MoverShape, Scene};
@@ -56,12 +58,18 @@ pub fn read(path: &Path, options: &Options) -> Result<(Scene, Option<String>), E
         path: name.clone(),
         source,
     })?;
-    let gltf = ::gltf::Gltf::from_slice(&bytes).map_err(|e| ImportError::Syntax {
+    // A byte-order mark before a .gltf's JSON, as editors on Windows write it.
+    let text = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
+    let gltf = ::gltf::Gltf::from_slice(text).map_err(|e| ImportError::Syntax {
         path: name.clone(),
         format: "glTF",
         why: e.to_string(),
     })?;
     let doc = &gltf.document;
+    let (properties, pointed) = channel_properties(doc, &name)?;
+    let property = |anim: &::gltf::Animation, ch: &::gltf::animation::Channel| {
+        properties[anim.index()][ch.index()]
+    };
     let buffers = load_buffers(doc, gltf.blob.as_deref(), path, &name)?;
     let parents = parent_worlds(doc, &name)?;
     let view = match &options.camera {
@@ -72,24 +80,39 @@ pub fn read(path: &Path, options: &Options) -> Result<(Scene, Option<String>), E
     let several = doc.animations().len() > 1;
     let mut moved = vec![false; doc.nodes().len()];
     let mut left = Vec::new();
+    if pointed > 0 {
+        left.push(format!(
+            "{pointed} path{} other than translation, rotation, scale and weights",
+            if pointed == 1 { "" } else { "s" }
+        ));
+    }
     for anim in doc.animations() {
         for ch in anim.channels() {
             let node = ch.target().node();
-            match ch.target().property() {
-                Property::Translation => moved[node.index()] = true,
-                Property::Rotation => {}
-                Property::Scale => left.push(format!("scale of {}", node_name(&node))),
-                Property::MorphTargetWeights => {
+            match property(&anim, &ch) {
+                Some(Property::Translation) => moved[node.index()] = true,
+                Some(Property::Rotation) | None => {}
+                Some(Property::Scale) => left.push(format!("scale of {}", node_name(&node))),
+                Some(Property::MorphTargetWeights) => {
                     left.push(format!("weights of {}", node_name(&node)))
                 }
             }
         }
     }
     for anim in doc.animations() {
+        // Each node's first rotation channel in this animation, found once (not per channel).
+        let mut rotation_of = std::collections::HashMap::new();
         for ch in anim.channels() {
-            if ch.target().property() != Property::Translation {
+            if property(&anim, &ch) == Some(Property::Rotation) {
+                rotation_of
+                    .entry(ch.target().node().index())
+                    .or_insert(ch.index());
+            }
+        }
+        for ch in anim.channels() {
+            if property(&anim, &ch) != Some(Property::Translation) {
                 let node = ch.target().node();
-                if ch.target().property() == Property::Rotation && !moved[node.index()] {
+                if property(&anim, &ch) == Some(Property::Rotation) && !moved[node.index()] {
                     left.push(format!("rotation of {} (no translation)", node_name(&node)));
                 }
                 continue;
@@ -145,12 +168,9 @@ pub fn read(path: &Path, options: &Options) -> Result<(Scene, Option<String>), E
                 (Some(n), true) => format!("{n} ({})", anim.name().unwrap_or("animation")),
                 (None, _) => format!("node {}", node.index()),
             };
-            let facing = anim
-                .channels()
-                .find(|r| {
-                    r.target().property() == Property::Rotation
-                        && r.target().node().index() == node.index()
-                })
+            let facing = rotation_of
+                .get(&node.index())
+                .and_then(|&r| anim.channels().nth(r))
                 .map(|r| facing(&r, &buffers, w, &name, anim.index()))
                 .transpose()?;
             for mut c in channel_curves(mode, &keys, &values, w) {
@@ -322,7 +342,8 @@ pub(crate) fn local(node: &::gltf::Node) -> DMat4 {
     }
 }
 
-/// Each node's parent's world transform (rest poses), identity for roots.
+/// Each node's parent's world transform (rest poses), identity for roots: one walk down from
+/// the roots, so time is linear in the number of nodes whatever their depth.
 fn parent_worlds(doc: &::gltf::Document, name: &str) -> Result<Vec<DMat4>, Error> {
     let count = doc.nodes().len();
     let mut parent = vec![None; count];
@@ -335,22 +356,64 @@ fn parent_worlds(doc: &::gltf::Document, name: &str) -> Result<Vec<DMat4>, Error
         }
     }
     let local: Vec<DMat4> = doc.nodes().map(|n| local(&n)).collect();
-    let mut out = Vec::with_capacity(count);
-    for i in 0..count {
-        let mut w = DMat4::IDENTITY;
-        let mut p = parent[i];
-        let mut steps = 0;
-        while let Some(j) = p {
-            steps += 1;
-            if steps > count {
-                return Err(at(name, format!("nodes[{i}]"), "its ancestors form a loop"));
-            }
-            w = local[j] * w;
-            p = parent[j];
-        }
-        out.push(w);
+    // `world[i]`: the node's own world transform, once its parent's is known.
+    let mut world: Vec<Option<DMat4>> = vec![None; count];
+    let mut out = vec![DMat4::IDENTITY; count];
+    let mut stack: Vec<usize> = (0..count).filter(|&i| parent[i].is_none()).collect();
+    for &r in &stack {
+        world[r] = Some(local[r]);
     }
-    Ok(out)
+    while let Some(j) = stack.pop() {
+        let w = world[j].unwrap_or(DMat4::IDENTITY);
+        for c in doc.nodes().nth(j).into_iter().flat_map(|n| n.children()) {
+            out[c.index()] = w;
+            world[c.index()] = Some(w * local[c.index()]);
+            stack.push(c.index());
+        }
+    }
+    // A node that no root reaches has an ancestor that is its own descendant.
+    match (0..count).find(|&i| world[i].is_none()) {
+        Some(i) => Err(at(name, format!("nodes[{i}]"), "its ancestors form a loop")),
+        None => Ok(out),
+    }
+}
+
+/// Per animation, per channel: the target's property, `None` for a path not known here.
+type Properties = Vec<Vec<Option<Property>>>;
+
+/// Each channel's target property (`None`: a path this importer does not know, such as
+/// `pointer` of `KHR_animation_pointer`) with the count of those, the targets checked first:
+/// the gltf crate unwraps a channel's node and path when asked for them.
+fn channel_properties(
+    doc: &::gltf::Document,
+    name: &str,
+) -> Result<(Properties, usize), Error> {
+    use ::gltf::json::validation::Checked;
+    let nodes = doc.nodes().len();
+    let mut unknown = 0;
+    let mut out = Vec::new();
+    for (a, anim) in doc.as_json().animations.iter().enumerate() {
+        let mut props = Vec::with_capacity(anim.channels.len());
+        for (c, ch) in anim.channels.iter().enumerate() {
+            let node = ch.target.node.value();
+            if node >= nodes {
+                return Err(at(
+                    name,
+                    format!("animations[{a}].channels[{c}].target.node"),
+                    format!("node {node} does not exist (the file has {nodes})"),
+                ));
+            }
+            props.push(match ch.target.path {
+                Checked::Valid(p) => Some(p),
+                Checked::Invalid => {
+                    unknown += 1;
+                    None
+                }
+            });
+        }
+        out.push(props);
+    }
+    Ok((out, unknown))
 }
 
 /// A channel's key times, its sampler's accessors checked (the output's values of `dims`):
@@ -454,13 +517,8 @@ fn load_buffers(
                     .decode(data)
                     .map_err(|e| at(name, &place, format!("bad base64: {e}")))?
             }
-            ::gltf::buffer::Source::Uri(uri) => {
-                let file = path.parent().unwrap_or(Path::new(".")).join(uri);
-                std::fs::read(&file).map_err(|source| Error::Read {
-                    path: file.display().to_string(),
-                    source,
-                })?
-            }
+            ::gltf::buffer::Source::Uri(uri) => reference::read(path, uri, b.length())
+                .map_err(|why| reference::refused(name, &place, uri, why))?,
         };
         if data.len() < b.length() {
             return Err(at(
@@ -469,6 +527,9 @@ fn load_buffers(
                 format!("holds {} bytes but declares {}", data.len(), b.length()),
             ));
         }
+        // The declared bytes and no more: accessors reach only what the file declares.
+        let mut data = data;
+        data.truncate(b.length());
         out.push(data);
     }
     Ok(out)

@@ -14,6 +14,8 @@ pub mod geo;
 pub mod geojson;
 pub mod gltf;
 pub mod gpx;
+pub mod guard;
+pub mod reference;
 pub mod svg;
 
 use crate::error::{Error, ImportError};
@@ -257,27 +259,44 @@ pub fn import_noting(
             format.name().to_ascii_uppercase()
         )));
     }
+    let label = match format {
+        Format::Gpx => "GPX",
+        Format::Gltf => "glTF",
+        Format::Csv => "CSV",
+        Format::Geojson => "GeoJSON",
+        Format::Svg => "SVG",
+    };
+    guard::catch(&name, label, || read_format(path, &name, format, options))
+}
+
+/// [`import_noting`] of a file whose format is known, without the guard.
+fn read_format(
+    path: &Path,
+    name: &str,
+    format: Format,
+    options: &Options,
+) -> Result<(Scene, Option<String>), Error> {
     let read_err = |source| Error::Read {
-        path: name.clone(),
+        path: name.to_string(),
         source,
     };
     let scene = match format {
         Format::Gpx => {
             let file = std::fs::File::open(path).map_err(read_err)?;
-            gpx::read(std::io::BufReader::new(file), &name, options)
+            gpx::read(std::io::BufReader::new(file), name, options)
         }
         Format::Gltf => return gltf::read(path, options),
         Format::Csv => {
             let file = std::fs::File::open(path).map_err(read_err)?;
-            csv::read(file, &name, options)
+            csv::read(file, name, options)
         }
         Format::Geojson => {
             let text = std::fs::read_to_string(path).map_err(read_err)?;
-            geojson::read(&text, &name, options)
+            geojson::read(&text, name, options)
         }
         Format::Svg => {
             let text = std::fs::read_to_string(path).map_err(read_err)?;
-            let drawing = svg::read(&text, &name, options)?;
+            let drawing = svg::read(&text, name, options)?;
             return Ok((drawing.scene, drawing.warning));
         }
     }?;
