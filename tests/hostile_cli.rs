@@ -826,3 +826,38 @@ fn long_curves_at_the_most_samples_render_in_seconds() {
     let lit = img.pixels().filter(|p| p.0 != bg).count();
     assert!(lit > 1000, "only {lit} pixels drawn");
 }
+
+// ---- Issue 33: outputs that would replace their input, folders that are files ----
+
+#[test]
+fn a_render_never_replaces_its_own_input() {
+    let dir = fresh_dir("own-input");
+    let svg = dir.join("plot.svg");
+    let text = r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 10 10"><path d="M1 1 L9 9" stroke="black"/></svg>"#;
+    std::fs::write(&svg, text).unwrap();
+    let o = bin()
+        .arg("render")
+        .arg(&svg)
+        .arg("-o")
+        .arg(&svg)
+        .output()
+        .unwrap();
+    assert_error(&o, 2, "the render would replace it");
+    assert_eq!(std::fs::read_to_string(&svg).unwrap(), text);
+}
+
+#[test]
+fn frames_dir_that_is_a_file_is_named() {
+    let file = file("frames-dir-file", "not a folder");
+    let o = bin()
+        .arg("animate")
+        .arg(golden("anim.json"))
+        .arg("-o")
+        .arg(tmp("frames-dir.gif"))
+        .arg("--frames-dir")
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_error(&o, 2, "is a file, not a folder");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder");
+}

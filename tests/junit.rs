@@ -176,3 +176,70 @@ fn render_expect_reports_the_comparison() {
     ]);
     assert_error(&o, 2, "--junit needs --expect");
 }
+
+#[test]
+fn a_comparison_that_cannot_be_made_is_a_failing_case() {
+    let a = line_image("junit-size-a.png", 20);
+    let small = tmp("junit-size-small.png");
+    image::RgbaImage::from_pixel(32, 16, image::Rgba([0, 0, 0, 255]))
+        .save(&small)
+        .unwrap();
+    let missing = tmp("junit-size-missing.png");
+    let report = tmp("junit-size.xml");
+    for (reference, why) in [(&small, "64×64"), (&missing, "No such file")] {
+        let _ = std::fs::remove_file(&report);
+        let o = run([
+            "compare".as_ref(),
+            a.as_os_str(),
+            reference.as_os_str(),
+            "--junit".as_ref(),
+            report.as_os_str(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let (cases, tests, failures) = parse(&report);
+        assert_eq!((tests.as_str(), failures.as_str()), ("1", "1"), "{why}");
+        assert!(cases[0].1.contains(" vs "), "{:?}", cases[0]);
+        assert!(
+            cases[0].1.contains(why) || stderr(&o).contains(why),
+            "{why}: {:?} {}",
+            cases[0],
+            stderr(&o)
+        );
+    }
+    // `render --expect` against a reference of another size: refused before any rendering.
+    let _ = std::fs::remove_file(&report);
+    let o = run([
+        "render".as_ref(),
+        golden("compare_kinds.json").as_os_str(),
+        "-o".as_ref(),
+        tmp("junit-size-render.png").as_os_str(),
+        "--expect".as_ref(),
+        small.as_os_str(),
+        "--junit".as_ref(),
+        report.as_os_str(),
+    ]);
+    assert_error(&o, 2, "the reference 32×16");
+    let (cases, tests, failures) = parse(&report);
+    assert_eq!((tests.as_str(), failures.as_str()), ("1", "1"));
+    assert!(cases[0].1.contains("the reference 32×16"), "{:?}", cases[0]);
+}
+
+#[test]
+fn names_with_tabs_and_line_breaks_survive_in_attributes() {
+    let dir = common::fresh_dir("junit-names");
+    let odd = dir.join("a\tb\nc.json");
+    std::fs::write(&odd, "{").unwrap();
+    let report = dir.join("names.xml");
+    let o = run([
+        "check".as_ref(),
+        odd.as_os_str(),
+        "--junit".as_ref(),
+        report.as_os_str(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let xml = std::fs::read_to_string(&report).unwrap();
+    assert!(xml.contains("a&#9;b&#10;c.json"), "{xml}");
+    // A parser's attribute normalisation would turn a raw tab or line break into a space.
+    let (cases, _, _) = parse(&report);
+    assert_eq!(cases[0].0, odd.display().to_string());
+}

@@ -46,6 +46,12 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         duration,
         canvas,
     } = args;
+    if let Some(d) = frames_dir.as_deref().filter(|d| d.exists() && !d.is_dir()) {
+        return Err(Error::Usage(format!(
+            "--frames-dir {} is a file, not a folder: frames are written into a folder",
+            d.display()
+        )));
+    }
     let dest = Destination::new(&output);
     let container = match Format::choose(&dest, format, &[Format::Gif, Format::Png])? {
         Format::Gif => splinetess::anim::Container::Gif,

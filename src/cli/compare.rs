@@ -57,7 +57,10 @@ pub fn report(
     diff: Option<&Path>,
     junit: Option<(&Path, &str, std::time::Instant)>,
 ) -> Result<ExitCode, Error> {
-    let c = compare::compare(actual, reference, tolerance)?;
+    let c = match compare::compare(actual, reference, tolerance) {
+        Ok(c) => c,
+        Err(e) => return Err(failed_case(e, names, junit)),
+    };
     let line = format!(
         "{} vs {}: {}",
         names.0.display(),
@@ -100,6 +103,24 @@ pub fn report(
     Ok(ExitCode::from(if c.passed { 0 } else { 1 }))
 }
 
+/// A comparison that could not be made (images of two sizes, a reference that cannot be read):
+/// a failing case in the JUnit report, so that CI shows it, then the error itself.
+pub fn failed_case(
+    e: Error,
+    names: (&Path, &Path),
+    junit: Option<(&Path, &str, std::time::Instant)>,
+) -> Error {
+    let Some((path, suite, start)) = junit else {
+        return e;
+    };
+    let line = format!("{} vs {}: {e}", names.0.display(), names.1.display());
+    let case = junit::Case::new(names.0, vec![line], None, start.elapsed());
+    match junit::write(path, suite, &[case]) {
+        Ok(()) => e,
+        Err(write) => write,
+    }
+}
+
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<ExitCode, Error> {
     let Args {
@@ -123,10 +144,15 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
         }
     }
     junit::refuse_inputs(junit.as_deref(), &[&actual, &reference])?;
-    let a = compare::read_image(&actual)?;
-    let r = compare::read_image(&reference)?;
     let names = (actual.as_path(), reference.as_path());
     let junit = junit.as_deref().map(|j| (j, "splinetess compare", start));
+    let (a, r) = match compare::read_image(&actual)
+        .and_then(|a| Ok((a, compare::read_image(&reference)?)))
+    {
+        Ok(images) => images,
+        Err(e) if e.is_input() => return Err(failed_case(e, names, junit)),
+        Err(e) => return Err(e),
+    };
     report(
         &a,
         &r,

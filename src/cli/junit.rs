@@ -31,9 +31,19 @@ impl Case {
     }
 }
 
-/// `text` escaped for XML 1.0 character data and attributes. Characters XML 1.0 cannot hold
-/// at all (most C0 controls) are written as `\u{..}`, so a hostile name cannot break the file.
+/// `text` escaped for XML 1.0 character data. Characters XML 1.0 cannot hold at all (most C0
+/// controls) are written as `\u{..}`, so a hostile name cannot break the file.
 pub fn escape(text: &str) -> String {
+    escape_in(text, false)
+}
+
+/// `text` escaped for an XML attribute: as [`escape`], and tabs and line breaks as character
+/// references (`&#10;`), which a parser's attribute normalisation would turn into spaces.
+pub fn escape_attribute(text: &str) -> String {
+    escape_in(text, true)
+}
+
+fn escape_in(text: &str, attribute: bool) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {
@@ -42,6 +52,7 @@ pub fn escape(text: &str) -> String {
             '>' => out.push_str("&gt;"),
             '"' => out.push_str("&quot;"),
             '\'' => out.push_str("&apos;"),
+            '\t' | '\n' | '\r' if attribute => out.push_str(&format!("&#{};", c as u32)),
             '\t' | '\n' | '\r' => out.push(c),
             c if (c as u32) < 0x20 || matches!(c as u32, 0xFFFE | 0xFFFF) => {
                 out.push_str(&format!("\\u{{{:x}}}", c as u32))
@@ -56,7 +67,7 @@ pub fn escape(text: &str) -> String {
 pub fn report(suite: &str, cases: &[Case]) -> String {
     let failures = cases.iter().filter(|c| !c.failures.is_empty()).count();
     let total: f64 = cases.iter().map(|c| c.time.as_secs_f64()).sum();
-    let suite = escape(suite);
+    let suite = escape_attribute(suite);
     let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     x += &format!(
         "<testsuites name=\"{suite}\" tests=\"{}\" failures=\"{failures}\" time=\"{total:.3}\">\n",
@@ -70,7 +81,7 @@ pub fn report(suite: &str, cases: &[Case]) -> String {
     for c in cases {
         x += &format!(
             "    <testcase classname=\"{suite}\" name=\"{}\" time=\"{:.3}\"",
-            escape(&c.name),
+            escape_attribute(&c.name),
             c.time.as_secs_f64()
         );
         if c.failures.is_empty() && c.output.is_none() {
@@ -81,7 +92,7 @@ pub fn report(suite: &str, cases: &[Case]) -> String {
         if let Some(first) = c.failures.first() {
             x += &format!(
                 "      <failure message=\"{}\">{}</failure>\n",
-                escape(first),
+                escape_attribute(first),
                 escape(&c.failures.join("\n"))
             );
         }

@@ -1,7 +1,7 @@
 //! `splinetess render`: a scene to a PNG (optionally checked against a reference), an SVG or a
 //! PDF.
 
-use super::compare::{report, ToleranceArgs};
+use super::compare::{failed_case, report, ToleranceArgs};
 use super::import::ImportArgs;
 use super::junit;
 use super::stages::{load_scene, write_render, Stages};
@@ -107,6 +107,13 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
                 .into(),
         ));
     }
+    if let Some(input) = scene.as_deref().filter(|i| output::same_file(&output, i)) {
+        return Err(Error::Usage(format!(
+            "-o {} is the input {}: the render would replace it",
+            output.display(),
+            input.display()
+        )));
+    }
     if let Some(r) = expect.expect.as_deref() {
         // The render and its difference image are written beside each other: neither may be
         // the reference it is checked against, or a failed check would replace it.
@@ -126,12 +133,29 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         inputs.extend(scene.as_deref());
         junit::refuse_inputs(expect.junit.as_deref(), &inputs)?;
     }
+    // A comparison that cannot be made is still a failing case of the JUnit report.
+    let junit = expect
+        .junit
+        .as_deref()
+        .map(|j| (j, "splinetess render --expect", start));
+    let names = (
+        output.as_path(),
+        expect.expect.as_deref().unwrap_or(&output),
+    );
+    let unmade = |e: Error| {
+        if e.is_input() {
+            failed_case(e, names, junit)
+        } else {
+            e
+        }
+    };
     // Read before rendering: a bad reference fails fast, without a GPU.
     let reference = expect
         .expect
         .as_deref()
         .map(compare::read_image)
-        .transpose()?;
+        .transpose()
+        .map_err(unmade)?;
     let stages = Stages { verbose };
     let gpu = (!vector).then(|| stages.gpu_soon());
     let mut spec = stages.run("parse", |_| load_scene(scene.as_deref(), &import))?;
@@ -139,13 +163,13 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     let scene = stages.run("validate", |_| spec.validate())?;
     if let Some(r) = &reference {
         if r.dimensions() != (scene.width, scene.height) {
-            return Err(Error::ImageMismatch(format!(
+            return Err(unmade(Error::ImageMismatch(format!(
                 "the scene renders {}×{} pixels, the reference {}×{}",
                 scene.width,
                 scene.height,
                 r.width(),
                 r.height()
-            )));
+            ))));
         }
     }
     let Some(gpu) = gpu else {
@@ -178,14 +202,6 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     stages.run("write", |_| io::write_png(&output, &image))?;
     let background = compare::background_pixel(scene.background);
     let tolerance = expect.tolerance.tolerance(Some(background));
-    let names = (
-        output.as_path(),
-        expect.expect.as_deref().unwrap_or(&output),
-    );
     let diff = compare::difference_path(&output);
-    let junit = expect
-        .junit
-        .as_deref()
-        .map(|j| (j, "splinetess render --expect", start));
     report(&image, &reference, names, &tolerance, Some(&diff), junit)
 }
