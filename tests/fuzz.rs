@@ -121,6 +121,13 @@ fn run(input: &[u8]) {
     }
 }
 
+/// Fails the test with `why`, the input kept in `target/tmp/fuzz-crash.EXT`.
+fn crashed(ext: &str, input: &[u8], why: String) -> ! {
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-crash.{ext}"));
+    std::fs::write(&out, input).unwrap();
+    panic!("{why}; input in {}", out.display());
+}
+
 #[test]
 fn mutated_scenes_never_panic() {
     let seconds: u64 = std::env::var("SPLINETESS_FUZZ_SECONDS")
@@ -140,11 +147,10 @@ fn mutated_scenes_never_panic() {
             .is_some();
         parsed += u64::from(ok);
         if std::panic::catch_unwind(|| run(&input)).is_err() {
-            let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-crash.json");
-            std::fs::write(&out, &input).unwrap();
-            panic!(
-                "panic on a mutated scene after {runs} runs; input in {}",
-                out.display()
+            crashed(
+                "json",
+                &input,
+                format!("panic on a mutated scene after {runs} runs"),
             );
         }
         runs += 1;
@@ -264,12 +270,10 @@ fn mutated_imports_never_panic() {
             Err(_) => Some("a panic outside the importer's guard".to_string()),
         };
         if let Some(why) = failure {
-            let out =
-                std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-crash.{ext}"));
-            std::fs::write(&out, &input).unwrap();
-            panic!(
-                "a {ext} import panicked after {runs} runs ({why}); input in {}",
-                out.display()
+            crashed(
+                ext,
+                &input,
+                format!("a {ext} import panicked after {runs} runs ({why})"),
             );
         }
         *imported.entry(ext).or_default() += 1;

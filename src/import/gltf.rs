@@ -384,10 +384,7 @@ type Properties = Vec<Vec<Option<Property>>>;
 /// Each channel's target property (`None`: a path this importer does not know, such as
 /// `pointer` of `KHR_animation_pointer`) with the count of those, the targets checked first:
 /// the gltf crate unwraps a channel's node and path when asked for them.
-fn channel_properties(
-    doc: &::gltf::Document,
-    name: &str,
-) -> Result<(Properties, usize), Error> {
+fn channel_properties(doc: &::gltf::Document, name: &str) -> Result<(Properties, usize), Error> {
     use ::gltf::json::validation::Checked;
     let nodes = doc.nodes().len();
     let mut unknown = 0;
