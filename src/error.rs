@@ -380,6 +380,47 @@ pub enum SceneError {
         /// Given maximum.
         max: [f64; 2],
     },
+    /// A view whose extent on an axis maps to no finite, nonzero number of pixels per unit.
+    #[error("view: the {axis} extent max − min = {} is too small or too large for the image (pixels per scene unit must be finite and above zero)", Num(*.size))]
+    ViewScale {
+        /// `x` or `y`.
+        axis: &'static str,
+        /// `max − min` on that axis.
+        size: f64,
+    },
+    /// Consecutive times or knots closer than the curve's size allows: its derivatives per unit
+    /// of them grow as `1/step` and `1/step²`.
+    #[error("curve {curve}: {field}[{index}] − {field}[{}] = {} is too small a step for a curve {} across; steps must be at least {} (derivatives grow as 1/step²)", index - 1, Num(*.step), Num(*.extent), Num(*.min))]
+    StepTooSmall {
+        /// Curve index.
+        curve: usize,
+        /// `times` or `knots`.
+        field: &'static str,
+        /// Index of the later value.
+        index: usize,
+        /// The step.
+        step: f64,
+        /// The curve's extent (the largest side of its points' box).
+        extent: f64,
+        /// The smallest step accepted.
+        min: f64,
+    },
+    /// A tension, bias or continuity outside Kochanek–Bartels' range.
+    #[error("curve {curve}: {}{part} is {}, outside [-{max}, {max}] (the range of tension, bias and continuity)", place(.what, *.index), Num(*.value))]
+    TcbRange {
+        /// Curve index.
+        curve: usize,
+        /// `tension`, `bias`, `continuity` or `tcb`.
+        what: &'static str,
+        /// Of a `tcb` triple: ` tension`, ` bias` or ` continuity`; else empty.
+        part: &'static str,
+        /// Point index (of `tcb`).
+        index: usize,
+        /// The value given.
+        value: f64,
+        /// Largest magnitude accepted.
+        max: f64,
+    },
     /// A style number out of its range (width, miter limit, marker size, speed range).
     #[error("curve {curve}: {field} must be {range}, got {}", Num(*.value))]
     StyleRange {

@@ -194,6 +194,13 @@ fn view_around(curves: &[Curve], min_reach: f64, width: u32, height: u32) -> ([f
         size.x = 1.0;
         size.y = 1.0;
     }
+    // A view narrower than f64 resolves at its centre rounds to `min = max` (a short line at
+    // x = 1e15: pixels per unit infinite, positions NaN): each side at least
+    // `MIN_VIEW_RESOLUTION` of the centre's largest coordinate (2¹⁶ steps of f64 across), and
+    // wide enough that `pixels / size` stays finite.
+    let floor = (centre.x.abs().max(centre.y.abs()) * MIN_VIEW_RESOLUTION).max(MIN_VIEW_SIZE);
+    size.x = size.x.max(floor);
+    size.y = size.y.max(floor);
     // `reach` pixels on both sides of the content: size / (1 − 2·reach/pixels), at most ×10
     // (strokes wider than the image stay cut).
     size.x /= (1.0 - 2.0 * reach / width as f64).max(0.1);
@@ -224,6 +231,14 @@ pub fn control_positions(c: &Curve) -> impl Iterator<Item = &DVec3> {
 /// Curves (or segments of one curve) per run of [`view_around`]'s threads: below that a thread
 /// costs more than it saves.
 const BOUNDS_RUN: usize = 4096;
+
+/// Smallest side of a fitted view relative to its centre's coordinates: `2⁻³⁶`, so that the
+/// view spans `2¹⁶` steps of f64 and `min < max` after rounding.
+pub const MIN_VIEW_RESOLUTION: f64 = 1.0 / (1u64 << 36) as f64;
+
+/// Smallest side of a fitted view in scene units: `16384 / size` (the widest image) stays
+/// finite far above it.
+pub const MIN_VIEW_SIZE: f64 = 1e-290;
 
 /// The box that contains nothing.
 const EMPTY_BOX: (DVec3, DVec3) = (DVec3::INFINITY, DVec3::NEG_INFINITY);

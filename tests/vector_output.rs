@@ -310,7 +310,8 @@ fn the_svg_rasterised_by_resvg_is_within_the_golden_rule_of_the_png() {
     let mut scene = Scene::from_json(SCENE).unwrap();
     scene.width = scene.width.map(|w| w * 4);
     scene.height = scene.height.map(|h| h * 4);
-    for c in &mut scene.curves {
+    // Stroked curves only: `stroke: none` with a width is refused.
+    for c in scene.curves.iter_mut().filter(|c| c.stroke.is_none()) {
         c.width = Some(4.0 * c.width.unwrap_or(1.5));
     }
     let file = scene_file(

@@ -152,6 +152,10 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
         // Vector output: no GPU, the curves' exact Béziers (see `splinetess::vector`).
         stages.run("write", |_| {
             let drawing = vector::drawing(&scene, &legend::scene_labels(&scene))?;
+            if let Some(w) = (format == Format::Pdf).then(|| vector::pdf::warnings(&drawing)) {
+                w.into_iter()
+                    .for_each(|w| eprintln!("splinetess: warning: {w}"));
+            }
             output::write(&dest, |w| {
                 match format {
                     Format::Pdf => vector::pdf::write(&drawing, w),

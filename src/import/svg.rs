@@ -473,7 +473,11 @@ impl Reader<'_> {
                     c.miter_limit =
                         Some(f64::from(s.miterlimit().get()).clamp(1.0, MAX_MITER_LIMIT));
                 }
-                None => c.stroke = Some(StrokeSpec::None),
+                None => {
+                    // No stroke, so no width (`--line-width` sets every curve's).
+                    c.stroke = Some(StrokeSpec::None);
+                    c.width = None;
+                }
             }
             self.curves.push(c);
         }

@@ -542,6 +542,8 @@ fn curve_of(e: &SceneError) -> Option<usize> {
         | SamplesForMode { curve, .. }
         | TooWide { curve, .. }
         | StyleRange { curve, .. }
+        | StepTooSmall { curve, .. }
+        | TcbRange { curve, .. }
         | Facing { curve, .. }
         | CurveTooLarge { curve, .. } => Some(*curve),
         _ => None,
@@ -569,7 +571,8 @@ pub fn path_of(e: &SceneError) -> String {
     match e {
         Dimension { what, index, .. }
         | NotFinite { what, index, .. }
-        | OutOfRange { what, index, .. } => match *what {
+        | OutOfRange { what, index, .. }
+        | TcbRange { what, index, .. } => match *what {
             "point" | "tangent" | "time" | "tcb" | "knot" | "weight" => {
                 format!("{}[{index}]", field(plural(what)))
             }
@@ -609,7 +612,10 @@ pub fn path_of(e: &SceneError) -> String {
             None => place.clone(),
         },
         ImageSize { name, .. } => name.to_string(),
-        View { .. } => "view".into(),
+        View { .. } | ViewScale { .. } => "view".into(),
+        StepTooSmall {
+            field: f, index, ..
+        } => format!("{}[{index}]", field(f)),
         Camera(_) => "camera".into(),
         Facing { curve, .. } => format!("curves[{curve}].mover.facing"),
         Msaa(_) => "msaa".into(),

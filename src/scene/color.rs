@@ -25,8 +25,17 @@ pub fn parse_color(c: &ColorSpec) -> Result<[f32; 4], String> {
             if !(v.len() == 3 || v.len() == 4) {
                 return Err(format!("{} numbers given; expected 3 or 4", v.len()));
             }
-            if let Some(x) = v.iter().find(|x| !(0.0..=1.0).contains(*x)) {
-                return Err(format!("component {} is outside [0, 1]", Num(*x)));
+            if let Some((i, x)) = v
+                .iter()
+                .enumerate()
+                .find(|(_, x)| !(0.0..=1.0).contains(*x))
+            {
+                let name = ["red", "green", "blue", "alpha"][i];
+                return Err(format!(
+                    "component {} ({name}) is {}, outside [0, 1]",
+                    i + 1,
+                    Num(*x)
+                ));
             }
             let mut out = [1.0f32; 4];
             for (o, x) in out.iter_mut().zip(v) {

@@ -73,6 +73,14 @@ impl CurveSpec {
             Ok(())
         };
         within(&points)?;
+        // The derivative entries of `quadratic-derivatives` are vectors, not positions: bounded
+        // as tangents are (a derivative of 3e299 overflows every evaluation).
+        let step = crate::origin::position_step(kind);
+        for (i, p) in points.iter().enumerate().filter(|(i, _)| i % step != 0) {
+            for x in p.to_array() {
+                finite(curve, "point", i, x)?;
+            }
+        }
         let n = points.len();
         let ends = self.ends.unwrap_or(kind.ends()[0]);
         if !kind.ends().contains(&ends) {
@@ -180,17 +188,17 @@ impl CurveSpec {
                 .enumerate()
                 .map(|(i, [t, b, c])| {
                     Ok(Tcb {
-                        tension: finite(curve, "tcb", i, *t)?,
-                        bias: finite(curve, "tcb", i, *b)?,
-                        continuity: finite(curve, "tcb", i, *c)?,
+                        tension: tcb_value(curve, "tcb", " tension", i, *t)?,
+                        bias: tcb_value(curve, "tcb", " bias", i, *b)?,
+                        continuity: tcb_value(curve, "tcb", " continuity", i, *c)?,
                     })
                 })
                 .collect::<Result<Vec<_>, SceneError>>()?
         } else if cardinal || kind == KindName::CatmullRom {
             vec![Tcb {
-                tension: finite(curve, "tension", 0, self.tension.unwrap_or(0.0))?,
-                bias: finite(curve, "bias", 0, self.bias.unwrap_or(0.0))?,
-                continuity: finite(curve, "continuity", 0, self.continuity.unwrap_or(0.0))?,
+                tension: tcb_value(curve, "tension", "", 0, self.tension.unwrap_or(0.0))?,
+                bias: tcb_value(curve, "bias", "", 0, self.bias.unwrap_or(0.0))?,
+                continuity: tcb_value(curve, "continuity", "", 0, self.continuity.unwrap_or(0.0))?,
             }]
         } else {
             vec![]
@@ -252,6 +260,7 @@ impl CurveSpec {
                         });
                     }
                 }
+                check_steps(curve, "times", t, &points)?;
                 Some(t.clone())
             }
         };
@@ -493,6 +502,13 @@ impl CurveSpec {
                 points.iter_mut().zip(w).for_each(|(p, w)| *p /= *w);
             }
         }
+        // `Σ wᵢNᵢPᵢ / Σ wᵢNᵢ` is the same curve for weights `wᵢ/c`: divided by the largest they
+        // lie in [10⁻⁶, 1] (the ratio is checked above), so weights all 1e308 or all 5e-324
+        // neither overflow nor underflow in the evaluators.
+        let weights = weights.map(|w| {
+            let hi = w.iter().fold(0.0f64, |h, x| h.max(*x));
+            w.iter().map(|x| x / hi).collect::<Vec<f64>>()
+        });
         let knots = match &self.knots {
             None if closed => (0..=n).map(|i| i as f64).collect(),
             None => crate::nurbs::clamped_uniform(n, degree),
@@ -544,6 +560,7 @@ impl CurveSpec {
                         });
                     }
                 }
+                check_steps(curve, "knots", t, points)?;
                 knots
             }
         };
@@ -606,6 +623,13 @@ impl CurveSpec {
                 })
             }
         };
+        if self.stroke.is_some() && self.width.is_some() {
+            return Err(SceneError::Conflict {
+                curve,
+                a: "width",
+                b: "`stroke: none` (a curve without a stroke draws no width)",
+            });
+        }
         let width = self.width.unwrap_or(style::DEFAULT_WIDTH);
         let width = check(
             "width",
@@ -743,4 +767,81 @@ impl CurveSpec {
             stroke: self.stroke.is_none(),
         })
     }
+}
+
+/// Largest magnitude of a tension, bias or continuity: Kochanek and Bartels' range `[-1, 1]`.
+/// Beyond it the tangents grow as `(1 + |t|)(1 + |b|)(1 + |c|)` and leave f32's range for
+/// values such as 1e18.
+pub const MAX_TCB: f64 = 1.0;
+
+/// A tension, bias or continuity: finite (within ±1e18, the f32 message), then within
+/// ±[`MAX_TCB`].
+fn tcb_value(
+    curve: usize,
+    what: &'static str,
+    part: &'static str,
+    index: usize,
+    x: f64,
+) -> Result<f64, SceneError> {
+    let x = finite(curve, what, index, x)?;
+    if x.abs() > MAX_TCB {
+        return Err(SceneError::TcbRange {
+            curve,
+            what,
+            part,
+            index,
+            value: x,
+            max: MAX_TCB,
+        });
+    }
+    Ok(x)
+}
+
+/// Smallest step between consecutive distinct times or knots accepted for a curve `extent`
+/// across (the largest side of its points' box): the derivatives per unit of them are about
+/// `extent/step` (speeds are squared: kept within [`MAX_COORDINATE`]) and `extent/step²`
+/// (kept within [`MAX_ACCELERATION`]), and `1/step²` within f64 (a step of at least 10⁻¹⁵⁰):
+/// `min_step = max(extent/MAX_COORDINATE, √(extent/MAX_ACCELERATION), 10⁻¹⁵⁰)`.
+pub fn min_step(extent: f64) -> f64 {
+    (extent / MAX_COORDINATE)
+        .max((extent / MAX_ACCELERATION).sqrt())
+        .max(1e-150)
+}
+
+/// Largest second derivative [`min_step`] allows for: f32's range (3.4·10³⁸) with room for
+/// the factors of the Hermite basis and its neighbours' tangents.
+pub const MAX_ACCELERATION: f64 = 1e30;
+
+/// Refuses a positive step of `values` (non-decreasing) below [`min_step`] of the curve's
+/// extent.
+fn check_steps(
+    curve: usize,
+    field: &'static str,
+    values: &[f64],
+    points: &[glam::DVec3],
+) -> Result<(), SceneError> {
+    let (lo, hi) = points.iter().fold(
+        (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY),
+        |(l, h), p| (l.min(*p), h.max(*p)),
+    );
+    let extent = if points.is_empty() {
+        0.0
+    } else {
+        (hi - lo).max_element()
+    };
+    let min = min_step(extent);
+    for (i, w) in values.windows(2).enumerate() {
+        let step = w[1] - w[0];
+        if step > 0.0 && step < min {
+            return Err(SceneError::StepTooSmall {
+                curve,
+                field,
+                index: i + 1,
+                step,
+                extent,
+                min,
+            });
+        }
+    }
+    Ok(())
 }

@@ -31,13 +31,20 @@ impl MoverSpec {
             })?,
             None => DEFAULT_MOVER_COLOR,
         };
+        let shape = self.shape.unwrap_or_default();
         let facing = match &self.facing {
+            Some(_) if shape == MoverShape::Dot => {
+                return Err(SceneError::Facing {
+                    curve,
+                    why: "turns an arrow; a dot has no direction (give `shape: arrow`)".into(),
+                })
+            }
             Some(f) => Some(std::sync::Arc::new(f.validate(curve)?)),
             None => None,
         };
         Ok(Mover {
             curve,
-            shape: self.shape.unwrap_or_default(),
+            shape,
             size,
             color,
             trail,
@@ -196,6 +203,7 @@ impl Scene {
             curves.extend(run);
             errors.extend(run_errors);
         }
+        errors.extend(fill_group_conflicts(&self.curves, indices));
         let msaa = self.msaa.unwrap_or(1);
         if msaa != 1 && msaa != 4 {
             errors.push(SceneError::Msaa(msaa));
@@ -214,6 +222,17 @@ impl Scene {
                     min: v.min,
                     max: v.max,
                 });
+            } else {
+                // Pixels per unit `side / (max − min)` finite and nonzero: no overflow to
+                // infinity (a subnormal extent) and no extent beyond f64 (±1e308 corners).
+                for (i, (axis, side)) in [("x", width), ("y", height)].into_iter().enumerate() {
+                    let size = v.max[i] - v.min[i];
+                    let scale = f64::from(side.max(1)) / size;
+                    if !(size.is_finite() && scale.is_finite() && scale > 0.0) {
+                        errors.push(SceneError::ViewScale { axis, size });
+                        break;
+                    }
+                }
             }
         }
         let mut movers = Vec::new();
@@ -252,6 +271,44 @@ impl Scene {
             labels: self.curves.iter().map(|c| c.label.clone()).collect(),
         })
     }
+}
+
+/// A fill group is filled once, with its first filled member's colour and rule: a group in
+/// which no curve gives a `fill` (nothing would be filled) and a member naming another rule
+/// (it would be ignored) are refused, at the first member concerned.
+fn fill_group_conflicts(specs: &[CurveSpec], indices: &[usize]) -> Vec<SceneError> {
+    let mut groups: Vec<(i64, Vec<usize>)> = Vec::new();
+    for (k, c) in specs.iter().enumerate() {
+        if let Some(g) = c.fill_group {
+            match groups.iter_mut().find(|(h, _)| *h == g) {
+                Some((_, members)) => members.push(k),
+                None => groups.push((g, vec![k])),
+            }
+        }
+    }
+    let mut errors = Vec::new();
+    for (_, members) in &groups {
+        let Some(&filled) = members.iter().find(|&&k| specs[k].fill.is_some()) else {
+            errors.push(SceneError::Conflict {
+                curve: indices[members[0]],
+                a: "fill_group",
+                b: "a group in which no curve gives a `fill` (nothing would be filled)",
+            });
+            continue;
+        };
+        let rule = specs[filled].fill_rule.unwrap_or_default();
+        if let Some(&k) = members
+            .iter()
+            .find(|&&k| specs[k].fill_rule.is_some_and(|r| r != rule))
+        {
+            errors.push(SceneError::Conflict {
+                curve: indices[k],
+                a: "fill_rule",
+                b: "the rule of its `fill_group` (its first filled curve's `fill_rule`)",
+            });
+        }
+    }
+    errors
 }
 
 /// Most characters of a title or label (one line of the image).

@@ -152,7 +152,7 @@ pub fn bernstein(a: [DVec3; 4]) -> (DVec3, Vec<DVec3>) {
 /// stroke, then the markers, then `labels` (the title and legend).
 pub fn drawing(scene: &ValidScene, labels: &[Label]) -> Result<Drawing, Error> {
     let curves = picture::drawn_curves(scene);
-    let projection = Projection::of(scene);
+    let projection = Frame::of(scene);
     // Orthographic views are affine maps too: Bézier control points map with them.
     let exact = scene.camera.is_none_or(|c| c.is_orthographic());
     let extras = curves
@@ -243,10 +243,25 @@ pub fn drawing(scene: &ValidScene, labels: &[Label]) -> Result<Drawing, Error> {
             }
         }
     }
+    // The curves' items so far are in the frame's units: clipped to its guard box, then mapped
+    // to pixels.
+    for item in &mut items {
+        if let Item::Path(shape) = item {
+            shape.contours = std::mem::take(&mut shape.contours)
+                .into_iter()
+                .filter_map(|k| projection.clip(k))
+                .map(|k| projection.in_pixels(k))
+                .collect();
+        }
+    }
     for m in picture::markers(&curves) {
-        let Some((centre, _)) = projection.pixel(m.position) else {
+        let Some(centre) = projection.pre(m.position) else {
             continue;
         };
+        if !projection.inside(centre) {
+            continue;
+        }
+        let centre = projection.post(centre);
         let item = if m.ring > 0.0 {
             let ring = m.ring.min(m.radius);
             Item::Path(Shape {
@@ -314,7 +329,7 @@ pub fn drawing(scene: &ValidScene, labels: &[Label]) -> Result<Drawing, Error> {
 
 /// The exact contour of a curve of a cubic form through an affine `projection`; `None` for
 /// other forms (flattened instead).
-fn exact_contour(c: &Curve, projection: &Projection) -> Option<Contour> {
+fn exact_contour(c: &Curve, projection: &Frame) -> Option<Contour> {
     if c.kind == KindName::Lagrange {
         return None;
     }
@@ -322,7 +337,12 @@ fn exact_contour(c: &Curve, projection: &Projection) -> Option<Contour> {
     let Form::Cubic { basis, stride } = &plan.form else {
         return None;
     };
-    let px = |p: DVec3| projection.pixel(plan.origin + p).map(|(q, _)| q);
+    // Control points beyond the guard box: the polyline, clipped, instead.
+    let px = |p: DVec3| {
+        projection
+            .pre(plan.origin + p)
+            .filter(|q| projection.inside(*q))
+    };
     let mut start = None;
     let mut segments = Vec::with_capacity(plan.segments);
     for seg in 0..plan.segments {
@@ -351,7 +371,7 @@ fn polyline_contours(
     t: &crate::vertex::Tessellation,
     i: usize,
     closed: bool,
-    projection: &Projection,
+    projection: &Frame,
 ) -> Vec<Contour> {
     let origin = t.origin(i);
     let mut out = Vec::new();
@@ -367,8 +387,8 @@ fn polyline_contours(
         run.clear();
     };
     for v in t.curve(i) {
-        match projection.pixel(origin + DVec3::from(v.position.map(f64::from))) {
-            Some((p, _)) => run.push(p),
+        match projection.pre(origin + DVec3::from(v.position.map(f64::from))) {
+            Some(p) => run.push(p),
             None => flush(&mut run, &mut out),
         }
     }
@@ -387,17 +407,13 @@ fn pieces(
     t: &crate::vertex::Tessellation,
     i: usize,
     stroke: Stroke,
-    projection: &Projection,
+    projection: &Frame,
     items: &mut Vec<Item>,
 ) {
     let vs = t.curve(i);
     let colors = picture::curve_colors(c, t, i);
     let origin = t.origin(i);
-    let px = |k: usize| {
-        projection
-            .pixel(origin + DVec3::from(vs[k].position.map(f64::from)))
-            .map(|(p, _)| p)
-    };
+    let px = |k: usize| projection.pre(origin + DVec3::from(vs[k].position.map(f64::from)));
     for k in 1..vs.len() {
         let (Some(a), Some(b)) = (px(k - 1), px(k)) else {
             continue;
@@ -452,4 +468,162 @@ fn circle(c: Point, r: f64) -> Contour {
 pub fn hex(c: [f32; 4]) -> String {
     let b = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
     format!("#{:02x}{:02x}{:02x}", b(c[0]), b(c[1]), b(c[2]))
+}
+
+/// How far beyond the image, in pixels, contours are clipped: far past the reach of any
+/// stroke (`MAX_WIDTH/2 · MAX_MITER_LIMIT` = 8192 px), so the edges the clip adds along the
+/// guard box are never seen, and close enough that every written number is short and finite.
+pub const GUARD_PX: f64 = (1u64 << 20) as f64;
+
+/// The units contours are built and clipped in before they become pixels: in a 2D view the
+/// offset from the view's corner in scene units (`p − min`, finite wherever `p` lies, where
+/// `(p − min)·scale` may overflow for a tiny view), through a camera its pixels (finite ones
+/// only). Positions are clipped to the guard box ([`GUARD_PX`] around the image) there, where
+/// the arithmetic cannot overflow.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    projection: Projection,
+    /// The guard box's corners in the frame's units.
+    lo: Point,
+    hi: Point,
+}
+
+impl Frame {
+    fn of(scene: &ValidScene) -> Frame {
+        let projection = Projection::of(scene);
+        let (w, h) = (f64::from(scene.width), f64::from(scene.height));
+        let (lo, hi) = match projection {
+            Projection::View { scale, .. } => (
+                [-GUARD_PX / scale[0], -GUARD_PX / scale[1]],
+                [(w + GUARD_PX) / scale[0], (h + GUARD_PX) / scale[1]],
+            ),
+            Projection::Camera { .. } => ([-GUARD_PX, -GUARD_PX], [w + GUARD_PX, h + GUARD_PX]),
+        };
+        Frame { projection, lo, hi }
+    }
+
+    /// A scene point in the frame's units; `None` behind the camera or where it is not finite.
+    fn pre(&self, p: DVec3) -> Option<Point> {
+        let q = match self.projection {
+            Projection::View { min, .. } => [p.x - min[0], p.y - min[1]],
+            Projection::Camera { .. } => self.projection.pixel(p)?.0,
+        };
+        // Within ±1e300 the clip's differences stay finite.
+        q.iter()
+            .all(|v| v.is_finite() && v.abs() < 1e300)
+            .then_some(q)
+    }
+
+    /// A point of the frame in pixels.
+    fn post(&self, q: Point) -> Point {
+        match self.projection {
+            Projection::View { scale, height, .. } => [q[0] * scale[0], height - q[1] * scale[1]],
+            Projection::Camera { .. } => q,
+        }
+    }
+
+    fn inside(&self, q: Point) -> bool {
+        (0..2).all(|i| q[i] >= self.lo[i] && q[i] <= self.hi[i])
+    }
+
+    /// A contour in pixels.
+    fn in_pixels(&self, k: Contour) -> Contour {
+        let f = |p: Point| self.post(p);
+        Contour {
+            start: f(k.start),
+            segments: k
+                .segments
+                .iter()
+                .map(|s| match *s {
+                    Segment::Line(p) => Segment::Line(f(p)),
+                    Segment::Quad(a, p) => Segment::Quad(f(a), f(p)),
+                    Segment::Cubic(a, b, p) => Segment::Cubic(f(a), f(b), f(p)),
+                })
+                .collect(),
+            closed: k.closed,
+        }
+    }
+
+    /// The contour clipped to the guard box (Sutherland–Hodgman, one side of the box after
+    /// another): inside it unchanged, each run outside replaced by the box's edge between
+    /// where it left and where it came back, so a fill keeps its winding inside the box and a
+    /// stroke its every visible pixel. `None` when nothing is left. Contours with curved
+    /// segments are whole inside (their control points are, [`exact_contour`]).
+    fn clip(&self, k: Contour) -> Option<Contour> {
+        let mut pts = vec![k.start];
+        let mut curved = false;
+        for s in &k.segments {
+            match *s {
+                Segment::Line(p) => pts.push(p),
+                Segment::Quad(_, p) | Segment::Cubic(_, _, p) => {
+                    curved = true;
+                    pts.push(p)
+                }
+            }
+        }
+        if curved || pts.iter().all(|p| self.inside(*p)) {
+            return Some(k);
+        }
+        for axis in 0..2 {
+            for (bound, above) in [(self.lo[axis], true), (self.hi[axis], false)] {
+                let keep = |p: Point| {
+                    if above {
+                        p[axis] >= bound
+                    } else {
+                        p[axis] <= bound
+                    }
+                };
+                let cross = |p: Point, q: Point| {
+                    let t = (bound - p[axis]) / (q[axis] - p[axis]);
+                    let o = 1 - axis;
+                    let mut r = [0.0; 2];
+                    r[axis] = bound;
+                    r[o] = p[o] + t * (q[o] - p[o]);
+                    r
+                };
+                pts = clip_side(&pts, k.closed, keep, cross);
+                if pts.len() < 2 {
+                    return None;
+                }
+            }
+        }
+        Some(Contour {
+            start: pts[0],
+            segments: pts[1..].iter().map(|&p| Segment::Line(p)).collect(),
+            closed: k.closed,
+        })
+    }
+}
+
+/// One step of Sutherland–Hodgman: the points of the polyline (polygon when `closed`) on the
+/// kept side, with the crossing of each edge that crosses the side's line.
+fn clip_side(
+    pts: &[Point],
+    closed: bool,
+    keep: impl Fn(Point) -> bool,
+    cross: impl Fn(Point, Point) -> Point,
+) -> Vec<Point> {
+    let mut out = Vec::with_capacity(pts.len() + 2);
+    let n = pts.len();
+    let (first, mut prev) = if closed {
+        (0, pts[n - 1])
+    } else {
+        if keep(pts[0]) {
+            out.push(pts[0]);
+        }
+        (1, pts[0])
+    };
+    for &cur in &pts[first..] {
+        match (keep(prev), keep(cur)) {
+            (true, true) => out.push(cur),
+            (true, false) => out.push(cross(prev, cur)),
+            (false, true) => {
+                out.push(cross(prev, cur));
+                out.push(cur);
+            }
+            (false, false) => {}
+        }
+        prev = cur;
+    }
+    out
 }

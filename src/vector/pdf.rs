@@ -2,7 +2,8 @@
 //! point a pixel, the content flipped so that it is drawn in the image's y-down pixels;
 //! quadratic segments raised to cubics (`(p₀, p₀ + ⅔(c − p₀), p₂ + ⅔(c − p₂), p₂)`, exact);
 //! opacity through one graphics state per alpha pair; text in Courier, the standard monospace
-//! font every reader has (its advance, 0.6 em, is the PNG font's), WinAnsi-encoded.
+//! font every reader has (its advance, 0.6 em, is the PNG font's), WinAnsi-encoded: characters
+//! WinAnsi lacks are written as `?` and named in one warning ([`warnings`]).
 
 use super::{Contour, Drawing, Item, Segment};
 use crate::style::{Cap, FillRule, Join};
@@ -170,12 +171,61 @@ fn contour(c: &mut Content, k: &Contour) {
     }
 }
 
-/// Text as WinAnsi (Latin-1 for the characters it shares with Unicode); others as `?`.
+/// The characters of WinAnsiEncoding's codes 0x80–0x9F (PDF 32000-1, Annex D): where it
+/// differs from Latin-1 (whose C1 controls are there). Unassigned codes are `'\0'`.
+const WIN_ANSI_80: [char; 32] = [
+    '€', '\0', '‚', 'ƒ', '„', '…', '†', '‡', 'ˆ', '‰', 'Š', '‹', 'Œ', '\0', 'Ž', '\0', '\0', '‘',
+    '’', '“', '”', '•', '–', '—', '˜', '™', 'š', '›', 'œ', '\0', 'ž', 'Ÿ',
+];
+
+/// A character's WinAnsi code, if it has one: Latin-1's printable characters and the 27 of
+/// codes 0x80–0x9F (€, ‘ ’ “ ”, –, —, …).
+fn win_ansi_code(ch: char) -> Option<u8> {
+    match u32::from(ch) {
+        v @ (0x20..=0x7e | 0xa0..=0xff) => Some(v as u8),
+        _ => WIN_ANSI_80
+            .iter()
+            .position(|&c| c == ch && c != '\0')
+            .map(|i| 0x80 + i as u8),
+    }
+}
+
+/// Text as WinAnsi; characters it lacks as `?` (named by [`warnings`]).
 fn win_ansi(s: &str) -> Vec<u8> {
     s.chars()
-        .map(|ch| match u32::from(ch) {
-            v @ (0x20..=0x7e | 0xa0..=0xff) => v as u8,
-            _ => b'?',
-        })
+        .map(|ch| win_ansi_code(ch).unwrap_or(b'?'))
         .collect()
+}
+
+/// One line naming the text characters the PDF's Courier cannot show (WinAnsiEncoding has 218
+/// characters), written as `?`; `None` when every one is shown. The scene's text is checked
+/// against the PNG's font, which draws more, so a title that renders as PNG may lose
+/// characters here, and the user is told which.
+pub fn warnings(d: &Drawing) -> Option<String> {
+    let mut lost: Vec<char> = Vec::new();
+    for item in &d.items {
+        if let Item::Text(t) = item {
+            for ch in t.text.chars() {
+                if win_ansi_code(ch).is_none() && !lost.contains(&ch) {
+                    lost.push(ch);
+                }
+            }
+        }
+    }
+    if lost.is_empty() {
+        return None;
+    }
+    let shown = lost
+        .iter()
+        .take(8)
+        .map(|c| format!("U+{:04X} {c}", u32::from(*c)));
+    let more = if lost.len() > 8 {
+        format!(" and {} more", lost.len() - 8)
+    } else {
+        String::new()
+    };
+    Some(format!(
+        "the PDF's font (Courier, WinAnsi) has no {}{more}: written as `?` (SVG and PNG show them)",
+        shown.collect::<Vec<_>>().join(", ")
+    ))
 }

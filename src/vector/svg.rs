@@ -1,6 +1,6 @@
 //! A [`Drawing`] as SVG 1.1: `viewBox="0 0 W H"` in pixels, the background as a full-size
-//! rectangle, each item a `<path>` (numbers in the shortest form that reads back as the same
-//! f64) or a `<text>` in DejaVu Sans Mono, the PNG's font.
+//! rectangle, each item a `<path>` (coordinates rounded to 10⁻⁷ px, in
+//! their shortest form) or a `<text>` in DejaVu Sans Mono, the PNG's font.
 
 use super::{hex, Contour, Drawing, Item, Segment};
 use crate::style::{Cap, FillRule, Join};
@@ -50,8 +50,8 @@ pub fn write(d: &Drawing, w: &mut dyn Write) -> io::Result<()> {
                         attrs,
                         r#" stroke="{}" stroke-width="{}" stroke-linejoin="{join}" stroke-linecap="{cap}" stroke-miterlimit="{}""#,
                         hex(s.color),
-                        s.width,
-                        s.miter_limit
+                        Num(s.width),
+                        Num(s.miter_limit)
                     );
                     attrs += &opacity("stroke-opacity", s.color[3]);
                 }
@@ -70,9 +70,9 @@ pub fn write(d: &Drawing, w: &mut dyn Write) -> io::Result<()> {
                 writeln!(
                     w,
                     r#"<text x="{}" y="{}" font-family="DejaVu Sans Mono, monospace" font-size="{}" text-anchor="{anchor}" dominant-baseline="central" fill="{}"{}>{}</text>"#,
-                    t.x,
-                    t.y,
-                    t.size,
+                    Num(t.x),
+                    Num(t.y),
+                    Num(t.size),
                     hex(t.color),
                     opacity("fill-opacity", t.color[3]),
                     escape(&t.text)
@@ -94,20 +94,45 @@ fn opacity(name: &str, a: f32) -> String {
 
 /// `M x y` then `L`, `Q`, `C` per segment, `Z` when closed.
 fn path_data(c: &Contour) -> String {
-    let mut d = format!("M{} {}", c.start[0], c.start[1]);
+    let n = Num;
+    let mut d = format!("M{} {}", n(c.start[0]), n(c.start[1]));
     for s in &c.segments {
         let _ = match s {
-            Segment::Line(p) => write!(d, "L{} {}", p[0], p[1]),
-            Segment::Quad(a, p) => write!(d, "Q{} {} {} {}", a[0], a[1], p[0], p[1]),
-            Segment::Cubic(a, b, p) => {
-                write!(d, "C{} {} {} {} {} {}", a[0], a[1], b[0], b[1], p[0], p[1])
-            }
+            Segment::Line(p) => write!(d, "L{} {}", n(p[0]), n(p[1])),
+            Segment::Quad(a, p) => write!(d, "Q{} {} {} {}", n(a[0]), n(a[1]), n(p[0]), n(p[1])),
+            Segment::Cubic(a, b, p) => write!(
+                d,
+                "C{} {} {} {} {} {}",
+                n(a[0]),
+                n(a[1]),
+                n(b[0]),
+                n(b[1]),
+                n(p[0]),
+                n(p[1])
+            ),
         };
     }
     if c.closed {
         d.push('Z');
     }
     d
+}
+
+/// Digits after the point of a pixel coordinate: 10⁻⁷ px, far below what any renderer shows.
+pub const DECIMALS: i32 = 7;
+
+/// A pixel coordinate rounded to [`DECIMALS`] and written in its shortest form: a vector
+/// item's coordinates lie within the guard box (`super::GUARD_PX` around the image), so at most
+/// 7 + 1 + 7 digits, never the 300 that `{}` writes for 1e-300 or 1e300.
+struct Num(f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let k = 10f64.powi(DECIMALS);
+        let r = (self.0 * k).round() / k;
+        // No `-0`.
+        write!(f, "{}", if r == 0.0 { 0.0 } else { r })
+    }
 }
 
 /// Text with `&`, `<`, `>` and `"` as XML entities.
