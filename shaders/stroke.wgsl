@@ -520,9 +520,12 @@ fn shade_stroke(in: StrokeOut) -> vec4<f32> {
     let pointless = all(t_own == vec2<f32>(0.0));
     var sd = own - hw;
     if pointless {
-        // A point (and its neighbours too): a disc with round caps, nothing otherwise (as SVG
-        // draws zero-length paths).
-        if cap != CAP_ROUND {
+        // A point (and its neighbours too), as SVG draws zero-length paths: a disc with round
+        // caps, a square aligned with the x axis with square caps, nothing with butt caps.
+        if cap == CAP_SQUARE {
+            let d = abs(x - a);
+            sd = max(d.x, d.y) - hw;
+        } else if cap != CAP_ROUND {
             discard;
         }
     } else {

@@ -3,7 +3,8 @@
 //! whose every accepted scene tessellates (CPU, with derivatives) and writes SVG and PDF with
 //! finite, short numbers only; the cases the hostile tester found (a short line at x = 1e15,
 //! NURBS weights 1e308 and 5e-324, steps of 1e-300, `tcb` of 1e18, a subnormal view); the
-//! PDF's WinAnsi text; contradictory fills refused; the colour component message.
+//! PDF's WinAnsi text; contradictory fills refused; the colour component message; SVG's rule
+//! for zero-length subpaths in the PNG picture.
 
 mod common;
 
@@ -599,4 +600,34 @@ fn a_colour_component_out_of_range_is_named_with_its_value() {
         r#""kind": "linear", "points": [[0, 0], [1, 1]], "color": [1, 0, 2]"#,
     ));
     assert!(m.contains("component 3 (blue) is 2, outside [0, 1]"), "{m}");
+}
+
+// ---- Zero-length subpaths ----
+
+#[test]
+fn a_zero_length_line_draws_svgs_square_dot_or_nothing_by_its_cap() {
+    // SVG: a zero-length subpath with square caps is a square of the stroke width, aligned with
+    // the x axis; with round caps a disc; with butt caps nothing. Width 6 at the image centre
+    // (32, 32): the square covers pixels 29..35 on both axes exactly.
+    let picture = |cap: &str| {
+        let v = common::scene(&format!(
+            r##"{{"width": 64, "height": 64, "curves": [{{"kind": "linear", "points": [[0, 0], [0, 0]], "width": 6, "cap": "{cap}", "color": "#ffffff"}}]}}"##
+        ));
+        let rgba = splinetess::picture::paint(&v).unwrap().composite();
+        let bg = splinetess::picture::premultiplied(v.background);
+        let lit: Vec<(usize, usize)> = (0..64 * 64)
+            .filter(|i| rgba[4 * i..4 * i + 4] != bg)
+            .map(|i| (i % 64, i / 64))
+            .collect();
+        lit
+    };
+    let square = picture("square");
+    assert_eq!(square.len(), 36, "{square:?}");
+    assert!(square
+        .iter()
+        .all(|&(x, y)| (29..35).contains(&x) && (29..35).contains(&y)));
+    let round = picture("round");
+    // A disc: its anti-aliased rim lights other pixels than the square's.
+    assert!(!round.is_empty() && round != square, "{round:?}");
+    assert!(picture("butt").is_empty());
 }

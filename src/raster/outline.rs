@@ -351,13 +351,26 @@ fn end_cap(sink: &mut Sink, p: P, n: P, r: f64, cap: Cap, scratch: &mut Vec<P>) 
     }
 }
 
-/// A polyline of one point: a disc with round caps; nothing with butt or square caps (which
-/// have no direction to face there), as SVG draws zero-length paths.
+/// A polyline of one point, as SVG draws zero-length subpaths: a disc of radius `r` with round
+/// caps, the square `[x − r, x + r] × [y − r, y + r]` with square caps (aligned with the x
+/// axis, the direction being undefined), nothing with butt caps.
 fn dot_cap(sink: &mut Sink, p: P, r: f64, cap: Cap) {
-    if cap == Cap::Round {
-        let mut pts = Vec::new();
-        circle(p, r, &mut pts);
-        sink.polygon(&pts);
+    match cap {
+        Cap::Round => {
+            let mut pts = Vec::new();
+            circle(p, r, &mut pts);
+            sink.polygon(&pts);
+        }
+        Cap::Square => {
+            let [x, y] = p;
+            sink.polygon(&[
+                [x - r, y - r],
+                [x + r, y - r],
+                [x + r, y + r],
+                [x - r, y + r],
+            ]);
+        }
+        Cap::Butt => {}
     }
 }
 
