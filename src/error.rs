@@ -505,6 +505,26 @@ pub enum ImportError {
         /// What is wrong.
         why: String,
     },
+    /// A table whose points would take more memory than an import may hold, refused before
+    /// they are read.
+    #[error(
+        "{path}: {rows} rows in {curves} curves would take about {:.1} MB, beyond the {:.1} \
+         MB an import holds; split the file",
+        *.bytes as f64 / 1e6,
+        *.max as f64 / 1e6
+    )]
+    TooLarge {
+        /// The file.
+        path: String,
+        /// Rows below the header.
+        rows: u64,
+        /// Curves they make.
+        curves: u64,
+        /// The estimate in bytes.
+        bytes: u64,
+        /// The bound in bytes.
+        max: u64,
+    },
 }
 
 /// Any failure of the library.

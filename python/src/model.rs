@@ -354,6 +354,7 @@ pub fn load(
         columns: Columns { id, x, y, z, t },
         geographic: geo,
         camera,
+        delimiter: None,
     };
     py.detach(|| {
         let spec = if from.is_some() || import::Format::of_path(&path).is_some() {

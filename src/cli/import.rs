@@ -81,6 +81,10 @@ pub struct ImportArgs {
     /// node's), at its rest pose.
     #[arg(long, value_name = "NAME")]
     pub camera: Option<String>,
+    /// CSV: the character between fields, `\t` or `tab` for a tab [default: the most frequent
+    /// of `,` `;` and tab in the header line].
+    #[arg(long, value_name = "CHAR", value_parser = parse_delimiter)]
+    pub delimiter: Option<u8>,
 }
 
 fn parse_origin(s: &str) -> Result<[f64; 2], String> {
@@ -89,6 +93,23 @@ fn parse_origin(s: &str) -> Result<[f64; 2], String> {
     let lat: f64 = a.trim().parse().map_err(|_| bad())?;
     let lon: f64 = b.trim().parse().map_err(|_| bad())?;
     Ok([lat, lon])
+}
+
+fn parse_delimiter(s: &str) -> Result<u8, String> {
+    let b = match s {
+        "\\t" | "\t" => b'\t',
+        _ if s.eq_ignore_ascii_case("tab") => b'\t',
+        _ if s.len() == 1 && s.is_ascii() => s.as_bytes()[0],
+        _ => {
+            return Err(format!(
+                "expected one ASCII character, `\\t` or `tab`, got `{s}`"
+            ))
+        }
+    };
+    match b {
+        b'"' | b'\n' | b'\r' => Err(format!("`{}` cannot separate fields", b.escape_ascii())),
+        _ => Ok(b),
+    }
 }
 
 impl ImportArgs {
@@ -114,6 +135,7 @@ impl ImportArgs {
             },
             geographic: self.geo,
             camera: self.camera.clone(),
+            delimiter: self.delimiter,
         }
     }
 

@@ -130,6 +130,9 @@ pub struct Options {
     /// glTF: frame the scene with the camera of this name ([`gltf`]'s rules); other formats
     /// refuse it.
     pub camera: Option<String>,
+    /// Point tables: the byte between fields; default the most frequent of `,` `;` and tab
+    /// in the header line (a comma where none is).
+    pub delimiter: Option<u8>,
 }
 
 /// Knot spacing of imported point data when `--alpha` is not given: centripetal.
@@ -237,7 +240,8 @@ pub fn import(path: &Path, format: Option<Format>, options: &Options) -> Result<
 }
 
 /// [`import`], with the file's warning line where it has one: what an SVG holds that is not
-/// drawn as it is (text, images, gradients, …).
+/// drawn as it is (text, images, gradients, …), what a table or a GeoJSON holds that is not
+/// imported (columns, ids of one row, points, polygons).
 pub fn import_noting(
     path: &Path,
     format: Option<Format>,
@@ -269,7 +273,7 @@ pub fn import_noting(
         Format::Gltf => return gltf::read(path, options),
         Format::Csv => {
             let file = std::fs::File::open(path).map_err(read_err)?;
-            csv::read(file, &name, options)
+            return csv::read(file, &name, options);
         }
         Format::Geojson => {
             let text = std::fs::read_to_string(path).map_err(read_err)?;
