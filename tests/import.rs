@@ -1019,12 +1019,13 @@ fn csv_and_geojson_lon_lat_go_through_the_gpx_frame() {
         from_csv.curves[0].times, from_gpx.curves[0].times,
         "date-times: seconds since the earliest"
     );
+    // A MultiLineString is one track: its label on its first line alone (one legend entry).
     let labels: Vec<_> = from_geojson
         .curves
         .iter()
-        .map(|c| c.label.clone().unwrap())
+        .map(|c| c.label.as_deref())
         .collect();
-    assert_eq!(labels, ["ridge", "two", "two"]);
+    assert_eq!(labels, [Some("ridge"), Some("two"), None]);
     // `.json` is a scene's extension: a GeoJSON named so needs --from.
     let as_json = write("same_geo.json", &geo);
     assert_eq!(import(&as_json, &["--from", "geojson"]).curves.len(), 3);

@@ -277,7 +277,7 @@ pub fn import_noting(
         }
         Format::Geojson => {
             let text = std::fs::read_to_string(path).map_err(read_err)?;
-            geojson::read(&text, &name, options)
+            return geojson::read(&text, &name, options);
         }
         Format::Svg => {
             let text = std::fs::read_to_string(path).map_err(read_err)?;
