@@ -60,6 +60,17 @@ impl Format {
         }
     }
 
+    /// The format's name as its documents write it: `GPX`, `glTF`, `CSV`, `GeoJSON`, `SVG`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Format::Gpx => "GPX",
+            Format::Gltf => "glTF",
+            Format::Csv => "CSV",
+            Format::Geojson => "GeoJSON",
+            Format::Svg => "SVG",
+        }
+    }
+
     /// The format's name, as `--from` takes it.
     pub fn name(self) -> &'static str {
         Format::ALL
@@ -173,6 +184,78 @@ impl Options {
         Ok(())
     }
 
+    /// The options that apply to `format` (`path` names the file): each flag that does not is
+    /// refused with one line naming it and the format (`--kind` and `--alpha` on glTF and SVG
+    /// by their readers, `--camera` by [`import_noting`]), and a `--kind` of point data must
+    /// be one that points alone make.
+    pub fn check_for(&self, format: Format, path: &str) -> Result<(), Error> {
+        use Format::{Csv, Geojson, Gltf, Gpx};
+        let c = &self.columns;
+        // (flag, given, the formats it applies to, what they have in common)
+        let flags: [(&str, bool, &[Format], &str); 13] = [
+            (
+                "--origin",
+                self.origin.is_some(),
+                &[Gpx, Csv, Geojson],
+                "GPX, CSV, GeoJSON",
+            ),
+            ("--2d", self.flat, &[Gpx, Csv, Geojson], "GPX, CSV, GeoJSON"),
+            (
+                "--speedup",
+                self.speedup.is_some(),
+                &[Gpx, Gltf, Csv],
+                "files with times: GPX, glTF, CSV",
+            ),
+            (
+                "--no-times",
+                self.no_times,
+                &[Gpx, Gltf, Csv],
+                "files with times: GPX, glTF, CSV",
+            ),
+            (
+                "--no-mover",
+                self.no_mover,
+                &[Gpx, Gltf, Csv],
+                "files with times: GPX, glTF, CSV",
+            ),
+            ("--no-waypoints", self.no_waypoints, &[Gpx], "GPX"),
+            ("--id", c.id.is_some(), &[Csv], "CSV"),
+            ("--x", c.x.is_some(), &[Csv], "CSV"),
+            ("--y", c.y.is_some(), &[Csv], "CSV"),
+            ("--z", c.z.is_some(), &[Csv], "CSV"),
+            ("--t", c.t.is_some(), &[Csv], "CSV"),
+            ("--geo", self.geographic, &[Csv], "CSV"),
+            ("--delimiter", self.delimiter.is_some(), &[Csv], "CSV"),
+        ];
+        if let Some((flag, _, _, to)) = flags
+            .iter()
+            .find(|(_, given, formats, _)| *given && !formats.contains(&format))
+        {
+            return Err(Error::Usage(format!(
+                "{path}: {flag} applies to {to}, not to a {} file",
+                format.label()
+            )));
+        }
+        if matches!(format, Gpx | Csv | Geojson) {
+            if let Some(kind) = self.kind {
+                if let Some(needs) = needs_more_than_points(kind) {
+                    let from_points: Vec<&str> = KindName::ALL
+                        .iter()
+                        .filter(|k| needs_more_than_points(**k).is_none())
+                        .map(|k| k.as_str())
+                        .collect();
+                    return Err(Error::Usage(format!(
+                        "{path}: --kind {kind} needs {needs}, which a {} file does not give; \
+                         the kinds made from points alone: {}",
+                        format.label(),
+                        from_points.join(", ")
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The kind of point data.
     pub fn kind(&self) -> KindName {
         self.kind.unwrap_or(KindName::CatmullRom)
@@ -255,6 +338,7 @@ pub fn import_noting(
              .geojson, .svg); name the format with --from"
         )));
     };
+    options.check_for(format, &name)?;
     if options.camera.is_some() && format != Format::Gltf {
         return Err(Error::Usage(format!(
             "{name}: --camera picks a camera of a glTF file; a {} file has none",
@@ -286,6 +370,16 @@ pub fn import_noting(
         }
     }?;
     Ok((scene, None))
+}
+
+/// What a kind needs beyond points, where imported point data cannot make it: Hermite's
+/// tangents, and the derivatives the points of `quadratic-derivatives` stand for.
+fn needs_more_than_points(kind: KindName) -> Option<&'static str> {
+    match kind {
+        KindName::Hermite => Some("a tangent at every point"),
+        KindName::QuadraticDerivatives => Some("first and second derivatives beside its positions"),
+        _ => None,
+    }
 }
 
 /// Times of the points of a run where some have one: each untimed point between two timed ones
