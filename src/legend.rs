@@ -12,8 +12,9 @@ use crate::Error;
 use image::RgbaImage;
 
 /// A scene's title (centred at the top) and legend (below it: a swatch of each labelled curve's
-/// colour and its label, in centred rows over a panel of the background), as labels; empty when
-/// the scene has neither. They fill [`top_band`].
+/// colour and its label, in centred rows over a panel of the background, at most
+/// [`MAX_LEGEND_ROWS`] of them, the last ending in `… and K more` where labels are left out:
+/// [`legend_layout`]), as labels; empty when the scene has neither. They fill [`top_band`].
 pub fn scene_labels(scene: &ValidScene) -> Vec<Label> {
     let ink = ink(scene.background);
     let w = scene.width as f32;
@@ -39,7 +40,9 @@ pub fn scene_labels(scene: &ValidScene) -> Vec<Label> {
         return out;
     }
     top += PAD;
-    let (place, rows) = legend_rows(&names, w);
+    let LegendLayout {
+        place, more, rows, ..
+    } = legend_layout(&names, w);
     let mut panel = scene.background;
     panel[3] = 0.8;
     out.push(Label::rect(
@@ -60,6 +63,10 @@ pub fn scene_labels(scene: &ValidScene) -> Vec<Label> {
             ink,
             Align::Left,
         ));
+    }
+    if let Some((text, x, row)) = more {
+        let y = top + ROW * (row as f32 + 0.5);
+        out.push(Label::text(&text, x, y, TEXT_SIZE, ink, Align::Left));
     }
     out
 }

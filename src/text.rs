@@ -271,10 +271,80 @@ pub const ROW: f32 = TEXT_SIZE + 5.0;
 /// The legend's rows: entries left to right, wrapped at `width`, each row centred. Returns each
 /// entry's left edge and row, and the number of rows.
 pub fn legend_rows(labels: &[&str], width: f32) -> (Vec<(f32, usize)>, usize) {
-    let widths: Vec<f32> = labels
-        .iter()
-        .map(|l| SWATCH + PAD + text_width(l, TEXT_SIZE))
-        .collect();
+    let widths: Vec<f32> = labels.iter().map(|l| entry_width(l)).collect();
+    rows_of(&widths, width)
+}
+
+/// Most rows a legend takes: a scene of more labels than fit shows the first ones and ends in
+/// `… and K more` ([`legend_layout`]), so that the legend never covers the picture.
+pub const MAX_LEGEND_ROWS: usize = 4;
+
+/// A legend's entries as drawn: the first `shown` labels at `place` (left edge, row), then,
+/// where labels are left out, the text `… and K more` at its place; `rows` in all, at most
+/// [`MAX_LEGEND_ROWS`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegendLayout {
+    /// Left edge and row of each shown entry.
+    pub place: Vec<(f32, usize)>,
+    /// How many of the labels are shown (the first ones).
+    pub shown: usize,
+    /// `(text, left edge, row)` of the entry that counts the labels left out.
+    pub more: Option<(String, f32, usize)>,
+    /// Rows in all.
+    pub rows: usize,
+}
+
+/// The legend of `labels` in an image `width` pixels wide: [`legend_rows`] where they fit
+/// in [`MAX_LEGEND_ROWS`]; else the longest first part of them that fits there together with
+/// `… and K more` (K the labels left out).
+pub fn legend_layout(labels: &[&str], width: f32) -> LegendLayout {
+    // The greedy rows of a prefix are the prefix of the rows: lay out until a row too many.
+    let mut widths = Vec::new();
+    let mut fits = labels.len();
+    for (i, l) in labels.iter().enumerate() {
+        widths.push(entry_width(l));
+        if rows_of(&widths, width).1 > MAX_LEGEND_ROWS {
+            widths.pop();
+            fits = i;
+            break;
+        }
+    }
+    if fits == labels.len() {
+        let (place, rows) = rows_of(&widths, width);
+        return LegendLayout {
+            place,
+            shown: fits,
+            more: None,
+            rows,
+        };
+    }
+    let mut shown = fits;
+    loop {
+        let text = format!("… and {} more", labels.len() - shown);
+        let mut w = widths[..shown].to_vec();
+        w.push(text_width(&text, TEXT_SIZE));
+        let (mut place, rows) = rows_of(&w, width);
+        if rows <= MAX_LEGEND_ROWS || shown == 0 {
+            let (x, row) = place.pop().unwrap_or((PAD, 0));
+            return LegendLayout {
+                place,
+                shown,
+                more: Some((text, x, row)),
+                rows,
+            };
+        }
+        shown -= 1;
+    }
+}
+
+/// The width of a legend entry: its swatch, a gap, its label.
+fn entry_width(label: &str) -> f32 {
+    SWATCH + PAD + text_width(label, TEXT_SIZE)
+}
+
+/// Entries of `widths` left to right, wrapped at `width`, each row centred: each entry's left
+/// edge and row, and the number of rows.
+fn rows_of(widths: &[f32], width: f32) -> (Vec<(f32, usize)>, usize) {
     let mut rows: Vec<Vec<usize>> = vec![];
     let mut used = f32::INFINITY;
     for (i, w) in widths.iter().enumerate() {
@@ -287,7 +357,7 @@ pub fn legend_rows(labels: &[&str], width: f32) -> (Vec<(f32, usize)>, usize) {
             r.push(i);
         }
     }
-    let mut place = vec![(0.0, 0); labels.len()];
+    let mut place = vec![(0.0, 0); widths.len()];
     for (r, row) in rows.iter().enumerate() {
         let total: f32 = row.iter().map(|&i| widths[i]).sum::<f32>()
             + 3.0 * PAD * (row.len().saturating_sub(1)) as f32;
@@ -388,7 +458,7 @@ pub fn top_band(title: Option<&str>, labels: &[&str], width: u32) -> f32 {
         h += PAD + title_height(&title_layout(t, width));
     }
     if !labels.is_empty() {
-        h += PAD + legend_rows(labels, width as f32).1 as f32 * ROW;
+        h += PAD + legend_layout(labels, width as f32).rows as f32 * ROW;
     }
     if h > 0.0 {
         h + PAD
