@@ -427,6 +427,26 @@ pub enum SceneError {
         /// The device's binding limit.
         max: u64,
     },
+    /// The picture's strips and coverage (every pixel each curve covers, overlaps counted)
+    /// would exceed their memory budget (`picture::MAX_PICTURE_BYTES`).
+    #[error(
+        "the picture would take about {} MB of coverage ({drawn} of {curves} curves drawn took \
+         {} MB), above the budget of {} MB: the curves cover the image too many times over \
+         (fewer, thinner or shorter curves, or a smaller image)",
+        .estimate / 1_000_000, .bytes / 1_000_000, .budget / 1_000_000
+    )]
+    PictureTooLarge {
+        /// Bytes the whole picture would take, extrapolated from the curves drawn.
+        estimate: u64,
+        /// Curves drawn when the budget was reached.
+        drawn: usize,
+        /// Curves in the scene.
+        curves: usize,
+        /// Bytes those took.
+        bytes: u64,
+        /// The budget.
+        budget: u64,
+    },
     /// The batch's output would exceed the memory budget.
     #[error("the batch would produce {vertices} vertices ({bytes} bytes), above the budget of {budget} bytes")]
     TooLarge {

@@ -454,6 +454,14 @@ impl Part {
         }
     }
 
+    /// The bytes its strips and coverage take: 20 a strip, 1 a pixel of solid coverage, 4 a
+    /// pixel of colour (paints that vary) and 4 of depth (through a camera).
+    fn bytes(&self) -> u64 {
+        (self.strips.len() * std::mem::size_of::<Strip>()
+            + self.alphas.len()
+            + 4 * (self.colors.len() + self.depths.len())) as u64
+    }
+
     /// Appends `other`, its offsets moved past what `self` holds.
     fn append(&mut self, other: Part) {
         let (a, c) = (self.alphas.len() as u32, self.colors.len() as u32);
@@ -538,9 +546,48 @@ fn vertex_colors(c: &Curve, params: &[f32], speeds: &[f32], range: [f64; 2]) -> 
     }
 }
 
+/// Most bytes a picture's strips and coverage may take ([`Part::bytes`]): 1 GiB. The picture
+/// holds every shape's coverage until it is composited, so its size is the pixels the curves
+/// cover counted with their overlaps (10⁵ strokes 50 px wide and 500 px long over one image
+/// are 3 GB); a scene that reaches the budget is refused ([`SceneError::PictureTooLarge`])
+/// with an estimate of the whole, before memory grows further. Below 4 GiB, so that the
+/// strips' `u32` offsets hold.
+///
+/// [`SceneError::PictureTooLarge`]: crate::error::SceneError::PictureTooLarge
+pub const MAX_PICTURE_BYTES: u64 = 1 << 30;
+const _: () = assert!(MAX_PICTURE_BYTES < 1 << 32);
+
 /// Draws a validated scene into strips: strokes in painter's order (control polygons beneath
-/// their curves), then markers.
+/// their curves), then markers; refused past [`MAX_PICTURE_BYTES`].
 pub fn paint(scene: &ValidScene) -> Result<Picture, Error> {
+    paint_within(scene, MAX_PICTURE_BYTES)
+}
+
+/// [`paint`] with a budget of `budget` bytes (at most [`MAX_PICTURE_BYTES`]) for the strips
+/// and coverage: the curves are drawn until their picture reaches it (each thread stops after
+/// its current curve), then [`SceneError::PictureTooLarge`] estimates the whole picture as
+/// `bytes · curves / drawn`.
+///
+/// [`SceneError::PictureTooLarge`]: crate::error::SceneError::PictureTooLarge
+pub fn paint_within(scene: &ValidScene, budget: u64) -> Result<Picture, Error> {
+    use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering::Relaxed};
+    let budget = budget.min(MAX_PICTURE_BYTES);
+    let (used, drawn, over) = (
+        AtomicU64::new(0),
+        AtomicUsize::new(0),
+        AtomicBool::new(false),
+    );
+    // Counts what a curve's shapes added; false once the budget is reached.
+    let count = |grew: u64, curve_done: bool| {
+        let total = used.fetch_add(grew, Relaxed) + grew;
+        if curve_done {
+            drawn.fetch_add(1, Relaxed);
+        }
+        if total > budget {
+            over.store(true, Relaxed);
+        }
+        !over.load(Relaxed)
+    };
     let curves = drawn_curves(scene);
     let extras = curves
         .iter()
@@ -576,12 +623,19 @@ pub fn paint(scene: &ValidScene) -> Result<Picture, Error> {
                 let parts = crate::parallel::run_jobs(bands, |rows| {
                     let mut r = Rasterizer::new(width, height);
                     let mut part = Part::default();
-                    part.add_rows(&mut r, shape, antialias, rows.start as u32..rows.end as u32);
+                    if !over.load(Relaxed) {
+                        part.add_rows(&mut r, shape, antialias, rows.start as u32..rows.end as u32);
+                        count(part.bytes(), false);
+                    }
                     part
                 });
                 for p in parts {
                     all.append(p);
                 }
+            }
+            drawn.fetch_add(1, Relaxed);
+            if over.load(Relaxed) {
+                break;
             }
             i += 1;
             continue;
@@ -605,14 +659,31 @@ pub fn paint(scene: &ValidScene) -> Result<Picture, Error> {
             let mut r = Rasterizer::new(width, height);
             let mut part = Part::default();
             for k in range {
+                let before = part.bytes();
                 shapes_of(k, &mut |shape| part.add(&mut r, shape, antialias));
+                if !count(part.bytes() - before, true) {
+                    break;
+                }
             }
             part
         });
         for p in parts {
             all.append(p);
         }
+        if over.load(Relaxed) {
+            break;
+        }
         i = end;
+    }
+    if over.load(Relaxed) {
+        let (bytes, drawn) = (used.load(Relaxed), drawn.load(Relaxed).max(1));
+        return Err(Error::Scene(crate::error::SceneError::PictureTooLarge {
+            estimate: bytes.saturating_mul(curves.len() as u64) / drawn as u64,
+            drawn,
+            curves: curves.len(),
+            bytes,
+            budget,
+        }));
     }
     // Markers over everything.
     let mut r = Rasterizer::new(width, height);

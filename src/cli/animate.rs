@@ -56,6 +56,8 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     let mut spec = stages.run("parse", |_| load_scene(Some(&scene), &import))?;
     canvas.apply(&mut spec);
     let scene = stages.run("validate", |_| spec.validate())?;
+    // The file's form (about 700 bytes a curve) is not needed beside the picture.
+    drop(spec);
     let times = splinetess::anim::frame_times(&scene, fps, duration)?;
     check_budget(&scene, times.len())?;
     let gpu = gpu.wait()?;

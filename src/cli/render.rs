@@ -137,6 +137,8 @@ pub fn run(args: Args, verbose: bool) -> Result<ExitCode, Error> {
     let mut spec = stages.run("parse", |_| load_scene(scene.as_deref(), &import))?;
     canvas.apply(&mut spec);
     let scene = stages.run("validate", |_| spec.validate())?;
+    // The file's form (about 700 bytes a curve) is not needed beside the picture.
+    drop(spec);
     if let Some(r) = &reference {
         if r.dimensions() != (scene.width, scene.height) {
             return Err(Error::ImageMismatch(format!(

@@ -29,6 +29,40 @@ use crate::style::{Cap, FillRule, Join, MAX_MITER_LIMIT, MAX_WIDTH};
 use std::collections::BTreeMap;
 use usvg::tiny_skia_path::PathSegment;
 
+/// Most curves an SVG becomes (its visible paths' subpaths): a drawing of more is refused
+/// before its curves are made, as each takes about [`CURVE_BYTES`] imported and
+/// [`RENDER_BYTES`] more rendered (a scene's curve form is large; `tests/import_tracks.rs`
+/// measures both), so a drawing stays within about 2 GB.
+pub const MAX_CURVES: usize = 500_000;
+/// Memory of one imported subpath, at most, in bytes (the scene's form of a short curve).
+pub const CURVE_BYTES: usize = 2_000;
+/// Memory of one more curve rendered, at most, in bytes (validated, tessellated, painted thin).
+pub const RENDER_BYTES: usize = 2_000;
+
+/// The subpaths of the visible paths under `g`, as [`subpaths`] makes them (one per move, one
+/// after a close that no move follows); an upper bound of the curves.
+fn count_subpaths(g: &usvg::Group) -> usize {
+    g.children()
+        .iter()
+        .map(|node| match node {
+            usvg::Node::Group(g) => count_subpaths(g),
+            usvg::Node::Path(p) if p.is_visible() => {
+                let (mut n, mut closed) = (0, false);
+                for s in p.data().segments() {
+                    match s {
+                        PathSegment::MoveTo(_) => (n, closed) = (n + 1, false),
+                        PathSegment::Close => closed = true,
+                        _ if closed => (n, closed) = (n + 1, false),
+                        _ => {}
+                    }
+                }
+                n
+            }
+            _ => 0,
+        })
+        .sum()
+}
+
 /// The background of an imported drawing: white, as SVG viewers show a transparent canvas.
 pub const BACKGROUND: &str = "#ffffff";
 
@@ -230,6 +264,19 @@ pub fn read(text: &str, path: &str, options: &Options) -> Result<Drawing, Error>
     };
     let tree = usvg::Tree::from_xmltree(&doc, &usvg::Options::default(), &resolvers)
         .map_err(|e| syntax(e.to_string()))?;
+    let subpaths = count_subpaths(tree.root());
+    if subpaths > MAX_CURVES {
+        return Err(super::at(
+            path,
+            "the drawing",
+            format!(
+                "{subpaths} subpaths would be {subpaths} curves, about {} MB to import and \
+                 {} MB more to render: more than the {MAX_CURVES} curves an SVG may become",
+                subpaths * CURVE_BYTES / 1_000_000,
+                subpaths * RENDER_BYTES / 1_000_000
+            ),
+        ));
+    }
     let size = [
         f64::from(tree.size().width()),
         f64::from(tree.size().height()),
@@ -248,6 +295,8 @@ pub fn read(text: &str, path: &str, options: &Options) -> Result<Drawing, Error>
     };
     let (width, height) = (side(size[0], "width")?, side(size[1], "height")?);
     let to_pixels = viewbox_map(doc.root_element(), size);
+    // The XML tree is read: its nodes need not stay beside the curves.
+    drop(doc);
     let [a, _, _, d, e, f] = to_pixels.0;
     // User units of the image's corners, y negated.
     let (x0, x1) = ((0.0 - e) / a, (size[0] - e) / a);
@@ -264,6 +313,8 @@ pub fn read(text: &str, path: &str, options: &Options) -> Result<Drawing, Error>
         first: true,
     };
     reader.group(tree.root(), 1.0);
+    // Every curve's form is about 700 bytes: no doubling's slack kept beside them.
+    reader.curves.shrink_to_fit();
     if reader.curves.is_empty() {
         return Err(ImportError::Empty {
             path: path.to_string(),
