@@ -1052,15 +1052,11 @@ fn bad_files_exit_2_with_one_line() {
             "no track or route",
         ),
         (write("lat95.gpx", &gpx(&lat95)), &[], "latitude"),
-        (
-            write("back.gpx", &gpx(&back)),
-            &[],
-            "is not after the previous point's",
-        ),
+        (write("back.gpx", &gpx(&back)), &[], "is before point 3's"),
         (
             write("untimed.gpx", &gpx(&untimed_start)),
             &[],
-            "point 0: has no time",
+            "point 0 (line 4): has no time",
         ),
         (
             write("broken.gpx", "<gpx><trk>"),

@@ -237,14 +237,19 @@ pub fn import(path: &Path, format: Option<Format>, options: &Options) -> Result<
 }
 
 /// [`import`], with the file's warning line where it has one: what an SVG holds that is not
-/// drawn as it is (text, images, gradients, …).
+/// drawn as it is (text, images, gradients, …), what a GPX holds that is not imported (heart
+/// rate and other extensions, waypoint names, …). `path` `-` is standard input.
 pub fn import_noting(
     path: &Path,
     format: Option<Format>,
     options: &Options,
 ) -> Result<(Scene, Option<String>), Error> {
     options.check()?;
-    let name = path.display().to_string();
+    let stdin = path.as_os_str() == "-";
+    let name = match stdin {
+        true => "standard input".to_string(),
+        false => path.display().to_string(),
+    };
     let Some(format) = format.or_else(|| Format::of_path(path)) else {
         return Err(Error::Usage(format!(
             "{name}: not a file import reads by its extension (.gpx, .gltf, .glb, .csv, \
@@ -261,27 +266,195 @@ pub fn import_noting(
         path: name.clone(),
         source,
     };
+    // `-` is standard input, read as the file would be (whole, or streamed for CSV).
+    let bytes = || match stdin {
+        true => {
+            let mut b = Vec::new();
+            std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut b).map(|_| b)
+        }
+        false => std::fs::read(path),
+    };
     let scene = match format {
         Format::Gpx => {
-            let file = std::fs::File::open(path).map_err(read_err)?;
-            gpx::read(std::io::BufReader::new(file), &name, options)
+            let text = xml_text(bytes().map_err(read_err)?, &name, "GPX")?;
+            return gpx::read(&text, &name, options);
+        }
+        Format::Gltf if stdin => {
+            return Err(Error::Usage(
+                "a glTF file is read by its path (its buffers lie beside it), not from \
+                 standard input"
+                    .into(),
+            ))
         }
         Format::Gltf => return gltf::read(path, options),
+        Format::Csv if stdin => csv::read(std::io::stdin().lock(), &name, options),
         Format::Csv => {
             let file = std::fs::File::open(path).map_err(read_err)?;
             csv::read(file, &name, options)
         }
         Format::Geojson => {
-            let text = std::fs::read_to_string(path).map_err(read_err)?;
+            let text = String::from_utf8(bytes().map_err(read_err)?).map_err(|_| {
+                read_err(std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    "stream did not contain valid UTF-8",
+                ))
+            })?;
             geojson::read(&text, &name, options)
         }
         Format::Svg => {
-            let text = std::fs::read_to_string(path).map_err(read_err)?;
+            let text = xml_text(bytes().map_err(read_err)?, &name, "SVG")?;
             let drawing = svg::read(&text, &name, options)?;
             return Ok((drawing.scene, drawing.warning));
         }
     }?;
     Ok((scene, None))
+}
+
+/// The text of an XML file (GPX, SVG): UTF-8 (its byte order mark dropped) or UTF-16 with a
+/// byte order mark, decoded; a gzip stream (`.svgz`) or other bytes refused by what they are.
+pub(crate) fn xml_text(bytes: Vec<u8>, path: &str, format: &'static str) -> Result<String, Error> {
+    let syntax = |why: &str| {
+        Error::from(ImportError::Syntax {
+            path: path.to_string(),
+            format,
+            why: why.to_string(),
+        })
+    };
+    let utf16 = |be: bool| {
+        let units = bytes[2..]
+            .chunks(2)
+            .map(|c| match (be, c) {
+                (_, [_]) => None,
+                (true, [a, b]) => Some(u16::from_be_bytes([*a, *b])),
+                (false, [a, b]) => Some(u16::from_le_bytes([*a, *b])),
+                _ => None,
+            })
+            .collect::<Option<Vec<u16>>>();
+        units
+            .and_then(|u| String::from_utf16(&u).ok())
+            .ok_or_else(|| syntax("UTF-16 (by its byte order mark) that does not decode"))
+    };
+    match bytes.as_slice() {
+        [0x1f, 0x8b, ..] => Err(syntax(
+            "a gzip-compressed file (svgz): it is not read; gunzip it first",
+        )),
+        [0xfe, 0xff, ..] => utf16(true),
+        [0xff, 0xfe, ..] => utf16(false),
+        _ => {
+            let start = if bytes.starts_with(&[0xef, 0xbb, 0xbf]) {
+                3
+            } else {
+                0
+            };
+            match std::str::from_utf8(&bytes[start..]) {
+                Ok(s) => Ok(s.to_string()),
+                Err(e) => {
+                    let at = start + e.valid_up_to();
+                    let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
+                    Err(syntax(&format!(
+                        "byte {at} (line {line}) is not UTF-8 (XML without a byte order mark \
+                         is read as UTF-8; convert the file with iconv)"
+                    )))
+                }
+            }
+        }
+    }
+}
+
+/// Longest name of a curve in the legend: a scene's label limit ([`crate::scene::MAX_TEXT`]).
+const MAX_LABEL: usize = crate::scene::MAX_TEXT;
+
+/// A name from a file as a legend label the scene accepts: runs of white space (newlines,
+/// tabs) as one space, other control characters removed, trimmed, and cut to [`MAX_LABEL`]
+/// characters ending in `…`. `Ok(None)` when nothing is left; `Err(why)` when a character is
+/// left that the legend cannot draw (a script or emoji outside the bundled font, a
+/// right-to-left script, a combining mark: [`crate::text::undrawable`]).
+pub(crate) fn drawable_label(raw: &str) -> Result<Option<String>, String> {
+    let mut s = String::with_capacity(raw.len());
+    for word in raw.split(char::is_whitespace).filter(|w| !w.is_empty()) {
+        if !s.is_empty() {
+            s.push(' ');
+        }
+        s.extend(word.chars().filter(|c| !c.is_control()));
+    }
+    let s = s.trim();
+    if s.is_empty() {
+        return Ok(None);
+    }
+    if let Some(why) = crate::text::undrawable(s) {
+        return Err(why);
+    }
+    match s.char_indices().nth(MAX_LABEL - 1) {
+        Some((cut, _)) if s.chars().count() > MAX_LABEL => {
+            Ok(Some(format!("{}…", s[..cut].trim_end())))
+        }
+        _ => Ok(Some(s.to_string())),
+    }
+}
+
+/// The labels of one file's curves through [`drawable_label`], and what became of the ones
+/// that changed, for the file's warning line.
+#[derive(Debug, Default)]
+pub(crate) struct Labels {
+    /// Records whose name was left out, with why (the first few).
+    left_out: Vec<(String, String)>,
+    /// How many names were left out.
+    dropped: usize,
+    /// How many were made one line or shortened.
+    changed: usize,
+}
+
+impl Labels {
+    /// Records shown by name in the warning; the rest are counted.
+    const SHOWN: usize = 3;
+
+    /// The label of `record` (`track 2`, `feature 5`: the file's own words) named `raw`:
+    /// drawable as it is, made so, or `None` (counted for [`Labels::note`]).
+    pub(crate) fn label(&mut self, record: impl FnOnce() -> String, raw: &str) -> Option<String> {
+        match drawable_label(raw) {
+            Ok(l) => {
+                if l.as_deref().is_some_and(|l| l != raw.trim()) {
+                    self.changed += 1;
+                }
+                l
+            }
+            Err(why) => {
+                self.dropped += 1;
+                if self.left_out.len() < Self::SHOWN {
+                    self.left_out.push((record(), why));
+                }
+                None
+            }
+        }
+    }
+
+    /// The warning's clause (`names the legend cannot draw left out: track 2 (U+6771 is …)`),
+    /// `None` when every name was kept as it is.
+    pub(crate) fn note(&self) -> Option<String> {
+        let mut parts = Vec::new();
+        if self.dropped > 0 {
+            let mut named: Vec<String> = self
+                .left_out
+                .iter()
+                .map(|(r, why)| format!("{r} ({why})"))
+                .collect();
+            if self.dropped > named.len() {
+                named.push(format!("{} more", self.dropped - named.len()));
+            }
+            parts.push(format!(
+                "names the legend cannot draw left out (the curves kept): {}",
+                named.join(", ")
+            ));
+        }
+        if self.changed > 0 {
+            parts.push(format!(
+                "{} name{} made one line of at most {MAX_LABEL} characters",
+                self.changed,
+                if self.changed == 1 { "" } else { "s" }
+            ));
+        }
+        (!parts.is_empty()).then(|| parts.join("; "))
+    }
 }
 
 /// Times of the points of a run where some have one: each untimed point between two timed ones
