@@ -22,7 +22,8 @@ fn an_empty_scene_renders_the_background() {
 #[test]
 fn a_zero_length_curve_draws_a_dot_with_round_caps_only_and_errors_nowhere() {
     let Some(gpu) = common::gpu() else { return };
-    // As SVG draws zero-length paths: nothing with butt or square caps, a disc with round caps.
+    // As SVG draws zero-length subpaths: nothing with butt caps, an x-aligned square of the
+    // stroke's width with square caps, a disc with round caps.
     let scene_with = |cap: &str| {
         let json = r##"{"width": 64, "height": 64, "view": {"min": [0, 0], "max": [10, 10]}, "curves": [
         {"kind": "catmull-rom", "points": [[5, 5], [5, 5], [5, 5], [5, 5]], "color": "#ffffff", "width": 6, "cap": "CAP"},
@@ -33,14 +34,19 @@ fn a_zero_length_curve_draws_a_dot_with_round_caps_only_and_errors_nowhere() {
             .validate()
             .unwrap()
     };
-    for cap in ["butt", "square"] {
-        let img = gpu.render(&scene_with(cap)).unwrap();
-        assert_eq!(
-            lit(&img, [16, 16, 24, 255]),
-            0,
-            "a point-like curve with {cap} caps drew pixels"
-        );
-    }
+    let img = gpu.render(&scene_with("butt")).unwrap();
+    assert_eq!(
+        lit(&img, [16, 16, 24, 255]),
+        0,
+        "a point-like curve with butt caps drew pixels"
+    );
+    // Three squares of 6 × 6 px (36 pixels each, their edges antialiased).
+    let img = gpu.render(&scene_with("square")).unwrap();
+    let n = lit(&img, [16, 16, 24, 255]);
+    assert!(
+        (3 * 36..=3 * 50).contains(&n),
+        "{n} pixels lit by square caps"
+    );
     let scene = scene_with("round");
     let img = gpu.render(&scene).unwrap();
     // Three discs of diameter 6 px: about 28 pixels each, centred on the points.
