@@ -188,6 +188,58 @@ fn names_the_legend_cannot_draw_are_left_out_with_one_warning_the_curves_kept() 
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
+#[test]
+fn every_importer_leaves_out_names_the_legend_cannot_draw() {
+    let _s = serial();
+    // CSV ids, GeoJSON feature names and glTF node names: the curve kept, the name left out
+    // and named in the file's one warning line (it failed the whole render before).
+    let csv = write(
+        "labels.csv",
+        "id,x,y\n東京,0,0\n東京,1,1\nplain,0,1\nplain,1,0\n",
+    );
+    let line = r#"{"type":"LineString","coordinates":[[8.5,47.1],[8.6,47.2]]}"#;
+    let geojson = write(
+        "labels.geojson",
+        format!(
+            r#"{{"type":"FeatureCollection","features":[
+{{"type":"Feature","properties":{{"name":"שלום"}},"geometry":{line}}},
+{{"type":"Feature","properties":{{"name":"plain"}},"geometry":{line}}}]}}"#
+        ),
+    );
+    let keys: Vec<u8> = [0.0f32, 1.0].iter().flat_map(|f| f.to_le_bytes()).collect();
+    let values: Vec<u8> = [0.0f32, 0.0, 0.0, 1.0, 2.0, 3.0]
+        .iter()
+        .flat_map(|f| f.to_le_bytes())
+        .collect();
+    let bin = [keys, values].concat();
+    let gltf = r#"{"asset":{"version":"2.0"},"nodes":[{"name":"run 🏃"},{"name":"plain"}],
+"animations":[{"channels":[{"sampler":0,"target":{"node":0,"path":"translation"}},
+{"sampler":0,"target":{"node":1,"path":"translation"}}],"samplers":[{"input":0,"output":1}]}],
+"buffers":[{"byteLength":32,"uri":"labels.bin"}],
+"bufferViews":[{"buffer":0,"byteLength":8},{"buffer":0,"byteOffset":8,"byteLength":24}],
+"accessors":[{"bufferView":0,"componentType":5126,"count":2,"type":"SCALAR","min":[0],"max":[1]},
+{"bufferView":1,"componentType":5126,"count":2,"type":"VEC3"}]}"#;
+    write("labels.bin", bin);
+    let gltf = write("labels.gltf", gltf);
+    for (file, record) in [
+        (csv, "id `東京` (U+6771"),
+        (geojson, "feature 0 (U+05E9"),
+        (gltf, "node 0 (U+1F3C3"),
+    ] {
+        let (scene, warnings) = import_file(&file);
+        assert_eq!(
+            labels(&scene),
+            [None, Some("plain".to_string())],
+            "{}",
+            file.display()
+        );
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(warnings[0].contains(record), "{record}: {}", warnings[0]);
+        let o = run(["check", file.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+}
+
 // ---- One logical track ----
 
 #[test]

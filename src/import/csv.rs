@@ -23,7 +23,7 @@
 //! after the first pass, before its points are read, with the estimate.
 
 use super::geo::{check_degrees, Frame};
-use super::{at, Options};
+use super::{at, Labels, Options};
 use crate::error::{shown, Error, ImportError};
 use crate::scene::{Coords, CurveSpec, Scene};
 use std::collections::HashMap;
@@ -339,6 +339,7 @@ pub fn read_within(
     };
     let repeated: usize = tracks.iter().map(|g| g.repeated).sum();
     let mut scene_curves = Vec::with_capacity(tracks.len());
+    let mut labels = Labels::default();
     for mut g in tracks {
         let times = match g.last_timed.take() {
             None => None,
@@ -362,10 +363,10 @@ pub fn read_within(
                 Some(times)
             }
         };
-        let label = id.map(|_| std::mem::take(&mut g.id));
+        let label = id.and_then(|_| labels.label(|| format!("id `{}`", shown(&g.id)), &g.id));
         scene_curves.push(options.curve(g.points, times, label));
     }
-    let mut notes = Vec::new();
+    let mut notes: Vec<String> = labels.note().into_iter().collect();
     let unused: Vec<String> = (0..header.len())
         .filter(|&k| !used(k))
         .map(|k| match header[k].as_str() {

@@ -33,6 +33,7 @@ pub fn read(text: &str, path: &str, options: &Options) -> Result<(Scene, Option<
         curves: Vec::new(),
         tracks: 0,
         left_out: BTreeMap::new(),
+        labels: super::Labels::default(),
     };
     reader.object(&root, "the top level", None, 0)?;
     let warning = reader.warning();
@@ -108,6 +109,8 @@ struct Reader<'a> {
     tracks: usize,
     /// What is left out, counted by its name in the warning: `(one, many)`.
     left_out: BTreeMap<(&'static str, &'static str), usize>,
+    /// The features' names as legend labels.
+    labels: super::Labels,
 }
 
 /// A track being read: its number and its label.
@@ -149,6 +152,7 @@ impl<'v> Reader<'_> {
             parts.push(format!("{} (only lines become curves)", shapes.join(", ")));
         }
         parts.extend(short);
+        parts.extend(self.labels.note());
         (!parts.is_empty()).then(|| format!("{}: not imported: {}", self.path, parts.join("; ")))
     }
 
@@ -309,7 +313,10 @@ impl<'v> Reader<'_> {
             .collect();
         // The track's label on its first piece alone: one legend entry a track.
         let first = self.curves.last().is_none_or(|(_, t)| *t != track.number);
-        let label = track.label.filter(|_| first).map(str::to_string);
+        let label = track
+            .label
+            .filter(|_| first)
+            .and_then(|l| self.labels.label(|| format!("feature {}", track.number), l));
         let c = self.options.curve(points, None, label);
         self.curves.push((c, track.number));
         Ok(())

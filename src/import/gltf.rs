@@ -80,6 +80,7 @@ pub fn read(path: &Path, options: &Options) -> Result<(Scene, Option<String>), E
     let several = doc.animations().len() > 1;
     let mut moved = vec![false; doc.nodes().len()];
     let mut left = Vec::new();
+    let mut labels = super::Labels::default();
     if pointed > 0 {
         left.push(format!(
             "{pointed} path{} other than translation, rotation, scale and weights",
@@ -163,11 +164,12 @@ pub fn read(path: &Path, options: &Options) -> Result<(Scene, Option<String>), E
                 continue;
             }
             let w = parents[node.index()];
-            let label = match (node.name(), several) {
+            let raw = match (node.name(), several) {
                 (Some(n), false) => n.to_string(),
                 (Some(n), true) => format!("{n} ({})", anim.name().unwrap_or("animation")),
                 (None, _) => format!("node {}", node.index()),
             };
+            let label = labels.label(|| format!("node {}", node.index()), &raw);
             let facing = rotation_of
                 .get(&node.index())
                 .and_then(|&r| anim.channels().nth(r))
@@ -175,7 +177,7 @@ pub fn read(path: &Path, options: &Options) -> Result<(Scene, Option<String>), E
                 .transpose()?;
             for mut c in channel_curves(mode, &keys, &values, w) {
                 options.finish(&mut c);
-                c.label = Some(label.clone());
+                c.label = label.clone();
                 if let (Some(m), Some(f)) = (c.mover.as_mut(), &facing) {
                     let mut f = f.clone();
                     if let Some(s) = options.speedup {
@@ -195,7 +197,7 @@ pub fn read(path: &Path, options: &Options) -> Result<(Scene, Option<String>), E
         }
         .into());
     }
-    let warning = (!left.is_empty()).then(|| {
+    let channels = (!left.is_empty()).then(|| {
         left.dedup();
         let shown = left.len().min(8);
         let more = if left.len() > shown {
@@ -203,11 +205,10 @@ pub fn read(path: &Path, options: &Options) -> Result<(Scene, Option<String>), E
         } else {
             String::new()
         };
-        format!(
-            "{name}: not drawn: the channels of {}{more}",
-            left[..shown].join(", ")
-        )
+        format!("the channels of {}{more}", left[..shown].join(", "))
     });
+    let parts: Vec<String> = channels.into_iter().chain(labels.note()).collect();
+    let warning = (!parts.is_empty()).then(|| format!("{name}: not drawn: {}", parts.join("; ")));
     let size = view.and_then(|(_, size)| size);
     Ok((
         Scene {
