@@ -15,11 +15,11 @@ use std::path::{Path, PathBuf};
 /// regular file inside `input`'s folder, or the one-line reason it is refused.
 pub fn resolve(input: &Path, reference: &str) -> Result<PathBuf, String> {
     if has_scheme(reference) {
-        return Err("only data: URIs and files beside it are read".into());
+        return Err("has a URI scheme; only data: URIs and files beside it are read".into());
     }
     let relative = Path::new(reference);
     if relative.is_absolute() || reference.starts_with(['/', '\\']) {
-        return Err("an absolute path; only files beside it are read".into());
+        return Err("is an absolute path; only files beside it are read".into());
     }
     let folder = match input.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
