@@ -119,6 +119,28 @@ fn assert_finite(valid: &ValidScene) -> Result<(), TestCaseError> {
         let all = e.velocity.iter().chain(&e.acceleration).chain([&e.s]);
         prop_assert!(all.clone().all(|x| x.is_finite()), "{e:?}");
     }
+    // The GPU backend (lavapipe in CI) computes the same function: the same vertex count,
+    // and finite numbers in f32.
+    if let Some(gpu) = common::gpu() {
+        let g = gpu
+            .tessellate_with(&valid.curves, Options { extras: true })
+            .map_err(|e| TestCaseError::fail(format!("GPU: {e}")))?;
+        prop_assert_eq!(
+            g.vertices.len(),
+            t.vertices.len(),
+            "GPU and CPU vertex counts"
+        );
+        for v in &g.vertices {
+            prop_assert!(
+                v.position.iter().all(|x| x.is_finite()) && v.param.is_finite(),
+                "GPU {v:?}"
+            );
+        }
+        for e in &g.extras {
+            let all = e.velocity.iter().chain(&e.acceleration).chain([&e.s]);
+            prop_assert!(all.clone().all(|x| x.is_finite()), "GPU {e:?}");
+        }
+    }
     let (svg, pdf) = vector(valid);
     let bad: Vec<String> = path_data(&svg)
         .iter()
