@@ -284,6 +284,42 @@ fn semicolons_and_tabs_are_sniffed_and_delimiter_names_others() {
 }
 
 #[test]
+fn decimal_commas_read_where_fields_are_not_separated_by_commas() {
+    // As European spreadsheets export: `;` between fields, a comma before the decimals.
+    let dir = fresh_dir("decimal-commas");
+    let want = vec![vec![0.0, 0.0], vec![1.5, -2.25], vec![3000.0, 1.0]];
+    for (name, text) in [
+        ("semi.csv", "x;y;t\n0;0;0\n1,5;-2,25;0,5\n3,0e3;1;1,25\n"),
+        (
+            "tab.csv",
+            "x\ty\tt\n0\t0\t0\n1,5\t-2,25\t0,5\n3,0e3\t1\t1,25\n",
+        ),
+    ] {
+        let file = write(&dir, name, text);
+        let (scene, _) = ok(&file, &Options::default());
+        assert_eq!(points(&scene.curves[0]), want, "{name}");
+        assert_eq!(scene.curves[0].times, Some(vec![0.0, 0.5, 1.25]), "{name}");
+    }
+    // With commas between fields a comma is never a decimal: `1,5` is two cells.
+    let file = write(&dir, "comma.csv", "x,y\n0,0\n\"1,5\",2\n3,1\n");
+    let o = run(["import".as_ref(), file.as_os_str()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("`1,5` is not a finite number"),
+        "{}",
+        stderr(&o)
+    );
+    // Two commas are not a number either.
+    let file = write(&dir, "two.csv", "x;y\n0;0\n1,5,0;2\n");
+    let o = run(["import".as_ref(), file.as_os_str()]);
+    assert!(
+        stderr(&o).contains("`1,5,0` is not a finite number"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
 fn a_byte_order_mark_is_skipped_in_csv_and_geojson() {
     let dir = fresh_dir("bom");
     let file = write(&dir, "bom.csv", "\u{feff}x;y\n0;0\n1;1\n");

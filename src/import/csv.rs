@@ -9,7 +9,9 @@
 //! empty `t` cell is interpolated by distance between the timed rows around it,
 //! `t_j = t_a + (t_b − t_a)·s_j/s_b` (`s` the chord length from row a). Fields are separated
 //! by `--delimiter`, else by the most frequent of `,` `;` and tab in the header line (a comma
-//! where none is). A UTF-8 byte order mark is skipped.
+//! where none is). Where fields are not separated by commas (`;`, tab), a number may be written
+//! with a decimal comma, as European spreadsheets export it (`47,1` is 47.1). A UTF-8 byte
+//! order mark is skipped.
 //!
 //! Rows that repeat the point of the row before them in their curve without a time of their
 //! own (or with the same time) are dropped and counted in the warning: they add no geometry,
@@ -241,7 +243,7 @@ pub fn read_within(
         let place = |col: usize| format!("line {line}, column `{}`", shown(&header[col]));
         let number = |col: usize| -> Result<f64, Error> {
             let cell = record.get(col).unwrap_or("");
-            match cell.parse::<f64>() {
+            match decimal(cell, delimiter) {
                 Ok(v) if v.is_finite() => Ok(v),
                 _ => Err(at(
                     path,
@@ -265,7 +267,7 @@ pub fn read_within(
         let time = match t.filter(|_| timed) {
             Some(col) => {
                 let cell = record.get(col).unwrap_or("");
-                read_time(cell, &mut clock)
+                read_time(cell, delimiter, &mut clock)
                     .map_err(|why| at(path, place(col), why))?
                     .map(|v| (v, cell))
             }
@@ -618,14 +620,25 @@ fn sniff(reader: &mut impl Read) -> std::io::Result<u8> {
     Ok([b',', b';', b'\t'][best])
 }
 
+/// A number cell: Rust's (and C's) decimal point, or, in a table whose fields are not separated
+/// by commas, one decimal comma in place of the point (`-8,25e3`).
+fn decimal(cell: &str, delimiter: u8) -> Result<f64, std::num::ParseFloatError> {
+    match cell.parse::<f64>() {
+        Err(e) if delimiter != b',' && cell.matches(',').count() == 1 && !cell.contains('.') => {
+            cell.replacen(',', ".", 1).parse().map_err(|_| e)
+        }
+        parsed => parsed,
+    }
+}
+
 /// A `t` cell: seconds, a date-time, or empty (`None`); the first value decides the column's
 /// clock.
-fn read_time(cell: &str, clock: &mut Clock) -> Result<Option<f64>, String> {
+fn read_time(cell: &str, delimiter: u8, clock: &mut Clock) -> Result<Option<f64>, String> {
     if cell.is_empty() {
         return Ok(None);
     }
     let cell_shown = shown(cell);
-    match (*clock, cell.parse::<f64>()) {
+    match (*clock, decimal(cell, delimiter)) {
         (Clock::Dates { .. }, Ok(_)) => {
             return Err(format!(
                 "`{cell_shown}` is a number in a column of date-times"
