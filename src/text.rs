@@ -469,7 +469,8 @@ pub fn top_band(title: Option<&str>, labels: &[&str], width: u32) -> f32 {
 
 /// What of a title and legend labels cannot fit an image `width` pixels wide, one line each
 /// (`check`'s warnings): a title that overflows even wrapped at [`TITLE_MIN_SIZE`], and legend
-/// entries wider than the image. Such text is drawn cut at the image's edges.
+/// entries wider than the image (drawn cut at its edges), and labels beyond the legend's
+/// [`MAX_LEGEND_ROWS`] (counted as `… and K more`).
 pub fn fit_warnings(title: Option<&str>, labels: &[(usize, &str)], width: u32) -> Vec<String> {
     let mut out = vec![];
     if let Some(t) = title.filter(|t| !t.trim().is_empty()) {
@@ -486,6 +487,17 @@ pub fn fit_warnings(title: Option<&str>, labels: &[(usize, &str)], width: u32) -
                 "curves[{i}].label: wider than {width} px with its swatch: it is cut at the edge"
             ));
         }
+    }
+    let names: Vec<&str> = labels.iter().map(|&(_, l)| l).collect();
+    let layout = legend_layout(&names, width as f32);
+    if layout.more.is_some() {
+        out.push(format!(
+            "legend: {} of the {} labels fit in its {MAX_LEGEND_ROWS} rows at {width} px; the \
+             rest are counted as `… and {} more`",
+            layout.shown,
+            names.len(),
+            names.len() - layout.shown
+        ));
     }
     out
 }

@@ -540,6 +540,17 @@ fn a_legend_of_many_labels_stays_within_its_band() {
     // A legend that fits is drawn whole.
     let few = splinetess::text::legend_layout(&["a", "b", "c"], 512.0);
     assert_eq!((few.shown, few.more, few.rows), (3, None, 1));
+    // `check` says so, once, on standard error (a warning: the exit code stays 0).
+    let small = format!(
+        "{{\"width\":512,\"height\":512,\"curves\":[{}]}}",
+        curves[..200].join(",")
+    );
+    let o = run(["check", write("many-labels.json", small).to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    let warned: Vec<&str> = err.lines().filter(|l| l.contains("legend:")).collect();
+    assert_eq!(warned.len(), 1, "{err}");
+    assert!(warned[0].contains("of the 200 labels fit"), "{}", warned[0]);
 }
 
 // ---- Memory ----
