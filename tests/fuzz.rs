@@ -262,7 +262,7 @@ fn mutated_imports_never_panic() {
             Ok(Err(Caught::InDependency(why))) => {
                 caught.insert(
                     why.rsplit_once(" (")
-                        .map_or(why.clone(), |(_, p)| p.to_string()),
+                        .map_or(why.clone(), |(_, p)| p.trim_end_matches(')').to_string()),
                 );
                 None
             }

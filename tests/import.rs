@@ -1410,6 +1410,25 @@ fn gltf_deep_chains_and_many_channels_import_in_linear_time() {
 }
 
 #[test]
+fn a_glb_header_shorter_than_itself_is_refused() {
+    // Found by the fuzzer: gltf 1.4.1 subtracts the header's 12 bytes from the declared
+    // length before comparing (binary.rs:252), an overflow panic in debug builds.
+    let (json, bin) = gltf_json(&channels(), None);
+    let mut bytes = glb(&json, &bin);
+    for length in [0u32, 11] {
+        bytes[8..12].copy_from_slice(&length.to_le_bytes());
+        let file = write("short-header.glb", "");
+        std::fs::write(&file, &bytes).unwrap();
+        let o = import_bounded(&file);
+        assert_error(
+            &o,
+            2,
+            &format!("its GLB header declares {length} bytes, less than the header's 12"),
+        );
+    }
+}
+
+#[test]
 fn a_gltf_may_start_with_a_byte_order_mark() {
     let dir = fresh_dir("bom");
     let (json, _) = gltf_json(&channels(), Some(&gltf_data_uri()));

@@ -58,6 +58,20 @@ pub fn read(path: &Path, options: &Options) -> Result<(Scene, Option<String>), E
         path: name.clone(),
         source,
     })?;
+    // A GLB's header length below the header's own 12 bytes: the gltf crate subtracts first.
+    if let Some(length) = bytes
+        .strip_prefix(b"glTF")
+        .and_then(|rest| rest.get(4..8))
+        .map(|l| u32::from_le_bytes([l[0], l[1], l[2], l[3]]))
+        .filter(|&l| l < 12)
+    {
+        return Err(ImportError::Syntax {
+            path: name,
+            format: "glTF",
+            why: format!("its GLB header declares {length} bytes, less than the header's 12"),
+        }
+        .into());
+    }
     // A byte-order mark before a .gltf's JSON, as editors on Windows write it.
     let text = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
     let gltf = ::gltf::Gltf::from_slice(text).map_err(|e| ImportError::Syntax {
