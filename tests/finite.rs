@@ -11,7 +11,7 @@ mod common;
 use proptest::prelude::*;
 use splinetess::kind::KindName;
 use splinetess::scene::{ColorSpec, CurveSpec, MoverShape, MoverSpec, ViewSpec};
-use splinetess::vertex::Options;
+use splinetess::vertex::{Options, Tessellation};
 use splinetess::{Scene, ValidScene};
 
 /// The SVG and PDF of a validated scene, as text (the PDF's content stream is not compressed).
@@ -97,6 +97,22 @@ fn content(pdf: &str) -> &str {
     &pdf[start..start + pdf[start..].find("endstream").unwrap()]
 }
 
+/// Asserts that a tessellation's positions, parameters, derivatives and arc lengths are finite
+/// (`backend` names it in the failure).
+fn all_finite(t: &Tessellation, backend: &str) -> Result<(), TestCaseError> {
+    for v in &t.vertices {
+        prop_assert!(
+            v.position.iter().all(|x| x.is_finite()) && v.param.is_finite(),
+            "{backend} {v:?}"
+        );
+    }
+    for e in &t.extras {
+        let all = e.velocity.iter().chain(&e.acceleration).chain([&e.s]);
+        prop_assert!(all.clone().all(|x| x.is_finite()), "{backend} {e:?}");
+    }
+    Ok(())
+}
+
 /// Asserts that the CPU tessellation (with derivatives and arc length) of a scene and its SVG
 /// and PDF have finite numbers only, the SVG's path numbers at most 16 characters.
 fn assert_finite(valid: &ValidScene) -> Result<(), TestCaseError> {
@@ -109,16 +125,7 @@ fn assert_finite(valid: &ValidScene) -> Result<(), TestCaseError> {
             return Ok(());
         }
     };
-    for v in &t.vertices {
-        prop_assert!(
-            v.position.iter().all(|x| x.is_finite()) && v.param.is_finite(),
-            "{v:?}"
-        );
-    }
-    for e in &t.extras {
-        let all = e.velocity.iter().chain(&e.acceleration).chain([&e.s]);
-        prop_assert!(all.clone().all(|x| x.is_finite()), "{e:?}");
-    }
+    all_finite(&t, "CPU")?;
     // The GPU backend (lavapipe in CI) computes the same function: the same vertex count,
     // and finite numbers in f32.
     if let Some(gpu) = common::gpu() {
@@ -130,16 +137,7 @@ fn assert_finite(valid: &ValidScene) -> Result<(), TestCaseError> {
             t.vertices.len(),
             "GPU and CPU vertex counts"
         );
-        for v in &g.vertices {
-            prop_assert!(
-                v.position.iter().all(|x| x.is_finite()) && v.param.is_finite(),
-                "GPU {v:?}"
-            );
-        }
-        for e in &g.extras {
-            let all = e.velocity.iter().chain(&e.acceleration).chain([&e.s]);
-            prop_assert!(all.clone().all(|x| x.is_finite()), "GPU {e:?}");
-        }
+        all_finite(&g, "GPU")?;
     }
     let (svg, pdf) = vector(valid);
     let bad: Vec<String> = path_data(&svg)

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{assert_error, bin, fresh_dir, golden, read_png, stderr, stdout, tmp};
+use common::{assert_error, bin, fresh_dir, golden, read_png, stderr, stdout, tmp, with_stdin};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Output, Stdio};
@@ -19,19 +19,6 @@ fn file(name: &str, text: &str) -> PathBuf {
 /// `check` of one scene text: its output.
 fn check(name: &str, text: &str) -> Output {
     bin().arg("check").arg(file(name, text)).output().unwrap()
-}
-
-/// `args` with `input` on standard input.
-fn with_stdin(args: &[&str], input: &[u8]) -> Output {
-    let mut child = bin()
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(input).unwrap();
-    child.wait_with_output().unwrap()
 }
 
 // ---- Item 5: input echoed safely ----

@@ -13,9 +13,7 @@ use common::*;
 use splinetess::import::{self, Format, Options};
 use splinetess::Scene;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::Stdio;
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 use std::sync::{Mutex, MutexGuard};
 
@@ -436,18 +434,6 @@ fn gpx_accepts_longitude_180_as_csv_and_geojson_do() {
 }
 
 // ---- Standard input; what a file is ----
-
-fn with_stdin(args: &[&str], input: &[u8]) -> std::process::Output {
-    let mut child = bin()
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(input).unwrap();
-    child.wait_with_output().unwrap()
-}
 
 const SVG: &str = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"40\" height=\"30\">\
                    <path d=\"M5 5L35 25\" stroke=\"#00f\"/></svg>";

@@ -25,7 +25,7 @@
 //! after the first pass, before its points are read, with the estimate.
 
 use super::geo::{check_degrees, Frame};
-use super::{at, Labels, Options};
+use super::{at, distance, Labels, Options};
 use crate::error::{shown, Error, ImportError};
 use crate::scene::{Coords, CurveSpec, Scene};
 use std::collections::HashMap;
@@ -551,15 +551,6 @@ impl Track {
         last.cell.push_str(cell);
         Ok(())
     }
-}
-
-/// The Euclidean distance of two points of 2 or 3 coordinates.
-fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y) * (x - y))
-        .sum::<f64>()
-        .sqrt()
 }
 
 /// Whether a header name reads as an id: `id` at its end after `_`, `-` or a space (any

@@ -612,7 +612,7 @@ pub fn fill_times(points: &[Coords], times: &[Option<f64>]) -> Result<Vec<f64>, 
 }
 
 /// The Euclidean distance of two points of 2 or 3 coordinates.
-fn distance(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn distance(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y) * (x - y))

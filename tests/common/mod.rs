@@ -417,6 +417,21 @@ pub fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
     out
 }
 
+/// The binary with `args` and `input` on standard input, run to its end.
+pub fn with_stdin(args: &[&str], input: &[u8]) -> Output {
+    use std::io::Write;
+    use std::process::Stdio;
+    let mut child = bin()
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(input).unwrap();
+    child.wait_with_output().unwrap()
+}
+
 /// Runs `command` to its end, or fails the test if it is still running after `seconds` (a
 /// hang guard, far above the time the work takes: a FIFO read for ever, a quadratic walk).
 pub fn bounded(command: &mut Command, seconds: u64) -> Output {
