@@ -1,4 +1,4 @@
-"""Writes examples/drone.gltf: two animated nodes and two cameras, made for splinetess's README
+"""Writes examples/drone.gltf: two animated nodes and two cameras, made for splinetess's docs/importing.md
 (`python3 examples/gltf_drone.py`; standard library only).
 
 - `drone`: a figure eight over the ground (glTF is y-up), CUBICSPLINE translation with its

@@ -666,8 +666,8 @@ fn scenes_come_from_standard_input_and_backends_in_any_case() {
 }
 
 #[test]
-fn the_readme_states_the_gif_delays_the_encoder_writes() {
-    let readme = std::fs::read_to_string(common::repo_file("README.md")).unwrap();
+fn the_animation_chapter_states_the_gif_delays_the_encoder_writes() {
+    let chapter = std::fs::read_to_string(common::repo_file("docs/animation.md")).unwrap();
     // Frame k ends at round(100·(k+1)/30) cs.
     let delays: Vec<String> = (0..3)
         .map(|k| {
@@ -682,7 +682,7 @@ fn the_readme_states_the_gif_delays_the_encoder_writes() {
         delays
     );
     let said = format!("{} cs at 30 fps", delays.join(", "));
-    assert!(readme.contains(&said), "README should say {said}");
+    assert!(chapter.contains(&said), "the chapter should say {said}");
 }
 
 // ---- Item 16: one language, the schema's ----

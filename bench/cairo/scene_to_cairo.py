@@ -9,7 +9,7 @@ World -> pixels exactly as splinetess's orthographic 2D view (src/gpu/camera.rs)
 i.e. x_px = (x-min_x)/(max_x-min_x)*W,  y_px = (max_y-y)/(max_y-min_y)*H (computed in f64;
 splinetess composes it in f64 relative to the view centre, then rounds to f32: < 1e-4 px).
 
-Defaults (src/scene/mod.rs, src/style.rs, README.md): width/height 512, background #101018,
+Defaults (src/scene/mod.rs, src/style.rs, docs/scene-format.md): width/height 512, background #101018,
 colour = PALETTE[index % 8], width 1.5 px, join round, cap round, miter limit 4.
 Widths below 1 px: splinetess draws them 1 px wide with alpha x width (shaders/stroke.wgsl);
 we do the same so the two are comparable.

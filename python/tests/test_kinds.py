@@ -64,7 +64,7 @@ def test_every_kind_has_curves_here():
 @pytest.mark.parametrize("kind", splinetess.KINDS)
 def test_kind_equals_the_cli_vertex_file(kind, backend, cli, tmp_path):
     # The scene as the CLI reads it: its JSON text parsed (the parser's last bit may differ from
-    # the numbers in memory, see the README's Python section).
+    # the numbers in memory, see docs/command-line.md, Scene files).
     text = splinetess.Scene(curves_of(kind), width=300, height=200).to_json()
     scene = splinetess.Scene.from_json(text)
     path = tmp_path / "scene.json"

@@ -111,7 +111,7 @@ pub struct Columns {
     pub t: Option<String>,
 }
 
-/// How a file becomes a scene. The defaults are the README's (*Importing data*).
+/// How a file becomes a scene. The defaults are those of docs/importing.md.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Options {
     /// Curve kind of point data (GPX, CSV, GeoJSON); default catmull-rom.
