@@ -1,10 +1,5 @@
-//! splinetess: GPU tessellation and offscreen rendering of spline trajectories.
-//!
-//! Every curve kind is one computation, `f(u) = [1 u u² u³] · B · G`, with `B` the kind's basis
-//! matrix and `G` a window of control values ([`kind`]). Scenes ([`scene`]) are validated into
-//! [`Curve`]s, packed into storage buffers ([`batch`]), tessellated by one compute dispatch and
-//! drawn as line strips ([`gpu`]); [`cpu`] is the f64 reference with the same semantics.
-
+// The crate page is the library guide, docs/library.md: one text, its examples doctests.
+#![doc = include_str!("../docs/library.md")]
 #![deny(missing_docs)]
 
 // The rooms in the order the data flows; each imports only rooms above it in this list.
