@@ -1,5 +1,5 @@
 //! Shared test helpers: the binary, temporary files, goldens, one-line errors, scenes, image
-//! decoding and comparison, one GPU per test binary, random curves.
+//! decoding and comparison, one GPU per process, random curves, tests run alone.
 #![allow(dead_code)]
 
 use image::{AnimationDecoder, Frame, RgbaImage};
@@ -89,20 +89,26 @@ pub fn error_lines(o: &Output) -> Vec<String> {
 
 // ---- Files ----
 
-/// This test binary's own folder of the target's temporary directory, `target/tmp/NAME/`
-/// (NAME: the test file's), created.
+/// The calling test file's own folder of the target's temporary directory, `target/tmp/NAME/`
+/// (NAME: the file's, e.g. `golden` for `render/golden.rs`; the caller's by `#[track_caller]`,
+/// so that tests of other files, in the same process, use the same names safely), created.
+#[track_caller]
 pub fn tmp_dir() -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(env!("CARGO_CRATE_NAME"));
+    let file = Path::new(std::panic::Location::caller().file());
+    let name = file.file_stem().unwrap();
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
 
-/// `name` in this test binary's temporary folder ([`tmp_dir`]).
+/// `name` in the calling test file's temporary folder ([`tmp_dir`]).
+#[track_caller]
 pub fn tmp(name: &str) -> PathBuf {
     tmp_dir().join(name)
 }
 
-/// A fresh, empty folder `name` in this test binary's temporary folder: one test's own.
+/// A fresh, empty folder `name` in the calling test file's temporary folder: one test's own.
+#[track_caller]
 pub fn fresh_dir(name: &str) -> PathBuf {
     let d = tmp(name);
     let _ = std::fs::remove_dir_all(&d);
@@ -178,6 +184,7 @@ pub fn apng_frames(bytes: &[u8]) -> Vec<Frame> {
 }
 
 /// A 64 × 64 picture of one horizontal 1-px line at pixel row `row` (as a file).
+#[track_caller]
 pub fn line_image(name: &str, row: u32) -> PathBuf {
     let mut img = image::RgbaImage::from_pixel(64, 64, image::Rgba([16, 16, 24, 255]));
     for x in 4..60 {
@@ -254,8 +261,8 @@ pub fn mean_error(a: &RgbaImage, b: &RgbaImage) -> f64 {
 
 // ---- The GPU and random curves ----
 
-/// The test binary's GPU. Without an adapter: a panic when `CI` is set (GPU tests must run
-/// there), otherwise a loud skip.
+/// The process's GPU, shared by its tests. Without an adapter: a panic when `CI` is set (GPU
+/// tests must run there), otherwise a loud skip.
 pub fn gpu() -> Option<&'static Gpu> {
     static GPU: OnceLock<Option<Gpu>> = OnceLock::new();
     GPU.get_or_init(|| match Gpu::new() {
@@ -365,8 +372,9 @@ pub fn read_npy(path: &Path) -> Npy {
     }
 }
 
-/// A scene of `curves` random curves (`splinetess random-scene`) written to `name` in this test
-/// binary's folder.
+/// A scene of `curves` random curves (`splinetess random-scene`) written to `name` in the
+/// calling test file's folder.
+#[track_caller]
 pub fn random_scene_file(name: &str, curves: usize, seed: u64) -> PathBuf {
     let scene = tmp(name);
     let o = run([
@@ -470,4 +478,41 @@ pub fn bounded(command: &mut Command, seconds: u64) -> Output {
         stdout: out.join().unwrap(),
         stderr: err.join().unwrap(),
     }
+}
+
+// ---- Tests that need the process to themselves ----
+
+/// Set in a process that runs one test alone ([`alone`]).
+const ALONE: &str = "SPLINETESS_TEST_ALONE";
+
+/// Whether this process runs one test alone ([`alone`]).
+pub fn is_alone() -> bool {
+    std::env::var_os(ALONE).is_some()
+}
+
+/// Whether the test `name` of `module` (its `module_path!()`) runs its body here: in a process
+/// of its own, true; beside other tests, this call runs the test binary again for that test
+/// alone on one thread, asserts that it passed, and returns false. For what is process-wide:
+/// the allocator's count over every thread, wgpu's counters of live buffers, GL devices.
+pub fn alone(module: &str, name: &str) -> bool {
+    if is_alone() {
+        return true;
+    }
+    // Test names are module paths without the crate's name.
+    let test = match module.split_once("::") {
+        Some((_, path)) => format!("{path}::{name}"),
+        None => name.to_string(),
+    };
+    let o = Command::new(std::env::current_exe().unwrap())
+        .args([test.as_str(), "--exact", "--test-threads=1"])
+        .env(ALONE, "1")
+        .output()
+        .unwrap();
+    let out = stdout(&o);
+    assert!(
+        o.status.success() && out.contains(" 1 passed"),
+        "{test} in a process of its own:\n{out}\n{}",
+        stderr(&o)
+    );
+    false
 }

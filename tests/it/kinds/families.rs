@@ -1,8 +1,18 @@
 //! Knot-spaced cardinal curves (`alpha`, issue 25 item 1): centripetal and chordal segments
 //! against an independent f64 Barry–Goldman evaluation, on the CPU reference, the CPU fast path
 //! and the GPU; no cusps with α = ½; `alpha: 0` unchanged to the byte; `check`'s messages.
+//!
+//! On random uneven points with near-coincident ones (every `ends`), positions and first
+//! derivatives: the plan in f64 (1e-9), the CPU reference, the fast path and the GPU within the
+//! agreement tests' tolerances (measured 1.3e-6, 2.0e-6 and 7.0e-6 of the extent; derivatives 5e-8
+//! and 1.0e-5 of the largest speed); no interior speed minimum of a centripetal segment near zero
+//! (slowest 1.1e-2 of its chord; a uniform cusp on the same test stops at 3e-12); the
+//! coincident-point rule; times (velocity continuous in time, knot-spaced keys give the pyramid);
+//! arc-length, frame and adaptive sampling, GPU against CPU; movers; `alpha: 0` byte-identical on
+//! both backends and in the render; Bézier curves keyed at their joints (`times`) against the
+//! Bernstein form and `dB/du/Δ_k` in f64, open and closed, the mover, GPU against CPU.
 
-mod common;
+use crate::common;
 
 use common::{assert_error, run, stderr, stdout, tmp};
 use glam::DVec3;

@@ -2,8 +2,12 @@
 //! (values committed in `tests/data/nurbs/`, with the script that wrote them) and against an
 //! independent Cox–de Boor evaluation in f64, on the CPU reference and the GPU; the NURBS
 //! circle; arc length, adaptive sampling, frames and movers; `check`'s messages.
+//!
+//! Degrees 1–3, clamped, unclamped, repeated interior knots and periodic, also on the CPU fast
+//! path; the circle's radius and length; adaptive polylines within their tolerance (the rational
+//! bound); movers at knot parameters; OpenNURBS knots and pre-weighted points.
 
-mod common;
+use crate::common;
 
 use common::{assert_error, run, stdout, tmp};
 use glam::DVec3;

@@ -1,7 +1,10 @@
 //! The semantics of the spine issue, checked on the CPU reference path with expectations written
 //! independently of the code (formulas from the lecture, not values printed by the library).
+//!
+//! Vertex counts per kind and `ends`, closed-form checks of the basis matrices and the cardinal
+//! tangents, and the quadratic forms' constraints.
 
-mod common;
+use crate::common;
 
 use glam::DVec3;
 use splinetess::cpu;

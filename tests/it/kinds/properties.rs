@@ -2,8 +2,14 @@
 //! kind, on the CPU reference and on the GPU: interpolation, local control, continuity at joints,
 //! affine invariance, convex hull, blending functions summing to one. The last test perturbs a
 //! basis matrix and shows that these checks catch it.
+//!
+//! Interpolation as each kind claims it (all points, all but the ends, only the ends, none); local
+//! control as moving one point changing exactly the segments whose window holds it (every segment
+//! for natural and Lagrange); continuity at joints C⁰/C¹/C² as claimed and broken where not
+//! claimed; velocity continuous in time with uneven keys; the convex hull of Bézier and B-spline
+//! windows.
 
-mod common;
+use crate::common;
 
 use glam::{DMat3, DVec3, Vec3};
 use splinetess::cpu::{self, Evaluator};

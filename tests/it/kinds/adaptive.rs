@@ -2,8 +2,10 @@
 //! prefix scan. The polyline stays within the tolerance of the dense true curve for every kind,
 //! on the CPU and on each GPU backend present (lavapipe, llvmpipe-GL), and the vertex count is the
 //! formula's.
+//!
+//! The prefix scan places a 400 000-segment mixed batch.
 
-mod common;
+use crate::common;
 
 use glam::{DVec3, Vec3};
 use splinetess::cpu::{self, Evaluator};

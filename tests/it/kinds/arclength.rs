@@ -2,7 +2,7 @@
 //! N lies at arc length `L·ease(j/(N−1))` to within 1e-4 of the length, for every kind, on both
 //! paths.
 
-mod common;
+use crate::common;
 
 use glam::{DVec3, Vec3};
 use splinetess::cpu::{self, Evaluator};
