@@ -1,8 +1,15 @@
 //! The renderer by the fill rule, through the binary: a curve covers its pixels once however it
 //! overlaps itself, fills follow their rule, and the bytes are the same on every backend and
 //! with either compositor.
+//!
+//! A 50 % white curve is 128 and never brighter where it turns back on itself, crosses itself 4000
+//! segments later or closes its seam; a star's centre filled by `nonzero` and empty by `evenodd`; a
+//! ring of two circles in one `fill_group` with a hole by either rule as the contours run; a fill
+//! under its stroke; Vulkan and GL the same bytes, the CPU and GPU compositors within 1/255;
+//! `check` naming fill mistakes. (The exact areas of caps, corners and seams are `raster`'s unit
+//! tests.)
 
-mod common;
+use crate::common;
 
 use common::*;
 use image::RgbaImage;

@@ -10,8 +10,11 @@
 //! or one moved by a pixel fails (`comparison_catches_a_missing_curve`). On failure
 //! `target/tmp/golden/NAME-actual.png` and `NAME-difference.png` (unmatched pixels in red) are
 //! written. `SPLINETESS_BLESS=1` rewrites the references instead.
+//!
+//! The `plot-basis` pictures are compared the same way. `SPLINETESS_BLESS=1 cargo test --test it
+//! golden` rewrites the references (look at them before committing).
 
-mod common;
+use crate::common;
 
 use image::RgbaImage;
 use splinetess::compare::{self, Tolerance};

@@ -2,8 +2,18 @@
 //! off, MSAA, premultiplied blending, gradients, colour by speed, the 3D camera with depth, and
 //! markers. Views map one scene unit to one pixel, backgrounds are black and strokes white, so
 //! a pixel's red channel is its coverage.
+//!
+//! Coverage across a stroke equals the width and thin strokes fade; butt caps 256, square 320,
+//! round 256 + 16π; miter, bevel and round corners and the miter limit; two levels without
+//! anti-aliasing and quarter levels with MSAA; translucent overlaps blended once; gradient and
+//! speed colours at known places; the camera (depth decides the crossing, widths stay in pixels,
+//! translucent curves drawn far to near); markers (one at a closed curve's seam); the automatic
+//! view; control polygons; colours on `Rgba8Unorm`, `Rgba8UnormSrgb`, `Bgra8UnormSrgb` and
+//! `Rgba16Float` targets through the engine path; on random curves, closed curves of every kind and
+//! curves folding over themselves, every pixel's coverage against the f64 distance to the polyline
+//! (within 2/255 asserted, 0.56/255 measured).
 
-mod common;
+use crate::common;
 
 use splinetess::style::Colormap;
 use splinetess::Scene;

@@ -2,7 +2,7 @@
 //! it lies (each curve is evaluated relative to its own f64 origin and drawn relative to the
 //! camera), and one curve may have as many segments as memory allows.
 
-mod common;
+use crate::common;
 
 use glam::DVec3;
 use image::RgbaImage;

@@ -1,6 +1,15 @@
 //! The GPU compute shader and the CPU reference compute the same vertices.
+//!
+//! Random batches of every kind and `ends` (positions within 1e-5 of the extent), with derivatives,
+//! times, frames and arc-length spacing, including a batch beyond one dispatch dimension and the
+//! largest segment of every mode within lavapipe's loop budget; every specialised pipeline variant
+//! (uniform-shape and mixed batches of every kind) and the CPU fast path on 1–3 threads against the
+//! reference, one long curve split across threads; `tessellate_into` with kept batches and GPU
+//! buffers (moved points, new shapes, other options, outputs copied on several threads: bit for bit
+//! a fresh tessellation); adaptive batches, both readback paths, and the CLI's CPU backend
+//! (arc-length tables) against the reference.
 
-mod common;
+use crate::common;
 
 use splinetess::cpu;
 use splinetess::random::Rng;

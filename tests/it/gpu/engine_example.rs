@@ -1,13 +1,20 @@
 //! The engine example, run as a test so it cannot rot: one render pass with the engine's own
-//! triangle and the curves, in-place updates for every frame, no new buffers.
+//! triangle and the curves, in-place updates for every frame, no new buffers (wgpu's counters
+//! are process-wide: the test runs alone in a process of its own, [`common::alone`]).
 
-mod common;
+use crate::common;
 
-#[path = "../examples/engine.rs"]
+#[path = "../../../examples/engine.rs"]
 mod engine;
 
 #[test]
 fn the_engine_example_draws_its_geometry_and_the_curves() {
+    if !common::alone(
+        module_path!(),
+        "the_engine_example_draws_its_geometry_and_the_curves",
+    ) {
+        return;
+    }
     let Some(gpu) = common::gpu() else { return };
     let frames = engine::run(&gpu.device, &gpu.queue, 5);
     assert!(frames.same_buffers, "a frame allocated a new vertex buffer");
@@ -15,8 +22,8 @@ fn the_engine_example_draws_its_geometry_and_the_curves() {
     let live = &frames.live_buffers;
     assert!(live[0] > 0, "counters off? {live:?}");
     assert!(live.iter().all(|&n| n == live[0]), "{live:?}");
-    // Nor one that is dropped again within the frame. (The counter is process-wide: this is the
-    // binary's only test, so no other test creates buffers meanwhile.)
+    // Nor one that is dropped again within the frame. (The counter is process-wide: this test
+    // runs alone in a process of its own, so no other test creates buffers meanwhile.)
     assert!(
         frames.created.iter().all(|&n| n == 0),
         "{:?}",

@@ -2,8 +2,10 @@
 //! exact Bézier, checked against the Bézier that interpolates the f64 reference evaluator at
 //! u = 0, ⅓, ⅔, 1 (an independent route from the power coefficients); read back by `import`;
 //! rasterised by resvg within the golden rule of the PNG render; the PDF's structure.
+//!
+//! Title and legend as text, a camera as polylines.
 
-mod common;
+use crate::common;
 
 use common::*;
 use glam::DVec3;

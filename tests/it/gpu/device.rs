@@ -1,11 +1,15 @@
 //! Device requirements: what `StrokeRenderer::required_*` ask for is enough, and a device
-//! without it gets a typed error. Its own binary: on the GL backend, devices created beside
-//! other tests' rendering disturb them.
+//! without it gets a typed error. Each test runs alone in a process of its own
+//! ([`common::alone`]): on the GL backend, devices created beside other tests' rendering
+//! disturb them.
 
-mod common;
+use crate::common;
 
 #[test]
 fn device_requirements_are_stated_and_checked() {
+    if !common::alone(module_path!(), "device_requirements_are_stated_and_checked") {
+        return;
+    }
     use splinetess::gpu::StrokeRenderer;
     let Some(gpu) = common::gpu() else { return };
     let adapter = &gpu.adapter;
@@ -39,6 +43,12 @@ fn device_requirements_are_stated_and_checked() {
 
 #[test]
 fn the_tessellator_states_and_checks_its_requirements_too() {
+    if !common::alone(
+        module_path!(),
+        "the_tessellator_states_and_checks_its_requirements_too",
+    ) {
+        return;
+    }
     use splinetess::gpu::{self, Tessellator};
     let Some(gpu) = common::gpu() else { return };
     let adapter = &gpu.adapter;

@@ -1,7 +1,7 @@
 //! Every WGSL file parses and validates with naga (no GPU needed), and the structs the shaders
 //! declare have the layout of their Rust twins.
 
-mod common;
+use crate::common;
 
 use splinetess::batch::{CurveHeader, Params, SegmentSampling};
 use splinetess::gpu::{FrameUniform, ViewUniform};

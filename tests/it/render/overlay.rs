@@ -1,8 +1,12 @@
 //! Titles, legends and the text overlay: titles that fit, swatches that show the paint, text the
 //! font cannot draw refused, the overlay on animation frames, GIF trails, and the demo scene's
 //! names (issue 28 items 11, 12, 13, 22, 23, 25).
+//!
+//! `plot-basis` titles within the image and its `--width`/`--height`; the title and legend on every
+//! animation frame equal to `render`'s; GIF movers and trails within 40/255 (mean 4/255) of the
+//! APNG's frames.
 
-mod common;
+use crate::common;
 
 use common::{gpu, read_png, run, stderr, tmp};
 use image::RgbaImage;
