@@ -1,6 +1,9 @@
 //! Shared test helpers: the binary, temporary files, goldens, one-line errors, scenes, image
-//! decoding and comparison, one GPU per process, random curves, tests run alone.
+//! decoding and comparison, one GPU per process, random curves, tests run alone, and the
+//! counting allocator ([`alloc`]).
 #![allow(dead_code)]
+
+pub mod alloc;
 
 use image::{AnimationDecoder, Frame, RgbaImage};
 use splinetess::kind::{Ends, KindName};
@@ -105,6 +108,14 @@ pub fn tmp_dir() -> PathBuf {
 #[track_caller]
 pub fn tmp(name: &str) -> PathBuf {
     tmp_dir().join(name)
+}
+
+/// `text` written to `name` in the calling test file's temporary folder ([`tmp`]).
+#[track_caller]
+pub fn write(name: &str, text: impl AsRef<[u8]>) -> PathBuf {
+    let p = tmp(name);
+    std::fs::write(&p, text).unwrap();
+    p
 }
 
 /// A fresh, empty folder `name` in the calling test file's temporary folder: one test's own.

@@ -12,5 +12,6 @@
 mod common;
 
 mod gpu;
+mod import;
 mod kinds;
 mod render;

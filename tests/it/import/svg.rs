@@ -6,8 +6,12 @@
 //! its own data and absolute transform, its stroke and fill as a solid colour (a gradient as
 //! the mean of its stops, the importer's stated rule) and its groups' opacity multiplied in,
 //! without filters, clips or masks; resvg (tiny-skia) renders that over white.
+//!
+//! The committed SVGs are `tests/data/svg/` (Tango icons, public domain; a matplotlib plot): every
+//! subpath equal to usvg's segments within 10⁻⁹ of the image. A hand-written SVG's kinds, closing,
+//! styles, fill group, view and its one warning line; bad SVGs one line and exit 2.
 
-mod common;
+use crate::common;
 
 use common::*;
 use image::RgbaImage;

@@ -2,8 +2,22 @@
 //! GPX vertices at their points against an independent WGS84 → ENU implementation, times,
 //! glTF LINEAR/STEP/CUBICSPLINE against the glTF rule in f64, CSV and GeoJSON round trips, and
 //! every bad file as one line, exit 2.
+//!
+//! GPX points (the scene's, and the tessellated vertices of a 500 m walk) within 1 mm at 100 km of
+//! the independent WGS84 → ENU (reduced latitude, two rotations), their `t` seconds since the first
+//! point, missing and repeated times, the `gpx` crate's files of `tests/data/gpx/` (MIT; see its
+//! README); glTF channels under a transformed parent, as `.gltf` with a buffer file, with a `data:`
+//! URI and as `.glb`, at the keys and between them (1e-6 of the path's size); `animate` of such a
+//! file, each mover's centroid against the rule at each frame's time (within 0.5 px; measured
+//! 0.021); rotation channels (LINEAR with a far-sign key, STEP, CUBICSPLINE) turning the arrow as
+//! an independent f64 slerp/Hermite says (measured 9e-8 rad), the eye-facing fallback and every bad
+//! `facing`; `examples/drone.gltf` with both its cameras; the same points through CSV, GeoJSON and
+//! GPX; a day of 1 Hz GPX points (86 400) imported, rendered and animated; bad files for
+//! `tessellate`, `import` and `check`; glTF buffer URIs outside the file's folder (`../`, absolute,
+//! links out, `/dev/zero`, a FIFO, `file:`) refused unread, channel targets the gltf crate would
+//! unwrap, a 100 000-node chain and 40 000 channels in linear time, a byte-order mark.
 
-mod common;
+use crate::common;
 
 use common::*;
 use glam::{DMat3, DMat4, DQuat, DVec3};
@@ -52,12 +66,6 @@ fn independent_enu_agrees_with_textbook_values() {
 }
 
 // ---- Files ----
-
-fn write(name: &str, text: &str) -> PathBuf {
-    let p = tmp(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
 
 /// A GPX of one track segment: (lat, lon, elevation, seconds after 12:00:00Z) per point.
 fn gpx(points: &[(f64, f64, Option<f64>, Option<f64>)]) -> String {
@@ -152,7 +160,7 @@ fn far_track() -> Vec<(f64, f64, Option<f64>, Option<f64>)> {
 fn gpx_points_are_enu_within_a_millimetre_at_100_km() {
     let points = track(10.0);
     let s = import(
-        &write("far5km.gpx", &gpx(&points)),
+        &write("far5km.gpx", gpx(&points)),
         &["--origin", "47.0,7.45"],
     );
     for (k, (lat, lon, ele, _)) in points.iter().enumerate() {
@@ -166,7 +174,7 @@ fn gpx_points_are_enu_within_a_millimetre_at_100_km() {
 #[test]
 fn gpx_vertices_at_points_are_enu_within_a_millimetre_at_100_km() {
     let points = far_track();
-    let file = write("far.gpx", &gpx(&points));
+    let file = write("far.gpx", gpx(&points));
     let origin = [47.0, 7.45];
     let rows = tessellate(
         &file,
@@ -199,7 +207,7 @@ fn gpx_frame_at_the_first_point_2d_speedup_and_missing_times() {
     points[3].3 = None;
     points[4].3 = None;
     let s = import(
-        &write("gaps.gpx", &gpx(&points)),
+        &write("gaps.gpx", gpx(&points)),
         &["--2d", "--speedup", "2"],
     );
     let c = &s.curves[0];
@@ -225,7 +233,7 @@ fn gpx_frame_at_the_first_point_2d_speedup_and_missing_times() {
         .into_iter()
         .map(|(a, b, c, _)| (a, b, c, None))
         .collect();
-    let s = import(&write("bare.gpx", &gpx(&bare)), &[]);
+    let s = import(&write("bare.gpx", gpx(&bare)), &[]);
     assert!(s.curves[0].times.is_none() && s.curves[0].mover.is_none());
     assert_eq!(s.curves[0].points[0].len(), 3);
 }
@@ -820,7 +828,7 @@ fn facing_at_the_eye_follows_the_velocity_and_bad_facings_are_refused() {
             "axis must be a finite direction",
         ),
     ] {
-        let path = write("facing.json", &scene(facing));
+        let path = write("facing.json", scene(facing));
         let o = run(["check", path.to_str().unwrap()]);
         assert_eq!(o.status.code(), Some(2), "{facing}");
         let e = stdout(&o);
@@ -962,7 +970,7 @@ fn csv_and_geojson_lon_lat_go_through_the_gpx_frame() {
         );
         coords.push(format!("[{lon},{lat},{}]", ele.unwrap()));
     }
-    let from_gpx = import(&write("same.gpx", &gpx(&pts)), &[]);
+    let from_gpx = import(&write("same.gpx", gpx(&pts)), &[]);
     let from_csv = import(&write("same.csv", &csv), &[]);
     assert_eq!(from_csv.curves[0].points.len(), pts.len());
     let geo = format!(
@@ -1029,10 +1037,10 @@ fn bad_files_exit_2_with_one_line() {
             &[],
             "no track or route",
         ),
-        (write("lat95.gpx", &gpx(&lat95)), &[], "latitude"),
-        (write("back.gpx", &gpx(&back)), &[], "is before point 3's"),
+        (write("lat95.gpx", gpx(&lat95)), &[], "latitude"),
+        (write("back.gpx", gpx(&back)), &[], "is before point 3's"),
         (
-            write("untimed.gpx", &gpx(&untimed_start)),
+            write("untimed.gpx", gpx(&untimed_start)),
             &[],
             "point 0 (line 4): has no time",
         ),
@@ -1294,7 +1302,7 @@ fn gltf_channels_the_crate_would_unwrap_are_checked_first() {
         stderr(&o)
     );
     // `check` goes on to the next file and writes its report.
-    let gpx_file = write("after-the-gltf.gpx", &gpx(&track(1.0)));
+    let gpx_file = write("after-the-gltf.gpx", gpx(&track(1.0)));
     let report = dir.join("check.xml");
     let o = bounded(
         bin()

@@ -1,85 +1,19 @@
 //! CSV and GeoJSON import (issue 33): the CSV importer's memory against its stated bound
-//! (measured by a counting allocator of this test binary, per thread), the refusal of a table
-//! over the bound before its points are read, `--id` suggested, delimiters sniffed and given,
-//! ids of one row and repeated untimed rows, messages that quote the file's own times and
-//! values, byte order marks, one colour and one legend entry a GeoJSON track, the warning line
-//! of what is not imported, and import flags refused where they do not apply.
+//! (measured per thread by the test binary's counting allocator, [`common::alloc`]), the
+//! refusal of a table over the bound before its points are read, `--id` suggested, delimiters
+//! sniffed and given, ids of one row and repeated untimed rows, messages that quote the file's
+//! own times and values, byte order marks, one colour and one legend entry a GeoJSON track, the
+//! warning line of what is not imported, and import flags refused where they do not apply.
 
-mod common;
+use crate::common;
 
+use common::alloc::peak_of;
 use common::*;
 use splinetess::import::{self, Columns, Options};
 use splinetess::kind::KindName;
 use splinetess::Error;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-
-// ---- A counting allocator: live and peak bytes of the calling thread ----
-
-struct Counting;
-
-thread_local! {
-    static LIVE: Cell<isize> = const { Cell::new(0) };
-    static PEAK: Cell<isize> = const { Cell::new(0) };
-}
-
-fn grew(n: usize) {
-    let _ = LIVE.try_with(|live| {
-        let v = live.get() + n as isize;
-        live.set(v);
-        let _ = PEAK.try_with(|p| p.set(p.get().max(v)));
-    });
-}
-
-fn shrank(n: usize) {
-    let _ = LIVE.try_with(|live| live.set(live.get() - n as isize));
-}
-
-// SAFETY: every call is forwarded to `System`; the counters are plain thread-local cells.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(layout) };
-        if !p.is_null() {
-            grew(layout.size());
-        }
-        p
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc_zeroed(layout) };
-        if !p.is_null() {
-            grew(layout.size());
-        }
-        p
-    }
-    unsafe fn dealloc(&self, p: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(p, layout) };
-        shrank(layout.size());
-    }
-    unsafe fn realloc(&self, p: *mut u8, layout: Layout, new: usize) -> *mut u8 {
-        let q = unsafe { System.realloc(p, layout, new) };
-        if !q.is_null() {
-            // Counted as a copy: old and new both held for a moment.
-            grew(new);
-            shrank(layout.size());
-        }
-        q
-    }
-}
-
-#[global_allocator]
-static COUNTING: Counting = Counting;
-
-/// `f`'s result and the most bytes this thread held during it beyond what it held before
-/// (the result's own included).
-fn peak_of<T>(f: impl FnOnce() -> T) -> (T, usize) {
-    let base = LIVE.with(Cell::get);
-    PEAK.with(|p| p.set(base));
-    let out = f();
-    let peak = PEAK.with(Cell::get) - base;
-    (out, peak.max(0) as usize)
-}
 
 // ---- Helpers ----
 

@@ -4,97 +4,26 @@
 //! standard input, svgz and UTF-16 named, a legend capped to its band, and memory: an SVG of
 //! too many subpaths refused before its curves are made, the per-curve costs the README
 //! states, a picture past its budget refused. Memory is measured by a counting allocator
-//! over the library's calls (every test here takes [`serial`], so none allocates beside a
-//! measurement).
+//! over the library's calls, every thread's ([`common::alloc::Peak`]): those tests run in a
+//! process of their own ([`common::alone`]), so that no other test allocates beside a
+//! measurement; every test here takes [`serial`].
 
-mod common;
+use crate::common;
 
+use common::alloc::Peak;
 use common::*;
 use splinetess::import::{self, Format, Options};
 use splinetess::Scene;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+use std::path::Path;
 use std::sync::{Mutex, MutexGuard};
 
-// ---- A counting allocator ----
-
-/// The system allocator, counting the bytes live and their peak since [`Peak::start`].
-struct Counting;
-
-static LIVE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let p = System.alloc(layout);
-        if !p.is_null() {
-            grew(layout.size());
-        }
-        p
-    }
-
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        let p = System.alloc_zeroed(layout);
-        if !p.is_null() {
-            grew(layout.size());
-        }
-        p
-    }
-
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, size: usize) -> *mut u8 {
-        let p = System.realloc(ptr, layout, size);
-        if !p.is_null() {
-            // Counted as the new block beside the old one, then the old one freed: a copy's
-            // peak (an upper bound where the system grows the block in place).
-            grew(size);
-            LIVE.fetch_sub(layout.size(), Relaxed);
-        }
-        p
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout);
-        LIVE.fetch_sub(layout.size(), Relaxed);
-    }
-}
-
-fn grew(size: usize) {
-    let live = LIVE.fetch_add(size, Relaxed) + size;
-    PEAK.fetch_max(live, Relaxed);
-}
-
-#[global_allocator]
-static ALLOCATOR: Counting = Counting;
-
-/// The peak of the bytes allocated beyond those live when it started.
-struct Peak(usize);
-
-impl Peak {
-    fn start() -> Peak {
-        let live = LIVE.load(Relaxed);
-        PEAK.store(live, Relaxed);
-        Peak(live)
-    }
-
-    fn bytes(&self) -> usize {
-        PEAK.load(Relaxed).saturating_sub(self.0)
-    }
-}
-
-/// One test at a time in this binary: a measurement counts every thread's allocations.
+/// One test of this file at a time (from when a measurement counted every thread here).
 fn serial() -> MutexGuard<'static, ()> {
     static LOCK: Mutex<()> = Mutex::new(());
     LOCK.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 // ---- Files ----
-
-fn write(name: &str, text: impl AsRef<[u8]>) -> PathBuf {
-    let p = tmp(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
 
 /// A GPX 1.1 document of `body` (tracks, routes, waypoints).
 fn gpx(body: &str) -> String {
@@ -557,6 +486,12 @@ fn subpaths_svg(n: usize, len: u32, width: f64) -> String {
 
 #[test]
 fn an_svg_of_too_many_subpaths_is_refused_before_its_curves_are_made() {
+    if !common::alone(
+        module_path!(),
+        "an_svg_of_too_many_subpaths_is_refused_before_its_curves_are_made",
+    ) {
+        return;
+    }
     let _s = serial();
     let n = import::svg::MAX_CURVES + 1;
     let file = write("many.svg", subpaths_svg(n, 1, 1.0));
@@ -576,6 +511,12 @@ fn an_svg_of_too_many_subpaths_is_refused_before_its_curves_are_made() {
 
 #[test]
 fn imported_and_rendered_curves_cost_what_the_readme_states() {
+    if !common::alone(
+        module_path!(),
+        "imported_and_rendered_curves_cost_what_the_readme_states",
+    ) {
+        return;
+    }
     let _s = serial();
     let n = 20_000;
     let file = write("costs.svg", subpaths_svg(n, 1, 1.0));
@@ -603,6 +544,12 @@ fn imported_and_rendered_curves_cost_what_the_readme_states() {
 
 #[test]
 fn a_picture_past_its_budget_is_refused_with_an_estimate() {
+    if !common::alone(
+        module_path!(),
+        "a_picture_past_its_budget_is_refused_with_an_estimate",
+    ) {
+        return;
+    }
     let _s = serial();
     // 4000 strokes 40 px long and wide: 1600 px of coverage and 40 rows of 20-byte strips
     // each, about 10 MB.

@@ -3,8 +3,11 @@
 //! angles off the view axis at the pixels `tan(angle)/tan(fov/2)` predicts, an orthographic
 //! square at its size in pixels (and a mover at its place), depth order along the view
 //! direction, and every refusal as one line, exit 2.
+//!
+//! Also the tolerance, exact Béziers in the SVG, and unknown camera names and other formats
+//! refused.
 
-mod common;
+use crate::common;
 
 use common::*;
 use glam::DVec3;

@@ -1,0 +1,7 @@
+//! Importing other formats: GPX, glTF (paths and cameras), SVG, CSV and GeoJSON.
+
+mod formats;
+mod gltf_camera;
+mod svg;
+mod tables;
+mod tracks;
