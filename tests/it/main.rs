@@ -11,6 +11,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod cli;
 mod gpu;
 mod import;
 mod kinds;

@@ -1,7 +1,7 @@
 //! `tessellate --columns`: every column subset, in any order, in both formats and on both
 //! backends, holds exactly the full file's values of those columns.
 
-mod common;
+use crate::common;
 
 use common::{bin, read_npy, stderr, tmp};
 use std::path::Path;

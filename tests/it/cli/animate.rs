@@ -1,7 +1,17 @@
 //! Keyframe animation (issue 13): the mover's rule against the tessellation at the same times,
 //! movers in scenes, and the `animate` command's GIF, APNG and frame folders.
+//!
+//! The mover's rule for every kind: segment + u, keyframe times against `frame_step` vertices,
+//! arc-length and eased vertices; derivatives, and arc-length derivatives against central
+//! differences; holding still outside the span. Every mover's rendered centre within half a pixel
+//! of the tessellated position at each frame's time (measured 0.04 px) and the arrow pointing along
+//! the path; the GPU's batched evaluation against the CPU call (40 000 queries, every kind but
+//! Lagrange, inside and outside the span); the GIF's and APNG's frame counts, delays and loop
+//! decoded with the image crate, APNG frames equal to the frame folder's PNGs, GIF frames within
+//! the palette's error of them; byte-identical reruns; bad input and failed writes; `frame_step`
+//! with arc-length spacing against the mover at every frame (CPU and GPU).
 
-mod common;
+use crate::common;
 
 use glam::DVec3;
 use splinetess::anim::Motion;

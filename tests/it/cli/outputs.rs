@@ -1,7 +1,7 @@
 //! Outputs never destroy what they replace: symlinks, FIFOs, devices, standard output, signals,
 //! and big images read back in bands. Each test works in its own temporary directory.
 
-mod common;
+use crate::common;
 
 use common::{bin, fresh_dir, golden, stderr};
 

@@ -1,7 +1,9 @@
 //! `splinetess bench`: every row of the roofline on a small batch, and options that are honoured
 //! or refused with a reason (never silently changed).
+//!
+//! Every roofline row with its floor fraction (positions, derivatives, Bézier).
 
-mod common;
+use crate::common;
 
 use common::{bin, error_lines, stderr, stdout};
 use std::process::Output;

@@ -1,6 +1,6 @@
 //! The `splinetess` binary: the README's commands, CSV output on both backends, error exits.
 
-mod common;
+use crate::common;
 
 use common::{assert_error, bin, golden, read_npy, read_png, run, stderr, tmp};
 use std::path::Path;

@@ -1,7 +1,10 @@
 //! `--junit FILE`: JUnit XML reports of `check`, `compare` and `render --expect` (issue 28
 //! item 26), read back by Python's XML parser (an independent reader of the format).
+//!
+//! A case per scene or image, the failures' messages, the difference image's path, names with `&`
+//! and `<`, and a report never replacing an input.
 
-mod common;
+use crate::common;
 
 use common::{assert_error, golden, line_image, run, stderr, tmp};
 use std::path::Path;

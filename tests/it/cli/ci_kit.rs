@@ -1,6 +1,13 @@
 //! The CI kit: `render --expect`, `compare`, `check` and `schema`, through the binary.
+//!
+//! `compare` and `render --expect`: exit codes 0/1/2, the one line, the difference image marking
+//! exactly the pixels over the tolerance, a curve of `compare_kinds` moved by one pixel failing
+//! against its golden. `check`: every problem of a scene with a dozen of them, with its JSON path
+//! and line; the golden scenes silent. The committed `scene.schema.json` current and every golden
+//! scene valid against it (and bad scenes not). Text: labels where they are placed, bands equal to
+//! the whole image, the font's glyphs, titles and labels validated.
 
-mod common;
+use crate::common;
 
 use common::{bin, golden, line_image, read_png, run, stderr_clean, stdout, tmp};
 use std::path::PathBuf;
