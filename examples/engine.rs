@@ -1,8 +1,9 @@
 //! An engine that owns its device: on a `Bgra8UnormSrgb` target (the usual swapchain format)
 //! with MSAA 4 and a `Depth24Plus` buffer, it draws its own triangle and splinetess's curves
 //! (wide, anti-aliased strokes) in one render pass, animating the curves' control points for a
-//! few frames with in-place updates, and saves the last frame as `engine.png`. `tests/engine.rs`
-//! runs the same code. It names no wgpu version of its own: `splinetess::wgpu`.
+//! few frames with in-place updates, and saves the last frame as `engine.png`.
+//! `tests/it/gpu/engine_example.rs` runs the same code. It names no wgpu version of its own:
+//! `splinetess::wgpu`.
 
 use splinetess::gpu::{speed_ranges, style_records, FrameUniform, StrokeRenderer, Tessellator};
 use splinetess::style::Paint;

@@ -31,7 +31,7 @@ use usvg::tiny_skia_path::PathSegment;
 
 /// Most curves an SVG becomes (its visible paths' subpaths): a drawing of more is refused
 /// before its curves are made, as each takes about [`CURVE_BYTES`] imported and
-/// [`RENDER_BYTES`] more rendered (a scene's curve form is large; `tests/import_tracks.rs`
+/// [`RENDER_BYTES`] more rendered (a scene's curve form is large; `tests/it/import/tracks.rs`
 /// measures both), so a drawing stays within about 2 GB.
 pub const MAX_CURVES: usize = 500_000;
 /// Memory of one imported subpath, at most, in bytes (the scene's form of a short curve).

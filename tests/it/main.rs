@@ -8,11 +8,11 @@
 //! buffer counters, devices of their own on GL) run in a process of their own
 //! ([`common::alone`]).
 
-#[path = "../common/mod.rs"]
 mod common;
 
 mod cli;
 mod gpu;
 mod import;
+mod input;
 mod kinds;
 mod render;

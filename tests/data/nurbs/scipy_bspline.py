@@ -1,4 +1,4 @@
-"""Reference values of NURBS curves from scipy.interpolate.BSpline, for tests/nurbs.rs.
+"""Reference values of NURBS curves from scipy.interpolate.BSpline, for tests/it/kinds/nurbs.rs.
 
 Run from the repository root (scipy 1.17.1 wrote the committed file):
 

@@ -632,7 +632,7 @@ fn gpu_batched_evaluation_matches_the_cpu_call() {
             let mut c = common::curve_with(&mut rng, kind, ends);
             c.spacing = spacing;
             // GPU evaluation at times takes polynomial segments: rational NURBS move on the
-            // CPU (`anim::Motion`), their own test in tests/nurbs.rs.
+            // CPU (`anim::Motion`), their own test in kinds/nurbs.rs.
             if c.nurbs.as_ref().is_none_or(|n| n.weights.is_none()) {
                 curves.push(c);
             }

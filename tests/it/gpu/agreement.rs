@@ -650,7 +650,7 @@ fn curves_moved_in_place_tessellate_as_a_fresh_batch() {
     }
 }
 
-/// A degenerate adaptive curve (every point the same; found by tests/hostile.rs) whose GPU
+/// A degenerate adaptive curve (every point the same; found by input/hostile.rs) whose GPU
 /// sample counts exceed the vertices reserved for it gives an error, never a panic or a read
 /// past the buffer's end — on the mapped and on the staging readback path alike.
 #[test]

@@ -50,7 +50,7 @@ fn check_curve(c: &Curve, vs: &[splinetess::Vertex], tol: f64, path: &str) {
         plan.segments as u32
     };
     // Wang's formula is for polynomial segments; rational ones (NURBS with weights) take the
-    // README's quotient-rule bound, and are held to the distance below (and in tests/nurbs.rs).
+    // README's quotient-rule bound, and are held to the distance below (and in kinds/nurbs.rs).
     let rational = matches!(plan.form, splinetess::plan::Form::Rational { .. });
     assert!(
         rational || got.abs_diff(want) <= spread,

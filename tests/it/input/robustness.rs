@@ -1,7 +1,10 @@
 //! Hostile and degenerate input: empty scenes, zero-length curves, huge coordinates, missing
 //! adapters, and determinism of the outputs.
+//!
+//! Also random bytes, a batch over the output budget, a lost device and a renderer the device
+//! cannot build.
 
-mod common;
+use crate::common;
 
 use common::{bin, lit, stderr, tmp};
 use splinetess::Scene;

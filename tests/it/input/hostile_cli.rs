@@ -1,8 +1,17 @@
 //! What a hostile tester found (issue 28, the command line's part): messages that echo input
 //! safely, range errors with their values, references as large as the largest render, budgets
 //! and out-of-memory as errors, outputs that keep their owner, clean argument errors.
+//!
+//! Escapes and newlines from scenes and file names never reach the terminal, a 2 MB value shown as
+//! its first 80 characters; a 16384² reference compared and a wider one `too large`; budgets of
+//! `random-scene`, `bench` and `animate` refused up front, and 4 096 samples per segment rendered
+//! within 20 s; `ulimit -v` giving exit 3 `out of memory` and the old file intact; directories,
+//! missing folders and 255-byte names as outputs; six catchable signals leaving no temporary file;
+//! a root-owned replacement keeping its owner and a `nobody` one losing set-user-ID; reruns into
+//! `--frames-dir`; clap's errors as one line; scenes on standard input; arrays where the schema has
+//! objects refused.
 
-mod common;
+use crate::common;
 
 use common::{assert_error, bin, fresh_dir, golden, read_png, stderr, stdout, tmp, with_stdin};
 use std::io::Write;

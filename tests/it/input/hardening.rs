@@ -1,7 +1,10 @@
 //! What a hostile tester found (issue 28): a reference is never replaced by its own check, and
 //! every command that prints exits 3 with one line when standard output fails.
+//!
+//! The reference is named as the output, its difference image or `--diff`, also through a symlink
+//! or `./`; standard output is a full device or a closed pipe.
 
-mod common;
+use crate::common;
 
 use common::{assert_error, bin, golden, tmp};
 use std::process::{Output, Stdio};

@@ -3,7 +3,7 @@
 //! comes in, validation gives a typed error or the scene renders and the curves tessellate, and
 //! then GPU and CPU agree.
 
-mod common;
+use crate::common;
 
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
@@ -239,7 +239,7 @@ proptest! {
             let (a, b) = (g.curve(i), c.curve(i));
             if matches!(curve.sampling, splinetess::scene::Sampling::Tolerance(_)) {
                 // Adaptive counts: f32 on the GPU, so each segment's may differ by one; the
-                // geometry is checked against the tolerance in tests/adaptive.rs.
+                // geometry is checked against the tolerance in kinds/adaptive.rs.
                 prop_assert!(a.len().abs_diff(b.len()) <= plan.segments);
                 prop_assert!(a.iter().all(|v| v.position.iter().all(|x| x.is_finite())));
                 continue;

@@ -6,7 +6,7 @@
 //! PDF's WinAnsi text; contradictory fills refused; the colour component message; SVG's rule
 //! for zero-length subpaths in the PNG picture.
 
-mod common;
+use crate::common;
 
 use proptest::prelude::*;
 use splinetess::kind::KindName;

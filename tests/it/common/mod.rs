@@ -222,9 +222,9 @@ pub fn pixels_over(a: &RgbaImage, b: &RgbaImage) -> Vec<(u32, u32)> {
         .collect()
 }
 
-/// The golden rule of `tests/golden.rs`: pixels of `actual` with a channel more than 16/255 from
-/// `expected`'s, at most 0.2 % of `expected`'s pixels that differ from the `background`. Returns
-/// (pixels over, allowed).
+/// The golden rule of `render/golden.rs`: pixels of `actual` with a channel more than 16/255
+/// from `expected`'s, at most 0.2 % of `expected`'s pixels that differ from the `background`.
+/// Returns (pixels over, allowed).
 pub fn golden_rule(
     actual: &RgbaImage,
     expected: &RgbaImage,

@@ -5,7 +5,7 @@
 //! for `SPLINETESS_FUZZ_SECONDS` (default 5; `.ci/run` sets 20) and fails on any panic, writing
 //! the input that caused it to `target/tmp/fuzz-crash.json`.
 
-mod common;
+use crate::common;
 
 use splinetess::random::Rng;
 use std::time::{Duration, Instant};

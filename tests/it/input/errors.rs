@@ -1,6 +1,8 @@
 //! Bad scenes give a typed error with a message that names the problem.
+//!
+//! Each message through the library and the CLI, and first in `check`'s list.
 
-mod common;
+use crate::common;
 
 use splinetess::{Scene, SceneError};
 
