@@ -203,7 +203,8 @@ fn scene() -> impl Strategy<Value = splinetess::Scene> {
 
 proptest! {
     // A fixed seed in CI (reproducible runs), a fresh one elsewhere (new cases each time);
-    // failures are kept in hostile.proptest-regressions and replayed first.
+    // failures are kept in hostile.proptest-regressions and replayed first (beside this file:
+    // proptest's default would be tests/proptest-regressions/, as tests/it has a main.rs).
     #![proptest_config(ProptestConfig {
         cases: 300,
         rng_seed: if std::env::var_os("CI").is_some() {
@@ -211,6 +212,9 @@ proptest! {
         } else {
             proptest::test_runner::RngSeed::Random
         },
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::WithSource("proptest-regressions"),
+        )),
         ..ProptestConfig::default()
     })]
 
