@@ -1,5 +1,9 @@
 //! `tessellate --columns`: every column subset, in any order, in both formats and on both
 //! backends, holds exactly the full file's values of those columns.
+//!
+//! Every column alone, the usual picks (`x,y`, `curve,vertex,t,x,y,z`, …), reversed and
+//! pseudo-random subsets in pseudo-random orders, in CSV and `.npy`; a file without derivatives
+//! has the very positions and parameters of one with them.
 
 use crate::common;
 

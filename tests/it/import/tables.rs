@@ -1,9 +1,10 @@
 //! CSV and GeoJSON import (issue 33): the CSV importer's memory against its stated bound
 //! (measured per thread by the test binary's counting allocator, [`common::alloc`]), the
 //! refusal of a table over the bound before its points are read, `--id` suggested, delimiters
-//! sniffed and given, ids of one row and repeated untimed rows, messages that quote the file's
-//! own times and values, byte order marks, one colour and one legend entry a GeoJSON track, the
-//! warning line of what is not imported, and import flags refused where they do not apply.
+//! sniffed and given, decimal commas, ids of one row and repeated untimed rows, messages that
+//! quote the file's own times and values, byte order marks, one colour and one legend entry a
+//! GeoJSON track, the warning line of what is not imported, and import flags refused where they
+//! do not apply.
 
 use crate::common;
 
