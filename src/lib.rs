@@ -8,6 +8,7 @@
 #![deny(missing_docs)]
 
 // The rooms in the order the data flows; each imports only rooms above it in this list.
+pub mod display;
 pub mod error;
 pub mod kind;
 pub mod nurbs;

@@ -4,7 +4,7 @@
 mod cli;
 
 use clap::{error::ErrorKind, Parser, Subcommand};
-use splinetess::error::one_line;
+use splinetess::display::one_line;
 use splinetess::{bench, output, Error};
 use std::io::IsTerminal;
 use std::process::ExitCode;
@@ -110,7 +110,7 @@ fn argument_error(e: &clap::Error) -> String {
     for tip in tips {
         msg = format!("{msg}; {}", option_value_tip(tip));
     }
-    splinetess::error::one_line(&(msg + " (see --help)"))
+    splinetess::display::one_line(&(msg + " (see --help)"))
 }
 
 /// clap's tip for a value that starts with `-` (`to pass '-1' as a value, use '-- -1'`) holds

@@ -2,7 +2,7 @@
 
 use super::import::ImportArgs;
 use super::stages::{load_scene, Stages};
-use splinetess::error::one_line;
+use splinetess::display::one_line;
 use splinetess::output::{self, Destination, Format};
 use splinetess::Error;
 use std::path::{Path, PathBuf};

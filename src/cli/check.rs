@@ -69,7 +69,7 @@ pub fn run(args: Args) -> Result<ExitCode, Error> {
         for p in &found {
             use std::io::Write;
             // Escaped: neither a file name nor a value of the scene can forge a line.
-            let line = splinetess::error::one_line(&format!("{name}: {p}"));
+            let line = splinetess::display::one_line(&format!("{name}: {p}"));
             writeln!(out, "{line}").map_err(|source| Error::Write {
                 path: "standard output".into(),
                 source,
@@ -115,6 +115,6 @@ fn warn_text(path: &std::path::Path, text: &str) {
             "splinetess: warning: {}: {w}",
             super::stages::input_name(path)
         );
-        eprintln!("{}", splinetess::error::one_line(&line));
+        eprintln!("{}", splinetess::display::one_line(&line));
     }
 }

@@ -70,7 +70,7 @@ pub fn report(
     // The line goes to standard error when the difference image takes standard output.
     let to_stdout = diff.is_none_or(|d| Destination::new(d) != Destination::Stdout);
     let say = |line: String| {
-        let line = splinetess::error::one_line(&line) + "\n";
+        let line = splinetess::display::one_line(&line) + "\n";
         if to_stdout {
             output::print(&line)
         } else {

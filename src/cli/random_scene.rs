@@ -1,6 +1,6 @@
 //! `splinetess random-scene`: a scene of random curves of mixed kinds.
 
-use splinetess::error::Num;
+use splinetess::display::Num;
 use splinetess::output::{self, Destination, Format};
 use splinetess::{random, Error};
 use std::io::Write;

@@ -6,7 +6,7 @@ use super::import::ImportArgs;
 use super::junit;
 use super::stages::{load_scene, write_render, Stages};
 use splinetess::compare;
-use splinetess::error::one_line;
+use splinetess::display::one_line;
 use splinetess::output::{self, Destination, Format};
 use splinetess::{io, legend, vector, Error};
 use std::path::PathBuf;

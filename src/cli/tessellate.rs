@@ -4,7 +4,7 @@ use super::import::ImportArgs;
 use super::stages::{PendingGpu, Stages};
 use clap::ValueEnum;
 use indicatif::ProgressStyle;
-use splinetess::error::one_line;
+use splinetess::display::one_line;
 use splinetess::io::{self, Column};
 use splinetess::output::{self, Destination, Format};
 use splinetess::vertex::Options;

@@ -89,7 +89,7 @@ fn requested_backends() -> Result<Vec<wgpu::Backends>, Error> {
         Some("gl") => Ok(vec![wgpu::Backends::GL]),
         Some(_) => Err(Error::Usage(format!(
             "SPLINETESS_BACKEND={}: expected vulkan, gl or auto (any case)",
-            crate::error::quoted(&std::env::var("SPLINETESS_BACKEND").unwrap_or_default())
+            crate::display::quoted(&std::env::var("SPLINETESS_BACKEND").unwrap_or_default())
         ))),
     }
 }

@@ -26,7 +26,8 @@
 
 use super::geo::{check_degrees, Frame};
 use super::{at, distance, Labels, Options};
-use crate::error::{shown, Error, ImportError};
+use crate::display::shown;
+use crate::error::{Error, ImportError};
 use crate::scene::{Coords, CurveSpec, Scene};
 use std::collections::HashMap;
 use std::io::{Read, Seek, SeekFrom};

@@ -12,7 +12,8 @@
 
 use super::geo::{check_degrees, Frame};
 use super::Options;
-use crate::error::{shown, Error, ImportError};
+use crate::display::shown;
+use crate::error::{Error, ImportError};
 use crate::scene::{ColorSpec, CurveSpec, Scene, PALETTE};
 use serde_json::Value;
 use std::collections::BTreeMap;

@@ -19,7 +19,8 @@
 //! ```
 
 use super::{CurveSpec, Scene};
-use crate::error::{json_error, parse_scene_json, SceneError};
+use crate::error::SceneError;
+use crate::scene::json::{json_error, parse_scene_json};
 use serde::de::{DeserializeOwned, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
 use serde_json::value::RawValue;

@@ -1,7 +1,7 @@
 //! Colours as scenes write them: hex strings or float lists, sRGB.
 
 use super::ColorSpec;
-use crate::error::{quoted, Num};
+use crate::display::{quoted, Num};
 
 /// Parses `#rrggbb`, `#rrggbbaa` or 3/4 floats in `[0, 1]`.
 pub fn parse_color(c: &ColorSpec) -> Result<[f32; 4], String> {

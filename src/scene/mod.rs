@@ -3,6 +3,7 @@
 //! - [`format`](mod@format): the serde types of a scene file and its JSON Schema;
 //! - [`coords`]: points and vectors as a file writes them;
 //! - [`color`]: colour parsing;
+//! - [`json`]: parsing JSON into the format with messages that name the field and suggest names;
 //! - [`check`](mod@check): parsing that keeps going after an error, every problem with its JSON path;
 //! - [`validate`] and [`curve`]: checking every field into the model;
 //! - [`model`]: what validation yields ([`Curve`], [`Sampling`], [`Spacing`], [`Model`]).
@@ -17,6 +18,7 @@ pub mod color;
 pub mod coords;
 pub mod curve;
 pub mod format;
+pub mod json;
 pub mod model;
 pub mod validate;
 

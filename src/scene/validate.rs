@@ -131,7 +131,7 @@ impl Scene {
                 .into_iter()
                 .next()
                 .map(|p| p.error)
-                .or_else(|| crate::error::parse_scene_json::<Scene>(text).err())
+                .or_else(|| super::json::parse_scene_json::<Scene>(text).err())
                 .unwrap_or(SceneError::NotAnObject { found: "invalid" })
         })
     }
