@@ -5,7 +5,8 @@
 
 use crate::gpu::Gpu;
 use crate::scene::Curve;
-use crate::style::{linear_to_srgb, srgb_to_linear, Paint};
+use crate::srgb::{linear_to_srgb, srgb_to_linear};
+use crate::style::Paint;
 use crate::text::*;
 use crate::view::ValidScene;
 use crate::Error;

@@ -8,13 +8,16 @@
 #![deny(missing_docs)]
 
 // The rooms in the order the data flows; each imports only rooms above it in this list.
+pub mod camera;
 pub mod display;
 pub mod error;
 pub mod kind;
+pub mod layout;
 pub mod nurbs;
 pub mod origin;
 pub mod parallel;
 pub mod raster;
+pub mod srgb;
 pub mod style;
 pub mod text;
 pub mod vertex;

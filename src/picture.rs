@@ -4,6 +4,7 @@
 //! then composited premultiplied source-over in the target's stored (sRGB-encoded) values: on the
 //! CPU ([`Picture::composite`]) or by the GPU (`gpu::composite`).
 
+use crate::camera::{Camera, Projection};
 use crate::error::Error;
 use crate::kind::{Ends, KindName};
 use crate::plan::Plan;
@@ -12,10 +13,11 @@ use crate::raster::{
     self, arc_lengths, outline_reach, Along, Edge, FillRule, Polyline, Rasterizer, Run, StrokeStyle,
 };
 use crate::scene::Curve;
-use crate::style::{linear_to_srgb, speed_extent, srgb_to_linear, Paint};
+use crate::srgb::{linear_to_srgb, srgb_to_linear};
+use crate::style::{speed_extent, Paint};
 use crate::vertex::Options;
 use crate::view::ValidScene;
-use glam::{DMat4, DVec3, DVec4};
+use glam::DVec3;
 
 /// A run of pixels in one row with their coverage (`Strip` in `shaders/composite.wgsl`, 20 bytes).
 #[repr(C)]
@@ -141,81 +143,10 @@ impl Picture {
     }
 }
 
-/// Where a scene's points land in the image: the 2D view, or the camera's projection.
-#[derive(Debug, Clone, Copy)]
-pub enum Projection {
-    /// `view` (min, max) onto a `width × height` image, y up.
-    View {
-        /// Scene x, y of the image's lower left corner.
-        min: [f64; 2],
-        /// Pixels per scene unit, x and y.
-        scale: [f64; 2],
-        /// Image height.
-        height: f64,
-    },
-    /// Clip space `P·V` onto the image.
-    Camera {
-        /// Scene to clip space.
-        view_proj: DMat4,
-        /// Image size.
-        size: [f64; 2],
-    },
-}
-
-impl Projection {
-    /// The projection of a validated scene.
-    pub fn of(scene: &ValidScene) -> Projection {
-        let size = [scene.width as f64, scene.height as f64];
-        match &scene.camera {
-            Some(cam) => {
-                let (centre, radius) = crate::view::bounding_sphere(&scene.curves);
-                let view_proj = cam.view_projection(size[0] / size[1], centre, radius);
-                Projection::Camera { view_proj, size }
-            }
-            None => {
-                let (min, max) = scene.view;
-                Projection::View {
-                    min,
-                    scale: [size[0] / (max[0] - min[0]), size[1] / (max[1] - min[1])],
-                    height: size[1],
-                }
-            }
-        }
-    }
-
-    /// Pixel position (x right, y down) of a scene point and its depth (clip z/w; 0 in 2D);
-    /// `None` behind the camera's near plane.
-    #[inline]
-    pub fn pixel(&self, p: DVec3) -> Option<([f64; 2], f32)> {
-        match *self {
-            Projection::View { min, scale, height } => Some((
-                [
-                    (p.x - min[0]) * scale[0],
-                    height - (p.y - min[1]) * scale[1],
-                ],
-                0.0,
-            )),
-            Projection::Camera { view_proj, size } => {
-                let c = view_proj * DVec4::new(p.x, p.y, p.z, 1.0);
-                if c.w <= 1e-9 || c.z < 0.0 {
-                    return None;
-                }
-                Some((
-                    [
-                        (c.x / c.w + 1.0) * 0.5 * size[0],
-                        (1.0 - c.y / c.w) * 0.5 * size[1],
-                    ],
-                    (c.z / c.w) as f32,
-                ))
-            }
-        }
-    }
-}
-
 /// The curves in painter's order for a camera: farthest first, by the distance from the eye to
 /// the centroid of their control points, or (orthographic) the centroid's depth along the view
 /// direction (stable, so equal distances keep the scene's order).
-pub fn far_to_near(curves: &[Curve], camera: &crate::style::Camera) -> Vec<Curve> {
+pub fn far_to_near(curves: &[Curve], camera: &Camera) -> Vec<Curve> {
     let eye = DVec3::from(camera.eye);
     let ahead = (DVec3::from(camera.target) - eye).normalize_or_zero();
     let distance = |c: &Curve| {
@@ -593,7 +524,7 @@ pub fn paint_within(scene: &ValidScene, budget: u64) -> Result<Picture, Error> {
         .iter()
         .any(|c| matches!(c.style.paint, Paint::Speed { .. }));
     let t = crate::cpu::try_tessellate_with(&curves, Options { extras })?;
-    let projection = Projection::of(scene);
+    let projection = scene.projection();
     // With this renderer every edge is anti-aliased analytically: msaa asks for it too.
     let antialias = scene.antialias || scene.msaa > 1;
     let (width, height) = (scene.width, scene.height);

@@ -5,10 +5,11 @@
 //! take ([`crate::text`]), so it happens here, above the evaluators: [`Scene::validate`] is
 //! [`Scene::to_model`] followed by [`frame`].
 
+use crate::camera::{Camera, Projection};
 use crate::error::SceneError;
 use crate::kind::KindName;
 use crate::scene::*;
-use crate::style::{Camera, Cap, Join, Markers};
+use crate::style::{Cap, Join, Markers};
 use glam::DVec3;
 
 /// A validated scene, framed: the view fitted and tolerances in scene units.
@@ -36,6 +37,19 @@ pub struct ValidScene {
     pub title: Option<String>,
     /// Each curve's legend label, if any (same order as `curves`).
     pub labels: Vec<Option<String>>,
+}
+
+impl ValidScene {
+    /// Where this scene's points land in its image: [`Projection::new`] with its camera (around
+    /// the [`bounding_sphere`] of its curves) or its view.
+    pub fn projection(&self) -> Projection {
+        Projection::new(
+            self.camera.as_ref(),
+            self.view,
+            [self.width, self.height],
+            || bounding_sphere(&self.curves),
+        )
+    }
 }
 
 impl Scene {

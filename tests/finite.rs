@@ -303,13 +303,13 @@ fn scene() -> impl Strategy<Value = Scene> {
         prop::option::weighted(
             0.15,
             prop_oneof![
-                Just(splinetess::style::Camera::perspective(
+                Just(splinetess::camera::Camera::perspective(
                     [1e15, 0.0, 10.0],
                     [1e15, 0.0, 0.0],
                     [0.0, 1.0, 0.0],
                     45.0
                 )),
-                Just(splinetess::style::Camera::orthographic(
+                Just(splinetess::camera::Camera::orthographic(
                     [0.0, 0.0, 10.0],
                     [0.0, 0.0, 0.0],
                     [0.0, 1.0, 0.0],

@@ -9,8 +9,8 @@ mod common;
 use common::*;
 use glam::DVec3;
 use image::RgbaImage;
+use splinetess::camera::{Camera, CameraProjection};
 use splinetess::kind::KindName;
-use splinetess::style::{Camera, CameraProjection};
 use splinetess::Scene;
 use std::path::PathBuf;
 

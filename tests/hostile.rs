@@ -7,10 +7,11 @@ mod common;
 
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
+use splinetess::camera::Camera;
 use splinetess::cpu;
 use splinetess::kind::{Ends, KindName};
 use splinetess::scene::{ColorBy, ColorSpec, CurveSpec, Ease, SpacingName};
-use splinetess::style::{Camera, Cap, Join, Markers};
+use splinetess::style::{Cap, Join, Markers};
 use splinetess::vertex::Options;
 
 fn coordinate() -> impl Strategy<Value = f64> {

@@ -5,7 +5,7 @@ mod common;
 
 use splinetess::batch::{CurveHeader, Params, SegmentSampling};
 use splinetess::gpu::{FrameUniform, ViewUniform};
-use splinetess::style::StyleRecord;
+use splinetess::layout::StyleRecord;
 use splinetess::vertex::{Extra, Vertex};
 
 fn module(path: &std::path::Path) -> naga::Module {
@@ -130,5 +130,5 @@ fn rust_structs_match_wgsl_layouts() {
         ]
     );
     // Markers are vertex input: three Float32x4 attributes.
-    assert_eq!(std::mem::size_of::<splinetess::style::Marker>(), 48);
+    assert_eq!(std::mem::size_of::<splinetess::layout::Marker>(), 48);
 }

@@ -185,7 +185,7 @@ fn a_gradient_runs_from_the_first_vertex_to_the_last() {
     for (x, t) in [(2u32, 2.5 / 64.0), (32, 32.5 / 64.0), (61, 61.5 / 64.0)] {
         let p = img.get_pixel(x, 31).0;
         // Interpolated in linear light, shown sRGB-encoded.
-        let srgb = |l: f64| splinetess::style::linear_to_srgb(l as f32) as f64 * 255.0;
+        let srgb = |l: f64| splinetess::srgb::linear_to_srgb(l as f32) as f64 * 255.0;
         let (r, b) = (srgb(1.0 - t), srgb(t));
         assert!(
             (p[0] as f64 - r).abs() < 3.0 && (p[2] as f64 - b).abs() < 3.0 && p[1] == 0,
@@ -654,7 +654,7 @@ fn draw_on(
 ) -> Vec<[f32; 4]> {
     use splinetess::gpu::{speed_ranges, style_records};
     use splinetess::gpu::{FrameUniform, StrokeRenderer, Tessellator};
-    use splinetess::style::{linear_to_srgb, srgb_to_linear};
+    use splinetess::srgb::{linear_to_srgb, srgb_to_linear};
     let (device, queue) = (&gpu.device, &gpu.queue);
     let (w, h) = (32u32, 16u32);
     let texture = device.create_texture(&wgpu::TextureDescriptor {
@@ -793,7 +793,7 @@ fn draw_on(
 /// every format (a float target stores their linear value); 50 % blends in linear light on the
 /// formats that store linear light, on the encoded values on Rgba8Unorm.
 fn check_colours(scene: &str, lines: bool, rows: [usize; 2]) {
-    use splinetess::style::{linear_to_srgb, srgb_to_linear};
+    use splinetess::srgb::{linear_to_srgb, srgb_to_linear};
     let Some(gpu) = common::gpu() else { return };
     let scene = common::scene(scene);
     let orange = [1.0, 0x88 as f32 / 255.0, 0.0];

@@ -4,12 +4,13 @@
 //! readback of frame k overlaps the rendering of frame k + 1.
 
 use super::Motion;
+use crate::camera::Projection;
 use crate::error::Error;
 use crate::gpu::{Gpu, COLOR_FORMAT};
 use crate::scene::{Mover, MoverShape};
 use crate::view::ValidScene;
 use bytemuck::{Pod, Zeroable};
-use glam::{DMat4, DVec2, DVec3, DVec4};
+use glam::{DVec2, DVec3};
 
 /// WGSL source of the mover stage.
 pub const SHADER: &str = include_str!("../../shaders/mover.wgsl");
@@ -41,8 +42,7 @@ pub struct Item {
 pub struct Movers {
     movers: Vec<Mover>,
     motions: Vec<Motion>,
-    view_proj: DMat4,
-    size: DVec2,
+    projection: Projection,
 }
 
 impl Movers {
@@ -53,27 +53,10 @@ impl Movers {
             .iter()
             .map(|m| Motion::new(&scene.curves[m.curve]))
             .collect();
-        let view_proj = match &scene.camera {
-            Some(cam) => {
-                let (centre, radius) = crate::view::bounding_sphere(&scene.curves);
-                cam.view_projection(scene.width as f64 / scene.height as f64, centre, radius)
-            }
-            None => {
-                let (min, max) = scene.view;
-                let s = DVec2::new(2.0 / (max[0] - min[0]), 2.0 / (max[1] - min[1]));
-                DMat4::from_cols(
-                    DVec4::new(s.x, 0.0, 0.0, 0.0),
-                    DVec4::new(0.0, s.y, 0.0, 0.0),
-                    DVec4::ZERO,
-                    DVec4::new(-1.0 - min[0] * s.x, -1.0 - min[1] * s.y, 0.0, 1.0),
-                )
-            }
-        };
         Movers {
             movers: scene.movers.clone(),
             motions,
-            view_proj,
-            size: DVec2::new(scene.width as f64, scene.height as f64),
+            projection: scene.projection(),
         }
     }
 
@@ -94,15 +77,7 @@ impl Movers {
     /// Where `p` lands in the image, in pixels (y down; pixel centres at `i + ½`); `None`
     /// behind the camera.
     pub fn pixel(&self, p: DVec3) -> Option<DVec2> {
-        let c = self.view_proj * p.extend(1.0);
-        if c.w <= 0.0 {
-            return None;
-        }
-        let ndc = c.truncate() / c.w;
-        Some(DVec2::new(
-            (ndc.x + 1.0) * 0.5 * self.size.x,
-            (1.0 - ndc.y) * 0.5 * self.size.y,
-        ))
+        self.projection.pixel(p).map(|(q, _)| DVec2::from(q))
     }
 
     /// Most items of one frame.

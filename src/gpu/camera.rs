@@ -1,6 +1,8 @@
 //! From scene to clip space: the orthographic 2D view, the camera's frame uniform,
 //! and the floating origin everything is drawn relative to.
 
+use crate::camera::view_to_clip;
+use crate::srgb::srgb_to_linear;
 use crate::style::Colormap;
 use crate::view::ValidScene;
 use bytemuck::{Pod, Zeroable};
@@ -16,13 +18,12 @@ pub struct ViewUniform {
     pub offset: [f32; 2],
 }
 
-/// Maps the rectangle `[min, max]` onto clip space `[−1, 1]²` (y up).
+/// Maps the rectangle `[min, max]` onto clip space `[−1, 1]²` (y up; [`view_to_clip`]).
 pub fn view_transform(min: [f64; 2], max: [f64; 2]) -> ViewUniform {
-    let sx = 2.0 / (max[0] - min[0]);
-    let sy = 2.0 / (max[1] - min[1]);
+    let (scale, offset) = view_to_clip(min, max);
     ViewUniform {
-        scale: [sx as f32, sy as f32],
-        offset: [(-1.0 - min[0] * sx) as f32, (-1.0 - min[1] * sy) as f32],
+        scale: scale.map(|s| s as f32),
+        offset: offset.map(|o| o as f32),
     }
 }
 
@@ -49,7 +50,7 @@ impl FrameUniform {
         for map in Colormap::ALL {
             let m = map.index() as usize;
             for (s, stop) in map.stops().iter().enumerate() {
-                let [r, g, b] = stop.map(|c| crate::style::srgb_to_linear(c as f32 / 255.0));
+                let [r, g, b] = stop.map(|c| srgb_to_linear(c as f32 / 255.0));
                 maps[m * 9 + s] = [r, g, b, 1.0];
             }
         }
@@ -111,23 +112,9 @@ pub fn camera_origin(scene: &ValidScene) -> DVec3 {
     }
 }
 
-/// The frame uniform of a validated scene: its camera, or the orthographic view, mapping
-/// positions relative to [`camera_origin`] (`P·V·T(origin)`, composed in f64).
+/// The frame uniform of a validated scene: its projection ([`ValidScene::projection`]) as a
+/// matrix onto clip space for positions relative to [`camera_origin`], composed in f64.
 pub fn scene_frame(scene: &ValidScene) -> FrameUniform {
-    let size = [scene.width, scene.height];
-    let o = camera_origin(scene);
-    match &scene.camera {
-        Some(cam) => {
-            let (centre, radius) = crate::view::bounding_sphere(&scene.curves);
-            let aspect = scene.width as f64 / scene.height as f64;
-            let m = cam.view_projection(aspect, centre, radius);
-            FrameUniform::relative_to(m, o, size, scene.antialias)
-        }
-        None => FrameUniform::orthographic(
-            [scene.view.0[0] - o.x, scene.view.0[1] - o.y],
-            [scene.view.1[0] - o.x, scene.view.1[1] - o.y],
-            size,
-            scene.antialias,
-        ),
-    }
+    let m = scene.projection().clip_from(camera_origin(scene));
+    FrameUniform::new(m.as_mat4(), [scene.width, scene.height], scene.antialias)
 }

@@ -9,10 +9,55 @@
 use super::camera::FrameUniform;
 use super::{buffer_with, GpuBatch};
 use crate::error::Error;
-use crate::style::{Marker, StyleRecord};
+use crate::layout::{Marker, StyleRecord};
+use crate::style::{Paint, Style};
 
 /// WGSL source of the stroke and marker stages.
 pub const SHADER: &str = include_str!("../../shaders/stroke.wgsl");
+
+/// Paint code of colour by speed in [`StyleRecord::flags`] (`PAINT_SPEED` in WGSL).
+const PAINT_SPEED: u32 = 2;
+/// Flag of a closed curve in [`StyleRecord::flags`] (`CLOSED` in WGSL).
+const CLOSED: u32 = 1 << 10;
+
+impl StyleRecord {
+    /// Whether the record colours by speed (and so reads the batch's derivatives).
+    pub fn paints_speed(&self) -> bool {
+        (self.flags >> 4) & 3 == PAINT_SPEED
+    }
+
+    /// The record of a curve drawn from `range` of its batch; `closed` for a curve with
+    /// `ends: closed` (its seam is then joined like every other joint).
+    pub fn new(
+        style: &Style,
+        color: [f32; 4],
+        range: &std::ops::Range<u32>,
+        speeds: [f64; 2],
+        closed: bool,
+    ) -> StyleRecord {
+        let (paint, map, color1, color0) = match style.paint {
+            Paint::Solid => (0, 0, color, color),
+            Paint::Gradient { from, to } => (1, 0, to, from),
+            Paint::Speed { map, .. } => (PAINT_SPEED, map.index(), color, color),
+        };
+        StyleRecord {
+            first: range.start,
+            count: range.end - range.start,
+            flags: style.join as u32
+                | (style.cap as u32) << 2
+                | paint << 4
+                | map << 6
+                | if closed { CLOSED } else { 0 },
+            width: style.width as f32,
+            miter_limit: style.miter_limit as f32,
+            speed_lo: speeds[0] as f32,
+            speed_hi: speeds[1] as f32,
+            _pad: 0.0,
+            color0,
+            color1,
+        }
+    }
+}
 
 /// A frame uniform on the GPU and its bind group.
 pub struct Frame {
@@ -61,7 +106,7 @@ pub struct Markers {
 ///
 /// ```no_run
 /// # fn demo(gpu: &splinetess::Gpu, batch: &splinetess::gpu::GpuBatch,
-/// #         records: &[splinetess::style::StyleRecord], pass: &mut wgpu::RenderPass<'_>)
+/// #         records: &[splinetess::layout::StyleRecord], pass: &mut wgpu::RenderPass<'_>)
 /// #         -> Result<(), splinetess::Error> {
 /// use splinetess::gpu::{FrameUniform, StrokeRenderer};
 /// let renderer = StrokeRenderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm, 1, None)?;

@@ -1,8 +1,9 @@
 //! The serde types of a scene file, as written, and the JSON Schema derived from them.
 
 use super::*;
+use crate::camera::Camera;
 use crate::kind::{Ends, KindName};
-use crate::style::{Camera, Cap, Colormap, Join, Markers};
+use crate::style::{Cap, Colormap, Join, Markers};
 use serde::{Deserialize, Serialize};
 
 /// A colour: `"#rrggbb"`, `"#rrggbbaa"` or `[r, g, b]` / `[r, g, b, a]` floats in `[0, 1]`.

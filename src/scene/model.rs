@@ -1,8 +1,9 @@
 //! What validation yields: curves in the form the evaluators take, and the scene around them.
 
 use super::*;
+use crate::camera::Camera;
 use crate::kind::{Ends, KindName, Tcb};
-use crate::style::{Camera, Style};
+use crate::style::Style;
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 

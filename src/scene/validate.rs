@@ -1,8 +1,9 @@
 //! Validation of a scene's own fields into a [`Model`]; each curve's checks are in [`super::curve`].
 
 use super::*;
+use crate::camera::{self, Camera, CameraProjection};
 use crate::error::SceneError;
-use crate::style::{self, Camera, CameraProjection};
+use crate::style;
 use glam::DVec3;
 
 impl MoverSpec {
@@ -356,7 +357,7 @@ fn check_camera(cam: &Camera, has_view: bool) -> Result<(), SceneError> {
         return err("up must not be zero or parallel to the view direction; it is zero");
     }
     if dir.normalize().cross(up.normalize()).length() < 1e-6 {
-        let given = if cam.up == style::DEFAULT_UP {
+        let given = if cam.up == camera::DEFAULT_UP {
             " (`up` defaults to [0, 0, 1], so a camera looking straight along z needs one)"
         } else {
             ""

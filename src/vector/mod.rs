@@ -20,12 +20,14 @@
 pub mod pdf;
 pub mod svg;
 
+use crate::camera::Projection;
 use crate::error::Error;
 use crate::kind::{Ends, KindName};
-use crate::picture::{self, Projection};
+use crate::picture;
 use crate::plan::{coefficients, Form, Plan};
 use crate::scene::Curve;
-use crate::style::{linear_to_srgb, Cap, FillRule, Join, Paint};
+use crate::srgb::linear_to_srgb;
+use crate::style::{Cap, FillRule, Join, Paint};
 use crate::text::{Align, Label};
 use crate::vertex::Options;
 use crate::view::ValidScene;
@@ -490,7 +492,7 @@ struct Frame {
 
 impl Frame {
     fn of(scene: &ValidScene) -> Frame {
-        let projection = Projection::of(scene);
+        let projection = scene.projection();
         let (w, h) = (f64::from(scene.width), f64::from(scene.height));
         let (lo, hi) = match projection {
             Projection::View { scale, .. } => (

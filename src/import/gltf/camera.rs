@@ -14,8 +14,8 @@
 
 use super::super::at;
 use super::local;
+use crate::camera::Camera;
 use crate::error::Error;
-use crate::style::Camera;
 use glam::{DMat4, DVec3};
 
 /// The largest image side a scene accepts.
