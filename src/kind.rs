@@ -605,7 +605,7 @@ pub fn matrix_kind(kind: KindName, tcb: &[Tcb], alpha: f64) -> Kind {
 /// Segments of a curve of `kind` with `ends` and `n` points (assumes `n` passed validation):
 /// Lagrange `n−1` spans, natural `n−1` (closed `n`), the matrix kinds as [`Kind::segments`];
 /// NURBS as the clamped uniform cubic of `n` points, `n − 3` (closed `n`): a curve's own knots
-/// decide its count (`crate::plan::segments`).
+/// decide its count (`crate::lower::segments`).
 pub fn segment_count(kind: KindName, ends: Ends, n: usize) -> usize {
     match kind {
         KindName::Nurbs if ends == Ends::Closed => n,

@@ -29,7 +29,6 @@ pub mod import;
 pub mod batch;
 pub mod cpu;
 pub mod lower;
-pub mod plan;
 
 pub mod picture;
 pub mod random;

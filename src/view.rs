@@ -266,7 +266,7 @@ fn curve_bounds(c: &Curve) -> (DVec3, DVec3) {
     if c.points.is_empty() {
         return EMPTY_BOX;
     }
-    let plan = crate::plan::Plan::new(c);
+    let plan = crate::lower::Plan::new(c);
     let threads = crate::parallel::threads();
     let runs = crate::parallel::runs(plan.segments, threads, BOUNDS_RUN);
     let boxes = crate::parallel::run_jobs(runs, |r| segment_bounds(&plan, r));
@@ -276,8 +276,8 @@ fn curve_bounds(c: &Curve) -> (DVec3, DVec3) {
 }
 
 /// The bounding box of segments `range` of `plan`, relative to its origin.
-fn segment_bounds(plan: &crate::plan::Plan, range: std::ops::Range<usize>) -> (DVec3, DVec3) {
-    use crate::plan::{coefficients, Form};
+fn segment_bounds(plan: &crate::lower::Plan, range: std::ops::Range<usize>) -> (DVec3, DVec3) {
+    use crate::lower::{coefficients, Form};
     let (mut lo, mut hi) = EMPTY_BOX;
     match &plan.form {
         Form::Cubic { basis, stride } => {

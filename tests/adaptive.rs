@@ -8,7 +8,7 @@ mod common;
 use glam::{DVec3, Vec3};
 use splinetess::cpu::{self, Evaluator};
 use splinetess::kind::KindName;
-use splinetess::plan::Plan;
+use splinetess::lower::Plan;
 use splinetess::random::Rng;
 use splinetess::scene::{Curve, Sampling};
 use splinetess::Tessellation;
@@ -49,7 +49,7 @@ fn check_curve(c: &Curve, vs: &[splinetess::Vertex], tol: f64, path: &str) {
     };
     // Wang's formula is for polynomial segments; rational ones (NURBS with weights) take the
     // README's quotient-rule bound, and are held to the distance below (and in tests/nurbs.rs).
-    let rational = matches!(plan.form, splinetess::plan::Form::Rational { .. });
+    let rational = matches!(plan.form, splinetess::lower::Form::Rational { .. });
     assert!(
         rational || got.abs_diff(want) <= spread,
         "{path} {}: {got} vertices, formula gives {want}",

@@ -6,7 +6,7 @@ mod common;
 
 use glam::{DVec3, Vec3};
 use splinetess::cpu::{self, Evaluator};
-use splinetess::plan::Plan;
+use splinetess::lower::Plan;
 use splinetess::random::Rng;
 use splinetess::scene::{Curve, Ease, Spacing};
 use splinetess::vertex::Options;

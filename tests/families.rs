@@ -8,7 +8,7 @@ use common::{assert_error, run, stderr, stdout, tmp};
 use glam::DVec3;
 use splinetess::cpu::{self, Evaluator};
 use splinetess::kind::{window_points, Ends, KindName};
-use splinetess::plan::{Plan, Samples};
+use splinetess::lower::{Plan, Samples};
 use splinetess::random::Rng;
 use splinetess::scene::{Curve, CurveSpec};
 use splinetess::vertex::Options;

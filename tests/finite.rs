@@ -347,7 +347,7 @@ proptest! {
         let total: usize = valid
             .curves
             .iter()
-            .map(|c| splinetess::plan::Plan::new(c).vertex_count)
+            .map(|c| splinetess::lower::Plan::new(c).vertex_count)
             .sum();
         prop_assume!(total < 100_000);
         assert_finite(&valid)?;

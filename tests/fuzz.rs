@@ -98,7 +98,7 @@ fn run(input: &[u8]) {
     let plans: Vec<_> = valid
         .curves
         .iter()
-        .map(splinetess::plan::Plan::new)
+        .map(splinetess::lower::Plan::new)
         .collect();
     let vertices: usize = plans.iter().map(|p| p.vertex_count).sum();
     if vertices > 300_000 {

@@ -224,7 +224,7 @@ proptest! {
             }
             Ok(v) => v,
         };
-        let plans: Vec<_> = valid.curves.iter().map(splinetess::plan::Plan::new).collect();
+        let plans: Vec<_> = valid.curves.iter().map(splinetess::lower::Plan::new).collect();
         let total: usize = plans.iter().map(|p| p.vertex_count).sum();
         prop_assume!(total < 200_000);
         let options = Options { extras: true };

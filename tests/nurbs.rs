@@ -9,7 +9,7 @@ use common::{assert_error, run, stdout, tmp};
 use glam::DVec3;
 use splinetess::cpu::{self, Evaluator};
 use splinetess::kind::Ends;
-use splinetess::plan::Plan;
+use splinetess::lower::Plan;
 use splinetess::random::Rng;
 use splinetess::scene::{Curve, CurveSpec, Sampling};
 use splinetess::vertex::Options;
@@ -419,7 +419,7 @@ fn adaptive_polylines_stay_within_the_tolerance() {
         let v: Vec<DVec3> = (0..t.ranges[i].len()).map(|k| t.position(i, k)).collect();
         // Each vertex lies on the curve; between two, dense points lie near the chord.
         let mut at = 0;
-        let splinetess::plan::Samples::Adaptive { counts, .. } = &plan.samples else {
+        let splinetess::lower::Samples::Adaptive { counts, .. } = &plan.samples else {
             panic!("not adaptive")
         };
         for (seg, n) in counts.iter().enumerate() {

@@ -8,7 +8,7 @@ mod common;
 use glam::{DMat3, DVec3, Vec3};
 use splinetess::cpu::{self, Evaluator};
 use splinetess::kind::{self, Ends, Kind, KindName, Tcb};
-use splinetess::plan::{Form, Plan};
+use splinetess::lower::{Form, Plan};
 use splinetess::random::Rng;
 use splinetess::scene::{Curve, Sampling};
 use splinetess::vertex::Options;

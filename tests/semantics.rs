@@ -323,7 +323,7 @@ fn quadratic_forms_meet_their_constraints() {
         // Derivative form: f(½), f′(½), f″(½) as given.
         let mut c = common::curve_with(&mut rng, KindName::QuadraticDerivatives, Ends::Open);
         c.sampling = splinetess::scene::Sampling::PerSegment(2);
-        let plan = splinetess::plan::Plan::new(&c);
+        let plan = splinetess::lower::Plan::new(&c);
         let e = cpu::Evaluator::new(&plan);
         for j in 0..c.points.len() / 3 {
             let at = e.eval(j, 0.5);

@@ -10,7 +10,7 @@ use glam::DVec3;
 use resvg::{tiny_skia, usvg};
 use splinetess::cpu::Evaluator;
 use splinetess::kind::{Ends, KindName};
-use splinetess::plan::Plan;
+use splinetess::lower::Plan;
 use splinetess::Scene;
 use std::path::{Path, PathBuf};
 

@@ -4,7 +4,7 @@
 use crate::cpu::Evaluator;
 use crate::error::{Error, SceneError};
 use crate::gpu::Gpu;
-use crate::plan::{coefficients, Form, Plan};
+use crate::lower::{coefficients, Form, Plan};
 use crate::scene::{Curve, Ease, Spacing};
 use bytemuck::{Pod, Zeroable};
 

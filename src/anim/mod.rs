@@ -26,7 +26,7 @@ pub use frames::{
 };
 
 use crate::cpu::Evaluator;
-use crate::plan::Plan;
+use crate::lower::Plan;
 use crate::scene::{Curve, Ease, Spacing};
 use glam::DVec3;
 

@@ -16,7 +16,7 @@ pub(super) fn curve_bytes(plan: &Plan, options: Options) -> [u64; 6] {
         } else {
             0
         },
-        crate::plan::gpu_control_len(plan) as u64 * 16,
+        crate::lower::gpu_control_len(plan) as u64 * 16,
         std::mem::size_of::<CurveHeader>() as u64,
         s * (LENGTH_PIECES as u64 + 2) * 4 + 8,
         if frames {

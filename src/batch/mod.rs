@@ -4,8 +4,8 @@
 use crate::error::SceneError;
 pub use crate::lower::LENGTH_PIECES;
 use crate::lower::{budget, lower, vertex_bound, Lowered};
+use crate::lower::{Form, Plan, Samples};
 use crate::parallel::run_jobs;
-use crate::plan::{Form, Plan, Samples};
 use crate::scene::{Curve, Ease, Spacing};
 use crate::vertex::{Extra, Options, Vertex};
 use bytemuck::{Pod, Zeroable};
@@ -32,7 +32,7 @@ pub const FLAG_EASE_IN_OUT: u32 = 16;
 /// Header flag: per-segment sample counts from Wang's formula.
 pub const FLAG_ADAPTIVE: u32 = 32;
 /// Header flag: rational segments, `(w·P, w)` per control value and (start, duration) in the
-/// fifth slot of each segment ([`crate::plan::Form::Rational`]).
+/// fifth slot of each segment ([`crate::lower::Form::Rational`]).
 pub const FLAG_RATIONAL: u32 = 64;
 /// Params flag: outputs placed by the GPU prefix scan (the batch has adaptive curves).
 pub const SCAN: u32 = 2;
@@ -116,7 +116,7 @@ pub struct Batch {
     /// Per-curve records.
     pub headers: Vec<CurveHeader>,
     /// Control arrays of all curves, `[x, y, z, w]` (`w`: segment timing; Lagrange curves hold
-    /// each span's Chebyshev coefficients instead, [`crate::plan::lagrange_chebyshev`]),
+    /// each span's Chebyshev coefficients instead, [`crate::lower::lagrange_chebyshev`]),
     /// followed by 3 zero entries so that every four-wide window is in bounds.
     pub control: Vec<[f32; 4]>,
     /// Distinct basis matrices; `bases[i][k]` is row `k` (coefficients of `u^k`).

@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::lower::MAX_OUTPUT_BYTES;
-use crate::plan::RATIONAL_STRIDE;
+use crate::lower::RATIONAL_STRIDE;
 
 pub(super) fn check_totals(
     vertices: u64,
@@ -58,7 +58,7 @@ impl<'a> Source<'a> {
                 [control, 0, segments, segments * samples as usize + 1]
             }
             Source::Plan(p) => [
-                crate::plan::gpu_control_len(p),
+                crate::lower::gpu_control_len(p),
                 match &p.samples {
                     Samples::Frames(f) => f.len(),
                     _ => 0,
@@ -267,7 +267,7 @@ impl Packer {
                     }
                     Form::Lagrange { weights } => {
                         self.control.resize(control.len(), glam::DVec3::ZERO);
-                        crate::plan::lagrange_chebyshev(&plan.control, weights, &mut self.control);
+                        crate::lower::lagrange_chebyshev(&plan.control, weights, &mut self.control);
                         for (v, c) in control.iter_mut().zip(&self.control) {
                             *v = to_f32(c);
                         }

@@ -369,7 +369,7 @@ pub fn measure_all(
 ) -> Result<Vec<Measurement>, Error> {
     let set = random_curves(cfg)?;
     let kernel = bench_gpu(gpu, &set, cfg)?;
-    let segments = crate::plan::segments(&set[0]);
+    let segments = crate::lower::segments(&set[0]);
     let mut rows = bench_gpu_floor(gpu, kernel.vertices as u32, segments as u32, cfg)?;
     rows.push(kernel);
     // The same batch through the unspecialised kernel: what specialisation gains, same run.

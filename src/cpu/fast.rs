@@ -10,7 +10,7 @@
 use super::Tessellation;
 use crate::kind::{control_array_into, Kind};
 use crate::lower::direct;
-use crate::plan::{self, Plan};
+use crate::lower::{self, Plan};
 use crate::scene::{Curve, Sampling};
 use crate::vertex::Vertex;
 use glam::Vec4;
@@ -132,10 +132,10 @@ pub fn tessellate_fast_into(curves: &[Curve], threads: usize, out: &mut Tessella
     let (mut segs, mut verts) = (0usize, 0u32);
     for c in curves {
         seg_base.push(segs);
-        let n = plan::vertex_count(c) as u32;
+        let n = lower::vertex_count(c) as u32;
         out.ranges.push(verts..verts + n);
         out.origins.push(c.origin());
-        segs += plan::segments(c);
+        segs += lower::segments(c);
         verts += n;
     }
     seg_base.push(segs);

@@ -7,7 +7,7 @@
 //! tables; `fast`: the SIMD path of direct curves; `stream`: chunks of a large output on
 //! every thread, in order.
 
-use crate::plan::{Form, Plan, Samples};
+use crate::lower::{Form, Plan, Samples};
 use crate::scene::{Curve, Spacing};
 use crate::vertex::{Options, Tessellation, Vertex};
 
@@ -193,9 +193,9 @@ pub(crate) fn fast_plan(plan: &Plan, out: &mut [Vertex]) {
     let s = *s as usize;
     let step = 1.0 / s as f32;
     for seg in 0..plan.segments {
-        let a = crate::plan::coefficients(basis, stride, &plan.control, seg).map(|c| c.as_vec3());
+        let a = crate::lower::coefficients(basis, stride, &plan.control, seg).map(|c| c.as_vec3());
         let w = weights
-            .map(|w| crate::plan::weight_coefficients(basis, stride, w, seg).map(|c| c as f32));
+            .map(|w| crate::lower::weight_coefficients(basis, stride, w, seg).map(|c| c as f32));
         let horner = |u: f32| {
             let p = a[0] + u * (a[1] + u * (a[2] + u * a[3]));
             match w {
@@ -467,7 +467,7 @@ mod tests {
             };
             let e = Evaluator::new(&plan);
             let mut all = vec![DVec3::ZERO; (2 * n - 1) * plan.segments];
-            crate::plan::lagrange_chebyshev(&plan.control, weights, &mut all);
+            crate::lower::lagrange_chebyshev(&plan.control, weights, &mut all);
             for (span, coeffs) in all.chunks(2 * n - 1).enumerate() {
                 for u in [0.0, 0.013, 0.5, 0.77, 1.0] {
                     let want = e.eval(span, u);

@@ -1,7 +1,7 @@
 //! The reference evaluator of one plan: positions and derivatives by the blending functions, arc
 //! length by composite Gauss-Legendre quadrature, and its inversion for arc-length spacing.
 
-use crate::plan::{Form, Plan};
+use crate::lower::{Form, Plan};
 use glam::DVec3;
 
 /// Position and its first two derivatives with respect to the segment parameter `u`.
@@ -296,8 +296,8 @@ impl<'a> Evaluator<'a> {
             weights,
         } = &self.plan.form
         {
-            let n = crate::plan::coefficients(basis, *stride, &self.plan.control, seg);
-            let w = crate::plan::weight_coefficients(basis, *stride, weights, seg);
+            let n = crate::lower::coefficients(basis, *stride, &self.plan.control, seg);
+            let w = crate::lower::weight_coefficients(basis, *stride, weights, seg);
             rational = Some((n, w));
         }
         if let Form::Cubic { basis, stride } = &self.plan.form {

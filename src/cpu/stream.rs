@@ -3,7 +3,7 @@
 
 use super::reference::Evaluator;
 use super::tables::{tessellate_plan_by, tessellate_units, unit_vertices, units, ArcRule, Lengths};
-use crate::plan::Plan;
+use crate::lower::Plan;
 use crate::scene::Curve;
 use crate::vertex::{Options, Tessellation};
 use std::ops::Range;

@@ -3,7 +3,7 @@
 //! shader's 16).
 
 use super::reference::Evaluator;
-use crate::plan::{Plan, Samples};
+use crate::lower::{Plan, Samples};
 use crate::scene::Spacing;
 use crate::vertex::{Extra, Options, Tessellation, Vertex};
 use std::ops::Range;

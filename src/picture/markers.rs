@@ -5,7 +5,7 @@ use super::composite::{pack, premultiplied};
 use super::shapes::{Shape, ShapePaint};
 use crate::camera::Projection;
 use crate::kind::{Ends, KindName};
-use crate::plan::Plan;
+use crate::lower::Plan;
 use crate::raster::{self, FillRule, StrokeStyle};
 use crate::scene::Curve;
 use crate::style::Paint;

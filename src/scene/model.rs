@@ -156,7 +156,7 @@ pub struct Curve {
     /// Cardinal family: one entry for the whole curve, or one per point; empty otherwise.
     pub tcb: Vec<Tcb>,
     /// Cardinal family: the knot-spacing exponent `α ∈ [0, 1]` (knot intervals
-    /// `Δ_j = |p_{j+1} − p_j|^α`, see [`crate::plan::knot_spacings`]): 0 uniform (the lecture's,
+    /// `Δ_j = |p_{j+1} − p_j|^α`, see [`crate::kind::knot_spacings`]): 0 uniform (the lecture's,
     /// the default), ½ centripetal, 1 chordal. 0 for every other kind.
     pub alpha: f64,
     /// NURBS: degree, knots and weights; `None` for every other kind.

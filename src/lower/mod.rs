@@ -3,11 +3,29 @@
 //! splines, per-point tension/bias, times, Lagrange, adaptive or frame sampling, arc-length
 //! spacing); with the vertex bounds and the output budget that both backends check before they
 //! allocate.
+//!
+//! - this module: [`Lowered`], the direct path ([`direct`]), vertex bounds and the budget;
+//! - `plan`: [`Plan`] and its [`Form`], built from a curve;
+//! - `sampling`: where the vertices lie ([`Samples`], Wang's formula, frame sampling);
+//! - `solve`: the natural spline's tridiagonal and cyclic systems;
+//! - `lagrange`: barycentric weights and Chebyshev series of Lagrange curves.
+
+mod lagrange;
+mod plan;
+mod sampling;
+mod solve;
+
+pub use lagrange::{lagrange_chebyshev, lagrange_weights};
+pub use plan::{gpu_control_len, segments, vertex_count, Form, Plan, RATIONAL_STRIDE};
+pub use sampling::{
+    bezier_of, coefficients, rational_samples, wang_samples, weight_coefficients, Samples,
+    SegmentSamples,
+};
+pub use solve::natural_velocities;
 
 use crate::error::SceneError;
 use crate::kind::Kind;
 use crate::parallel::run_jobs;
-use crate::plan::{Plan, Samples};
 use crate::scene::{Curve, Sampling, Spacing};
 use crate::vertex::{Extra, Options, Vertex};
 
