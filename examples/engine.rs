@@ -4,7 +4,9 @@
 //! few frames with in-place updates, and saves the last frame as `engine.png`. `tests/engine.rs`
 //! runs the same code. It names no wgpu version of its own: `splinetess::wgpu`.
 
-use splinetess::gpu::{speed_ranges, style_records, FrameUniform, StrokeRenderer, Tessellator};
+use splinetess::gpu::{speed_ranges, style_records, StrokeRenderer, Tessellator};
+
+use splinetess::layout::FrameUniform;
 use splinetess::style::Paint;
 use splinetess::wgpu;
 use splinetess::{Batch, Curve, Ends, KindName};

@@ -46,7 +46,6 @@ struct Out {
 const TIMES: u32 = 1u;
 const ARC: u32 = 2u;
 const EASE: u32 = 4u;
-const PIECES: u32 = 16u;
 
 fn speed(s: Segment, u: f32) -> f32 {
     return length(s.a1.xyz + u * (2.0 * s.a2.xyz + u * 3.0 * s.a3.xyz));

@@ -14,12 +14,6 @@ struct Floor {
 @group(0) @binding(0) var<uniform> floor: Floor;
 @group(0) @binding(1) var<storage, read_write> vertices: array<vec4<f32>>;
 
-const WORKGROUP: u32 = 64u;
-
-fn global_index(gid: vec3<u32>, groups: vec3<u32>) -> u32 {
-    return gid.x + gid.y * groups.x * WORKGROUP;
-}
-
 @compute @workgroup_size(64)
 fn per_vertex(@builtin(global_invocation_id) gid: vec3<u32>,
               @builtin(num_workgroups) groups: vec3<u32>) {

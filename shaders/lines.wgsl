@@ -1,12 +1,12 @@
 // Draws the tessellated vertices as 1-px line strips, straight from the compute output.
 
-struct View {
+struct LineView {
     // clip.xy = position.xy * scale + offset, for positions relative to the camera origin
     scale: vec2<f32>,
     offset: vec2<f32>,
 }
 
-@group(0) @binding(0) var<uniform> view: View;
+@group(0) @binding(0) var<uniform> view: LineView;
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
@@ -32,9 +32,7 @@ override LINEAR_TARGET: bool = false;
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     if LINEAR_TARGET {
-        let c = in.color.rgb;
-        let l = select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));
-        return vec4<f32>(l, in.color.a);
+        return vec4<f32>(to_linear(in.color.rgb), in.color.a);
     }
     return in.color;
 }

@@ -3,14 +3,14 @@
 // from the signed distance `sd` to the shape, `clamp(0.5 − sd, 0, 1)`, as for strokes; the
 // target is Rgba8Unorm holding sRGB values, premultiplied.
 
-struct View {
+struct MoverView {
     // Image size in pixels.
     viewport: vec2<f32>,
     antialias: u32,
     _pad: u32,
 }
 
-@group(0) @binding(0) var<uniform> view: View;
+@group(0) @binding(0) var<uniform> view: MoverView;
 
 const DOT: u32 = 0u;
 const ARROW: u32 = 1u;

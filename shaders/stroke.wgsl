@@ -99,16 +99,6 @@ fn colormap(map: u32, x: f32) -> vec3<f32> {
     return mix(frame.maps[map * 9u + i].rgb, frame.maps[map * 9u + i + 1u].rgb, t);
 }
 
-// sRGB-encoded values to linear light and back (the sRGB transfer function).
-fn to_linear(c: vec3<f32>) -> vec3<f32> {
-    return select(pow((c + 0.055) / 1.055, vec3<f32>(2.4)), c / 12.92, c <= vec3<f32>(0.04045));
-}
-
-fn to_srgb(c: vec3<f32>) -> vec3<f32> {
-    let l = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
-    return select(1.055 * pow(l, vec3<f32>(1.0 / 2.4)) - 0.055, l * 12.92, l <= vec3<f32>(0.0031308));
-}
-
 fn linear(c: vec4<f32>) -> vec4<f32> {
     return vec4<f32>(to_linear(c.rgb), c.a);
 }

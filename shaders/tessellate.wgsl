@@ -78,10 +78,6 @@ override BATCH_FLAGS: u32 = 0xffffffffu;
 // away, and no header is read from memory.
 override UNIFORM_SHAPE: bool = false;
 
-const WORKGROUP: u32 = 64u;
-// Pieces of the per-segment arc-length table.
-const PIECES: u32 = 16u;
-
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> headers: array<CurveHeader>;
 @group(0) @binding(2) var<storage, read> control: array<vec4<f32>>;
@@ -115,11 +111,6 @@ struct Coeffs {
 // Whether the segment of `c` is rational (constant false when no curve of the batch is).
 fn is_rational(c: Coeffs) -> bool {
     return (CURVE_FLAGS & RATIONAL) != 0u && c.rational;
-}
-
-fn global_index(gid: vec3<u32>, groups: vec3<u32>) -> u32 {
-    // 2D dispatch when the count exceeds one dimension's workgroup limit.
-    return gid.x + gid.y * groups.x * WORKGROUP;
 }
 
 // Whether curve header `h` has flag `f` (constant false when no curve of the batch has it).

@@ -2,8 +2,9 @@
 //! (the CLI's writers come from [`crate::output`], which decides how a destination is replaced).
 
 use crate::error::Error;
+use crate::layout::{Extra, Vertex};
 use crate::output::{self, Destination};
-use crate::vertex::{Extra, Rows, Tessellation, Vertex};
+use crate::vertex::{Rows, Tessellation};
 use std::io::Write;
 use std::path::Path;
 

@@ -47,13 +47,14 @@ pub mod plot;
 
 pub use batch::Batch;
 pub use error::{Error, ImportError, SceneError};
-/// The glam this crate is built on (0.30): `Mat4` for [`gpu::FrameUniform::new`], `DVec3` for
+/// The glam this crate is built on (0.30): `Mat4` for [`layout::FrameUniform::new`], `DVec3` for
 /// [`Curve`] points.
 pub use glam;
 pub use gpu::Gpu;
 pub use kind::{Ends, Kind, KindName};
+pub use layout::Vertex;
 pub use scene::{Curve, Scene};
-pub use vertex::{Tessellation, Vertex};
+pub use vertex::Tessellation;
 pub use view::ValidScene;
 /// The wgpu this crate is built on (exactly 30.0.2): engines name `splinetess::wgpu` so that their
 /// device, textures and passes are the types the renderers take.

@@ -299,7 +299,7 @@ impl Default for Style {
 }
 
 /// The default speed range of these vertices: `[0, fastest]`, `None` for no vertices.
-pub fn speed_extent(extras: &[crate::vertex::Extra]) -> Option<[f64; 2]> {
+pub fn speed_extent(extras: &[crate::layout::Extra]) -> Option<[f64; 2]> {
     let hi = extras
         .iter()
         .map(|e| e.speed() as f64)

@@ -2,51 +2,9 @@
 //! vertices of a batch of curves with each curve's range and origin. The compute shader's
 //! vertex buffers have these layouts (`shaders/tessellate.wgsl`).
 
-use bytemuck::{Pod, Zeroable};
+use crate::layout::{Extra, Vertex};
 use glam::DVec3;
 use std::ops::Range;
-
-/// One tessellated vertex: position and the curve parameter.
-///
-/// This is the layout of the vertex buffer (`array<vec4<f32>>` in WGSL, stride 16 bytes).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct Vertex {
-    /// x, y, z in scene units.
-    pub position: [f32; 3],
-    /// Curve parameter: `i + u` on segment `i` (the last vertex has `segments`), or the time
-    /// `t_i + u·(t_{i+1} − t_i)` when the curve has `times`.
-    pub param: f32,
-}
-
-/// Derivatives and arc length of one vertex (`Extra` in WGSL, 32 bytes).
-///
-/// Derivatives are with respect to the segment parameter `u`, or to time when the curve has
-/// `times`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct Extra {
-    /// First derivative (velocity).
-    pub velocity: [f32; 3],
-    /// Arc length from the curve's start.
-    pub s: f32,
-    /// Second derivative (acceleration).
-    pub acceleration: [f32; 3],
-    /// Padding.
-    pub _pad: f32,
-}
-
-impl Extra {
-    /// `|velocity|`.
-    pub fn speed(&self) -> f32 {
-        glam::Vec3::from(self.velocity).length()
-    }
-
-    /// `velocity / |velocity|`, or zero where the curve stands still.
-    pub fn unit_tangent(&self) -> [f32; 3] {
-        glam::Vec3::from(self.velocity).normalize_or_zero().into()
-    }
-}
 
 /// What a tessellation computes besides positions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

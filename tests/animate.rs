@@ -633,12 +633,12 @@ fn gpu_batched_evaluation_matches_the_cpu_call() {
         }
     }
     let motions: Vec<Motion> = curves.iter().map(Motion::new).collect();
-    let queries: Vec<anim::Query> = (0..40_000)
+    let queries: Vec<splinetess::layout::Query> = (0..40_000)
         .map(|i| {
             let curve = i % curves.len();
             let [t0, t1] = motions[curve].span();
             let t = rng.range(t0 - 0.1 * (t1 - t0), t1 + 0.1 * (t1 - t0));
-            anim::Query {
+            splinetess::layout::Query {
                 curve: curve as u32,
                 t: t as f32,
             }
@@ -826,7 +826,7 @@ fn movers_far_from_the_origin_keep_their_precision() {
     };
     let got = anim::GpuMotions::new(gpu, std::slice::from_ref(&c))
         .unwrap()
-        .evaluate(gpu, &[anim::Query { curve: 0, t: 1.25 }])
+        .evaluate(gpu, &[splinetess::layout::Query { curve: 0, t: 1.25 }])
         .unwrap();
     let want = m.at(1.25).position;
     let p = glam::Vec4::from(got[0].position).truncate().as_dvec3();
@@ -850,8 +850,8 @@ fn gpu_evaluation_records_into_the_callers_encoder() {
         .map(|_| common::curve_with(&mut rng, KindName::CatmullRom, splinetess::Ends::Extend))
         .collect();
     curves[1].spacing = Spacing::ArcLength(Ease::InOut);
-    let queries: Vec<anim::Query> = (0..1000)
-        .map(|i| anim::Query {
+    let queries: Vec<splinetess::layout::Query> = (0..1000)
+        .map(|i| splinetess::layout::Query {
             curve: (i % 5) as u32,
             t: i as f32 * 0.004,
         })
@@ -865,7 +865,7 @@ fn gpu_evaluation_records_into_the_callers_encoder() {
         contents: bytemuck::cast_slice(&queries),
         usage: wgpu::BufferUsages::STORAGE,
     });
-    let size = (queries.len() * std::mem::size_of::<anim::Evaluated>()) as u64;
+    let size = (queries.len() * std::mem::size_of::<splinetess::layout::Evaluated>()) as u64;
     let answers = device.create_buffer(&wgpu::BufferDescriptor {
         label: None,
         size,
@@ -875,7 +875,7 @@ fn gpu_evaluation_records_into_the_callers_encoder() {
     let mut encoder = device.create_command_encoder(&Default::default());
     motions.encode(device, &mut encoder, &input, &answers);
     gpu.queue.submit([encoder.finish()]);
-    let got: Vec<anim::Evaluated> =
+    let got: Vec<splinetess::layout::Evaluated> =
         bytemuck::pod_collect_to_vec(&gpu.read_buffer(&answers, size).unwrap());
     for (k, (g, w)) in got.iter().zip(&want).enumerate() {
         let origin = motions.origin(queries[k].curve as usize);

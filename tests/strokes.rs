@@ -653,7 +653,8 @@ fn draw_on(
     lines: bool,
 ) -> Vec<[f32; 4]> {
     use splinetess::gpu::{speed_ranges, style_records};
-    use splinetess::gpu::{FrameUniform, StrokeRenderer, Tessellator};
+    use splinetess::gpu::{StrokeRenderer, Tessellator};
+    use splinetess::layout::FrameUniform;
     use splinetess::srgb::{linear_to_srgb, srgb_to_linear};
     let (device, queue) = (&gpu.device, &gpu.queue);
     let (w, h) = (32u32, 16u32);

@@ -4,75 +4,26 @@
 use crate::cpu::Evaluator;
 use crate::error::{Error, SceneError};
 use crate::gpu::Gpu;
+use crate::layout::{EvalHeader, EvalSegment, Evaluated, Query};
 use crate::lower::{coefficients, Form, Plan};
 use crate::scene::{Curve, Ease, Spacing};
-use bytemuck::{Pod, Zeroable};
+use bytemuck::Zeroable;
 
 /// WGSL source of the evaluation kernel.
-pub const SHADER: &str = include_str!("../../shaders/eval.wgsl");
+pub const SHADER: &str = concat!(
+    include_str!("../../shaders/prelude.wgsl"),
+    include_str!("../../shaders/eval.wgsl")
+);
 
 /// Pieces of each segment's arc-length table in the kernel.
 const PIECES: usize = 16;
-
-/// `Header` in WGSL.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct EvalHeader {
-    /// First segment of the curve.
-    pub first: u32,
-    /// Segments.
-    pub segments: u32,
-    /// 1: keyframe times; 2: arc-length spacing; 4: ease in-out.
-    pub flags: u32,
-    /// Padding.
-    pub _pad: u32,
-    /// Time span start.
-    pub t0: f32,
-    /// Time span end.
-    pub t1: f32,
-    /// Arc length of the curve (arc-length spacing).
-    pub length: f32,
-    /// Padding.
-    pub _pad2: f32,
-}
-
-/// `Segment` in WGSL: power coefficients `a0 … a3` (xyz), start time, duration and the arc
-/// length at the segment's start in the `w`s.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct EvalSegment {
-    /// `a_k` with `w` = start time, duration, start length, 0.
-    pub a: [[f32; 4]; 4],
-}
-
-/// One query: curve index and time.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct Query {
-    /// Index of the curve in the [`GpuMotions`]' curves.
-    pub curve: u32,
-    /// Time (the mover's rule; see [`super`]).
-    pub t: f32,
-}
-
-/// One answer (`Out` in WGSL): position (in scene coordinates, f32), velocity, acceleration
-/// (`w` unused).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct Evaluated {
-    /// Position.
-    pub position: [f32; 4],
-    /// Velocity.
-    pub velocity: [f32; 4],
-    /// Acceleration.
-    pub acceleration: [f32; 4],
-}
 
 /// Curves uploaded for evaluation at times on the GPU.
 ///
 /// ```no_run
 /// # fn demo(gpu: &splinetess::Gpu, curves: &[splinetess::Curve]) -> Result<(), splinetess::Error> {
-/// use splinetess::anim::{GpuMotions, Query};
+/// use splinetess::anim::GpuMotions;
+/// use splinetess::layout::Query;
 /// let motions = GpuMotions::new(gpu, curves)?;
 /// let crowd: Vec<Query> = (0..10_000).map(|i| Query { curve: i % 2, t: i as f32 * 1e-3 }).collect();
 /// let states = motions.evaluate(gpu, &crowd)?; // one dispatch

@@ -7,13 +7,16 @@ use super::Motion;
 use crate::camera::Projection;
 use crate::error::Error;
 use crate::gpu::{Gpu, COLOR_FORMAT};
+use crate::layout::{Item, MoverView};
 use crate::scene::{Mover, MoverShape};
 use crate::view::ValidScene;
-use bytemuck::{Pod, Zeroable};
 use glam::{DVec2, DVec3};
 
 /// WGSL source of the mover stage.
-pub const SHADER: &str = include_str!("../../shaders/mover.wgsl");
+pub const SHADER: &str = concat!(
+    include_str!("../../shaders/prelude.wgsl"),
+    include_str!("../../shaders/mover.wgsl")
+);
 
 /// Pieces of a trail (butt-ended bands fading from transparent to [`TRAIL_ALPHA`]).
 pub const TRAIL_PIECES: usize = 48;
@@ -21,22 +24,6 @@ pub const TRAIL_PIECES: usize = 48;
 pub const TRAIL_ALPHA: f32 = 0.8;
 /// Opacity of a ghost (the mover at a key time).
 pub const GHOST_ALPHA: f32 = 0.35;
-
-/// One shape of a frame, in pixels (y down): `Item` in WGSL.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct Item {
-    /// Dot: centre. Arrow: centroid and unit direction. Band: from and to.
-    pub ab: [f32; 4],
-    /// Straight RGBA (sRGB values).
-    pub color: [f32; 4],
-    /// Size in pixels (diameter, length, band width), shape (0 dot, 1 arrow, 2 band), opacity
-    /// at `a` and at `b`.
-    pub shape: [f32; 4],
-    /// Bands: the unit normals of the lines through `a` and `b` that end the band (the
-    /// bisectors of the joints with its neighbours, so that a trail's bands tile it).
-    pub ends: [f32; 4],
-}
 
 /// The movers of a scene with their curves' motions and the scene's projection to pixels.
 pub struct Movers {
@@ -177,15 +164,6 @@ fn item_count(m: &Mover, motion: &Motion) -> usize {
     let ghosts = if m.ghosts { motion.keys().len() } else { 0 };
     let trail = if m.trail > 0.0 { TRAIL_PIECES } else { 0 };
     1 + ghosts + trail
-}
-
-/// `View` in WGSL.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-struct ViewUniform {
-    viewport: [f32; 2],
-    antialias: u32,
-    _pad: u32,
 }
 
 /// One frame in flight: its target, staging buffer and items.
@@ -363,7 +341,7 @@ fn pipeline(
     scene: &ValidScene,
 ) -> Result<(wgpu::RenderPipeline, wgpu::BindGroup), Error> {
     let device = &gpu.device;
-    let uniform = ViewUniform {
+    let uniform = MoverView {
         viewport: [scene.width as f32, scene.height as f32],
         antialias: scene.antialias as u32,
         _pad: 0,

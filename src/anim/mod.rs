@@ -17,13 +17,11 @@ mod crowd;
 mod encode;
 mod frames;
 
-pub use crowd::{eval_records, EvalHeader, EvalRecords, EvalSegment, Evaluated, GpuMotions, Query};
+pub use crowd::{eval_records, EvalRecords, GpuMotions};
 pub use encode::{
     frame_times, gif_delay, write_animation, Container, Palette, Request, MAX_FPS, MAX_FRAMES,
 };
-pub use frames::{
-    render_frames, render_over, Item, Movers, GHOST_ALPHA, TRAIL_ALPHA, TRAIL_PIECES,
-};
+pub use frames::{render_frames, render_over, Movers, GHOST_ALPHA, TRAIL_ALPHA, TRAIL_PIECES};
 
 use crate::cpu::Evaluator;
 use crate::lower::Plan;

@@ -2,13 +2,14 @@
 //! (`shaders/tessellate.wgsl` declares the same structs).
 
 use crate::error::SceneError;
+use crate::layout::{CurveHeader, Extra, Params, SegmentSampling, Vertex};
 pub use crate::lower::LENGTH_PIECES;
 use crate::lower::{budget, lower, vertex_bound, Lowered};
 use crate::lower::{Form, Plan, Samples};
 use crate::parallel::run_jobs;
 use crate::scene::{Curve, Ease, Spacing};
-use crate::vertex::{Extra, Options, Vertex};
-use bytemuck::{Pod, Zeroable};
+use crate::vertex::Options;
+use bytemuck::Zeroable;
 use std::ops::Range;
 
 mod chunks;
@@ -38,67 +39,6 @@ pub const FLAG_RATIONAL: u32 = 64;
 pub const SCAN: u32 = 2;
 /// Params flag: write derivatives and arc length.
 pub const WANT_EXTRAS: u32 = 1;
-/// Per-curve record of the compute shader (`CurveHeader` in WGSL), 48 bytes.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default, Pod, Zeroable)]
-pub struct CurveHeader {
-    /// Index of the curve's first control value in the control buffer.
-    pub control_base: u32,
-    /// Window step per segment (kind's window rule).
-    pub stride: u32,
-    /// Number of segments (≥ 1).
-    pub segments: u32,
-    /// Samples per segment `S` (uniform sampling and arc-length spacing).
-    pub samples: u32,
-    /// Index of the curve's first vertex in the vertex buffer.
-    pub vertex_base: u32,
-    /// Index of the curve's basis matrix.
-    pub basis: u32,
-    /// Sum of the segments of all earlier curves (the shader finds a segment's curve by binary
-    /// search over this field).
-    pub segment_base: u32,
-    /// `FLAG_*` bits.
-    pub flags: u32,
-    /// Index of the curve's first [`SegmentSampling`] (frame sampling).
-    pub sampling_base: u32,
-    /// Number of control points (Lagrange).
-    pub points: u32,
-    /// Vertices of the curve (adaptive curves: an upper bound; the GPU places the actual ones).
-    pub vertex_count: u32,
-    /// Adaptive curves: the tolerance in scene units.
-    pub tolerance: f32,
-}
-
-/// Explicit sample positions of one segment (`Sampling` in WGSL).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct SegmentSampling {
-    /// First vertex of the segment within its curve.
-    pub first: u32,
-    /// Vertices on the segment.
-    pub count: u32,
-    /// `u` of the first vertex.
-    pub u0: f32,
-    /// Step of `u`.
-    pub du: f32,
-}
-
-/// Uniform parameters of one dispatch (`Params` in WGSL), 64 bytes.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct Params {
-    /// Curves in the batch.
-    pub curve_count: u32,
-    /// Segments in the batch.
-    pub segment_count: u32,
-    /// `WANT_EXTRAS` and `SCAN` bits.
-    pub flags: u32,
-    /// Uniform-shape batches ([`Batch::uniform_shape`]): control values per curve.
-    pub control_step: u32,
-    /// Uniform-shape batches: the header every curve shares, but for its bases (curve `c` starts
-    /// at control `c·control_step`, vertex `c·vertex_count`, segment `c·segments`).
-    pub shape: CurveHeader,
-}
 
 /// Curves packed for the GPU: the contents of the storage buffers, plus per-curve vertex ranges.
 ///

@@ -13,7 +13,8 @@ pub const FRAME_SIZE: [u32; 2] = [1920, 1080];
 /// - `frame-lines`, `frame-strokes`, `frame-strokes-msaa4`: a whole frame at [`FRAME_SIZE`]
 ///   (update, compute pass, render pass, submit, wait for the GPU).
 pub fn bench_frames(gpu: &Gpu, cfg: &BenchConfig) -> Result<Vec<Measurement>, Error> {
-    use crate::gpu::{speed_ranges, style_records, FrameUniform, COLOR_FORMAT};
+    use crate::gpu::{speed_ranges, style_records, COLOR_FORMAT};
+    use crate::layout::FrameUniform;
     // Curves of about 40 × 40 units of the [0, 1000]² field (~40 px): each the benchmark's
     // random curve shrunk about its first point.
     let mut base = random_curves(cfg)?;

@@ -79,7 +79,13 @@ pub fn bench_gpu_floor(
     let device = &gpu.device;
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("floor.wgsl"),
-        source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/floor.wgsl").into()),
+        source: wgpu::ShaderSource::Wgsl(
+            concat!(
+                include_str!("../../shaders/prelude.wgsl"),
+                include_str!("../../shaders/floor.wgsl")
+            )
+            .into(),
+        ),
     });
     // With derivatives: as many 16-byte records as the vertices' bytes (per_vertex only).
     let records = vertices * (cfg.vertex_bytes() / 16) as u32;

@@ -9,9 +9,10 @@ use crate::cpu;
 use crate::error::Error;
 use crate::gpu::Gpu;
 use crate::kind::{Ends, KindName};
+use crate::layout::Vertex;
 use crate::random::Rng;
 use crate::scene::{Coords, Curve, CurveSpec};
-use crate::vertex::{Options, Tessellation, Vertex};
+use crate::vertex::{Options, Tessellation};
 use std::time::{Duration, Instant};
 
 mod cpu_paths;

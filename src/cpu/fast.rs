@@ -9,10 +9,10 @@
 
 use super::Tessellation;
 use crate::kind::{control_array_into, Kind};
+use crate::layout::Vertex;
 use crate::lower::direct;
 use crate::lower::{self, Plan};
 use crate::scene::{Curve, Sampling};
-use crate::vertex::Vertex;
 use glam::Vec4;
 
 /// `a_k = Σ_j B[k][j]·G_j` of segment `seg` in f32 (as the shader forms them) from the control

@@ -7,9 +7,10 @@
 //! tables; `fast`: the SIMD path of direct curves; `stream`: chunks of a large output on
 //! every thread, in order.
 
+use crate::layout::Vertex;
 use crate::lower::{Form, Plan, Samples};
 use crate::scene::{Curve, Spacing};
-use crate::vertex::{Options, Tessellation, Vertex};
+use crate::vertex::{Options, Tessellation};
 
 mod fast;
 mod reference;

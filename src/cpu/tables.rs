@@ -3,9 +3,10 @@
 //! shader's 16).
 
 use super::reference::Evaluator;
+use crate::layout::{Extra, Vertex};
 use crate::lower::{Plan, Samples};
 use crate::scene::Spacing;
-use crate::vertex::{Extra, Options, Tessellation, Vertex};
+use crate::vertex::{Options, Tessellation};
 use std::ops::Range;
 
 /// Writes one vertex (and its derivatives) of segment `seg` at `u`.

@@ -4,7 +4,7 @@
 use super::tessellate::{Pipelines, Tessellator, Variant, SCAN_BLOCK};
 use crate::batch::{Batch, LENGTH_PIECES};
 use crate::error::Error;
-use crate::vertex::{Extra, Vertex};
+use crate::layout::{Extra, Vertex};
 use std::ops::Range;
 
 /// `origin − camera` per curve, rounded to f32 after the subtraction in f64: small wherever the

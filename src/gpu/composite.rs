@@ -5,10 +5,14 @@
 
 use super::buffer_with;
 use crate::error::Error;
+use crate::layout::StripTarget;
 use crate::picture::Picture;
 
 /// WGSL source of the composite stage.
-pub const SHADER: &str = include_str!("../../shaders/composite.wgsl");
+pub const SHADER: &str = concat!(
+    include_str!("../../shaders/prelude.wgsl"),
+    include_str!("../../shaders/composite.wgsl")
+);
 
 /// The composite pipeline for one colour format, sample count and depth format.
 ///
@@ -33,14 +37,6 @@ pub struct GpuStrips {
     bind_group: wgpu::BindGroup,
     count: u32,
     _buffers: [wgpu::Buffer; 4],
-}
-
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct TargetUniform {
-    size: [f32; 2],
-    linear: u32,
-    _pad: u32,
 }
 
 impl StripRenderer {
@@ -140,7 +136,7 @@ impl StripRenderer {
             bytemuck::cast_slice(&picture.colors),
             storage,
         )?;
-        let target = TargetUniform {
+        let target = StripTarget {
             size: [picture.width as f32, picture.height as f32],
             linear: u32::from(self.linear),
             _pad: 0,

@@ -2,16 +2,16 @@
 //! ([`LineRenderer`]) and blocking helpers built on them.
 
 mod buffers;
-mod camera;
 mod composite;
+mod frame;
 mod readback;
 mod render;
 mod stroke;
 mod tessellate;
 
 pub use buffers::{placements, GpuBatch};
-pub use camera::{camera_origin, scene_frame, view_transform, FrameUniform, ViewUniform};
 pub use composite::{GpuStrips, StripRenderer};
+pub use frame::{camera_origin, scene_frame, view_transform};
 pub(crate) use render::unpremultiply;
 pub use render::{
     far_to_near, markers, speed_ranges, style_records, LineRenderer, COLOR_FORMAT, DEPTH_FORMAT,

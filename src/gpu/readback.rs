@@ -6,8 +6,9 @@ use super::tessellate::WORKGROUP_SIZE;
 use super::{Gpu, GpuBatch};
 use crate::batch::Batch;
 use crate::error::Error;
+use crate::layout::Extra;
 use crate::scene::Curve;
-use crate::vertex::{Extra, Options, Rows, Tessellation};
+use crate::vertex::{Options, Rows, Tessellation};
 
 /// Appends `src` to `dst`: one copy, on every thread when it is large (one core does not reach
 /// the memory's bandwidth), into `dst`'s spare capacity (nothing is zeroed first).

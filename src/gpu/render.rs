@@ -1,11 +1,11 @@
 //! The hairline renderer (every curve one 1-px line strip, straight from the compute output) and
 //! the blocking offscreen render of a scene with strokes and markers, and its readback.
 
-use super::camera::ViewUniform;
 use super::stroke::StrokeRenderer;
 use super::{Gpu, GpuBatch};
 use crate::cpu;
 use crate::error::Error;
+use crate::layout::LineView;
 use crate::layout::{Marker, StyleRecord};
 use crate::scene::Curve;
 use crate::style::{speed_extent, Paint};
@@ -14,7 +14,10 @@ use crate::view::ValidScene;
 use glam::DVec3;
 
 /// WGSL source of the line stage.
-pub const SHADER: &str = include_str!("../../shaders/lines.wgsl");
+pub const SHADER: &str = concat!(
+    include_str!("../../shaders/prelude.wgsl"),
+    include_str!("../../shaders/lines.wgsl")
+);
 /// Format of offscreen images: PNG bytes equal the colours given in the scene.
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
@@ -129,7 +132,7 @@ impl LineRenderer {
     pub fn view_bind_group(
         &self,
         device: &wgpu::Device,
-        view: &ViewUniform,
+        view: &LineView,
     ) -> Result<wgpu::BindGroup, Error> {
         let buffer = super::buffer_with(
             device,

@@ -6,14 +6,17 @@
 //! segment owns a pixel), so adapters need `DownlevelFlags::VERTEX_STORAGE | FRAGMENT_STORAGE`
 //! (every Vulkan, Metal and DX12 adapter, and GL 4.3+; not WebGL2).
 
-use super::camera::FrameUniform;
 use super::{buffer_with, GpuBatch};
 use crate::error::Error;
+use crate::layout::FrameUniform;
 use crate::layout::{Marker, StyleRecord};
 use crate::style::{Paint, Style};
 
 /// WGSL source of the stroke and marker stages.
-pub const SHADER: &str = include_str!("../../shaders/stroke.wgsl");
+pub const SHADER: &str = concat!(
+    include_str!("../../shaders/prelude.wgsl"),
+    include_str!("../../shaders/stroke.wgsl")
+);
 
 /// Paint code of colour by speed in [`StyleRecord::flags`] (`PAINT_SPEED` in WGSL).
 const PAINT_SPEED: u32 = 2;
@@ -108,7 +111,8 @@ pub struct Markers {
 /// # fn demo(gpu: &splinetess::Gpu, batch: &splinetess::gpu::GpuBatch,
 /// #         records: &[splinetess::layout::StyleRecord], pass: &mut wgpu::RenderPass<'_>)
 /// #         -> Result<(), splinetess::Error> {
-/// use splinetess::gpu::{FrameUniform, StrokeRenderer};
+/// use splinetess::gpu::StrokeRenderer;
+/// use splinetess::layout::FrameUniform;
 /// let renderer = StrokeRenderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm, 1, None)?;
 /// let frame = renderer.frame(&gpu.device, &FrameUniform::orthographic([0.0; 2], [1.0; 2], [512, 512], true))?;
 /// let strokes = renderer.strokes(&gpu.device, batch, records)?;

@@ -6,7 +6,10 @@ use crate::batch::Batch;
 use crate::error::Error;
 
 /// WGSL source of the compute stage.
-pub const SHADER: &str = include_str!("../../shaders/tessellate.wgsl");
+pub const SHADER: &str = concat!(
+    include_str!("../../shaders/prelude.wgsl"),
+    include_str!("../../shaders/tessellate.wgsl")
+);
 /// Invocations per workgroup (`WORKGROUP` in the shader).
 pub const WORKGROUP_SIZE: u32 = 64;
 /// Segments per block of the prefix scan (`SCAN_BLOCK` in the shader).

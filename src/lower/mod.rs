@@ -25,9 +25,10 @@ pub use solve::natural_velocities;
 
 use crate::error::SceneError;
 use crate::kind::Kind;
+use crate::layout::{Extra, Vertex};
 use crate::parallel::run_jobs;
 use crate::scene::{Curve, Sampling, Spacing};
-use crate::vertex::{Extra, Options, Vertex};
+use crate::vertex::Options;
 
 /// Pieces of the per-segment arc-length table (`PIECES` in WGSL), on both backends.
 pub const LENGTH_PIECES: u32 = 16;

@@ -3,23 +3,7 @@
 //! order, over the background: on the CPU here ([`Picture::composite`]), or by the GPU
 //! (`gpu::composite`, from the same strips).
 
-/// A run of pixels in one row with their coverage (`Strip` in `shaders/composite.wgsl`, 20 bytes).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct Strip {
-    /// First pixel.
-    pub x: u32,
-    /// Row.
-    pub y: u32,
-    /// Pixels.
-    pub len: u32,
-    /// Solid: the first coverage byte in [`Picture::alphas`]; varying paint (`color == 0`):
-    /// the first premultiplied colour in [`Picture::colors`].
-    pub offset: u32,
-    /// The paint, premultiplied RGBA8 (`r` in the low byte), to scale by each pixel's
-    /// coverage; 0 where every pixel has its own colour in [`Picture::colors`].
-    pub color: u32,
-}
+use crate::layout::Strip;
 
 /// A scene as strips in painter's order.
 #[derive(Debug, Clone, Default)]

@@ -19,7 +19,7 @@ mod schedule;
 mod shapes;
 
 pub use colors::curve_colors;
-pub use composite::{over, premultiplied, Picture, Strip};
+pub use composite::{over, premultiplied, Picture};
 pub use markers::{markers, Marker};
 pub use order::{drawn_curves, far_to_near, with_control_polygons};
 

@@ -3,9 +3,10 @@
 //! a run of shapes leaves ([`Part`]).
 
 use super::colors::{curve_colors, paint_along};
-use super::composite::{mul255, pack, premultiplied, Strip};
+use super::composite::{mul255, pack, premultiplied};
 use crate::camera::Projection;
 use crate::kind::Ends;
+use crate::layout::Strip;
 use crate::raster::coverage::lerp_at;
 use crate::raster::{
     self, arc_lengths, outline_reach, Along, Edge, FillRule, Polyline, Rasterizer, Run, StrokeStyle,

@@ -1,46 +1,21 @@
-//! From scene to clip space: the orthographic 2D view, the camera's frame uniform,
-//! and the floating origin everything is drawn relative to.
+//! From scene to clip space for the GPU: the scene's projection as the frame uniform of the
+//! stroke pass, the line renderer's 2D view, and the floating origin everything is drawn
+//! relative to.
 
 use crate::camera::view_to_clip;
+use crate::layout::{FrameUniform, LineView};
 use crate::srgb::srgb_to_linear;
 use crate::style::Colormap;
 use crate::view::ValidScene;
-use bytemuck::{Pod, Zeroable};
 use glam::{DVec3, Mat4};
 
-/// The orthographic view, `clip.xy = position.xy · scale + offset` (`View` in WGSL).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct ViewUniform {
-    /// Scale per axis.
-    pub scale: [f32; 2],
-    /// Offset per axis.
-    pub offset: [f32; 2],
-}
-
 /// Maps the rectangle `[min, max]` onto clip space `[−1, 1]²` (y up; [`view_to_clip`]).
-pub fn view_transform(min: [f64; 2], max: [f64; 2]) -> ViewUniform {
+pub fn view_transform(min: [f64; 2], max: [f64; 2]) -> LineView {
     let (scale, offset) = view_to_clip(min, max);
-    ViewUniform {
+    LineView {
         scale: scale.map(|s| s as f32),
         offset: offset.map(|o| o as f32),
     }
-}
-
-/// Per-frame uniform (`Frame` in WGSL, 656 bytes): the camera and the image size.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct FrameUniform {
-    /// Scene to clip space, column-major (`P·V`, or the orthographic view).
-    pub view_proj: [[f32; 4]; 4],
-    /// Image size in pixels.
-    pub viewport: [f32; 2],
-    /// 1: analytic coverage; 0: hard edges.
-    pub antialias: u32,
-    /// Padding.
-    pub _pad: u32,
-    /// The colour maps' stops.
-    pub maps: [[f32; 4]; 36],
 }
 
 impl FrameUniform {
