@@ -91,6 +91,60 @@ pub struct GpuBatch {
 }
 
 impl Tessellator {
+    /// Records the compute pass that fills `batch.vertices` (and `batch.extras`): the arc-length
+    /// passes first when the batch needs them.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, batch: &GpuBatch) {
+        self.encode_timed(encoder, batch, None);
+    }
+
+    /// As [`Tessellator::encode`], writing timestamps `index` and `index + 1` of `queries` at
+    /// the beginning and end of the compute pass.
+    pub fn encode_timed(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        batch: &GpuBatch,
+        queries: Option<(&wgpu::QuerySet, u32)>,
+    ) {
+        if batch.segment_count == 0 {
+            return;
+        }
+        let timestamp_writes = queries.map(|(query_set, i)| wgpu::ComputePassTimestampWrites {
+            query_set,
+            beginning_of_pass_write_index: Some(i),
+            end_of_pass_write_index: Some(i + 1),
+        });
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("tessellate"),
+            timestamp_writes,
+        });
+        pass.set_bind_group(0, &batch.bind_group, &[]);
+        let (sx, sy) = self.grid(batch.segment_count);
+        let p = &batch.pipelines;
+        let blocks = batch.segment_count.div_ceil(SCAN_BLOCK);
+        let bx = blocks.min(self.max_groups).max(1);
+        let by = blocks.div_ceil(bx);
+        if let (true, Some([measure, accumulate, carries])) = (batch.needs_lengths, &p.lengths) {
+            pass.set_pipeline(measure);
+            pass.dispatch_workgroups(sx, sy, 1);
+            pass.set_pipeline(accumulate);
+            pass.dispatch_workgroups(bx, by, 1);
+            pass.set_pipeline(carries);
+            pass.dispatch_workgroups(1, 1, 1);
+        }
+        if let (Some(_), Some([count, reduce, blocks_pass, apply])) = (&batch.offsets, &p.scan) {
+            pass.set_pipeline(count);
+            pass.dispatch_workgroups(sx, sy, 1);
+            pass.set_pipeline(reduce);
+            pass.dispatch_workgroups(bx, by, 1);
+            pass.set_pipeline(blocks_pass);
+            pass.dispatch_workgroups(1, 1, 1);
+            pass.set_pipeline(apply);
+            pass.dispatch_workgroups(bx, by, 1);
+        }
+        pass.set_pipeline(&p.tessellate);
+        pass.dispatch_workgroups(sx, sy, 1);
+    }
+
     /// Creates the batch's buffers and uploads its curves (compiling the pipelines of its
     /// [`Variant`] when no earlier batch needed them).
     pub fn upload(&self, device: &wgpu::Device, batch: &Batch) -> Result<GpuBatch, Error> {
@@ -113,7 +167,7 @@ impl Tessellator {
         }
         let pipelines = self.pipelines(device, variant);
         let init = |label: &str, contents: &[u8], usage: wgpu::BufferUsages| {
-            super::buffer_with(device, label, contents, usage)
+            super::resources::buffer_with(device, label, contents, usage)
         };
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
         let params = init(
@@ -135,7 +189,7 @@ impl Tessellator {
             wgpu::BufferUsages::empty()
         };
         let output = |label: &str, bytes: u64, usage: wgpu::BufferUsages| {
-            super::new_buffer(
+            super::resources::new_buffer(
                 device,
                 &wgpu::BufferDescriptor {
                     label: Some(label),

@@ -3,7 +3,7 @@
 //! depth: the picture resolves what lies in front on the CPU, and the strips go over what the
 //! pass already holds.
 
-use super::buffer_with;
+use super::resources::buffer_with;
 use crate::error::Error;
 use crate::layout::StripTarget;
 use crate::picture::Picture;
@@ -68,7 +68,7 @@ impl StripRenderer {
                 storage(0),
                 storage(1),
                 storage(2),
-                super::uniform_entry(3, wgpu::ShaderStages::VERTEX_FRAGMENT),
+                super::resources::uniform_entry(3, wgpu::ShaderStages::VERTEX_FRAGMENT),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -2,8 +2,9 @@
 //! uploaded, computed and read back (whole, into a caller's buffers, or batch by batch to a
 //! writer where the vertices lie).
 
+use super::buffers::GpuBatch;
+use super::device::Gpu;
 use super::tessellate::WORKGROUP_SIZE;
-use super::{Gpu, GpuBatch};
 use crate::batch::Batch;
 use crate::error::Error;
 use crate::layout::Extra;

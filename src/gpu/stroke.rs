@@ -6,7 +6,8 @@
 //! segment owns a pixel), so adapters need `DownlevelFlags::VERTEX_STORAGE | FRAGMENT_STORAGE`
 //! (every Vulkan, Metal and DX12 adapter, and GL 4.3+; not WebGL2).
 
-use super::{buffer_with, GpuBatch};
+use super::buffers::GpuBatch;
+use super::resources::buffer_with;
 use crate::error::Error;
 use crate::layout::FrameUniform;
 use crate::layout::{Marker, StyleRecord};
@@ -183,7 +184,7 @@ impl StrokeRenderer {
     /// batches fit in one binding. The strokes need 4 storage buffers in the vertex stage, 1 in
     /// the fragment stage and 8 inter-stage locations.
     pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
-        super::binding_limits(adapter)
+        super::resources::binding_limits(adapter)
     }
 
     /// Downlevel capabilities the adapter must have (`adapter.get_downlevel_capabilities()`):
@@ -201,7 +202,7 @@ impl StrokeRenderer {
     /// The limits of `device` below what the stroke pipelines need, as a typed error.
     fn check_device(device: &wgpu::Device) -> Result<(), Error> {
         let have = device.limits();
-        super::check_limits(
+        super::resources::check_limits(
             &[
                 (
                     "max_storage_buffers_per_shader_stage",
@@ -247,7 +248,7 @@ impl StrokeRenderer {
         depth_format: Option<wgpu::TextureFormat>,
     ) -> Result<StrokeRenderer, Error> {
         StrokeRenderer::check_device(device)?;
-        super::checked(device, || {
+        super::resources::checked(device, || {
             StrokeRenderer::build(device, format, sample_count, depth_format)
         })
     }
@@ -263,7 +264,7 @@ impl StrokeRenderer {
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
         });
         let frame_layout =
-            super::uniform_layout(device, "frame", wgpu::ShaderStages::VERTEX_FRAGMENT);
+            super::resources::uniform_layout(device, "frame", wgpu::ShaderStages::VERTEX_FRAGMENT);
         let batch_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("strokes"),
             // The fragment stage reads vertices to decide which segment owns a pixel.
@@ -384,7 +385,7 @@ impl StrokeRenderer {
             &marker_buffers,
             false,
         );
-        let no_extras = super::new_buffer(
+        let no_extras = super::resources::new_buffer(
             device,
             &wgpu::BufferDescriptor {
                 label: Some("no extras"),

@@ -1,7 +1,6 @@
 //! The compute pass: one invocation per segment evaluates `[1 u u² u³]·B·G` into the vertex
 //! buffer.
 
-use super::GpuBatch;
 use crate::batch::Batch;
 use crate::error::Error;
 
@@ -117,7 +116,7 @@ impl Tessellator {
     /// 256 invocations per workgroup) with the adapter's own storage-binding and buffer sizes, so
     /// that large batches fit in one binding.
     pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
-        super::binding_limits(adapter)
+        super::resources::binding_limits(adapter)
     }
 
     /// Downlevel capabilities the adapter must have: compute shaders.
@@ -128,7 +127,7 @@ impl Tessellator {
     /// The limits of `device` below what the compute passes need, as a typed error.
     fn check_device(device: &wgpu::Device) -> Result<(), Error> {
         let have = device.limits();
-        super::check_limits(
+        super::resources::check_limits(
             &[
                 (
                     "max_storage_buffers_per_shader_stage",
@@ -160,7 +159,7 @@ impl Tessellator {
     /// [`Error::DeviceLacks`] naming the limit.
     pub fn new(device: &wgpu::Device) -> Result<Tessellator, Error> {
         Tessellator::check_device(device)?;
-        super::checked(device, || Tessellator::build(device))
+        super::resources::checked(device, || Tessellator::build(device))
     }
 
     fn build(device: &wgpu::Device) -> Tessellator {
@@ -171,7 +170,7 @@ impl Tessellator {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("tessellate"),
             entries: &[
-                super::uniform_entry(0, wgpu::ShaderStages::COMPUTE),
+                super::resources::uniform_entry(0, wgpu::ShaderStages::COMPUTE),
                 storage_entry(1, true),
                 storage_entry(2, true),
                 storage_entry(3, true),
@@ -202,7 +201,7 @@ impl Tessellator {
         device: &wgpu::Device,
         variant: Variant,
     ) -> std::sync::Arc<Pipelines> {
-        let made = super::cached(&self.variants, variant, || {
+        let made = super::resources::cached(&self.variants, variant, || {
             let constants = [
                 ("CURVE_FLAGS", variant.curve_flags as f64),
                 ("BATCH_FLAGS", variant.batch_flags as f64),
@@ -258,59 +257,5 @@ impl Tessellator {
         let groups = items.div_ceil(WORKGROUP_SIZE);
         let x = groups.min(self.max_groups).max(1);
         (x, groups.div_ceil(x))
-    }
-
-    /// Records the compute pass that fills `batch.vertices` (and `batch.extras`): the arc-length
-    /// passes first when the batch needs them.
-    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, batch: &GpuBatch) {
-        self.encode_timed(encoder, batch, None);
-    }
-
-    /// As [`Tessellator::encode`], writing timestamps `index` and `index + 1` of `queries` at
-    /// the beginning and end of the compute pass.
-    pub fn encode_timed(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        batch: &GpuBatch,
-        queries: Option<(&wgpu::QuerySet, u32)>,
-    ) {
-        if batch.segment_count == 0 {
-            return;
-        }
-        let timestamp_writes = queries.map(|(query_set, i)| wgpu::ComputePassTimestampWrites {
-            query_set,
-            beginning_of_pass_write_index: Some(i),
-            end_of_pass_write_index: Some(i + 1),
-        });
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("tessellate"),
-            timestamp_writes,
-        });
-        pass.set_bind_group(0, &batch.bind_group, &[]);
-        let (sx, sy) = self.grid(batch.segment_count);
-        let p = &batch.pipelines;
-        let blocks = batch.segment_count.div_ceil(SCAN_BLOCK);
-        let bx = blocks.min(self.max_groups).max(1);
-        let by = blocks.div_ceil(bx);
-        if let (true, Some([measure, accumulate, carries])) = (batch.needs_lengths, &p.lengths) {
-            pass.set_pipeline(measure);
-            pass.dispatch_workgroups(sx, sy, 1);
-            pass.set_pipeline(accumulate);
-            pass.dispatch_workgroups(bx, by, 1);
-            pass.set_pipeline(carries);
-            pass.dispatch_workgroups(1, 1, 1);
-        }
-        if let (Some(_), Some([count, reduce, blocks_pass, apply])) = (&batch.offsets, &p.scan) {
-            pass.set_pipeline(count);
-            pass.dispatch_workgroups(sx, sy, 1);
-            pass.set_pipeline(reduce);
-            pass.dispatch_workgroups(bx, by, 1);
-            pass.set_pipeline(blocks_pass);
-            pass.dispatch_workgroups(1, 1, 1);
-            pass.set_pipeline(apply);
-            pass.dispatch_workgroups(bx, by, 1);
-        }
-        pass.set_pipeline(&p.tessellate);
-        pass.dispatch_workgroups(sx, sy, 1);
     }
 }
