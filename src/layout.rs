@@ -286,7 +286,7 @@ pub struct EvalSegment {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct Query {
-    /// Index of the curve in the [`GpuMotions`](crate::anim::crowd::GpuMotions)' curves.
+    /// Index of the curve in the [`GpuMotions`](crate::anim::GpuMotions)' curves.
     pub curve: u32,
     /// Time (the mover's rule; see [`crate::anim`]).
     pub t: f32,

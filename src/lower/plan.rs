@@ -58,7 +58,8 @@ pub enum Form {
 pub const RATIONAL_STRIDE: usize = 5;
 
 /// Control values the GPU holds for `plan`: its control array, or for a Lagrange curve each
-/// span's Chebyshev coefficients and those of its derivative ([`lagrange_chebyshev`]).
+/// span's Chebyshev coefficients and those of its derivative
+/// ([`lagrange_chebyshev`](super::lagrange_chebyshev)).
 pub fn gpu_control_len(plan: &Plan) -> usize {
     match plan.form {
         Form::Lagrange { .. } => plan.segments * (2 * plan.control.len() - 1),
