@@ -32,12 +32,12 @@ use markers::marker_shapes;
 use schedule::Budget;
 use shapes::{curve_shapes, fill_shapes, Shape};
 
-/// Most bytes a picture's strips and coverage may take (20 a strip, 1 a pixel of solid coverage,
-/// 4 a pixel of colour and 4 of depth): 1 GiB. The picture holds every shape's coverage until it is composited, so its size is the pixels the curves
-/// cover counted with their overlaps (10⁵ strokes 50 px wide and 500 px long over one image
-/// are 3 GB); a scene that reaches the budget is refused ([`SceneError::PictureTooLarge`])
-/// with an estimate of the whole, before memory grows further. Below 4 GiB, so that the
-/// strips' `u32` offsets hold.
+/// Most bytes a picture's strips and coverage may take (20 a strip, 1 a pixel of solid coverage, 4
+/// a pixel of colour and 4 of depth): 1 GiB. The picture holds every shape's coverage until it is
+/// composited, so its size is the pixels the curves cover counted with their overlaps (10⁵ strokes
+/// 50 px wide and 500 px long over one image are 3 GB); a scene that reaches the budget is refused
+/// ([`SceneError::PictureTooLarge`]) with an estimate of the whole, before memory grows further.
+/// Below 4 GiB, so that the strips' `u32` offsets hold.
 ///
 /// [`SceneError::PictureTooLarge`]: crate::error::SceneError::PictureTooLarge
 pub const MAX_PICTURE_BYTES: u64 = 1 << 30;
