@@ -5,7 +5,9 @@
 //! `tests/it/gpu/engine_example.rs` runs the same code. It names no wgpu version of its own:
 //! `splinetess::wgpu`.
 
-use splinetess::gpu::{speed_ranges, style_records, FrameUniform, StrokeRenderer, Tessellator};
+use splinetess::gpu::{speed_ranges, style_records, StrokeRenderer, Tessellator};
+
+use splinetess::layout::FrameUniform;
 use splinetess::style::Paint;
 use splinetess::wgpu;
 use splinetess::{Batch, Curve, Ends, KindName};

@@ -3,12 +3,16 @@
 #![deny(missing_docs)]
 
 // The rooms in the order the data flows; each imports only rooms above it in this list.
+pub mod camera;
+pub mod display;
 pub mod error;
 pub mod kind;
+pub mod layout;
 pub mod nurbs;
 pub mod origin;
 pub mod parallel;
 pub mod raster;
+pub mod srgb;
 pub mod style;
 pub mod text;
 pub mod vertex;
@@ -20,7 +24,6 @@ pub mod import;
 pub mod batch;
 pub mod cpu;
 pub mod lower;
-pub mod plan;
 
 pub mod picture;
 pub mod random;
@@ -39,13 +42,14 @@ pub mod plot;
 
 pub use batch::Batch;
 pub use error::{Error, ImportError, SceneError};
-/// The glam this crate is built on (0.30): `Mat4` for [`gpu::FrameUniform::new`], `DVec3` for
+/// The glam this crate is built on (0.30): `Mat4` for [`layout::FrameUniform::new`], `DVec3` for
 /// [`Curve`] points.
 pub use glam;
 pub use gpu::Gpu;
 pub use kind::{Ends, Kind, KindName};
+pub use layout::Vertex;
 pub use scene::{Curve, Scene};
-pub use vertex::{Tessellation, Vertex};
+pub use vertex::Tessellation;
 pub use view::ValidScene;
 /// The wgpu this crate is built on (exactly 30.0.2): engines name `splinetess::wgpu` so that their
 /// device, textures and passes are the types the renderers take.

@@ -5,10 +5,11 @@
 //! take ([`crate::text`]), so it happens here, above the evaluators: [`Scene::validate`] is
 //! [`Scene::to_model`] followed by [`frame`].
 
+use crate::camera::{Camera, Projection};
 use crate::error::SceneError;
 use crate::kind::KindName;
 use crate::scene::*;
-use crate::style::{Camera, Cap, Join, Markers};
+use crate::style::{Cap, Join, Markers};
 use glam::DVec3;
 
 /// A validated scene, framed: the view fitted and tolerances in scene units.
@@ -36,6 +37,19 @@ pub struct ValidScene {
     pub title: Option<String>,
     /// Each curve's legend label, if any (same order as `curves`).
     pub labels: Vec<Option<String>>,
+}
+
+impl ValidScene {
+    /// Where this scene's points land in its image: [`Projection::new`] with its camera (around
+    /// the [`bounding_sphere`] of its curves) or its view.
+    pub fn projection(&self) -> Projection {
+        Projection::new(
+            self.camera.as_ref(),
+            self.view,
+            [self.width, self.height],
+            || bounding_sphere(&self.curves),
+        )
+    }
 }
 
 impl Scene {
@@ -252,7 +266,7 @@ fn curve_bounds(c: &Curve) -> (DVec3, DVec3) {
     if c.points.is_empty() {
         return EMPTY_BOX;
     }
-    let plan = crate::plan::Plan::new(c);
+    let plan = crate::lower::Plan::new(c);
     let threads = crate::parallel::threads();
     let runs = crate::parallel::runs(plan.segments, threads, BOUNDS_RUN);
     let boxes = crate::parallel::run_jobs(runs, |r| segment_bounds(&plan, r));
@@ -262,8 +276,8 @@ fn curve_bounds(c: &Curve) -> (DVec3, DVec3) {
 }
 
 /// The bounding box of segments `range` of `plan`, relative to its origin.
-fn segment_bounds(plan: &crate::plan::Plan, range: std::ops::Range<usize>) -> (DVec3, DVec3) {
-    use crate::plan::{coefficients, Form};
+fn segment_bounds(plan: &crate::lower::Plan, range: std::ops::Range<usize>) -> (DVec3, DVec3) {
+    use crate::lower::{coefficients, Form};
     let (mut lo, mut hi) = EMPTY_BOX;
     match &plan.form {
         Form::Cubic { basis, stride } => {

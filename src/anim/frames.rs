@@ -4,15 +4,19 @@
 //! readback of frame k overlaps the rendering of frame k + 1.
 
 use super::Motion;
+use crate::camera::Projection;
 use crate::error::Error;
 use crate::gpu::{Gpu, COLOR_FORMAT};
+use crate::layout::{Item, MoverView};
 use crate::scene::{Mover, MoverShape};
 use crate::view::ValidScene;
-use bytemuck::{Pod, Zeroable};
-use glam::{DMat4, DVec2, DVec3, DVec4};
+use glam::{DVec2, DVec3};
 
 /// WGSL source of the mover stage.
-pub const SHADER: &str = include_str!("../../shaders/mover.wgsl");
+pub const SHADER: &str = concat!(
+    include_str!("../../shaders/prelude.wgsl"),
+    include_str!("../../shaders/mover.wgsl")
+);
 
 /// Pieces of a trail (butt-ended bands fading from transparent to [`TRAIL_ALPHA`]).
 pub const TRAIL_PIECES: usize = 48;
@@ -21,28 +25,11 @@ pub const TRAIL_ALPHA: f32 = 0.8;
 /// Opacity of a ghost (the mover at a key time).
 pub const GHOST_ALPHA: f32 = 0.35;
 
-/// One shape of a frame, in pixels (y down): `Item` in WGSL.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct Item {
-    /// Dot: centre. Arrow: centroid and unit direction. Band: from and to.
-    pub ab: [f32; 4],
-    /// Straight RGBA (sRGB values).
-    pub color: [f32; 4],
-    /// Size in pixels (diameter, length, band width), shape (0 dot, 1 arrow, 2 band), opacity
-    /// at `a` and at `b`.
-    pub shape: [f32; 4],
-    /// Bands: the unit normals of the lines through `a` and `b` that end the band (the
-    /// bisectors of the joints with its neighbours, so that a trail's bands tile it).
-    pub ends: [f32; 4],
-}
-
 /// The movers of a scene with their curves' motions and the scene's projection to pixels.
 pub struct Movers {
     movers: Vec<Mover>,
     motions: Vec<Motion>,
-    view_proj: DMat4,
-    size: DVec2,
+    projection: Projection,
 }
 
 impl Movers {
@@ -53,27 +40,10 @@ impl Movers {
             .iter()
             .map(|m| Motion::new(&scene.curves[m.curve]))
             .collect();
-        let view_proj = match &scene.camera {
-            Some(cam) => {
-                let (centre, radius) = crate::view::bounding_sphere(&scene.curves);
-                cam.view_projection(scene.width as f64 / scene.height as f64, centre, radius)
-            }
-            None => {
-                let (min, max) = scene.view;
-                let s = DVec2::new(2.0 / (max[0] - min[0]), 2.0 / (max[1] - min[1]));
-                DMat4::from_cols(
-                    DVec4::new(s.x, 0.0, 0.0, 0.0),
-                    DVec4::new(0.0, s.y, 0.0, 0.0),
-                    DVec4::ZERO,
-                    DVec4::new(-1.0 - min[0] * s.x, -1.0 - min[1] * s.y, 0.0, 1.0),
-                )
-            }
-        };
         Movers {
             movers: scene.movers.clone(),
             motions,
-            view_proj,
-            size: DVec2::new(scene.width as f64, scene.height as f64),
+            projection: scene.projection(),
         }
     }
 
@@ -94,15 +64,7 @@ impl Movers {
     /// Where `p` lands in the image, in pixels (y down; pixel centres at `i + ½`); `None`
     /// behind the camera.
     pub fn pixel(&self, p: DVec3) -> Option<DVec2> {
-        let c = self.view_proj * p.extend(1.0);
-        if c.w <= 0.0 {
-            return None;
-        }
-        let ndc = c.truncate() / c.w;
-        Some(DVec2::new(
-            (ndc.x + 1.0) * 0.5 * self.size.x,
-            (1.0 - ndc.y) * 0.5 * self.size.y,
-        ))
+        self.projection.pixel(p).map(|(q, _)| DVec2::from(q))
     }
 
     /// Most items of one frame.
@@ -202,15 +164,6 @@ fn item_count(m: &Mover, motion: &Motion) -> usize {
     let ghosts = if m.ghosts { motion.keys().len() } else { 0 };
     let trail = if m.trail > 0.0 { TRAIL_PIECES } else { 0 };
     1 + ghosts + trail
-}
-
-/// `View` in WGSL.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-struct ViewUniform {
-    viewport: [f32; 2],
-    antialias: u32,
-    _pad: u32,
 }
 
 /// One frame in flight: its target, staging buffer and items.
@@ -388,7 +341,7 @@ fn pipeline(
     scene: &ValidScene,
 ) -> Result<(wgpu::RenderPipeline, wgpu::BindGroup), Error> {
     let device = &gpu.device;
-    let uniform = ViewUniform {
+    let uniform = MoverView {
         viewport: [scene.width as f32, scene.height as f32],
         antialias: scene.antialias as u32,
         _pad: 0,

@@ -9,9 +9,10 @@ use crate::cpu;
 use crate::error::Error;
 use crate::gpu::Gpu;
 use crate::kind::{Ends, KindName};
+use crate::layout::Vertex;
 use crate::random::Rng;
 use crate::scene::{Coords, Curve, CurveSpec};
-use crate::vertex::{Options, Tessellation, Vertex};
+use crate::vertex::{Options, Tessellation};
 use std::time::{Duration, Instant};
 
 mod cpu_paths;
@@ -369,7 +370,7 @@ pub fn measure_all(
 ) -> Result<Vec<Measurement>, Error> {
     let set = random_curves(cfg)?;
     let kernel = bench_gpu(gpu, &set, cfg)?;
-    let segments = crate::plan::segments(&set[0]);
+    let segments = crate::lower::segments(&set[0]);
     let mut rows = bench_gpu_floor(gpu, kernel.vertices as u32, segments as u32, cfg)?;
     rows.push(kernel);
     // The same batch through the unspecialised kernel: what specialisation gains, same run.

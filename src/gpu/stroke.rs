@@ -6,13 +6,62 @@
 //! segment owns a pixel), so adapters need `DownlevelFlags::VERTEX_STORAGE | FRAGMENT_STORAGE`
 //! (every Vulkan, Metal and DX12 adapter, and GL 4.3+; not WebGL2).
 
-use super::camera::FrameUniform;
-use super::{buffer_with, GpuBatch};
+use super::buffers::GpuBatch;
+use super::resources::buffer_with;
 use crate::error::Error;
-use crate::style::{Marker, StyleRecord};
+use crate::layout::FrameUniform;
+use crate::layout::{Marker, StyleRecord};
+use crate::style::{Paint, Style};
 
 /// WGSL source of the stroke and marker stages.
-pub const SHADER: &str = include_str!("../../shaders/stroke.wgsl");
+pub const SHADER: &str = concat!(
+    include_str!("../../shaders/prelude.wgsl"),
+    include_str!("../../shaders/stroke.wgsl")
+);
+
+/// Paint code of colour by speed in [`StyleRecord::flags`] (`PAINT_SPEED` in WGSL).
+const PAINT_SPEED: u32 = 2;
+/// Flag of a closed curve in [`StyleRecord::flags`] (`CLOSED` in WGSL).
+const CLOSED: u32 = 1 << 10;
+
+impl StyleRecord {
+    /// Whether the record colours by speed (and so reads the batch's derivatives).
+    pub fn paints_speed(&self) -> bool {
+        (self.flags >> 4) & 3 == PAINT_SPEED
+    }
+
+    /// The record of a curve drawn from `range` of its batch; `closed` for a curve with
+    /// `ends: closed` (its seam is then joined like every other joint).
+    pub fn new(
+        style: &Style,
+        color: [f32; 4],
+        range: &std::ops::Range<u32>,
+        speeds: [f64; 2],
+        closed: bool,
+    ) -> StyleRecord {
+        let (paint, map, color1, color0) = match style.paint {
+            Paint::Solid => (0, 0, color, color),
+            Paint::Gradient { from, to } => (1, 0, to, from),
+            Paint::Speed { map, .. } => (PAINT_SPEED, map.index(), color, color),
+        };
+        StyleRecord {
+            first: range.start,
+            count: range.end - range.start,
+            flags: style.join as u32
+                | (style.cap as u32) << 2
+                | paint << 4
+                | map << 6
+                | if closed { CLOSED } else { 0 },
+            width: style.width as f32,
+            miter_limit: style.miter_limit as f32,
+            speed_lo: speeds[0] as f32,
+            speed_hi: speeds[1] as f32,
+            _pad: 0.0,
+            color0,
+            color1,
+        }
+    }
+}
 
 /// A frame uniform on the GPU and its bind group.
 pub struct Frame {
@@ -61,9 +110,10 @@ pub struct Markers {
 ///
 /// ```no_run
 /// # fn demo(gpu: &splinetess::Gpu, batch: &splinetess::gpu::GpuBatch,
-/// #         records: &[splinetess::style::StyleRecord], pass: &mut wgpu::RenderPass<'_>)
+/// #         records: &[splinetess::layout::StyleRecord], pass: &mut wgpu::RenderPass<'_>)
 /// #         -> Result<(), splinetess::Error> {
-/// use splinetess::gpu::{FrameUniform, StrokeRenderer};
+/// use splinetess::gpu::StrokeRenderer;
+/// use splinetess::layout::FrameUniform;
 /// let renderer = StrokeRenderer::new(&gpu.device, wgpu::TextureFormat::Rgba8Unorm, 1, None)?;
 /// let frame = renderer.frame(&gpu.device, &FrameUniform::orthographic([0.0; 2], [1.0; 2], [512, 512], true))?;
 /// let strokes = renderer.strokes(&gpu.device, batch, records)?;
@@ -134,7 +184,7 @@ impl StrokeRenderer {
     /// batches fit in one binding. The strokes need 4 storage buffers in the vertex stage, 1 in
     /// the fragment stage and 8 inter-stage locations.
     pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
-        super::binding_limits(adapter)
+        super::resources::binding_limits(adapter)
     }
 
     /// Downlevel capabilities the adapter must have (`adapter.get_downlevel_capabilities()`):
@@ -152,7 +202,7 @@ impl StrokeRenderer {
     /// The limits of `device` below what the stroke pipelines need, as a typed error.
     fn check_device(device: &wgpu::Device) -> Result<(), Error> {
         let have = device.limits();
-        super::check_limits(
+        super::resources::check_limits(
             &[
                 (
                     "max_storage_buffers_per_shader_stage",
@@ -198,7 +248,7 @@ impl StrokeRenderer {
         depth_format: Option<wgpu::TextureFormat>,
     ) -> Result<StrokeRenderer, Error> {
         StrokeRenderer::check_device(device)?;
-        super::checked(device, || {
+        super::resources::checked(device, || {
             StrokeRenderer::build(device, format, sample_count, depth_format)
         })
     }
@@ -214,7 +264,7 @@ impl StrokeRenderer {
             source: wgpu::ShaderSource::Wgsl(SHADER.into()),
         });
         let frame_layout =
-            super::uniform_layout(device, "frame", wgpu::ShaderStages::VERTEX_FRAGMENT);
+            super::resources::uniform_layout(device, "frame", wgpu::ShaderStages::VERTEX_FRAGMENT);
         let batch_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("strokes"),
             // The fragment stage reads vertices to decide which segment owns a pixel.
@@ -335,7 +385,7 @@ impl StrokeRenderer {
             &marker_buffers,
             false,
         );
-        let no_extras = super::new_buffer(
+        let no_extras = super::resources::new_buffer(
             device,
             &wgpu::BufferDescriptor {
                 label: Some("no extras"),

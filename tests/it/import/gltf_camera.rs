@@ -12,8 +12,8 @@ use crate::common;
 use common::*;
 use glam::DVec3;
 use image::RgbaImage;
+use splinetess::camera::{Camera, CameraProjection};
 use splinetess::kind::KindName;
-use splinetess::style::{Camera, CameraProjection};
 use splinetess::Scene;
 use std::path::PathBuf;
 

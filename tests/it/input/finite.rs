@@ -303,13 +303,13 @@ fn scene() -> impl Strategy<Value = Scene> {
         prop::option::weighted(
             0.15,
             prop_oneof![
-                Just(splinetess::style::Camera::perspective(
+                Just(splinetess::camera::Camera::perspective(
                     [1e15, 0.0, 10.0],
                     [1e15, 0.0, 0.0],
                     [0.0, 1.0, 0.0],
                     45.0
                 )),
-                Just(splinetess::style::Camera::orthographic(
+                Just(splinetess::camera::Camera::orthographic(
                     [0.0, 0.0, 10.0],
                     [0.0, 0.0, 0.0],
                     [0.0, 1.0, 0.0],
@@ -347,7 +347,7 @@ proptest! {
         let total: usize = valid
             .curves
             .iter()
-            .map(|c| splinetess::plan::Plan::new(c).vertex_count)
+            .map(|c| splinetess::lower::Plan::new(c).vertex_count)
             .sum();
         prop_assume!(total < 100_000);
         assert_finite(&valid)?;

@@ -7,10 +7,11 @@ use crate::common;
 
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
+use splinetess::camera::Camera;
 use splinetess::cpu;
 use splinetess::kind::{Ends, KindName};
 use splinetess::scene::{ColorBy, ColorSpec, CurveSpec, Ease, SpacingName};
-use splinetess::style::{Camera, Cap, Join, Markers};
+use splinetess::style::{Cap, Join, Markers};
 use splinetess::vertex::Options;
 
 fn coordinate() -> impl Strategy<Value = f64> {
@@ -227,7 +228,7 @@ proptest! {
             }
             Ok(v) => v,
         };
-        let plans: Vec<_> = valid.curves.iter().map(splinetess::plan::Plan::new).collect();
+        let plans: Vec<_> = valid.curves.iter().map(splinetess::lower::Plan::new).collect();
         let total: usize = plans.iter().map(|p| p.vertex_count).sum();
         prop_assume!(total < 200_000);
         let options = Options { extras: true };

@@ -1,4 +1,4 @@
-//! Lowering a validated [`Curve`] to what an evaluator needs: a [`Form`] (basis matrix and window
+//! A curve's plan: a validated [`Curve`] lowered to what an evaluator needs: a [`Form`] (basis matrix and window
 //! stride, or Lagrange weights), a control array, per-segment timing and the sample positions.
 //! Both the compute shader and the CPU reference evaluate plans, so they agree by construction on
 //! everything but the arithmetic, which the agreement tests compare.
@@ -10,8 +10,14 @@
 //! rule, [`crate::kind::Kind::Knotted`], so such curves need no plan). NURBS curves become one
 //! cubic Bézier segment per knot span, rational ([`Form::Rational`]) when their weights differ.
 
-use crate::kind::{control_array, window_points, Basis, Ends, KindName, HERMITE};
-pub use crate::kind::{knot_segment, knot_spacings, MIN_CHORD};
+use super::lagrange::lagrange_weights;
+use super::sampling::{
+    arc_frames, coefficients, frames, rational_samples, wang_samples, weight_coefficients, Samples,
+};
+use super::solve::natural_velocities;
+use crate::kind::{
+    control_array, knot_segment, knot_spacings, window_points, Basis, Ends, KindName, HERMITE,
+};
 use crate::scene::{Curve, Sampling, Spacing};
 use glam::DVec3;
 
@@ -51,173 +57,9 @@ pub enum Form {
 /// the segment's (start, duration).
 pub const RATIONAL_STRIDE: usize = 5;
 
-/// Sample positions of one segment when they are not `k/S` (frame sampling). With arc-length
-/// spacing `u0` and `du` are fractions of the curve's time span instead (the planner shares the
-/// frames out among the segments).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SegmentSamples {
-    /// Index of the segment's first vertex within the curve.
-    pub first: u32,
-    /// Number of vertices on this segment.
-    pub count: u32,
-    /// `u` of the first vertex.
-    pub u0: f64,
-    /// Step of `u` between vertices.
-    pub du: f64,
-}
-
-/// Where a plan's vertices lie.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Samples {
-    /// `u = k/S` on every segment, `k = 0 … S−1`, plus `u = 1` on the last.
-    Uniform(u32),
-    /// Explicit per-segment sample positions (one vertex per frame of `frame_step`).
-    Frames(Vec<SegmentSamples>),
-    /// `u = k/n_i` with `n_i` from Wang's formula for this tolerance (scene units); the counts as
-    /// computed in f64 (the GPU computes its own in f32, which may differ by one).
-    Adaptive {
-        /// Tolerance in scene units.
-        tolerance: f64,
-        /// Samples of each segment.
-        counts: Vec<u32>,
-    },
-}
-
-/// Samples Wang's formula asks of a cubic segment with power coefficients `a` for distance
-/// `tol`: its Bézier points have second differences `a₂/3` and `a₂/3 + a₃`, so with
-/// `M = max(|a₂|/3, |a₂/3 + a₃|)`, `n = ⌈√(3·2/8 · M / tol)⌉ = ⌈√(0.75·M/tol)⌉`, clamped to
-/// `1 ..= MAX_SAMPLES`. Polylines through `u = k/n` then stay within `tol` of the curve.
-pub fn wang_samples(a: [DVec3; 4], tol: f64) -> u32 {
-    let m = (a[2] / 3.0).length().max((a[2] / 3.0 + a[3]).length());
-    let n = (0.75 * m / tol).sqrt().ceil();
-    if n.is_nan() {
-        return 1;
-    }
-    n.clamp(1.0, crate::scene::MAX_SAMPLES as f64) as u32
-}
-
-/// Samples a rational cubic segment asks for distance `tol`, with `a` the power coefficients
-/// of its numerator `N` and `w` those of its denominator.
-///
-/// The segment's Bézier points `(b_j, ω_j)` (homogeneous, `ω_j > 0`) give, with `c = b_0/ω_0`,
-/// `R = max_j |b_j/ω_j − c|` (the curve stays in the hull, so `|f − c| ≤ R`), `ω = min_j ω_j`
-/// (`w ≥ ω`) and the Bézier derivative bounds `|Ñ′| ≤ 3·max|Δ(b_j − ω_j c)|`,
-/// `|Ñ″| ≤ 6·max|Δ²(b_j − ω_j c)|`, `|w′| ≤ 3·max|Δω_j|`, `|w″| ≤ 6·max|Δ²ω_j|` (`Ñ` the
-/// numerator of `f − c`): by the quotient rule `|f′| ≤ D₁ = (|Ñ′| + |w′|R)/ω` and
-/// `|f″| ≤ D₂ = (|Ñ″| + 2|w′|D₁ + |w″|R)/ω`. A polyline through `u = k/n` is within
-/// `|f″|/(8n²)` of the curve, so `n = ⌈√(D₂/(8·tol))⌉`, clamped to `1 ..= MAX_SAMPLES`.
-/// With equal weights this is Wang's formula ([`wang_samples`]).
-pub fn rational_samples(a: [DVec3; 4], w: [f64; 4], tol: f64) -> u32 {
-    let b = bezier_of(a);
-    let o = bezier_of(w.map(DVec3::splat)).map(|v| v.x);
-    let c = b[0] / o[0];
-    let n: [DVec3; 4] = std::array::from_fn(|j| b[j] - o[j] * c);
-    let r = (0..4)
-        .map(|j| (b[j] / o[j] - c).length())
-        .fold(0.0, f64::max);
-    let low = o.iter().fold(f64::MAX, |m, x| m.min(*x));
-    let n1 = 3.0
-        * (0..3)
-            .map(|j| (n[j + 1] - n[j]).length())
-            .fold(0.0, f64::max);
-    let n2 = 6.0
-        * (0..2)
-            .map(|j| (n[j + 2] - 2.0 * n[j + 1] + n[j]).length())
-            .fold(0.0, f64::max);
-    let w1 = 3.0 * (0..3).map(|j| (o[j + 1] - o[j]).abs()).fold(0.0, f64::max);
-    let w2 = 6.0
-        * (0..2)
-            .map(|j| (o[j + 2] - 2.0 * o[j + 1] + o[j]).abs())
-            .fold(0.0, f64::max);
-    let d1 = (n1 + w1 * r) / low;
-    let d2 = (n2 + 2.0 * w1 * d1 + w2 * r) / low;
-    let n = (d2 / (8.0 * tol)).sqrt().ceil();
-    if n.is_nan() {
-        return 1;
-    }
-    n.clamp(1.0, crate::scene::MAX_SAMPLES as f64) as u32
-}
-
-/// Bézier points of the cubic with power coefficients `a`:
-/// `(a₀, a₀ + a₁/3, a₀ + (2a₁ + a₂)/3, a₀ + a₁ + a₂ + a₃)`.
-pub fn bezier_of(a: [DVec3; 4]) -> [DVec3; 4] {
-    [
-        a[0],
-        a[0] + a[1] / 3.0,
-        a[0] + (2.0 * a[1] + a[2]) / 3.0,
-        a[0] + a[1] + a[2] + a[3],
-    ]
-}
-
-/// Power-basis coefficients `a_k = Σ_j B[k][j] w_j` of the denominator of segment `seg` of a
-/// rational form.
-pub fn weight_coefficients(basis: &Basis, stride: usize, weights: &[f64], seg: usize) -> [f64; 4] {
-    let g = |j: usize| weights.get(seg * stride + j).copied().unwrap_or(0.0);
-    std::array::from_fn(|k| (0..4).map(|j| basis[k][j] * g(j)).sum())
-}
-
-/// Power-basis coefficients `a_k = Σ_j B[k][j] G_j` of segment `seg` of a cubic form.
-pub fn coefficients(basis: &Basis, stride: usize, control: &[DVec3], seg: usize) -> [DVec3; 4] {
-    let g = |j: usize| {
-        control
-            .get(seg * stride + j)
-            .copied()
-            .unwrap_or(DVec3::ZERO)
-    };
-    std::array::from_fn(|k| (0..4).map(|j| basis[k][j] * g(j)).sum())
-}
-
-/// Chebyshev coefficients of every span of a Lagrange curve (`points` at `x_j = j/(n−1)`,
-/// barycentric `weights`), written into `out`, `2n − 1` per span: first the span's polynomial
-/// `q(u) = p((span + u)/(n−1))`, of degree `n − 1`, as
-/// `q(u) = Σ_{k<n} c_k T_k(2u − 1)` with `c_k = (2 − δ_k0)/n · Σ_j q(u_j) cos(k θ_j)`, where
-/// `θ_j = π(j + ½)/n` and `u_j = (1 + cos θ_j)/2` are the n Chebyshev points of the span
-/// (exact for a polynomial of this degree); then its derivative `dq/du = Σ_{k<n−1} c′_k T_k`,
-/// from `c′_{k−1} = c′_{k+1} + 2k·c_k` (halved at `k = 0`, doubled for `d/du = 2·d/dt`).
-/// Computed in f64 from the barycentric form, whose conditioning f64 absorbs; the GPU then
-/// evaluates the short, well-conditioned series by Clenshaw's recurrence, with no division
-/// and one pass over the coefficients.
-pub fn lagrange_chebyshev(points: &[DVec3], weights: &[f64], out: &mut [DVec3]) {
-    let n = points.len();
-    let m = (n - 1) as f64;
-    let theta = |j: usize| std::f64::consts::PI * (j as f64 + 0.5) / n as f64;
-    // cos(k θ_j), row k.
-    let cosines: Vec<f64> = (0..n * n)
-        .map(|i| ((i / n) as f64 * theta(i % n)).cos())
-        .collect();
-    let nodes: Vec<f64> = (0..n).map(|j| 0.5 * (1.0 + theta(j).cos())).collect();
-    let mut values = vec![DVec3::ZERO; n];
-    for (span, out) in out.chunks_mut(2 * n - 1).enumerate().take(n - 1) {
-        for (v, u) in values.iter_mut().zip(&nodes) {
-            // x − x_i = (span − i + u)/(n − 1), never zero: 0 < u < 1.
-            let (mut num, mut den) = (DVec3::ZERO, 0.0);
-            for (i, (p, w)) in points.iter().zip(weights).enumerate() {
-                let c = w * m / (span as f64 - i as f64 + u);
-                num += c * *p;
-                den += c;
-            }
-            *v = num / den;
-        }
-        let (c, d) = out.split_at_mut(n);
-        for (k, (c, row)) in c.iter_mut().zip(cosines.chunks(n)).enumerate() {
-            let sum: DVec3 = values.iter().zip(row).map(|(v, cos)| *cos * *v).sum();
-            *c = sum * if k == 0 { 1.0 } else { 2.0 } / n as f64;
-        }
-        // c′_{k−1} = c′_{k+1} + 2k·c_k, from the top (c′_{n−1} = c′_n = 0).
-        let d = &mut d[..n - 1];
-        let (mut above, mut top) = (DVec3::ZERO, DVec3::ZERO);
-        for k in (1..n).rev() {
-            let next = top + 2.0 * k as f64 * c[k];
-            d[k - 1] = next;
-            (top, above) = (above, next);
-        }
-        d[0] *= 0.5;
-        d.iter_mut().for_each(|v| *v *= 2.0);
-    }
-}
-
 /// Control values the GPU holds for `plan`: its control array, or for a Lagrange curve each
-/// span's Chebyshev coefficients and those of its derivative ([`lagrange_chebyshev`]).
+/// span's Chebyshev coefficients and those of its derivative
+/// ([`lagrange_chebyshev`](super::lagrange_chebyshev)).
 pub fn gpu_control_len(plan: &Plan) -> usize {
     match plan.form {
         Form::Lagrange { .. } => plan.segments * (2 * plan.control.len() - 1),
@@ -290,167 +132,6 @@ fn hermite_segments(segs: &[[DVec3; 4]]) -> (Form, Vec<DVec3>) {
         },
         segs.iter().flatten().copied().collect(),
     )
-}
-
-/// Solves the tridiagonal system `sub_i x_{i−1} + diag_i x_i + sup_i x_{i+1} = rhs_i` (Thomas).
-fn solve_tridiagonal(sub: &[f64], diag: &[f64], sup: &[f64], rhs: &[DVec3]) -> Vec<DVec3> {
-    let n = diag.len();
-    let mut c = vec![0.0; n];
-    let mut d = vec![DVec3::ZERO; n];
-    for i in 0..n {
-        let denom = diag[i] - if i > 0 { sub[i] * c[i - 1] } else { 0.0 };
-        c[i] = sup[i] / denom;
-        d[i] = (rhs[i]
-            - if i > 0 {
-                sub[i] * d[i - 1]
-            } else {
-                DVec3::ZERO
-            })
-            / denom;
-    }
-    for i in (0..n.saturating_sub(1)).rev() {
-        d[i] = d[i] - c[i] * d[i + 1];
-    }
-    d
-}
-
-/// Solves the cyclic tridiagonal system (corners `sub_0` at column n−1, `sup_{n−1}` at column 0)
-/// by Sherman–Morrison on top of [`solve_tridiagonal`].
-fn solve_cyclic(sub: &[f64], diag: &[f64], sup: &[f64], rhs: &[DVec3]) -> Vec<DVec3> {
-    let n = diag.len();
-    let (beta, alpha) = (sub[0], sup[n - 1]);
-    let gamma = -diag[0];
-    let mut bb = diag.to_vec();
-    bb[0] -= gamma;
-    bb[n - 1] -= alpha * beta / gamma;
-    let x = solve_tridiagonal(sub, &bb, sup, rhs);
-    let mut u = vec![DVec3::ZERO; n];
-    u[0] = DVec3::splat(gamma);
-    u[n - 1] = DVec3::splat(alpha);
-    let z = solve_tridiagonal(sub, &bb, sup, &u);
-    // Every component of z is the same scalar solve.
-    let fact = (x[0] + beta * x[n - 1] / gamma) / (1.0 + z[0].x + beta * z[n - 1].x / gamma);
-    x.iter().zip(&z).map(|(xi, zi)| *xi - fact * zi.x).collect()
-}
-
-/// Velocities `v_i = f′(τ_i)` of the C² cubic spline through `p` at knots `tau`.
-///
-/// Interior rows: `h_i v_{i−1} + 2(h_{i−1}+h_i) v_i + h_{i−1} v_{i+1} =
-/// 3[h_{i−1}(p_{i+1}−p_i)/h_i + h_i(p_i−p_{i−1})/h_{i−1}]` with `h_i = τ_{i+1} − τ_i`
-/// (continuity of f″ at each joint). Ends: natural `2v_0 + v_1 = 3(p_1−p_0)/h_0` (f″ = 0),
-/// clamped `v_0`, `v_{n−1}` given, closed: the rows wrap (`tau` has n+1 knots).
-pub fn natural_velocities(p: &[DVec3], tau: &[f64], ends: Ends, clamp: [DVec3; 2]) -> Vec<DVec3> {
-    let n = p.len();
-    let closed = ends == Ends::Closed;
-    let h: Vec<f64> = tau.windows(2).map(|w| w[1] - w[0]).collect();
-    let (mut sub, mut diag, mut sup, mut rhs) = (
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![DVec3::ZERO; n],
-    );
-    for i in 0..n {
-        let interior = closed || (i > 0 && i + 1 < n);
-        if interior {
-            let (im, ip) = ((i + n - 1) % n, (i + 1) % n);
-            let (h0, h1) = (h[(i + h.len() - 1) % h.len()], h[i % h.len()]);
-            sub[i] = h1;
-            diag[i] = 2.0 * (h0 + h1);
-            sup[i] = h0;
-            rhs[i] = 3.0 * (h0 * (p[ip] - p[i]) / h1 + h1 * (p[i] - p[im]) / h0);
-            continue;
-        }
-        match (ends, i == 0) {
-            (Ends::Clamped, first) => {
-                diag[i] = 1.0;
-                rhs[i] = if first { clamp[0] } else { clamp[1] };
-            }
-            (_, true) => {
-                diag[0] = 2.0;
-                sup[0] = 1.0;
-                rhs[0] = 3.0 * (p[1] - p[0]) / h[0];
-            }
-            (_, false) => {
-                sub[i] = 1.0;
-                diag[i] = 2.0;
-                rhs[i] = 3.0 * (p[i] - p[i - 1]) / h[i - 1];
-            }
-        }
-    }
-    if closed {
-        solve_cyclic(&sub, &diag, &sup, &rhs)
-    } else {
-        solve_tridiagonal(&sub, &diag, &sup, &rhs)
-    }
-}
-
-/// Barycentric weights `(−1)^j C(n−1, j)`, divided by the largest so that they stay near 1.
-pub fn lagrange_weights(n: usize) -> Vec<f64> {
-    let mut w = Vec::with_capacity(n);
-    let mut c = 1.0f64;
-    for j in 0..n {
-        w.push(if j % 2 == 0 { c } else { -c });
-        c = c * (n - 1 - j) as f64 / (j + 1) as f64;
-    }
-    let max = w.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    w.iter().map(|x| x / max).collect()
-}
-
-/// The per-segment `(first vertex, count, u0, du)` of frame sampling every `step` from the first
-/// segment's start to the last segment's end (inclusive when it falls on a frame).
-fn frames(timing: &[[f64; 2]], step: f64) -> (Vec<SegmentSamples>, usize) {
-    let t0 = timing[0][0];
-    let last = timing[timing.len() - 1];
-    let t_end = last[0] + last[1];
-    // Relative slack so that an end exactly on a frame counts despite rounding.
-    let frames_total = ((t_end - t0) / step * (1.0 + 1e-12)).floor() as usize + 1;
-    let mut out = Vec::with_capacity(timing.len());
-    let mut k = 0usize;
-    for (i, [start, dur]) in timing.iter().enumerate() {
-        let first = k;
-        let end = start + dur;
-        let is_last = i + 1 == timing.len();
-        while k < frames_total {
-            let t = t0 + k as f64 * step;
-            if t < end || is_last {
-                k += 1;
-            } else {
-                break;
-            }
-        }
-        let t_first = t0 + first as f64 * step;
-        out.push(SegmentSamples {
-            first: first as u32,
-            count: (k - first) as u32,
-            u0: ((t_first - start) / dur).max(0.0),
-            du: step / dur,
-        });
-    }
-    (out, frames_total)
-}
-
-/// Frame sampling with arc-length spacing: the `F = ⌊T/Δ⌋ + 1` frames of the time span `T`,
-/// vertex `j` at the fraction `x_j = j·Δ/T` of the span (so at arc length `L·ease(x_j)`, where
-/// the mover is at frame `j`), shared out evenly among the segments' records (each vertex
-/// finds its own segment): record `i` holds vertices `⌊F·i/n⌋ …` with `u0 = x` of the first and
-/// `du = Δ/T`.
-fn arc_frames(timing: &[[f64; 2]], step: f64) -> (Vec<SegmentSamples>, usize) {
-    let (_, total) = frames(timing, step);
-    let last = timing[timing.len() - 1];
-    let span = last[0] + last[1] - timing[0][0];
-    let n = timing.len();
-    let records = (0..n)
-        .map(|i| {
-            let (first, end) = (total * i / n, total * (i + 1) / n);
-            SegmentSamples {
-                first: first as u32,
-                count: (end - first) as u32,
-                u0: first as f64 * step / span,
-                du: step / span,
-            }
-        })
-        .collect();
-    (records, total)
 }
 
 impl Plan {
