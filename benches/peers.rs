@@ -11,7 +11,13 @@
 //! Outputs are reused between runs; medians of `RUNS` after one unmeasured run.
 //! `SPLINETESS_PEERS_CURVES` sets the curve count.
 
-use splinetess::bench::{self, BenchConfig, Measurement};
+// The measurements of `splinetess bench`, shared with the binary (peers uses a few of them).
+#[allow(dead_code, unused_imports)]
+#[path = "../src/cli/bench/harness/mod.rs"]
+mod bench;
+
+use bench::{BenchConfig, Measurement};
+use splinetess::random::Workload;
 use splinetess::scene::{Curve, Sampling};
 use std::time::Instant;
 
@@ -36,9 +42,9 @@ fn median_ms(mut f: impl FnMut() -> usize) -> (f64, usize) {
 fn row(path: &str, cfg: &BenchConfig, vertices: usize, ms: f64, device: &str) -> Measurement {
     Measurement {
         path: path.into(),
-        kind: cfg.kind.to_string(),
-        alpha: cfg.alpha,
-        curves: cfg.curves,
+        kind: cfg.workload.kind.to_string(),
+        alpha: cfg.workload.alpha,
+        curves: cfg.workload.curves,
         vertices,
         ms,
         mverts_per_s: vertices as f64 / ms / 1e3,
@@ -75,13 +81,16 @@ fn main() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(100_000);
     let cfg = BenchConfig {
-        curves,
+        workload: Workload {
+            curves,
+            ..Default::default()
+        },
         runs: RUNS,
         ..Default::default()
     };
-    let set = bench::random_curves(&cfg).expect("random curves");
+    let set = cfg.workload.generate().expect("random curves");
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let s = cfg.samples as usize;
+    let s = cfg.workload.samples as usize;
     let segs = beziers(&set);
     let mut rows = Vec::new();
 

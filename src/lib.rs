@@ -39,7 +39,6 @@ pub mod legend;
 pub mod output;
 
 pub mod anim;
-pub mod bench;
 pub mod plot;
 
 pub use batch::Batch;

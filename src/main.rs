@@ -5,7 +5,7 @@ mod cli;
 
 use clap::{error::ErrorKind, Parser, Subcommand};
 use splinetess::error::one_line;
-use splinetess::{bench, output, Error};
+use splinetess::{output, Error};
 use std::io::IsTerminal;
 use std::process::ExitCode;
 
@@ -48,7 +48,7 @@ enum Command {
     /// List the curve kinds with their end conditions and the points each needs.
     Kinds,
     /// Measure batched tessellation throughput on the GPU and CPU paths.
-    Bench(bench::BenchArgs),
+    Bench(cli::bench::BenchArgs),
     /// Write a scene of random curves of mixed kinds (for tests and benchmarks).
     RandomScene(cli::random_scene::Args),
 }

@@ -438,11 +438,27 @@ fn count_name(e: i32) -> String {
     }
 }
 
+/// One point of a throughput figure: a measured path's M vertices/s on a batch of `curves`.
+#[derive(Debug, Clone, Copy)]
+pub struct Throughput<'a> {
+    /// The path's name (a line of the legend).
+    pub path: &'a str,
+    /// Curves in the batch.
+    pub curves: usize,
+    /// Millions of vertices per second.
+    pub mverts_per_s: f64,
+}
+
 /// Throughput (M vertices/s, y) against the batch size (curves, log scale, x), one polyline per
 /// path named in the legend, as `bench --sweep --plot` draws it: grid lines at each power of
-/// ten and at steps of throughput, numbered axes, a title.
-pub fn throughput_figure(results: &[crate::bench::Measurement], width: u32, height: u32) -> Figure {
-    let mut paths: Vec<&str> = results.iter().map(|m| m.path.as_str()).collect();
+/// ten and at steps of throughput, numbered axes, a title naming `kind`.
+pub fn throughput_figure(
+    kind: &str,
+    results: &[Throughput<'_>],
+    width: u32,
+    height: u32,
+) -> Figure {
+    let mut paths: Vec<&str> = results.iter().map(|m| m.path).collect();
     paths.sort();
     paths.dedup();
     let xs: Vec<f64> = results
@@ -460,7 +476,6 @@ pub fn throughput_figure(results: &[crate::bench::Measurement], width: u32, heig
     let most = results.iter().map(|m| m.mverts_per_s).fold(0.0, f64::max);
     let step = nice_step(most.max(1.0), 6.0);
     let top = ((most / step).ceil() * step).max(step);
-    let kind = results.first().map_or("", |m| m.kind.as_str());
     let title = format!("tessellation throughput, {kind} (median of runs)");
     let band = crate::text::top_band(Some(&title), &paths, width) as f64;
     let frame = Frame {
@@ -518,6 +533,6 @@ pub fn throughput_figure(results: &[crate::bench::Measurement], width: u32, heig
 }
 
 /// The scene of [`throughput_figure`].
-pub fn throughput_scene(results: &[crate::bench::Measurement], width: u32, height: u32) -> Scene {
-    throughput_figure(results, width, height).scene
+pub fn throughput_scene(kind: &str, results: &[Throughput<'_>], width: u32, height: u32) -> Scene {
+    throughput_figure(kind, results, width, height).scene
 }

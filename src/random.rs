@@ -1,6 +1,7 @@
 //! Random scenes for tests and benchmarks: a small deterministic generator and random curves of
 //! every kind.
 
+use crate::error::Error;
 use crate::kind::{Ends, KindName};
 use crate::scene::*;
 
@@ -248,4 +249,82 @@ pub fn mixed_curves(n: usize, seed: u64) -> Vec<Curve> {
         }
     }
     curves
+}
+
+/// A benchmark's workload (`splinetess bench`, `cargo bench`): `curves` random curves of one
+/// kind, `points` control points each uniform in `[0, 1000]^dims`, `samples` per segment.
+#[derive(Debug, Clone)]
+pub struct Workload {
+    /// Curves in the batch.
+    pub curves: usize,
+    /// Control points per curve (adjusted to the kind's chain rule: 3k+1 for Bézier…).
+    pub points: usize,
+    /// Samples per segment.
+    pub samples: u32,
+    /// Curve kind.
+    pub kind: KindName,
+    /// 2 or 3 dimensions.
+    pub dims: u8,
+    /// Seed of the random control points.
+    pub seed: u64,
+    /// Knot-spacing exponent of cardinal-family curves (0: uniform).
+    pub alpha: f64,
+}
+
+impl Default for Workload {
+    /// `bench`'s default: 100 000 Catmull-Rom curves of 8 points in 2D, 16 samples per segment.
+    fn default() -> Self {
+        Workload {
+            curves: 100_000,
+            points: 8,
+            samples: 16,
+            kind: KindName::CatmullRom,
+            dims: 2,
+            seed: 1,
+            alpha: 0.0,
+        }
+    }
+}
+
+impl Workload {
+    /// The workload's curves, validated (Hermite curves get random tangents, natural curves
+    /// natural ends, NURBS curves clamped uniform knots and weights in `[0.5, 2]`).
+    pub fn generate(&self) -> Result<Vec<Curve>, Error> {
+        let mut rng = Rng::new(self.seed);
+        let n = match self.kind {
+            KindName::Bezier => (self.points.max(4) - 1) / 3 * 3 + 1,
+            KindName::Quadratic => (self.points.max(3) - 1) / 2 * 2 + 1,
+            KindName::QuadraticDerivatives => self.points.max(3) / 3 * 3,
+            KindName::Lagrange => self.points.clamp(2, MAX_LAGRANGE_POINTS),
+            KindName::Nurbs => self.points.max(4),
+            k => self.points.max(k.min_points(k.ends()[0])),
+        };
+        let point = |rng: &mut Rng| {
+            let (x, y) = (rng.range(0.0, 1000.0), rng.range(0.0, 1000.0));
+            match self.dims {
+                3 => Coords::from([x, y, rng.range(0.0, 1000.0)]),
+                _ => Coords::from([x, y]),
+            }
+        };
+        (0..self.curves)
+            .map(|i| {
+                let mut spec = CurveSpec::new(self.kind, (0..n).map(|_| point(&mut rng)));
+                if self.kind == KindName::Hermite {
+                    spec.tangents = Some((0..n).map(|_| point(&mut rng)).collect());
+                }
+                if self.kind == KindName::Natural {
+                    spec.ends = Some(Ends::Natural);
+                }
+                if self.kind == KindName::Nurbs {
+                    // Cubic, clamped uniform knots, weights in [0.5, 2]: the rational path.
+                    spec.weights = Some((0..n).map(|_| rng.range(0.5, 2.0)).collect());
+                }
+                spec.samples_per_segment = Some(self.samples);
+                if self.alpha != 0.0 {
+                    spec.alpha = Some(self.alpha);
+                }
+                Ok(spec.validate(i)?)
+            })
+            .collect()
+    }
 }

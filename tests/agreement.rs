@@ -336,7 +336,7 @@ fn the_largest_segments_are_complete_in_every_mode() {
 
 /// Curves of `kind` as `bench` makes them: `points` each, 5 samples per segment.
 fn bench_curves(kind: splinetess::KindName, points: usize, curves: usize, seed: u64) -> Vec<Curve> {
-    let cfg = splinetess::bench::BenchConfig {
+    let workload = splinetess::random::Workload {
         curves,
         points,
         samples: 5,
@@ -344,7 +344,7 @@ fn bench_curves(kind: splinetess::KindName, points: usize, curves: usize, seed: 
         seed,
         ..Default::default()
     };
-    splinetess::bench::random_curves(&cfg).unwrap()
+    workload.generate().unwrap()
 }
 
 /// The pipelines the tessellator specialises per batch (uniform shape: no header reads; plain:

@@ -251,7 +251,7 @@ impl Tessellator {
 
 impl Tessellator {
     /// Workgroup grid covering `items` invocations (2D beyond one dimension's limit).
-    pub(crate) fn grid(&self, items: u32) -> (u32, u32) {
+    pub fn grid(&self, items: u32) -> (u32, u32) {
         let groups = items.div_ceil(WORKGROUP_SIZE);
         let x = groups.min(self.max_groups).max(1);
         (x, groups.div_ceil(x))

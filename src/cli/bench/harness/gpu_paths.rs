@@ -9,12 +9,12 @@ pub fn bench_gpu(gpu: &Gpu, curves: &[Curve], cfg: &BenchConfig) -> Result<Measu
 }
 
 /// [`bench_gpu`] with the pipelines of `variant` instead (`gpu-general` for
-/// [`Variant::GENERAL`](crate::gpu::Variant::GENERAL)).
+/// [`Variant::GENERAL`](splinetess::gpu::Variant::GENERAL)).
 pub fn bench_gpu_as(
     gpu: &Gpu,
     curves: &[Curve],
     cfg: &BenchConfig,
-    variant: Option<crate::gpu::Variant>,
+    variant: Option<splinetess::gpu::Variant>,
 ) -> Result<Measurement, Error> {
     let t = Instant::now();
     let packed = gpu.pack(curves, cfg.options())?;
@@ -79,16 +79,16 @@ pub fn bench_gpu_floor(
     let device = &gpu.device;
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("floor.wgsl"),
-        source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/floor.wgsl").into()),
+        source: wgpu::ShaderSource::Wgsl(include_str!("../../../../shaders/floor.wgsl").into()),
     });
     // With derivatives: as many 16-byte records as the vertices' bytes (per_vertex only).
     let records = vertices * (cfg.vertex_bytes() / 16) as u32;
-    let segment_count = (cfg.curves as u32).saturating_mul(segments_per_curve);
+    let segment_count = (cfg.workload.curves as u32).saturating_mul(segments_per_curve);
     let params: [u32; 4] = [
         records,
         segment_count,
         segments_per_curve.max(1),
-        cfg.samples,
+        cfg.workload.samples,
     ];
     // Buffers of at most one binding's size, one dispatch each (as the tessellator chunks).
     let limits = device.limits();
@@ -102,7 +102,7 @@ pub fn bench_gpu_floor(
         let n = left.min(max_records);
         left -= n;
         let count: [u32; 4] = [n, params[1], params[2], params[3]];
-        let uniform = crate::gpu::buffer_with(
+        let uniform = splinetess::gpu::buffer_with(
             device,
             "floor params",
             bytemuck::cast_slice(&count),

@@ -5,18 +5,18 @@ use super::*;
 /// Image size of `bench --frames`.
 pub const FRAME_SIZE: [u32; 2] = [1920, 1080];
 
-/// `bench --frames`: an animation as an engine runs it, on `cfg.curves` curves moving every
+/// `bench --frames`: an animation as an engine runs it, on `cfg.workload.curves` curves moving every
 /// frame. Rows (`ms` per frame, the median of `cfg.runs` frames):
-/// - `frame-host-update`: host time to move every curve in place ([`crate::Batch::update_curves`]
-///   and [`crate::gpu::Tessellator::write_changed`]);
-/// - `frame-host-repack`: the same by packing a new batch and [`crate::gpu::Tessellator::update`];
+/// - `frame-host-update`: host time to move every curve in place ([`splinetess::Batch::update_curves`]
+///   and [`splinetess::gpu::Tessellator::write_changed`]);
+/// - `frame-host-repack`: the same by packing a new batch and [`splinetess::gpu::Tessellator::update`];
 /// - `frame-lines`, `frame-strokes`, `frame-strokes-msaa4`: a whole frame at [`FRAME_SIZE`]
 ///   (update, compute pass, render pass, submit, wait for the GPU).
 pub fn bench_frames(gpu: &Gpu, cfg: &BenchConfig) -> Result<Vec<Measurement>, Error> {
-    use crate::gpu::{speed_ranges, style_records, FrameUniform, COLOR_FORMAT};
+    use splinetess::gpu::{speed_ranges, style_records, FrameUniform, COLOR_FORMAT};
     // Curves of about 40 × 40 units of the [0, 1000]² field (~40 px): each the benchmark's
     // random curve shrunk about its first point.
-    let mut base = random_curves(cfg)?;
+    let mut base = cfg.workload.generate()?;
     for c in base.iter_mut() {
         let p0 = c.points[0];
         c.points.iter_mut().for_each(|p| *p = p0 + (*p - p0) * 0.04);
@@ -31,7 +31,7 @@ pub fn bench_frames(gpu: &Gpu, cfg: &BenchConfig) -> Result<Vec<Measurement>, Er
             c.points.iter_mut().for_each(|p| *p += d);
         }
     };
-    let mut batch = crate::Batch::new(&base, Options::default())?;
+    let mut batch = splinetess::Batch::new(&base, Options::default())?;
     let mut uploaded = gpu.checked(|| gpu.tessellator.upload(&gpu.device, &batch))??;
     let vertices = batch.vertex_count as usize;
     let mut moved = Vec::new();
@@ -47,7 +47,7 @@ pub fn bench_frames(gpu: &Gpu, cfg: &BenchConfig) -> Result<Vec<Measurement>, Er
                 gpu.tessellator
                     .write_changed(&gpu.queue, &mut uploaded, &batch, &changed)?;
             } else {
-                let fresh = crate::Batch::new(&moved, Options::default())?;
+                let fresh = splinetess::Batch::new(&moved, Options::default())?;
                 gpu.tessellator.update(&gpu.queue, &mut uploaded, &fresh)?;
             }
             if k >= cfg.warmup {
@@ -88,7 +88,7 @@ pub fn bench_frames(gpu: &Gpu, cfg: &BenchConfig) -> Result<Vec<Measurement>, Er
     let lines = gpu.renderer(COLOR_FORMAT);
     let view = lines.view_bind_group(
         &gpu.device,
-        &crate::gpu::view_transform([0.0, 0.0], [1000.0, 1000.0]),
+        &splinetess::gpu::view_transform([0.0, 0.0], [1000.0, 1000.0]),
     )?;
     for (path, samples) in [
         ("frame-lines", 0u32),
