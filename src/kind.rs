@@ -31,7 +31,8 @@ pub type Basis = [[f64; 4]; 4];
 /// assert_eq!(k.min_points(splinetess::Ends::Open), 4);
 /// assert!("spiral".parse::<KindName>().is_err());
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum KindName {
     /// Straight segments `p_i → p_{i+1}`.
@@ -164,7 +165,8 @@ impl fmt::Display for KindName {
 }
 
 /// How a curve treats its first and last points.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum Ends {
     /// The classic chain: for windowed kinds the first and last points only steer.

@@ -20,6 +20,7 @@ pub mod vertex;
 
 pub mod scene;
 
+#[cfg(feature = "import")]
 pub mod import;
 
 pub mod batch;
@@ -29,6 +30,7 @@ pub mod plan;
 
 pub mod picture;
 pub mod random;
+#[cfg(feature = "vector")]
 pub mod vector;
 pub mod view;
 

@@ -253,7 +253,8 @@ fn main() -> ExitCode {
         }
     };
     let hint = no_adapter_hint(&cli.command);
-    match output::remove_temporaries_on_signals().and_then(|()| run(cli.command, cli.verbose)) {
+    match cli::signals::remove_temporaries_on_signals().and_then(|()| run(cli.command, cli.verbose))
+    {
         Ok(code) => code,
         Err(e @ Error::NoAdapter { .. }) => {
             eprintln!("splinetess: error: {}", one_line(&format!("{e}{hint}")));

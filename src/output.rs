@@ -2,9 +2,9 @@
 //!
 //! - A regular file, or a path that does not exist yet: the bytes go to a hidden temporary file
 //!   beside it (`.NAME.XXXXXX.tmp`), which is flushed, synced and renamed over the target; on an
-//!   error, Ctrl-C or SIGTERM (with [`remove_temporaries_on_signals`]) the temporary file is
-//!   removed and the old file is untouched. A new file gets mode 0666 less the umask, a replaced
-//!   one keeps its mode.
+//!   error, Ctrl-C or SIGTERM (with a handler calling [`remove_temporaries_then`], as the
+//!   command line's does) the temporary file is removed and the old file is untouched. A new
+//!   file gets mode 0666 less the umask, a replaced one keeps its mode.
 //! - A symbolic link: kept; its target is replaced as above.
 //! - A character or block device, a FIFO, a Unix socket: opened and written directly, never
 //!   unlinked or renamed over.
@@ -274,33 +274,12 @@ pub fn remove_temporaries_now() {
     }
 }
 
-/// The signals whose default action ends the process and that a process can catch: each of
-/// them removes the temporary files first (SIGKILL and SIGSTOP cannot be caught; SIGSEGV, SIGBUS,
-/// SIGILL and SIGFPE are the program's own faults, SIGPIPE is ignored by Rust programs).
-pub const CLEANED_SIGNALS: [i32; 10] = {
-    use signal_hook::consts::*;
-    [
-        SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGXFSZ, SIGXCPU, SIGVTALRM,
-    ]
-};
-
-/// Starts a thread that, on any of [`CLEANED_SIGNALS`] (Ctrl-C, SIGTERM, SIGHUP, …), removes the
-/// temporary files being written and then ends the process as the signal would have (for
-/// programs that write with [`write()`]; a library embedding this crate decides its own signal
-/// handling).
-pub fn remove_temporaries_on_signals() -> Result<(), Error> {
-    let mut signals = signal_hook::iterator::Signals::new(CLEANED_SIGNALS)
-        .map_err(|e| Error::Gpu(format!("installing signal handlers: {e}")))?;
-    std::thread::spawn(move || {
-        if let Some(sig) = signals.forever().next() {
-            // Held to the end, so no temporary file is renamed after this point.
-            let files = pending();
-            files.iter().for_each(|f| remove_temporary(f));
-            let _ = signal_hook::low_level::emulate_default_handler(sig);
-            std::process::exit(128 + sig);
-        }
-    });
-    Ok(())
+/// Removes the temporary files being written and then runs `end` (a signal handler ending the
+/// process) with their list held: no writer renames a temporary file into place after this.
+pub fn remove_temporaries_then(end: impl FnOnce()) {
+    let files = pending();
+    files.iter().for_each(|f| remove_temporary(f));
+    end();
 }
 
 /// An output named by a directory: the user's naming, exit 2.

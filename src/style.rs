@@ -27,9 +27,8 @@ pub const DEFAULT_MARKER_SIZE: f64 = 7.0;
 pub const MAX_MARKER_SIZE: f64 = 256.0;
 
 /// How two segments meet at a joint of the polyline.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum Join {
     /// The outer edges extended until they meet, up to the miter limit, else a bevel.
@@ -42,9 +41,8 @@ pub enum Join {
 }
 
 /// How a stroke ends at the first and last vertex of a curve.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum Cap {
     /// Square, at the end vertex.
@@ -57,9 +55,8 @@ pub enum Cap {
 }
 
 /// Which windings of a fill's contours are inside.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum FillRule {
     /// Any winding but zero (the default; strokes always use it).
@@ -80,9 +77,8 @@ pub struct Fill {
 }
 
 /// A named colour map for colour by speed.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum Colormap {
     /// The default: blue, teal, green, amber, orange, crimson. Every colour of it has a contrast
@@ -206,9 +202,8 @@ pub enum Paint {
 }
 
 /// Which markers a curve shows.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum Markers {
     /// None (the default).
@@ -302,9 +297,8 @@ impl Default for Style {
 }
 
 /// How a camera maps the scene onto the image.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum CameraProjection {
     /// Farther is smaller: a vertical field of view `fov_y` (the default).
@@ -334,7 +328,8 @@ impl CameraProjection {
 /// ```
 // Serialize and Deserialize call the derived code through `scene::format`'s objects-only
 // visitor, as for every object of the scene format.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(remote = "Self", deny_unknown_fields)]
 pub struct Camera {
     /// Eye position (orthographic: any point on the view axis; what lies behind it is shown
@@ -347,11 +342,11 @@ pub struct Camera {
     pub up: [f64; 3],
     /// `perspective` (default) or `orthographic`.
     #[serde(default, skip_serializing_if = "CameraProjection::is_perspective")]
-    #[schemars(extend("default" = "perspective"))]
+    #[cfg_attr(feature = "schema", schemars(extend("default" = "perspective")))]
     pub projection: CameraProjection,
     /// Perspective only: vertical field of view in degrees, `(0, 180)` (default 45).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schemars(extend("default" = 45.0))]
+    #[cfg_attr(feature = "schema", schemars(extend("default" = 45.0)))]
     pub fov_y: Option<f64>,
     /// Orthographic only (and required there): the height of the view in scene units, `> 0`;
     /// its width is `height · width_px / height_px`.

@@ -1,5 +1,5 @@
-//! Keyframe animation: where an object moving along a curve is at time `t`, and the animated
-//! images of scenes whose curves carry movers.
+//! Keyframe animation: where an object moving along a curve is at time `t`, and (the `anim`
+//! feature) the animated images of scenes whose curves carry movers.
 //!
 //! The mover's rule, the one `tessellate` samples:
 //! - **parameter spacing**: with `times`, `t` is the keyframe time, segment `i` running from
@@ -14,10 +14,12 @@
 //!   acceleration zero, the heading that of the end.
 
 mod crowd;
+#[cfg(feature = "anim")]
 mod encode;
 mod frames;
 
 pub use crowd::{eval_records, EvalHeader, EvalRecords, EvalSegment, Evaluated, GpuMotions, Query};
+#[cfg(feature = "anim")]
 pub use encode::{
     frame_times, gif_delay, write_animation, Container, Palette, Request, MAX_FPS, MAX_FRAMES,
 };

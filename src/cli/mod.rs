@@ -10,5 +10,6 @@ pub mod kinds;
 pub mod plot_basis;
 pub mod random_scene;
 pub mod render;
+pub mod signals;
 pub mod stages;
 pub mod tessellate;

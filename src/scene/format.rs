@@ -6,7 +6,8 @@ use crate::style::{Camera, Cap, Colormap, Join, Markers};
 use serde::{Deserialize, Serialize};
 
 /// A colour: `"#rrggbb"`, `"#rrggbbaa"` or `[r, g, b]` / `[r, g, b, a]` floats in `[0, 1]`.
-#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(untagged)]
 pub enum ColorSpec {
     /// `#rrggbb` or `#rrggbbaa`.
@@ -44,7 +45,8 @@ impl<'de> Deserialize<'de> for ColorSpec {
 }
 
 /// The 2D view rectangle in scene units.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(remote = "Self", deny_unknown_fields)]
 pub struct ViewSpec {
     /// Lower-left corner `[x, y]`.
@@ -54,9 +56,8 @@ pub struct ViewSpec {
 }
 
 /// Vertex spacing along a curve.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum SpacingName {
     /// Equal steps of the curve parameter (the default).
@@ -67,7 +68,8 @@ pub enum SpacingName {
 }
 
 /// One curve as written in a scene file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(remote = "Self", deny_unknown_fields)]
 pub struct CurveSpec {
     /// The curve kind.
@@ -93,11 +95,11 @@ pub struct CurveSpec {
     /// intervals `|p_{j+1} − p_j|^α`: 0 uniform (default), 0.5 centripetal (no cusps or
     /// self-intersections within a segment), 1 chordal.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schemars(range(min = 0, max = 1))]
+    #[cfg_attr(feature = "schema", schemars(range(min = 0, max = 1)))]
     pub alpha: Option<f64>,
     /// NURBS: the degree `k`, 1, 2 or 3 (default 3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schemars(range(min = 1, max = 3))]
+    #[cfg_attr(feature = "schema", schemars(range(min = 1, max = 3)))]
     pub degree: Option<u32>,
     /// NURBS: the knot vector, non-decreasing, a knot at most `k + 1` times at the ends of the
     /// domain and `k` times inside it. Open curves:
@@ -213,9 +215,8 @@ pub const DEFAULT_MOVER_SIZE: f64 = 12.0;
 pub const DEFAULT_MOVER_COLOR: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
 
 /// What a mover looks like.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum MoverShape {
     /// A filled disc `size` pixels across.
@@ -227,7 +228,8 @@ pub enum MoverShape {
 
 /// A mover as written in a scene file: `{"shape": "arrow", "size": 12, "color": "#ffffff",
 /// "trail": 0.5, "ghosts": true}`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(remote = "Self", deny_unknown_fields)]
 pub struct MoverSpec {
     /// `dot` (default) or `arrow`.
@@ -252,9 +254,8 @@ pub struct MoverSpec {
 }
 
 /// How a facing's rotations are interpolated between keys (glTF's sampler modes).
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum FacingInterpolation {
     /// Spherical linear interpolation along the shorter arc: `slerp(q_k, q_{k+1}, u)`.
@@ -271,7 +272,8 @@ pub enum FacingInterpolation {
 /// A mover's keyed rotations: `{"times": [0, 1], "rotations": [[0, 0, 0, 1], [0, 0, 0.7071,
 /// 0.7071]], "axis": [1, 0, 0]}`. Before the first key and after the last the end's rotation
 /// holds.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(remote = "Self", deny_unknown_fields)]
 pub struct FacingSpec {
     /// Key times, strictly increasing, in the curve's time units (at least one).
@@ -288,7 +290,8 @@ pub struct FacingSpec {
 }
 
 /// What `color_by` colours a curve by.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum ColorBy {
     /// `|f′|`: with respect to u, or time when the curve has `times`.
@@ -343,7 +346,8 @@ impl CurveSpec {
 }
 
 /// A curve's `stroke`: only `none` (a fill alone) for now.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum StrokeSpec {
     /// No stroke.
@@ -362,7 +366,8 @@ pub enum StrokeSpec {
 /// assert!(splinetess::Scene::from_json(r#"{"curves": [], "widht": 1}"#).is_err());
 /// # Ok::<(), splinetess::SceneError>(())
 /// ```
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(remote = "Self", deny_unknown_fields)]
 pub struct Scene {
     /// The JSON Schema of the format, for editors (`splinetess schema` writes it); not read.
@@ -370,11 +375,11 @@ pub struct Scene {
     pub schema: Option<String>,
     /// Image width in pixels, 1 to 16384 (default 512).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schemars(range(min = 1, max = 16384))]
+    #[cfg_attr(feature = "schema", schemars(range(min = 1, max = 16384)))]
     pub width: Option<u32>,
     /// Image height in pixels, 1 to 16384 (default 512).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schemars(range(min = 1, max = 16384))]
+    #[cfg_attr(feature = "schema", schemars(range(min = 1, max = 16384)))]
     pub height: Option<u32>,
     /// Background colour (default `#101018`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -431,32 +436,3 @@ macro_rules! objects_only {
 }
 
 objects_only!(Scene, CurveSpec, ViewSpec, MoverSpec, FacingSpec, Camera);
-
-/// The JSON Schema (draft 2020-12) of the scene format, generated from [`Scene`]'s types: what
-/// `splinetess schema` prints and `scene.schema.json` holds.
-pub fn json_schema() -> String {
-    let mut schema = schemars::schema_for!(Scene);
-    schema.insert("title".into(), "splinetess scene".into());
-    let mut value = schema.to_value();
-    strip_examples(&mut value);
-    let mut text = serde_json::to_string_pretty(&value).unwrap_or_default();
-    text.push('\n');
-    text
-}
-
-/// Descriptions come from doc comments: without their Rust examples, which mean nothing to an
-/// editor's user.
-fn strip_examples(v: &mut serde_json::Value) {
-    match v {
-        serde_json::Value::Object(map) => {
-            if let Some(serde_json::Value::String(d)) = map.get_mut("description") {
-                if let Some(i) = d.find("\n\n```") {
-                    d.truncate(i);
-                }
-            }
-            map.values_mut().for_each(strip_examples);
-        }
-        serde_json::Value::Array(list) => list.iter_mut().for_each(strip_examples),
-        _ => {}
-    }
-}

@@ -1,6 +1,7 @@
 //! The scene format: JSON in, validated curves out.
 //!
-//! - [`format`](mod@format): the serde types of a scene file and its JSON Schema;
+//! - [`format`](mod@format): the serde types of a scene file;
+//! - `schema` (the `schema` feature): the format's JSON Schema, `json_schema()`;
 //! - [`coords`]: points and vectors as a file writes them;
 //! - [`color`]: colour parsing;
 //! - [`check`](mod@check): parsing that keeps going after an error, every problem with its JSON path;
@@ -18,6 +19,8 @@ pub mod coords;
 pub mod curve;
 pub mod format;
 pub mod model;
+#[cfg(feature = "schema")]
+mod schema;
 pub mod validate;
 
 pub use check::{check, Problem};
@@ -25,6 +28,8 @@ pub use color::parse_color;
 pub use coords::Coords;
 pub use format::*;
 pub use model::*;
+#[cfg(feature = "schema")]
+pub use schema::json_schema;
 pub use validate::MAX_TEXT;
 
 /// Image width when the scene gives none.

@@ -7,9 +7,8 @@ use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
 /// Easing of arc-length spacing over the whole curve.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum Ease {
     /// Constant speed: `s = L·x`.
