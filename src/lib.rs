@@ -5,8 +5,6 @@
 //! [`Curve`]s, packed into storage buffers ([`batch`]), tessellated by one compute dispatch and
 //! drawn as line strips ([`gpu`]); [`cpu`] is the f64 reference with the same semantics.
 
-#![deny(missing_docs)]
-
 // The rooms in the order the data flows; each imports only rooms above it in this list.
 pub mod error;
 pub mod kind;

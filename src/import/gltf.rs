@@ -28,9 +28,9 @@
 //! translation channels of one key are left out, named in one warning line, as are channels of
 //! paths other than the four of the core spec (`KHR_animation_pointer`'s `pointer`). Buffers
 //! are the GLB's binary chunk, `data:` URIs (base64) or regular files inside the `.gltf`'s own
-//! folder ([`reference`](super::reference)'s rule: names as written, without percent-decoding, read up to the
-//! declared `byteLength`). Accessors must be the spec's (float keys, float VEC3 values), not
-//! sparse.
+//! folder ([`reference`](mod@super::reference)'s rule: names as written, without
+//! percent-decoding, read up to the declared `byteLength`). Accessors must be the spec's (float
+//! keys, float VEC3 values), not sparse.
 
 pub mod camera;
 
