@@ -9,9 +9,8 @@ use glam::{DMat4, DVec3, DVec4};
 use serde::{Deserialize, Serialize};
 
 /// How a camera maps the scene onto the image.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum CameraProjection {
     /// Farther is smaller: a vertical field of view `fov_y` (the default).
@@ -41,7 +40,8 @@ impl CameraProjection {
 /// ```
 // Serialize and Deserialize call the derived code through `scene::format`'s objects-only
 // visitor, as for every object of the scene format.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(remote = "Self", deny_unknown_fields)]
 pub struct Camera {
     /// Eye position (orthographic: any point on the view axis; what lies behind it is shown
@@ -54,11 +54,11 @@ pub struct Camera {
     pub up: [f64; 3],
     /// `perspective` (default) or `orthographic`.
     #[serde(default, skip_serializing_if = "CameraProjection::is_perspective")]
-    #[schemars(extend("default" = "perspective"))]
+    #[cfg_attr(feature = "schema", schemars(extend("default" = "perspective")))]
     pub projection: CameraProjection,
     /// Perspective only: vertical field of view in degrees, `(0, 180)` (default 45).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    #[schemars(extend("default" = 45.0))]
+    #[cfg_attr(feature = "schema", schemars(extend("default" = 45.0)))]
     pub fov_y: Option<f64>,
     /// Orthographic only (and required there): the height of the view in scene units, `> 0`;
     /// its width is `height · width_px / height_px`.

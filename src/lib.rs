@@ -1,6 +1,5 @@
 // The crate page is the library guide, docs/library.md: one text, its examples doctests.
 #![doc = include_str!("../docs/library.md")]
-#![deny(missing_docs)]
 
 // The rooms in the order the data flows; each imports only rooms above it in this list.
 pub mod camera;
@@ -19,6 +18,7 @@ pub mod vertex;
 
 pub mod scene;
 
+#[cfg(feature = "import")]
 pub mod import;
 
 pub mod batch;
@@ -27,6 +27,7 @@ pub mod lower;
 
 pub mod picture;
 pub mod random;
+#[cfg(feature = "vector")]
 pub mod vector;
 pub mod view;
 
@@ -37,7 +38,6 @@ pub mod legend;
 pub mod output;
 
 pub mod anim;
-pub mod bench;
 pub mod plot;
 
 pub use batch::Batch;

@@ -5,7 +5,7 @@ mod cli;
 
 use clap::{error::ErrorKind, Parser, Subcommand};
 use splinetess::display::one_line;
-use splinetess::{bench, output, Error};
+use splinetess::{output, Error};
 use std::io::IsTerminal;
 use std::process::ExitCode;
 
@@ -48,7 +48,7 @@ enum Command {
     /// List the curve kinds with their end conditions and the points each needs.
     Kinds,
     /// Measure batched tessellation throughput on the GPU and CPU paths.
-    Bench(bench::BenchArgs),
+    Bench(cli::bench::BenchArgs),
     /// Write a scene of random curves of mixed kinds (for tests and benchmarks).
     RandomScene(cli::random_scene::Args),
 }
@@ -253,7 +253,8 @@ fn main() -> ExitCode {
         }
     };
     let hint = no_adapter_hint(&cli.command);
-    match output::remove_temporaries_on_signals().and_then(|()| run(cli.command, cli.verbose)) {
+    match cli::signals::remove_temporaries_on_signals().and_then(|()| run(cli.command, cli.verbose))
+    {
         Ok(code) => code,
         Err(e @ Error::NoAdapter { .. }) => {
             eprintln!("splinetess: error: {}", one_line(&format!("{e}{hint}")));

@@ -24,9 +24,8 @@ pub const DEFAULT_MARKER_SIZE: f64 = 7.0;
 pub const MAX_MARKER_SIZE: f64 = 256.0;
 
 /// How two segments meet at a joint of the polyline.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum Join {
     /// The outer edges extended until they meet, up to the miter limit, else a bevel.
@@ -39,9 +38,8 @@ pub enum Join {
 }
 
 /// How a stroke ends at the first and last vertex of a curve.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum Cap {
     /// Square, at the end vertex.
@@ -54,9 +52,8 @@ pub enum Cap {
 }
 
 /// Which windings of a fill's contours are inside.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum FillRule {
     /// Any winding but zero (the default; strokes always use it).
@@ -77,9 +74,8 @@ pub struct Fill {
 }
 
 /// A named colour map for colour by speed.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum Colormap {
     /// The default: blue, teal, green, amber, orange, crimson. Every colour of it has a contrast
@@ -203,9 +199,8 @@ pub enum Paint {
 }
 
 /// Which markers a curve shows.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "kebab-case")]
 pub enum Markers {
     /// None (the default).

@@ -1,6 +1,7 @@
 //! The scene format: JSON in, validated curves out.
 //!
-//! - [`format`](mod@format): the serde types of a scene file and its JSON Schema;
+//! - [`format`](mod@format): the serde types of a scene file;
+//! - `schema` (the `schema` feature): the format's JSON Schema, `json_schema()`;
 //! - [`coords`]: points and vectors as a file writes them;
 //! - [`color`]: colour parsing;
 //! - [`json`]: parsing JSON into the format with messages that name the field and suggest names;
@@ -20,6 +21,8 @@ pub mod curve;
 pub mod format;
 pub mod json;
 pub mod model;
+#[cfg(feature = "schema")]
+mod schema;
 pub mod validate;
 
 pub use check::{check, Problem};
@@ -27,6 +30,8 @@ pub use color::parse_color;
 pub use coords::Coords;
 pub use format::*;
 pub use model::*;
+#[cfg(feature = "schema")]
+pub use schema::json_schema;
 pub use validate::MAX_TEXT;
 
 /// Image width when the scene gives none.
