@@ -1,44 +1,57 @@
 // The crate page is the library guide, docs/library.md: one text, its examples doctests.
 #![doc = include_str!("../docs/library.md")]
 
-// The rooms in the order the data flows; each imports only rooms above it in this list.
-pub mod camera;
-pub mod display;
-pub mod error;
+// The rooms from the ground up, a group a floor (docs/ARCHITECTURE.md draws them): each room
+// imports only rooms of the groups above it.
 pub mod kind;
-pub mod layout;
+
 pub mod nurbs;
-pub mod origin;
+
+pub mod camera;
+
+pub mod layout;
+
+pub mod display;
 pub mod parallel;
-pub mod raster;
 pub mod srgb;
-pub mod style;
 pub mod text;
+
+pub mod error;
+pub mod origin;
+pub mod style;
 pub mod vertex;
 
 pub mod scene;
 
+pub mod raster;
+
+pub mod output;
+
 #[cfg(feature = "import")]
 pub mod import;
 
-pub mod batch;
-pub mod cpu;
 pub mod lower;
 
-pub mod picture;
+pub mod compare;
 pub mod random;
-#[cfg(feature = "vector")]
-pub mod vector;
+
+pub mod batch;
+pub mod cpu;
+
+pub mod io;
 pub mod view;
 
-pub mod compare;
+pub mod picture;
+
+#[cfg(feature = "vector")]
+pub mod vector;
+
 pub mod gpu;
-pub mod io;
+
 pub mod legend;
-pub mod output;
+pub mod plot;
 
 pub mod anim;
-pub mod plot;
 
 pub use batch::Batch;
 pub use error::{Error, ImportError, SceneError};
