@@ -1,5 +1,5 @@
 //! Every `#[repr(C)]` struct that a shader declares too: the one place where Rust and WGSL
-//! must agree byte for byte (`tests/shaders.rs` checks each struct's size and every field's
+//! must agree byte for byte (`tests/it/gpu/shaders.rs` checks each struct's size and every field's
 //! offset against naga's layout of the WGSL).
 //!
 //! The structs are plain data and this room imports no other room: every room that fills or reads
@@ -8,6 +8,18 @@
 //! (`StyleRecord::new` beside the stroke pass, for one).
 
 use bytemuck::{Pod, Zeroable};
+
+/// The WGSL source of `shaders/NAME`, after `shaders/prelude.wgsl` (the helpers and constants
+/// every shader shares): the one place where a pipeline's source is put together.
+macro_rules! shader_source {
+    ($name:literal) => {
+        concat!(
+            include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders/prelude.wgsl")),
+            include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/shaders/", $name))
+        )
+    };
+}
+pub(crate) use shader_source;
 
 // The tessellation (`shaders/tessellate.wgsl`): its output and the batch it reads.
 

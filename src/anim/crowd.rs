@@ -10,10 +10,7 @@ use crate::scene::{Curve, Ease, Spacing};
 use bytemuck::Zeroable;
 
 /// WGSL source of the evaluation kernel.
-pub const SHADER: &str = concat!(
-    include_str!("../../shaders/prelude.wgsl"),
-    include_str!("../../shaders/eval.wgsl")
-);
+pub const SHADER: &str = crate::layout::shader_source!("eval.wgsl");
 
 /// Pieces of each segment's arc-length table in the kernel.
 const PIECES: usize = 16;

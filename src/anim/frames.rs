@@ -13,10 +13,7 @@ use crate::view::ValidScene;
 use glam::{DVec2, DVec3};
 
 /// WGSL source of the mover stage.
-pub const SHADER: &str = concat!(
-    include_str!("../../shaders/prelude.wgsl"),
-    include_str!("../../shaders/mover.wgsl")
-);
+pub const SHADER: &str = crate::layout::shader_source!("mover.wgsl");
 
 /// Pieces of a trail (butt-ended bands fading from transparent to [`TRAIL_ALPHA`]).
 pub const TRAIL_PIECES: usize = 48;

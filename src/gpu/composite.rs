@@ -9,10 +9,7 @@ use crate::layout::StripTarget;
 use crate::picture::Picture;
 
 /// WGSL source of the composite stage.
-pub const SHADER: &str = concat!(
-    include_str!("../../shaders/prelude.wgsl"),
-    include_str!("../../shaders/composite.wgsl")
-);
+pub const SHADER: &str = crate::layout::shader_source!("composite.wgsl");
 
 /// The composite pipeline for one colour format, sample count and depth format.
 ///

@@ -8,10 +8,7 @@ use crate::error::Error;
 use crate::layout::LineView;
 
 /// WGSL source of the line stage.
-pub const SHADER: &str = concat!(
-    include_str!("../../shaders/prelude.wgsl"),
-    include_str!("../../shaders/lines.wgsl")
-);
+pub const SHADER: &str = crate::layout::shader_source!("lines.wgsl");
 
 /// Line-strip pipeline for one colour target format: 1-px hairlines from the vertex buffer as
 /// plain vertex input, for targets whose adapters lack vertex-stage storage buffers.

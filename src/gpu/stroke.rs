@@ -14,10 +14,7 @@ use crate::layout::{Marker, StyleRecord};
 use crate::style::{Paint, Style};
 
 /// WGSL source of the stroke and marker stages.
-pub const SHADER: &str = concat!(
-    include_str!("../../shaders/prelude.wgsl"),
-    include_str!("../../shaders/stroke.wgsl")
-);
+pub const SHADER: &str = crate::layout::shader_source!("stroke.wgsl");
 
 /// Paint code of colour by speed in [`StyleRecord::flags`] (`PAINT_SPEED` in WGSL).
 const PAINT_SPEED: u32 = 2;

@@ -5,10 +5,7 @@ use crate::batch::Batch;
 use crate::error::Error;
 
 /// WGSL source of the compute stage.
-pub const SHADER: &str = concat!(
-    include_str!("../../shaders/prelude.wgsl"),
-    include_str!("../../shaders/tessellate.wgsl")
-);
+pub const SHADER: &str = crate::layout::shader_source!("tessellate.wgsl");
 /// Invocations per workgroup (`WORKGROUP` in the shader).
 pub const WORKGROUP_SIZE: u32 = 64;
 /// Segments per block of the prefix scan (`SCAN_BLOCK` in the shader).
